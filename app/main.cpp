@@ -1,0 +1,119 @@
+// cdem: the command-line app. Exit codes: 0 success, 1 usage, 2 bad input, 3 run stopped.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "cdem/io/scene_file.h"
+#include "cdem/io/vtk_output.h"
+#include "cdem/world/world.h"
+#include "report.h"
+
+namespace {
+
+int runCommand(const std::string& scenePath, const std::string& outOverride, int threads,
+               bool quiet) {
+  using Clock = std::chrono::steady_clock;
+  cdem::SceneDef scene = cdem::io::loadScene(scenePath);
+  if (!outOverride.empty()) scene.outputDirectory = outOverride;
+  if (threads > 0) scene.threads = threads;
+  std::filesystem::create_directories(scene.outputDirectory);
+
+  const auto t0 = Clock::now();
+  cdem::World world(scene);
+  world.setThreads(scene.threads);
+  for (const std::string& w : world.warnings()) std::cerr << "warning: " << w << "\n";
+  const double setupSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::cerr << fmt::format("{}: {} particles, {} shapes, dt = {:.3g} s (t_c,min = {:.3g} s), "
+                           "end at {:g} s\n",
+                           scenePath, world.particles().size(), world.shapes().size(),
+                           world.timeStep(), world.minCollisionTime(), scene.endTime);
+
+  cdem::io::VtkSeriesWriter writer(scene.outputDirectory, "series");
+  writer.writeFrame(world);
+  double nextFrame = scene.outputInterval > 0 ? scene.outputInterval : scene.endTime;
+  const auto tRun = Clock::now();
+  auto tLast = tRun;
+  std::int64_t stepsLast = 0;
+  double settledAt = -1;
+  std::string status = "end_time";
+  try {
+    while (world.time() < scene.endTime - 0.5 * world.timeStep()) {
+      world.step();
+      if (world.time() >= nextFrame - 0.5 * world.timeStep()) {
+        writer.writeFrame(world);
+        nextFrame += scene.outputInterval > 0 ? scene.outputInterval : scene.endTime;
+      }
+      if (world.stepCount() % 50 == 0 && world.settled()) {
+        settledAt = world.time();
+        status = "settled";
+        break;
+      }
+      const auto now = Clock::now();
+      if (!quiet && now - tLast > std::chrono::milliseconds(500)) {
+        const double rate = static_cast<double>(world.stepCount() - stepsLast) /
+                            std::chrono::duration<double>(now - tLast).count();
+        std::cerr << fmt::format("\r  t = {:.4f} s  {:>8.0f} steps/s  E_kin = {:.3e} J  contacts {:>6}   ",
+                                 world.time(), rate, world.kineticEnergy(), world.contacts().size())
+                  << std::flush;
+        tLast = now;
+        stepsLast = world.stepCount();
+      }
+    }
+  } catch (const cdem::Error& e) {
+    if (!quiet) std::cerr << "\n";
+    std::cerr << "error: " << e.what() << "\n";
+    cdem::app::writeRunReport(world, scene, scenePath, "stopped: " + std::string(e.what()),
+                              setupSeconds, std::chrono::duration<double>(Clock::now() - tRun).count(),
+                              settledAt);
+    return 3;
+  }
+  if (writer.framesWritten() == 0 || world.time() > 0) writer.writeFrame(world);
+  const double runSeconds = std::chrono::duration<double>(Clock::now() - tRun).count();
+  if (!quiet) std::cerr << "\n";
+  const std::string reportPath = cdem::app::writeRunReport(world, scene, scenePath, status,
+                                                           setupSeconds, runSeconds, settledAt);
+  const double particleSteps = static_cast<double>(world.particles().size()) *
+                               static_cast<double>(world.stepCount());
+  std::cerr << fmt::format(
+      "done: {} ({}), t = {:.4f} s, {} steps in {:.1f} s wall, {:.3g} particle-steps/s\n"
+      "  ParaView: {}\n  report:   {}\n",
+      status, settledAt >= 0 ? fmt::format("settled at {:.3f} s", settledAt) : "not settled",
+      world.time(), world.stepCount(), runSeconds, particleSteps / runSeconds, writer.pvdPath(),
+      reportPath);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"convex-dem: granular DEM for convex particles"};
+  app.require_subcommand(1);
+
+  std::string scenePath, outDir;
+  int threads = 0;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "Run a scene; write a ParaView series and a report");
+  run->add_option("scene", scenePath, "Scene file (TOML)")->required();
+  run->add_option("--out", outDir, "Output folder (overrides output.directory)");
+  run->add_option("--threads", threads, "Threads (overrides simulation.threads; 0 = all)");
+  run->add_flag("--quiet", quiet, "No progress line");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return runCommand(scenePath, outDir, threads, quiet);
+  } catch (const cdem::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const cdem::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 3;
+  }
+  return 1;
+}

@@ -1,0 +1,22 @@
+# Layers: geometry -> collision -> contact -> dynamics -> world -> io.
+# Only cdem/collision/bullet_*.cpp include Bullet headers.
+
+# Pure geometry: support functions, hulls, mass properties, surface meshes.
+file(GLOB CDEM_GEOMETRY_SOURCES CONFIGURE_DEPENDS cdem/geometry/*.cpp)
+add_library(cdem_geometry STATIC ${CDEM_GEOMETRY_SOURCES})
+target_include_directories(cdem_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cdem_geometry PUBLIC Eigen3::Eigen PRIVATE cdem_warnings)
+
+# The simulation library.
+file(GLOB CDEM_CORE_SOURCES CONFIGURE_DEPENDS
+  cdem/collision/*.cpp cdem/contact/*.cpp cdem/dynamics/*.cpp cdem/world/*.cpp)
+add_library(cdem STATIC ${CDEM_CORE_SOURCES})
+target_link_libraries(cdem PUBLIC cdem_geometry OpenMP::OpenMP_CXX
+  PRIVATE cdem_bullet cdem_warnings)
+
+# Scene files, meshes and ParaView output. Only this library links VTK.
+file(GLOB CDEM_IO_SOURCES CONFIGURE_DEPENDS cdem/io/*.cpp)
+add_library(cdem_io STATIC ${CDEM_IO_SOURCES})
+target_link_libraries(cdem_io PUBLIC cdem
+  PRIVATE tomlplusplus::tomlplusplus fmt::fmt assimp::assimp
+          VTK::CommonCore VTK::CommonDataModel VTK::IOXML cdem_warnings)

@@ -1,0 +1,54 @@
+#pragma once
+// Candidate pairs from Bullet's dynamic AABB tree, driven directly (no btCollisionWorld).
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "cdem/common.h"
+
+namespace cdem::collision {
+
+struct Aabb {
+  Vec3 lo = Vec3::Zero();
+  Vec3 hi = Vec3::Zero();
+  bool overlaps(const Aabb& o) const {
+    return (lo.array() <= o.hi.array()).all() && (o.lo.array() <= hi.array()).all();
+  }
+  bool contains(const Aabb& o) const {
+    return (lo.array() <= o.lo.array()).all() && (o.hi.array() <= hi.array()).all();
+  }
+};
+
+using ParticlePair = std::pair<ParticleId, ParticleId>;
+
+/// A Verlet-list broad phase on btDbvtBroadphase. Each particle has a fat box (its tight box
+/// grown by a skin); the tree is told only when the tight box leaves the fat box, so a
+/// resting packing costs no tree updates. The tree's pair cache holds fat and stale pairs;
+/// `pairs` re-tests the tight boxes and returns (a < b) pairs sorted, independent of the
+/// cache's internal order.
+class BroadPhase {
+ public:
+  /// `lengthScale` (m): Bullet sees coordinates divided by it, so that its absolute
+  /// constants act on numbers of order one whatever the units of the scene.
+  explicit BroadPhase(double lengthScale);
+  ~BroadPhase();
+  BroadPhase(const BroadPhase&) = delete;
+  BroadPhase& operator=(const BroadPhase&) = delete;
+
+  /// Sets particle i's tight box; creates its proxy on first use. `skin` in m.
+  void update(ParticleId i, const Aabb& tight, double skin);
+  /// Sorted candidate pairs whose tight boxes overlap.
+  void pairs(std::vector<ParticlePair>& out);
+
+  std::int64_t proxyUpdates() const { return proxyUpdates_; }
+  std::size_t cachedPairs() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<Aabb> tight_;
+  std::vector<Aabb> fat_;
+  std::int64_t proxyUpdates_ = 0;
+};
+
+}  // namespace cdem::collision

@@ -1,0 +1,137 @@
+// Bullet adapter, narrow phase. One of the two files that include Bullet headers.
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletCollision/CollisionShapes/btSphereShape.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
+
+#include <cmath>
+
+#include "cdem/collision/narrow_phase.h"
+
+static_assert(sizeof(btScalar) == 8, "Bullet must be used in double precision (bullet-float64)");
+
+namespace cdem::collision {
+
+namespace {
+btVector3 bt(const Vec3& v) { return btVector3(v.x(), v.y(), v.z()); }
+Vec3 eig(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
+btTransform btPose(const Pose& p, double inverseScale) {
+  const Quat& q = p.orientation;
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), bt(p.position * inverseScale));
+}
+}  // namespace
+
+/// The cores as Bullet convex shapes, scaled by 1/lengthScale. A sphere's core is its
+/// centre: btSphereShape has no core (its support without margin is the origin) and its
+/// radius as margin. A polyhedron's core is its hull with the rounding radius as margin.
+/// The margins matter only to EPA; GJK's distance is taken between the bare cores.
+class BulletShapes {
+ public:
+  BulletShapes(const std::vector<geometry::Shape>& shapes, double lengthScale) {
+    const double s = 1.0 / lengthScale;
+    for (const geometry::Shape& shape : shapes) {
+      if (shape.kind == geometry::ShapeKind::Sphere) {
+        convex_.push_back(std::make_unique<btSphereShape>(shape.radius * s));
+      } else {
+        auto hull = std::make_unique<btConvexHullShape>();
+        for (const Vec3& v : shape.core.vertices()) hull->addPoint(bt(v * s), false);
+        hull->recalcLocalAabb();
+        hull->setMargin(shape.rounding * s);
+        convex_.push_back(std::move(hull));
+      }
+      coreRadius_.push_back(shape.kind == geometry::ShapeKind::Sphere ? shape.radius
+                                                                       : shape.rounding);
+    }
+  }
+  const btConvexShape* shape(ShapeId id) const { return convex_[id].get(); }
+  /// The rounding radius around the core (m): the radius for spheres.
+  double margin(ShapeId id) const { return coreRadius_[id]; }
+
+ private:
+  std::vector<std::unique_ptr<btConvexShape>> convex_;
+  std::vector<double> coreRadius_;
+};
+
+NarrowPhase::NarrowPhase(const std::vector<geometry::Shape>& shapes, double lengthScale)
+    : bullet_(std::make_unique<BulletShapes>(shapes, lengthScale)), lengthScale_(lengthScale) {}
+NarrowPhase::~NarrowPhase() = default;
+
+bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
+                               const Vec3& guess, double reach, ContactGeometry& out,
+                               NarrowPhaseStats& stats) const {
+  const double inv = 1.0 / lengthScale_;
+  const btTransform ta = btPose(a, inv), tb = btPose(b, inv);
+  const double ra = bullet_->margin(shapeA), rb = bullet_->margin(shapeB);
+  // GJK works in A's local frame: its search direction points from B to A.
+  Vec3 dir = guess.squaredNorm() > 0 ? Vec3(-guess) : Vec3(a.position - b.position);
+  if (dir.squaredNorm() == 0) dir = Vec3::UnitX();
+  const btVector3 localGuess = bt(a.orientation.conjugate() * dir);
+
+  btGjkEpaSolver2::sResults r;
+  ++stats.gjkCalls;
+  if (btGjkEpaSolver2::Distance(bullet_->shape(shapeA), ta, bullet_->shape(shapeB), tb,
+                                localGuess, r)) {
+    const double distance = r.distance * lengthScale_;
+    const double overlap = ra + rb - distance;
+    // Bullet returns the normal in A's local frame, pointing from B to A.
+    const Vec3 n = -(a.orientation * eig(r.normal));
+    // Check GJK with two support queries: along its normal the bodies must overlap by just
+    // its answer. It is rarely wrong (2 in 1e5 random overlapping box pairs without margin
+    // come back "separated"); such answers go to EPA.
+    const bool consistent = n.squaredNorm() > 0.5 &&
+                            overlapAlongAxis(a, b, n) <= overlap + 1e-8 * lengthScale_;
+    if (consistent) {
+      if (overlap <= -reach) return false;
+      const Vec3 wa = eig(r.witnesses[0]) * lengthScale_, wb = eig(r.witnesses[1]) * lengthScale_;
+      out.normal = n;
+      out.overlap = overlap;
+      // Midpoint of the two rounded surfaces' witness points.
+      out.point = 0.5 * ((wa + ra * n) + (wb - rb * n));
+      return true;
+    }
+    ++stats.gjkRejected;
+  }
+
+  // The cores overlap: a deep contact, beyond the rounding. EPA on the rounded bodies.
+  ++stats.epaFallbacks;
+  btGjkEpaSolver2::sResults p;
+  const bool ok = btGjkEpaSolver2::Penetration(bullet_->shape(shapeA), ta, bullet_->shape(shapeB),
+                                               tb, localGuess, p, true);
+  Vec3 n = Vec3::Zero();
+  if (ok) n = -(a.orientation * eig(p.normal));
+  if (!(n.squaredNorm() > 0.5) || !std::isfinite(n.x())) {
+    n = (b.position - a.position).normalized();
+    if (!ok) ++stats.failures;
+  }
+  n.normalize();
+  // Check EPA's answer: the overlap along its normal from two support queries, and the
+  // cores' face normals (EPA is known to return a diagonal for aligned faces). Keep the
+  // axis of least overlap: that is the penetration depth.
+  double best = overlapAlongAxis(a, b, n);
+  Vec3 bestAxis = n;
+  auto tryAxis = [&](const Vec3& axis) {
+    const double d = overlapAlongAxis(a, b, axis);
+    if (d < best) {
+      best = d;
+      bestAxis = axis;
+    }
+  };
+  const Vec3 ab = b.position - a.position;
+  if (a.shape->kind == geometry::ShapeKind::Polyhedron)
+    for (const geometry::Face& f : a.shape->core.faces()) {
+      const Vec3 w = a.orientation * f.normal;
+      tryAxis(w.dot(ab) >= 0 ? w : Vec3(-w));
+    }
+  if (b.shape->kind == geometry::ShapeKind::Polyhedron)
+    for (const geometry::Face& f : b.shape->core.faces()) {
+      const Vec3 w = b.orientation * f.normal;
+      tryAxis(w.dot(ab) >= 0 ? w : Vec3(-w));
+    }
+  if (bestAxis != n) ++stats.epaCorrected;
+  if (best <= -reach) return false;
+  out.normal = bestAxis;
+  out.overlap = best;
+  out.point = 0.5 * (supportWorld(a, bestAxis) + supportWorld(b, -bestAxis));
+  return true;
+}
+
+}  // namespace cdem::collision

@@ -1,0 +1,45 @@
+#include "cdem/collision/narrow_phase.h"
+
+#include <cmath>
+
+namespace cdem::collision {
+
+Vec3 supportWorld(const Pose& p, const Vec3& direction) {
+  const Vec3 local = p.orientation.conjugate() * direction;
+  return p.position + p.orientation * p.shape->support(local);
+}
+
+double overlapAlongAxis(const Pose& a, const Pose& b, const Vec3& n) {
+  return supportWorld(a, n).dot(n) - supportWorld(b, -n).dot(n);
+}
+
+bool collideSpheres(const Vec3& xa, double ra, const Vec3& xb, double rb, double reach,
+                    ContactGeometry& out) {
+  const Vec3 d = xb - xa;
+  const double dist2 = d.squaredNorm();
+  const double far = ra + rb + reach;
+  if (dist2 >= far * far) return false;
+  const double dist = std::sqrt(dist2);
+  // Concentric spheres have no defined normal; any axis is as good as another.
+  out.normal = dist > 0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
+  out.overlap = ra + rb - dist;
+  // Midway between the two surface points along the line of centres.
+  out.point = xa + out.normal * (ra - 0.5 * out.overlap);
+  return true;
+}
+
+bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
+                          const Vec3& guess, double reach, ContactGeometry& out,
+                          NarrowPhaseStats& stats) const {
+  ++stats.pairsTested;
+  const bool sphereA = a.shape->kind == geometry::ShapeKind::Sphere;
+  const bool sphereB = b.shape->kind == geometry::ShapeKind::Sphere;
+  if (sphereA && sphereB)
+    return collideSpheres(a.position, a.shape->radius, b.position, b.shape->radius, reach, out);
+  // Cheap rejection by bounding spheres before any GJK work.
+  const double far = a.shape->boundingRadius + b.shape->boundingRadius + reach;
+  if ((b.position - a.position).squaredNorm() >= far * far) return false;
+  return collideCores(shapeA, a, shapeB, b, guess, reach, out, stats);
+}
+
+}  // namespace cdem::collision

@@ -1,0 +1,29 @@
+#pragma once
+// Analytic walls: exact for any convex rounded body, from support queries.
+#include "cdem/collision/narrow_phase.h"
+#include "cdem/contact/contact.h"
+
+namespace cdem::collision {
+
+/// Half-space wall: free space where normal . x >= offset.
+struct PlaneWall {
+  Vec3 normal = Vec3::UnitZ();
+  double offset = 0.0;
+};
+
+/// The inside of a cylinder of radius `radius` about the z axis (the vessel's side).
+struct CylinderWall {
+  double radius = 0.0;
+};
+
+/// Contact of a body (A) with a plane (B): the deepest point is the support point
+/// against the plane normal. Normal points from the body into the wall.
+/// False beyond a gap of `reach` (m); the overlap may be negative down to -reach.
+bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, ContactGeometry& out);
+
+/// Contact with the inside of the cylinder. The deepest point maximises the distance from
+/// the axis, a convex function, so over a polytope core it is attained at a vertex (exact
+/// by a vertex scan); for a sphere it is analytic.
+bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, ContactGeometry& out);
+
+}  // namespace cdem::collision

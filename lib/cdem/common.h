@@ -1,0 +1,49 @@
+#pragma once
+// Basic types shared by every layer. All quantities are SI unless a name says otherwise.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace cdem {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Quat = Eigen::Quaterniond;
+
+/// A user-facing error: bad input, a degenerate shape, a run that must stop.
+/// The library throws it and never exits the process; the app maps it to an exit code.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// An error in an input file. `what()` already holds "file:line:column: message".
+class InputError : public Error {
+ public:
+  InputError(const std::string& file, int line, int column, const std::string& message)
+      : Error(format(file, line, column, message)), file_(file), line_(line), column_(column) {}
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  int column() const { return column_; }
+
+ private:
+  static std::string format(const std::string& file, int line, int column, const std::string& m) {
+    std::string s = file;
+    if (line > 0) s += ":" + std::to_string(line);
+    if (column > 0) s += ":" + std::to_string(column);
+    return s + ": " + m;
+  }
+  std::string file_;
+  int line_;
+  int column_;
+};
+
+/// Ids are indices into contiguous arrays.
+using ParticleId = std::int32_t;
+using ShapeId = std::int32_t;
+using MaterialId = std::int32_t;
+
+}  // namespace cdem

@@ -1,0 +1,70 @@
+#include "cdem/dynamics/integrator.h"
+
+#include <cmath>
+
+namespace cdem {
+
+Vec3 eulerAcceleration(const Vec3& w, const Vec3& torqueBody, const Vec3& moments) {
+  const Vec3 L = moments.cwiseProduct(w);
+  return (torqueBody - w.cross(L)).cwiseQuotient(moments);
+}
+
+Vec3 fullStepOmega(const Vec3& omegaHalf, const Vec3& torqueBody, const Vec3& moments,
+                   double dt) {
+  // Fixed point of w = wh + dt/2 f(w). The map contracts by about |w| dt max(I)/min(I),
+  // so a handful of passes reach rounding for the steps a DEM takes (|w| dt << 1).
+  Vec3 w = omegaHalf + 0.5 * dt * eulerAcceleration(omegaHalf, torqueBody, moments);
+  for (int pass = 0; pass < 8; ++pass) {
+    const Vec3 next = omegaHalf + 0.5 * dt * eulerAcceleration(w, torqueBody, moments);
+    const double change = (next - w).squaredNorm();
+    w = next;
+    if (change <= 1e-30 * w.squaredNorm()) break;
+  }
+  return w;
+}
+
+Quat rotationVectorToQuat(const Vec3& phi) {
+  const double angle = phi.norm();
+  // sin(a/2)/a by its series below 1e-4 rad, where the quotient loses digits.
+  const double half = 0.5 * angle;
+  const double s = angle > 1e-4 ? std::sin(half) / angle : 0.5 - angle * angle / 48.0;
+  return Quat(std::cos(half), s * phi.x(), s * phi.y(), s * phi.z());
+}
+
+void kickDrift(Particles& p, double dt, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const double invM = 1.0 / p.mass[i];
+    p.velocityHalf[i] += dt * invM * p.force[i];
+    p.position[i] += dt * p.velocityHalf[i];
+    p.velocity[i] = p.velocityHalf[i] + 0.5 * dt * invM * p.force[i];
+
+    const Vec3& I = p.inertiaBody[i];
+    const Vec3 torqueBody = p.orientation[i].conjugate() * p.torque[i];
+    // w(t+dt/2) = w(t-dt/2) + dt f(w(t)) = 2 w(t) - w(t-dt/2), by the definition of w(t).
+    p.omegaBodyHalf[i] = 2.0 * p.omegaBody[i] - p.omegaBodyHalf[i];
+    const Vec3& wh = p.omegaBodyHalf[i];
+    // Body-frame angular velocity: the increment multiplies on the right.
+    p.orientation[i] = p.orientation[i] * rotationVectorToQuat(dt * wh);
+    p.omegaBody[i] = wh + 0.5 * dt * eulerAcceleration(wh, torqueBody, I);
+  }
+}
+
+void kick(Particles& p, double dt, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    p.velocity[i] = p.velocityHalf[i] + 0.5 * dt / p.mass[i] * p.force[i];
+    const Vec3 torqueBody = p.orientation[i].conjugate() * p.torque[i];
+    const Vec3& wh = p.omegaBodyHalf[i];
+    p.omegaBody[i] = fullStepOmega(wh, torqueBody, p.inertiaBody[i], dt);
+  }
+}
+
+void initialiseHalfStep(Particles& p, double dt) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.velocityHalf[i] = p.velocity[i] - 0.5 * dt / p.mass[i] * p.force[i];
+    const Vec3 torqueBody = p.orientation[i].conjugate() * p.torque[i];
+    p.omegaBodyHalf[i] =
+        p.omegaBody[i] - 0.5 * dt * eulerAcceleration(p.omegaBody[i], torqueBody, p.inertiaBody[i]);
+  }
+}
+
+}  // namespace cdem

@@ -1,0 +1,26 @@
+#include "cdem/dynamics/particles.h"
+
+namespace cdem {
+
+ParticleId Particles::add(ShapeId s, MaterialId m, double massKg, const Vec3& moments,
+                          double rBound, const Vec3& x, const Quat& q, const Vec3& v,
+                          const Vec3& omegaWorldInit) {
+  const auto id = static_cast<ParticleId>(position.size());
+  position.push_back(x);
+  velocity.push_back(v);
+  velocityHalf.push_back(v);
+  orientation.push_back(q.normalized());
+  const Vec3 wb = q.normalized().conjugate() * omegaWorldInit;
+  omegaBody.push_back(wb);
+  omegaBodyHalf.push_back(wb);
+  force.push_back(Vec3::Zero());
+  torque.push_back(Vec3::Zero());
+  shape.push_back(s);
+  material.push_back(m);
+  mass.push_back(massKg);
+  inertiaBody.push_back(moments);
+  boundingRadius.push_back(rBound);
+  return id;
+}
+
+}  // namespace cdem

@@ -1,0 +1,37 @@
+#pragma once
+// The particle store: contiguous hot state indexed by ParticleId, per-particle info apart.
+#include <vector>
+
+#include "cdem/common.h"
+
+namespace cdem {
+
+struct Particles {
+  // Hot state, one entry per particle, all in world frame unless stated.
+  std::vector<Vec3> position;      ///< centre of mass (m)
+  std::vector<Vec3> velocity;      ///< at the full step (m/s)
+  std::vector<Vec3> velocityHalf;  ///< at the half step, leapfrog state (m/s)
+  std::vector<Quat> orientation;   ///< unit quaternion, principal (body) frame -> world
+  std::vector<Vec3> omegaBody;     ///< angular velocity in the body frame at the full step (rad/s)
+  std::vector<Vec3> omegaBodyHalf; ///< body-frame angular velocity at the half step (rad/s)
+  std::vector<Vec3> force;         ///< total force (N)
+  std::vector<Vec3> torque;        ///< total torque about the centre of mass, world frame (N m)
+
+  // Per-particle constants.
+  std::vector<ShapeId> shape;
+  std::vector<MaterialId> material;
+  std::vector<double> mass;           ///< kg
+  std::vector<Vec3> inertiaBody;      ///< principal moments (kg m^2)
+  std::vector<double> boundingRadius; ///< m
+
+  std::size_t size() const { return position.size(); }
+
+  /// Angular velocity in the world frame at the full step (rad/s).
+  Vec3 omegaWorld(ParticleId i) const { return orientation[i] * omegaBody[i]; }
+
+  /// Appends a particle at rest-free state; returns its id.
+  ParticleId add(ShapeId s, MaterialId m, double massKg, const Vec3& moments, double rBound,
+                 const Vec3& x, const Quat& q, const Vec3& v, const Vec3& omegaWorldInit);
+};
+
+}  // namespace cdem

@@ -1,0 +1,77 @@
+#pragma once
+// A convex polyhedron as vertices and merged planar faces. Pure geometry: no Bullet here.
+#include <array>
+#include <vector>
+
+#include "cdem/common.h"
+
+namespace cdem::geometry {
+
+/// One planar face: vertex indices counter-clockwise seen from outside,
+/// outward unit normal, and plane offset (normal . x = offset for points on it).
+struct Face {
+  std::vector<int> vertices;
+  Vec3 normal = Vec3::Zero();
+  double offset = 0.0;
+};
+
+class ConvexPolyhedron {
+ public:
+  ConvexPolyhedron() = default;
+
+  /// Convex hull of the points (incremental hull). Duplicate points are welded and
+  /// coplanar triangles are merged into one face; vertices that are not extreme are
+  /// dropped. `relTol` scales with the extent of the point set.
+  /// Throws cdem::Error for fewer than 4 non-coplanar points, NaN or Inf.
+  ///
+  /// The tolerance is eps = relTol * (diagonal of the bounding box), in metres: points closer
+  /// than eps are welded, triangles within eps of a common plane form one face, and points
+  /// within eps of the hull of the others (on an edge, inside a face, nearly collinear
+  /// corners) are dropped, so every face polygon is strictly convex. Visibility during
+  /// construction uses exact orientation signs, so the topology is always valid. Vertices
+  /// keep their input order; the result is deterministic. relTol must lie in (0, 0.01).
+  static ConvexPolyhedron fromPoints(const std::vector<Vec3>& points, double relTol = 1e-9);
+
+  /// The polyhedron with every face plane moved inward by `distance` (m), computed as a
+  /// half-space intersection (so faces may vanish and vertices with >3 faces are handled).
+  /// Throws cdem::Error if the result is empty or degenerate, or if `distance` is negative
+  /// or not finite.
+  ConvexPolyhedron shrunk(double distance) const;
+
+  /// x -> rotation * x + translation, applied to every vertex and face. `rotation` must be
+  /// orthogonal; a mirror (det = -1) is allowed and keeps faces counter-clockwise.
+  ConvexPolyhedron transformed(const Mat3& rotation, const Vec3& translation) const;
+
+  const std::vector<Vec3>& vertices() const { return vertices_; }
+  const std::vector<Face>& faces() const { return faces_; }
+  /// Each undirected edge once, as (lower index, higher index), with the two faces that share it:
+  /// `faceLeft` runs a -> b in its counter-clockwise loop (it lies to the left walking from a
+  /// to b, seen from outside), `faceRight` runs b -> a.
+  struct Edge {
+    int a, b;
+    int faceLeft, faceRight;
+  };
+  const std::vector<Edge>& edges() const { return edges_; }
+
+  /// Faces that contain vertex `vertex`, in counter-clockwise order seen from outside.
+  std::vector<int> facesAround(int vertex) const;
+
+  /// Vertex with the largest projection on `direction` (linear scan; ties: lowest index).
+  int supportIndex(const Vec3& direction) const;
+  Vec3 support(const Vec3& direction) const { return vertices_[supportIndex(direction)]; }
+
+  /// Largest distance (m) of a vertex from `centre`.
+  double boundingRadius(const Vec3& centre = Vec3::Zero()) const;
+  /// Total face area (m^2).
+  double surfaceArea() const;
+  /// Integral of mean curvature (m): sum over edges of length * exterior dihedral angle / 2.
+  double meanCurvatureIntegral() const;
+
+ private:
+  void buildEdges();
+  std::vector<Vec3> vertices_;
+  std::vector<Face> faces_;
+  std::vector<Edge> edges_;
+};
+
+}  // namespace cdem::geometry

@@ -1,0 +1,208 @@
+#include "cdem/geometry/surface_mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <string>
+#include <utility>
+
+namespace cdem::geometry {
+namespace {
+
+// A double for error messages, six significant digits (%g style).
+std::string num(double x) {
+  std::ostringstream s;
+  s.precision(6);
+  s << x;
+  return s.str();
+}
+
+// Fan triangulation of every (strictly convex, counter-clockwise) face.
+TriangleMesh triangulate(const ConvexPolyhedron& poly) {
+  TriangleMesh mesh;
+  mesh.points = poly.vertices();
+  for (const Face& f : poly.faces())
+    for (std::size_t k = 1; k + 1 < f.vertices.size(); ++k)
+      mesh.triangles.push_back({f.vertices[0], f.vertices[k], f.vertices[k + 1]});
+  return mesh;
+}
+
+// Unit vector a fraction t of the way along the great-circle arc from unit a to unit b.
+Vec3 slerp(const Vec3& a, const Vec3& b, double t) {
+  const double theta = std::atan2(a.cross(b).norm(), a.dot(b));
+  if (theta < 1e-12) return a;
+  return ((std::sin((1.0 - t) * theta) * a + std::sin(t * theta) * b) / std::sin(theta))
+      .normalized();
+}
+
+}  // namespace
+
+TriangleMesh sphereMesh(double radius, int subdivisions) {
+  if (!std::isfinite(radius) || !(radius > 0.0))
+    throw Error("sphere mesh: radius must be finite and > 0, got " + num(radius));
+  if (subdivisions < 0 || subdivisions > 7)
+    throw Error("sphere mesh: subdivisions must be in 0..7, got " + std::to_string(subdivisions));
+  // Icosahedron: the cyclic permutations of (0, +-1, +-phi); its hull gives the 20 triangles
+  // already oriented counter-clockwise from outside.
+  const double phi = 0.5 * (1.0 + std::sqrt(5.0));
+  std::vector<Vec3> ico;
+  for (double s1 : {-1.0, 1.0})
+    for (double s2 : {-phi, phi}) {
+      ico.emplace_back(0.0, s1, s2);
+      ico.emplace_back(s1, s2, 0.0);
+      ico.emplace_back(s2, 0.0, s1);
+    }
+  TriangleMesh mesh = triangulate(ConvexPolyhedron::fromPoints(ico));
+  for (Vec3& p : mesh.points) p.normalize();
+  // Loop-style 1-to-4 split with the new midpoints pushed onto the sphere.
+  for (int level = 0; level < subdivisions; ++level) {
+    std::map<std::pair<int, int>, int> midpoint;
+    auto mid = [&](int a, int b) {
+      const std::pair<int, int> key{std::min(a, b), std::max(a, b)};
+      auto it = midpoint.find(key);
+      if (it != midpoint.end()) return it->second;
+      mesh.points.push_back((mesh.points[a] + mesh.points[b]).normalized());
+      const int id = static_cast<int>(mesh.points.size()) - 1;
+      midpoint.emplace(key, id);
+      return id;
+    };
+    std::vector<std::array<int, 3>> next;
+    next.reserve(4 * mesh.triangles.size());
+    for (const auto& t : mesh.triangles) {
+      const int ab = mid(t[0], t[1]), bc = mid(t[1], t[2]), ca = mid(t[2], t[0]);
+      next.push_back({t[0], ab, ca});
+      next.push_back({ab, t[1], bc});
+      next.push_back({ca, bc, t[2]});
+      next.push_back({ab, bc, ca});
+    }
+    mesh.triangles.swap(next);
+  }
+  for (Vec3& p : mesh.points) p *= radius;
+  return mesh;
+}
+
+TriangleMesh roundedPolyhedronMesh(const ConvexPolyhedron& core, double r, int arcSegments) {
+  if (!std::isfinite(r) || r < 0.0)
+    throw Error("rounded mesh: rounding radius must be finite and >= 0, got " + num(r));
+  if (arcSegments < 1 || arcSegments > 64)
+    throw Error("rounded mesh: arcSegments must be in 1..64, got " + std::to_string(arcSegments));
+  if (core.faces().empty()) throw Error("rounded mesh: empty core polyhedron");
+  if (r == 0.0) return triangulate(core);
+
+  // Built directly on the topology of the core, so the surface is closed and consistently
+  // oriented by construction and costs O(output). All points lie on the rounded surface:
+  //  - each face, offset by r along its normal (points v + r n_f);
+  //  - each edge a-b, a strip of quads between the arcs a + r u_k and b + r u_k, where u_k
+  //    runs from the left face's normal to the right face's in m = arcSegments steps;
+  //  - each vertex, a cap on the sphere of radius r: the normal polygon (the normals of the
+  //    faces around the vertex, counter-clockwise) is split into triangles about its mean
+  //    direction, and each is refined into an m x m triangular grid whose outer row is the
+  //    edge arc and whose sides are shared with the neighbouring triangles.
+  const auto& vs = core.vertices();
+  const auto& faces = core.faces();
+  const auto& edges = core.edges();
+  const int m = arcSegments;
+  TriangleMesh mesh;
+  auto addPoint = [&mesh](const Vec3& x) {
+    mesh.points.push_back(x);
+    return static_cast<int>(mesh.points.size()) - 1;
+  };
+
+  // Offset faces. facePoint[f][i] is the point of face f at its i-th vertex.
+  std::vector<std::vector<int>> facePoint(faces.size());
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    for (int v : faces[f].vertices) facePoint[f].push_back(addPoint(vs[v] + r * faces[f].normal));
+    for (std::size_t k = 1; k + 1 < faces[f].vertices.size(); ++k)
+      mesh.triangles.push_back({facePoint[f][0], facePoint[f][k], facePoint[f][k + 1]});
+  }
+  auto pointOf = [&](int f, int v) {
+    const std::vector<int>& loop = faces[f].vertices;
+    const auto i = std::find(loop.begin(), loop.end(), v) - loop.begin();
+    return facePoint[f][static_cast<std::size_t>(i)];
+  };
+
+  // Edge strips. arc[e][end][k] is the point at vertex a (end 0) or b (end 1) in direction
+  // u_k, k = 0..m, the ends being the face points.
+  std::vector<std::array<std::vector<int>, 2>> arc(edges.size());
+  std::map<std::pair<int, int>, int> edgeIndex;
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    const auto& ed = edges[e];
+    edgeIndex[{ed.a, ed.b}] = static_cast<int>(e);
+    const Vec3& n1 = faces[ed.faceLeft].normal;
+    const Vec3& n2 = faces[ed.faceRight].normal;
+    for (int end = 0; end < 2; ++end) {
+      const int v = end == 0 ? ed.a : ed.b;
+      std::vector<int>& line = arc[e][end];
+      line.push_back(pointOf(ed.faceLeft, v));
+      for (int k = 1; k < m; ++k)
+        line.push_back(addPoint(vs[v] + r * slerp(n1, n2, static_cast<double>(k) / m)));
+      line.push_back(pointOf(ed.faceRight, v));
+    }
+    // The left face runs a -> b along its offset edge, so the strip next to it runs b -> a.
+    const std::vector<int>& A = arc[e][0];
+    const std::vector<int>& B = arc[e][1];
+    for (int k = 0; k < m; ++k) {
+      mesh.triangles.push_back({A[k], A[k + 1], B[k + 1]});
+      mesh.triangles.push_back({A[k], B[k + 1], B[k]});
+    }
+  }
+
+  // Vertex caps.
+  for (int v = 0; v < static_cast<int>(vs.size()); ++v) {
+    const std::vector<int> around = core.facesAround(v);
+    const std::size_t d = around.size();
+    Vec3 centre = Vec3::Zero();
+    for (int f : around) centre += faces[f].normal;
+    centre.normalize();
+    const int apex = addPoint(vs[v] + r * centre);
+    auto direction = [&](double wc, double wa, const Vec3& a, double wb, const Vec3& b) -> Vec3 {
+      return vs[v] + r * (wc * centre + wa * a + wb * b).normalized();
+    };
+    // spoke[i][j]: level j = 0..m from the apex towards the normal of face around[i].
+    std::vector<std::vector<int>> spoke(d);
+    for (std::size_t i = 0; i < d; ++i) {
+      const Vec3& n = faces[around[i]].normal;
+      spoke[i].push_back(apex);
+      for (int j = 1; j < m; ++j) spoke[i].push_back(addPoint(direction(m - j, j, n, 0.0, n)));
+      spoke[i].push_back(pointOf(around[i], v));
+    }
+    for (std::size_t i = 0; i < d; ++i) {
+      const int fa = around[i], fb = around[(i + 1) % d];
+      const Vec3& na = faces[fa].normal;
+      const Vec3& nb = faces[fb].normal;
+      // Consecutive faces share the edge v-w, w being fa's vertex before v.
+      const std::vector<int>& loop = faces[fa].vertices;
+      const std::size_t at =
+          static_cast<std::size_t>(std::find(loop.begin(), loop.end(), v) - loop.begin());
+      const int w = loop[(at + loop.size() - 1) % loop.size()];
+      const int e = edgeIndex.at({std::min(v, w), std::max(v, w)});
+      const std::vector<int>& line = arc[e][edges[e].a == v ? 0 : 1];
+      const bool forward = edges[e].faceLeft == fa;  // the arc runs from na to nb
+      // grid[j][s], s = 0..j: s = 0 on spoke i, s = j on spoke i + 1, row m on the arc.
+      std::vector<std::vector<int>> grid(m + 1);
+      for (int j = 0; j <= m; ++j)
+        for (int s = 0; s <= j; ++s) {
+          int id = -1;
+          if (s == 0) {
+            id = spoke[i][j];
+          } else if (s == j) {
+            id = spoke[(i + 1) % d][j];
+          } else if (j == m) {
+            id = line[forward ? s : m - s];
+          } else {
+            id = addPoint(direction(m - j, j - s, na, s, nb));
+          }
+          grid[j].push_back(id);
+        }
+      for (int j = 0; j < m; ++j)
+        for (int s = 0; s <= j; ++s) {
+          mesh.triangles.push_back({grid[j][s], grid[j + 1][s], grid[j + 1][s + 1]});
+          if (s < j) mesh.triangles.push_back({grid[j][s], grid[j + 1][s + 1], grid[j][s + 1]});
+        }
+    }
+  }
+  return mesh;
+}
+
+}  // namespace cdem::geometry

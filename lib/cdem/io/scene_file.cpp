@@ -1,0 +1,966 @@
+// TOML scene files -> SceneDef.
+//
+// Every table is read through a schema: its keys are checked first (so a misspelt key is
+// reported as such, with a suggestion, rather than as a missing one), then each value is
+// read with its type and range. Errors carry the position of the offending key or value,
+// its dotted path ("material[1].density") and what would be valid, so that a user can fix
+// a scene from the message alone. Arrays of tables are indexed from 0 in paths.
+#include "cdem/io/scene_file.h"
+
+#include <fmt/format.h>
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace cdem::io {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+
+// ---------------------------------------------------------------------------------------
+// Messages
+
+/// Throws InputError at a position of the document being parsed.
+class Reporter {
+ public:
+  explicit Reporter(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const toml::source_region& where, const std::string& message) const {
+    throw InputError(source_, static_cast<int>(where.begin.line),
+                     static_cast<int>(where.begin.column), message);
+  }
+  /// For problems of the scene as a whole (no single place to point at).
+  [[noreturn]] void failScene(const std::string& message) const {
+    throw InputError(source_, 0, 0, message);
+  }
+
+ private:
+  std::string source_;
+};
+
+const char* describeType(toml::node_type t) {
+  switch (t) {
+    case toml::node_type::none: return "nothing";
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a floating-point number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+  }
+  return "an unknown type";
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+/// Optimal string alignment distance, ignoring case: insertions, deletions, substitutions
+/// and swaps of two adjacent letters each cost 1, so "desnity" is one edit from "density".
+std::size_t editDistance(std::string_view aIn, std::string_view bIn) {
+  const std::string a = lower(aIn), b = lower(bIn);
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1, 0));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i) {
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  }
+  return d[n][m];
+}
+
+/// "; did you mean 'x'?" for the closest candidate, or "" when none is close. "Close"
+/// grows with the length of the words (about one edit per three letters, at most three)
+/// and never means replacing a whole word, so that short words do not match everything.
+std::string didYouMean(std::string_view word, const std::vector<std::string>& candidates) {
+  std::size_t best = std::numeric_limits<std::size_t>::max();
+  const std::string* bestName = nullptr;
+  for (const std::string& c : candidates) {
+    const std::size_t longer = std::max(word.size(), c.size());
+    const std::size_t shorter = std::min(word.size(), c.size());
+    const std::size_t limit = std::max<std::size_t>(1, std::min<std::size_t>(3, (longer + 2) / 3));
+    const std::size_t dist = editDistance(word, c);
+    if (dist <= limit && dist < shorter && dist < best) {
+      best = dist;
+      bestName = &c;
+    }
+  }
+  return bestName ? fmt::format("; did you mean '{}'?", *bestName) : std::string();
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string s;
+  for (std::size_t i = 0; i < items.size(); ++i) s += (i ? ", " : "") + items[i];
+  return s.empty() ? std::string("(none)") : s;
+}
+
+/// A key as it would be written in the file: bare if possible, quoted otherwise.
+std::string displayKey(std::string_view key) {
+  const bool bare = !key.empty() && std::all_of(key.begin(), key.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+  return bare ? std::string(key) : fmt::format("\"{}\"", key);
+}
+
+std::string joinPath(const std::string& parent, std::string_view key) {
+  return parent.empty() ? displayKey(key) : parent + "." + displayKey(key);
+}
+
+std::string indexPath(const std::string& parent, std::size_t i) {
+  return fmt::format("{}[{}]", parent, i);
+}
+
+bool before(const toml::source_region& a, const toml::source_region& b) {
+  return std::make_pair(a.begin.line, a.begin.column) <
+         std::make_pair(b.begin.line, b.begin.column);
+}
+
+// ---------------------------------------------------------------------------------------
+// Values
+
+/// An interval of allowed values; each end open or closed, infinite ends are omitted.
+struct Range {
+  double lo = -kInf, hi = kInf;
+  bool loClosed = true, hiClosed = true;
+
+  bool contains(double x) const {
+    const bool aboveLo = loClosed ? x >= lo : x > lo;
+    const bool belowHi = hiClosed ? x <= hi : x < hi;
+    return aboveLo && belowHi;
+  }
+  std::string text() const {
+    const bool hasLo = lo > -kInf, hasHi = hi < kInf;
+    if (hasLo && hasHi)
+      return fmt::format("in {}{}, {}{}", loClosed ? '[' : '(', lo, hi, hiClosed ? ']' : ')');
+    if (hasLo) return fmt::format("{} {}", loClosed ? ">=" : ">", lo);
+    if (hasHi) return fmt::format("{} {}", hiClosed ? "<=" : "<", hi);
+    return "a finite number";
+  }
+};
+
+Range anyFinite() { return {}; }
+Range positive() { return {0.0, kInf, false, true}; }
+Range nonNegative() { return {0.0, kInf, true, true}; }
+Range closed(double lo, double hi) { return {lo, hi, true, true}; }
+Range leftOpen(double lo, double hi) { return {lo, hi, false, true}; }
+
+double readNumber(const Reporter& rep, const toml::node& node, const std::string& path,
+                  const Range& range) {
+  double x = 0.0;
+  if (const auto* i = node.as_integer()) {
+    x = static_cast<double>(i->get());
+  } else if (const auto* f = node.as_floating_point()) {
+    x = f->get();
+    if (!std::isfinite(x))
+      rep.fail(node.source(), fmt::format("{}: must be a finite number (got {}); "
+                                          "nan and inf are not accepted", path, x));
+  } else {
+    rep.fail(node.source(), fmt::format("{}: expected a number, got {}", path,
+                                        describeType(node.type())));
+  }
+  if (!range.contains(x))
+    rep.fail(node.source(), fmt::format("{}: must be {} (got {})", path, range.text(), x));
+  return x;
+}
+
+std::int64_t readInteger(const Reporter& rep, const toml::node& node, const std::string& path,
+                         std::int64_t lo, std::int64_t hi) {
+  const auto* i = node.as_integer();
+  if (!i) {
+    const std::string hint = node.is_floating_point()
+                                 ? " (write whole numbers without a decimal point or exponent)"
+                                 : "";
+    rep.fail(node.source(), fmt::format("{}: expected an integer, got {}{}", path,
+                                        describeType(node.type()), hint));
+  }
+  const std::int64_t v = i->get();
+  if (v < lo || v > hi)
+    rep.fail(node.source(), fmt::format("{}: must be an integer in [{}, {}] (got {})", path, lo,
+                                        hi, v));
+  return v;
+}
+
+std::string readString(const Reporter& rep, const toml::node& node, const std::string& path) {
+  const auto* s = node.as_string();
+  if (!s)
+    rep.fail(node.source(), fmt::format("{}: expected a string, got {}", path,
+                                        describeType(node.type())));
+  if (s->get().empty())
+    rep.fail(node.source(), fmt::format("{}: must not be empty", path));
+  return s->get();
+}
+
+bool readBool(const Reporter& rep, const toml::node& node, const std::string& path) {
+  const auto* b = node.as_boolean();
+  if (!b)
+    rep.fail(node.source(), fmt::format("{}: expected a boolean (true or false), got {}", path,
+                                        describeType(node.type())));
+  return b->get();
+}
+
+Vec3 readVec3(const Reporter& rep, const toml::node& node, const std::string& path,
+              const Range& component) {
+  const auto* a = node.as_array();
+  if (!a || a->size() != 3)
+    rep.fail(node.source(),
+             fmt::format("{}: expected an array of 3 numbers [x, y, z], got {}", path,
+                         a ? fmt::format("an array of {} elements", a->size())
+                           : std::string(describeType(node.type()))));
+  Vec3 v;
+  for (std::size_t k = 0; k < 3; ++k)
+    v[static_cast<Eigen::Index>(k)] = readNumber(rep, (*a)[k], indexPath(path, k), component);
+  return v;
+}
+
+// ---------------------------------------------------------------------------------------
+// Tables
+
+/// One table of the document with its schema: the keys it may hold.
+class TableReader {
+ public:
+  /// `path`: dotted path of the table ("" for the root); `written`: how the table is
+  /// written in a file, for messages ("[simulation]", "[[material]]").
+  TableReader(const Reporter& rep, const toml::table& table, std::string path,
+              std::vector<std::string> keys, std::string written)
+      : rep_(rep), table_(table), path_(std::move(path)), keys_(std::move(keys)),
+        written_(std::move(written)) {
+    checkKeys();
+  }
+
+  const Reporter& reporter() const { return rep_; }
+  const toml::table& table() const { return table_; }
+  const std::string& path() const { return path_; }
+  std::string path(std::string_view key) const { return joinPath(path_, key); }
+  const toml::node* get(std::string_view key) const { return table_.get(key); }
+  bool has(std::string_view key) const { return get(key) != nullptr; }
+
+  /// The key itself (for errors about the key rather than its value).
+  const toml::source_region& keySource(std::string_view key) const {
+    const auto it = table_.find(key);
+    return it != table_.end() ? it->first.source() : table_.source();
+  }
+
+  [[noreturn]] void missing(std::string_view key, const std::string& extra = "") const {
+    const std::string where = path_.empty() ? std::string("the scene") : path_;
+    rep_.fail(table_.source(), fmt::format("{}: missing required key '{}' in {}{}", where, key,
+                                           written_, extra));
+  }
+  const toml::node& required(std::string_view key) const {
+    const toml::node* n = get(key);
+    if (!n) missing(key);
+    return *n;
+  }
+
+  /// Rejects keys of the schema that this particular table may not use (e.g. a sphere's
+  /// `rounding`); `why` says which variant the table is.
+  void restrictTo(const std::vector<std::string>& allowed, const std::string& why) const {
+    for (const auto& [key, node] : table_) {
+      if (std::find(allowed.begin(), allowed.end(), key.str()) == allowed.end())
+        rep_.fail(key.source(), fmt::format("{}: not used by {}; its keys are: {}",
+                                            path(key.str()), why, join(allowed)));
+    }
+  }
+
+  double number(std::string_view key, double fallback, const Range& range) const {
+    const toml::node* n = get(key);
+    return n ? readNumber(rep_, *n, path(key), range) : fallback;
+  }
+  double requiredNumber(std::string_view key, const Range& range) const {
+    return readNumber(rep_, required(key), path(key), range);
+  }
+  std::int64_t integer(std::string_view key, std::int64_t fallback, std::int64_t lo,
+                       std::int64_t hi) const {
+    const toml::node* n = get(key);
+    return n ? readInteger(rep_, *n, path(key), lo, hi) : fallback;
+  }
+  std::string string(std::string_view key, const std::string& fallback) const {
+    const toml::node* n = get(key);
+    return n ? readString(rep_, *n, path(key)) : fallback;
+  }
+  std::string requiredString(std::string_view key) const {
+    return readString(rep_, required(key), path(key));
+  }
+  bool boolean(std::string_view key, bool fallback) const {
+    const toml::node* n = get(key);
+    return n ? readBool(rep_, *n, path(key)) : fallback;
+  }
+  Vec3 vec3(std::string_view key, const Vec3& fallback, const Range& component) const {
+    const toml::node* n = get(key);
+    return n ? readVec3(rep_, *n, path(key), component) : fallback;
+  }
+
+  /// A sub-table written as [name] (or inline, or with dotted keys); nullptr if absent.
+  const toml::table* subTable(std::string_view key) const {
+    const toml::node* n = get(key);
+    if (!n) return nullptr;
+    if (const auto* t = n->as_table()) return t;
+    const std::string hint =
+        n->is_array_of_tables() ? fmt::format(" (write [{0}], not [[{0}]])", key) : "";
+    rep_.fail(n->source(), fmt::format("{}: expected a table, got {}{}", path(key),
+                                       describeType(n->type()), hint));
+  }
+
+  /// An array of tables written as [[name]]; empty if absent.
+  std::vector<const toml::table*> tableArray(std::string_view key) const {
+    std::vector<const toml::table*> out;
+    const toml::node* n = get(key);
+    if (!n) return out;
+    const auto* a = n->as_array();
+    if (!a) {
+      const std::string hint =
+          n->is_table() ? fmt::format(" (write [[{0}]], not [{0}])", key) : "";
+      rep_.fail(n->source(), fmt::format("{}: expected an array of tables, got {}{}", path(key),
+                                         describeType(n->type()), hint));
+    }
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const auto* t = (*a)[i].as_table();
+      if (!t)
+        rep_.fail((*a)[i].source(), fmt::format("{}: expected a table, got {}",
+                                                indexPath(path(key), i),
+                                                describeType((*a)[i].type())));
+      out.push_back(t);
+    }
+    return out;
+  }
+
+ private:
+  /// Reports the first unknown key in file order, with the closest valid one.
+  void checkKeys() const {
+    const toml::key* first = nullptr;
+    for (const auto& [key, node] : table_) {
+      if (std::find(keys_.begin(), keys_.end(), key.str()) != keys_.end()) continue;
+      if (!first || before(key.source(), first->source())) first = &key;
+    }
+    if (!first) return;
+    rep_.fail(first->source(), fmt::format("{}: unknown key in {}{} (valid keys: {})",
+                                           path(first->str()), written_,
+                                           didYouMean(first->str(), keys_), join(keys_)));
+  }
+
+  const Reporter& rep_;
+  const toml::table& table_;
+  std::string path_;
+  std::vector<std::string> keys_;
+  std::string written_;
+};
+
+// ---------------------------------------------------------------------------------------
+// The scene
+
+const std::vector<std::string> kRootKeys = {"simulation", "settle", "output",   "material",
+                                            "interaction", "shape", "vessel",  "plane",
+                                            "particle",   "insertion"};
+const std::vector<std::string> kShapeTypes = {"sphere", "polyhedron", "cuboid", "tetrahedron"};
+
+constexpr std::int64_t kMaxCount = 10'000'000;
+constexpr std::int64_t kMaxThreads = 4096;
+
+/// Where a name was defined, for duplicate and reference messages.
+struct NamedEntry {
+  std::size_t index = 0;
+  int line = 0;
+};
+
+class SceneParser {
+ public:
+  SceneParser(const Reporter& rep, const toml::table& root, const std::string& source)
+      : rep_(rep), root_(root) {
+    scene_.sourceFile = source;
+  }
+
+  SceneDef parse() {
+    const TableReader top(rep_, root_, "", kRootKeys, "the scene");
+    if (const auto* t = top.subTable("simulation")) readSimulation(*t);
+    if (const auto* t = top.subTable("settle")) readSettle(*t);
+    if (const auto* t = top.subTable("output")) readOutput(*t);
+    const auto materials = top.tableArray("material");
+    for (std::size_t i = 0; i < materials.size(); ++i) readMaterial(*materials[i], i);
+    const auto interactions = top.tableArray("interaction");
+    for (std::size_t i = 0; i < interactions.size(); ++i) readInteraction(*interactions[i], i);
+    const auto shapes = top.tableArray("shape");
+    for (std::size_t i = 0; i < shapes.size(); ++i) readShape(*shapes[i], i);
+    if (const auto* t = top.subTable("vessel")) readVessel(*t);
+    const auto planes = top.tableArray("plane");
+    for (std::size_t i = 0; i < planes.size(); ++i) readPlane(*planes[i], i);
+    const auto particles = top.tableArray("particle");
+    for (std::size_t i = 0; i < particles.size(); ++i) readParticle(*particles[i], i);
+    const auto insertions = top.tableArray("insertion");
+    for (std::size_t i = 0; i < insertions.size(); ++i) readInsertion(*insertions[i], i);
+    checkInteractionCoverage();
+    return scene_;
+  }
+
+ private:
+  void readSimulation(const toml::table& t) {
+    const TableReader r(rep_, t, "simulation",
+                        {"gravity", "time_step", "time_step_fraction", "end_time", "threads",
+                         "skin_fraction", "max_overlap_fraction"},
+                        "[simulation]");
+    scene_.gravity = r.vec3("gravity", scene_.gravity, anyFinite());
+    if (const toml::node* n = r.get("time_step")) {
+      // "auto" reads better in a file than the 0 that SceneDef uses for it.
+      if (const auto* s = n->as_string()) {
+        if (s->get() != "auto")
+          rep_.fail(n->source(), fmt::format("{}: expected a number > 0, 0 or \"auto\" "
+                                             "(got \"{}\")", r.path("time_step"), s->get()));
+        scene_.timeStep = 0.0;
+      } else {
+        scene_.timeStep = readNumber(rep_, *n, r.path("time_step"), nonNegative());
+      }
+    }
+    // Beyond ~0.6 t_c the explicit integration of the contact spring is unstable; half
+    // of t_c is already far too coarse for accurate collisions but lets a user try.
+    scene_.timeStepFraction =
+        r.number("time_step_fraction", scene_.timeStepFraction, leftOpen(0.0, 0.5));
+    scene_.endTime = r.number("end_time", scene_.endTime, positive());
+    scene_.threads = static_cast<int>(r.integer("threads", scene_.threads, 0, kMaxThreads));
+    scene_.skinFraction = r.number("skin_fraction", scene_.skinFraction, closed(0.0, 10.0));
+    scene_.maxOverlapFraction =
+        r.number("max_overlap_fraction", scene_.maxOverlapFraction, leftOpen(0.0, 1.0));
+  }
+
+  void readSettle(const toml::table& t) {
+    const TableReader r(rep_, t, "settle", {"energy_ratio", "speed_ratio", "min_time"},
+                        "[settle]");
+    // The table's presence enables the test; these defaults are a calm packing.
+    scene_.settleEnergyRatio = r.number("energy_ratio", 1e-5, nonNegative());
+    scene_.settleSpeedRatio = r.number("speed_ratio", 0.01, nonNegative());
+    scene_.settleMinTime = r.number("min_time", 0.0, nonNegative());
+  }
+
+  void readOutput(const toml::table& t) {
+    const TableReader r(rep_, t, "output", {"interval", "directory"}, "[output]");
+    scene_.outputInterval = r.number("interval", scene_.outputInterval, nonNegative());
+    scene_.outputDirectory = r.string("directory", scene_.outputDirectory);
+  }
+
+  void readMaterial(const toml::table& t, std::size_t i) {
+    const TableReader r(rep_, t, indexPath("material", i), {"name", "density"}, "[[material]]");
+    MaterialDef m;
+    m.name = r.requiredString("name");
+    addName(materialNames_, m.name, r, "material", scene_.materials.size());
+    m.density = r.requiredNumber("density", positive());
+    scene_.materials.push_back(m);
+  }
+
+  void readInteraction(const toml::table& t, std::size_t i) {
+    const TableReader r(rep_, t, indexPath("interaction", i),
+                        {"materials", "stiffness", "collision_time", "restitution", "friction",
+                         "tangential_stiffness_ratio", "tangential_damping_ratio"},
+                        "[[interaction]]");
+    InteractionDef d;
+    const toml::node& pair = r.required("materials");
+    const auto* a = pair.as_array();
+    if (!a || a->size() != 2)
+      rep_.fail(pair.source(),
+                fmt::format("{}: expected an array of 2 material names, e.g. [\"glass\", "
+                            "\"steel\"] (the same name twice for like materials), got {}",
+                            r.path("materials"),
+                            a ? fmt::format("an array of {} elements", a->size())
+                              : std::string(describeType(pair.type()))));
+    d.materialA = materialRef((*a)[0], indexPath(r.path("materials"), 0));
+    d.materialB = materialRef((*a)[1], indexPath(r.path("materials"), 1));
+
+    const auto key = pairKey(d.materialA, d.materialB);
+    const int line = static_cast<int>(pair.source().begin.line);
+    if (const auto it = interactionLines_.find(key); it != interactionLines_.end())
+      rep_.fail(pair.source(), fmt::format("{}: a second [[interaction]] for '{}' and '{}' "
+                                           "(the first is at line {})",
+                                           r.path("materials"), d.materialA, d.materialB,
+                                           it->second));
+    interactionLines_[key] = line;
+
+    // The normal spring is given directly or through the collision time it produces;
+    // both at once would contradict each other.
+    const bool hasK = r.has("stiffness"), hasTc = r.has("collision_time");
+    if (hasK && hasTc) {
+      const auto& later = before(r.keySource("stiffness"), r.keySource("collision_time"))
+                              ? r.keySource("collision_time")
+                              : r.keySource("stiffness");
+      rep_.fail(later, fmt::format("{}: give either stiffness (N/m) or collision_time (s), "
+                                   "not both", r.path()));
+    }
+    if (!hasK && !hasTc)
+      r.missing("collision_time", " (or 'stiffness'); collision_time in s, stiffness in N/m");
+    if (hasK) {
+      d.stiffness = r.requiredNumber("stiffness", positive());
+    } else {
+      d.stiffness = 0.0;
+      d.collisionTime = r.requiredNumber("collision_time", positive());
+    }
+    d.restitution = r.number("restitution", d.restitution, closed(0.0, 1.0));
+    d.friction = r.number("friction", d.friction, nonNegative());
+    d.tangentialStiffnessRatio =
+        r.number("tangential_stiffness_ratio", d.tangentialStiffnessRatio, leftOpen(0.0, 1.0));
+    d.tangentialDampingRatio =
+        r.number("tangential_damping_ratio", d.tangentialDampingRatio, closed(0.0, 1.0));
+    scene_.interactions.push_back(d);
+  }
+
+  void readShape(const toml::table& t, std::size_t i) {
+    const TableReader r(rep_, t, indexPath("shape", i),
+                        {"name", "type", "radius", "edges", "edge", "vertices", "rounding"},
+                        "[[shape]]");
+    ShapeDef s;
+    s.line = static_cast<int>(t.source().begin.line);
+    s.name = r.requiredString("name");
+    addName(shapeNames_, s.name, r, "shape", scene_.shapes.size());
+
+    const toml::node& typeNode = r.required("type");
+    const std::string type = readString(rep_, typeNode, r.path("type"));
+    const std::string why = fmt::format("a shape of type '{}'", type);
+    double bound = 0.0;
+    if (type == "sphere") {
+      r.restrictTo({"name", "type", "radius"}, why);
+      s.type = ShapeType::Sphere;
+      s.radius = r.requiredNumber("radius", positive());
+      bound = s.radius;
+    } else if (type == "cuboid") {
+      r.restrictTo({"name", "type", "edges", "rounding"}, why);
+      s.type = ShapeType::Cuboid;
+      s.edges = readVec3(rep_, r.required("edges"), r.path("edges"), positive());
+      bound = 0.5 * s.edges.norm();
+      // A box's inradius is half its shortest edge.
+      s.rounding = readRounding(r, 0.5 * s.edges.minCoeff());
+    } else if (type == "tetrahedron") {
+      r.restrictTo({"name", "type", "edge", "rounding"}, why);
+      s.type = ShapeType::Tetrahedron;
+      s.edge = r.requiredNumber("edge", positive());
+      bound = s.edge * std::sqrt(6.0) / 4.0;  // circumradius
+      s.rounding = readRounding(r, s.edge / (2.0 * std::sqrt(6.0)));  // inradius
+    } else if (type == "polyhedron") {
+      r.restrictTo({"name", "type", "vertices", "rounding"}, why);
+      s.type = ShapeType::Polyhedron;
+      s.vertices = readVertices(r);
+      Vec3 mean = Vec3::Zero();
+      for (const Vec3& v : s.vertices) mean += v;
+      mean /= static_cast<double>(s.vertices.size());
+      for (const Vec3& v : s.vertices) bound = std::max(bound, (v - mean).norm());
+      // The inradius needs the hull; the geometry layer checks the rounding against it.
+      s.rounding = readRounding(r, kInf);
+    } else {
+      rep_.fail(typeNode.source(), fmt::format("{}: unknown shape type '{}'{} (valid types: {})",
+                                               r.path("type"), type, didYouMean(type, kShapeTypes),
+                                               join(kShapeTypes)));
+    }
+    boundingRadiusGuess_.push_back(bound);
+    scene_.shapes.push_back(s);
+  }
+
+  /// Optional rounding radius (m); the geometry layer refuses more than a quarter of the
+  /// inradius, so it is checked here already when the inradius is known.
+  double readRounding(const TableReader& r, double inradius) const {
+    const toml::node* n = r.get("rounding");
+    if (!n) return -1.0;  // default fraction of the size
+    const Range range = std::isfinite(inradius) ? closed(0.0, 0.25 * inradius) : nonNegative();
+    const double rounding = readNumber(rep_, *n, r.path("rounding"), range);
+    return rounding;
+  }
+
+  std::vector<Vec3> readVertices(const TableReader& r) const {
+    const toml::node& node = r.required("vertices");
+    const std::string path = r.path("vertices");
+    const auto* a = node.as_array();
+    if (!a || a->size() < 4)
+      rep_.fail(node.source(),
+                fmt::format("{}: expected an array of at least 4 points [[x, y, z], ...], got {}",
+                            path, a ? fmt::format("{} points", a->size())
+                                    : std::string(describeType(node.type()))));
+    std::vector<Vec3> points;
+    for (std::size_t k = 0; k < a->size(); ++k)
+      points.push_back(readVec3(rep_, (*a)[k], indexPath(path, k), anyFinite()));
+
+    // A hull needs volume. Grow a tetrahedron greedily: farthest point from the first,
+    // from the line of the two, from the plane of the three. If the last distance is
+    // negligible against the extent, the points are (nearly) coplanar.
+    const Vec3 p0 = points[0];
+    auto farthest = [&](auto&& distance) {
+      std::size_t best = 0;
+      double dBest = -1.0;
+      for (std::size_t k = 0; k < points.size(); ++k) {
+        const double dk = distance(points[k]);
+        if (dk > dBest) {
+          dBest = dk;
+          best = k;
+        }
+      }
+      return std::make_pair(best, dBest);
+    };
+    const auto [i1, extent] = farthest([&](const Vec3& p) { return (p - p0).norm(); });
+    const double tol = 1e-9 * extent;
+    if (extent <= 0.0)
+      rep_.fail(node.source(), fmt::format("{}: all points coincide", path));
+    const Vec3 u = (points[i1] - p0) / extent;
+    const auto [i2, dLine] =
+        farthest([&](const Vec3& p) { return (p - p0 - (p - p0).dot(u) * u).norm(); });
+    if (dLine <= tol)
+      rep_.fail(node.source(), fmt::format("{}: the points are collinear; a polyhedron needs "
+                                           "4 points that are not in one plane", path));
+    const Vec3 n = u.cross(points[i2] - p0).normalized();
+    const auto [i3, dPlane] = farthest([&](const Vec3& p) { return std::abs((p - p0).dot(n)); });
+    (void)i3;
+    if (dPlane <= tol)
+      rep_.fail(node.source(), fmt::format("{}: the points are coplanar; a polyhedron needs "
+                                           "4 points that are not in one plane", path));
+    return points;
+  }
+
+  void readVessel(const toml::table& t) {
+    const TableReader r(rep_, t, "vessel", {"type", "radius", "height", "material"}, "[vessel]");
+    if (const toml::node* n = r.get("type")) {
+      const std::string type = readString(rep_, *n, r.path("type"));
+      if (type != "cylinder")
+        rep_.fail(n->source(), fmt::format("{}: unknown vessel type '{}' (valid types: "
+                                           "cylinder)", r.path("type"), type));
+    }
+    scene_.vessel.present = true;
+    scene_.vessel.radius = r.requiredNumber("radius", positive());
+    scene_.vessel.height = r.requiredNumber("height", positive());
+    scene_.vessel.material = materialRef(r.required("material"), r.path("material"));
+  }
+
+  void readPlane(const toml::table& t, std::size_t i) {
+    const TableReader r(rep_, t, indexPath("plane", i), {"normal", "point", "material"},
+                        "[[plane]]");
+    PlaneDef p;
+    const toml::node& nn = r.required("normal");
+    const Vec3 normal = readVec3(rep_, nn, r.path("normal"), anyFinite());
+    if (!(normal.norm() > 0.0))
+      rep_.fail(nn.source(), fmt::format("{}: must not be the zero vector; it points from the "
+                                         "wall into the free space", r.path("normal")));
+    p.normal = normal.normalized();
+    p.point = r.vec3("point", p.point, anyFinite());
+    p.material = materialRef(r.required("material"), r.path("material"));
+    scene_.planes.push_back(p);
+  }
+
+  /// One particle placed by hand (towers, impacts).
+  void readParticle(const toml::table& t, std::size_t i) {
+    const TableReader r(rep_, t, indexPath("particle", i),
+                        {"shape", "material", "position", "orientation", "velocity",
+                         "angular_velocity"},
+                        "[[particle]]");
+    ParticleDef d;
+    d.shape = shapeRef(r.required("shape"), r.path("shape"));
+    const toml::node& materialNode = r.required("material");
+    d.material = materialRef(materialNode, r.path("material"));
+    const toml::node& positionNode = r.required("position");
+    d.position = readVec3(rep_, positionNode, r.path("position"), anyFinite());
+    if (const toml::node* n = r.get("orientation"))
+      d.orientation = readOrientation(*n, r.path("orientation"));
+    d.velocity = r.vec3("velocity", d.velocity, anyFinite());
+    d.angularVelocity = r.vec3("angular_velocity", d.angularVelocity, anyFinite());
+
+    // Only the centre is checked against the walls: a particle may rest on a wall, and
+    // whether its body touches one depends on its orientation.
+    if (scene_.vessel.present &&
+        (std::hypot(d.position.x(), d.position.y()) >= scene_.vessel.radius ||
+         d.position.z() <= 0.0))
+      rep_.fail(positionNode.source(),
+                fmt::format("{}: the centre lies outside the vessel (radius {} m, bottom at "
+                            "z = 0)", r.path("position"), scene_.vessel.radius));
+    for (std::size_t k = 0; k < scene_.planes.size(); ++k) {
+      const PlaneDef& p = scene_.planes[k];
+      if (p.normal.dot(d.position - p.point) <= 0.0)
+        rep_.fail(positionNode.source(),
+                  fmt::format("{}: the centre lies behind plane[{}]", r.path("position"), k));
+    }
+    particleMaterials_.insert(d.material);
+    materialUse_.emplace(d.material, MaterialUse{&materialNode, r.path("material")});
+    scene_.particles.push_back(d);
+  }
+
+  /// A unit quaternion [w, x, y, z] (normalised on reading), or { axis, angle_deg }.
+  Quat readOrientation(const toml::node& node, const std::string& path) const {
+    if (const auto* t = node.as_table()) {
+      const TableReader r(rep_, *t, path, {"axis", "angle_deg"}, "an orientation");
+      const toml::node& axisNode = r.required("axis");
+      const Vec3 axis = readVec3(rep_, axisNode, r.path("axis"), anyFinite());
+      if (!(axis.norm() > 0.0))
+        rep_.fail(axisNode.source(), fmt::format("{}: must not be the zero vector", r.path("axis")));
+      const double degrees = r.requiredNumber("angle_deg", anyFinite());
+      return Quat(Eigen::AngleAxisd(degrees * kPi / 180.0, axis.normalized()));
+    }
+    const auto* a = node.as_array();
+    if (!a || a->size() != 4)
+      rep_.fail(node.source(),
+                fmt::format("{}: expected a quaternion [w, x, y, z] or {{ axis = [x, y, z], "
+                            "angle_deg = ... }}, got {}",
+                            path, a ? fmt::format("an array of {} elements", a->size())
+                                    : std::string(describeType(node.type()))));
+    double q[4];
+    for (std::size_t k = 0; k < 4; ++k) q[k] = readNumber(rep_, (*a)[k], indexPath(path, k), anyFinite());
+    const Quat quat(q[0], q[1], q[2], q[3]);
+    if (!(quat.norm() > 0.0))
+      rep_.fail(node.source(), fmt::format("{}: must not be zero", path));
+    return quat.normalized();
+  }
+
+  void readInsertion(const toml::table& t, std::size_t i) {
+    const TableReader r(rep_, t, indexPath("insertion", i),
+                        {"count", "shapes", "material", "region", "velocity", "seed",
+                         "random_orientation"},
+                        "[[insertion]]");
+    InsertionDef d;
+    const toml::node& countNode = r.required("count");
+    d.count = static_cast<int>(readInteger(rep_, countNode, r.path("count"), 0, kMaxCount));
+    d.shapes = readShapeFractions(r);
+    const toml::node& materialNode = r.required("material");
+    d.material = materialRef(materialNode, r.path("material"));
+
+    const toml::node& regionNode = r.required("region");
+    const auto* regionTable = regionNode.as_table();
+    if (!regionTable)
+      rep_.fail(regionNode.source(),
+                fmt::format("{}: expected a table {{ radius = ..., z_min = ..., z_max = ... }}, "
+                            "got {}", r.path("region"), describeType(regionNode.type())));
+    const TableReader region(rep_, *regionTable, r.path("region"),
+                             {"radius", "z_min", "z_max"}, "an insertion region");
+    d.regionRadius = region.requiredNumber("radius", positive());
+    d.regionZMin = region.requiredNumber("z_min", anyFinite());
+    const toml::node& zMaxNode = region.required("z_max");
+    d.regionZMax = readNumber(rep_, zMaxNode, region.path("z_max"),
+                              {d.regionZMin, kInf, false, true});
+    checkRegion(r, region, d);
+
+    d.velocity = r.vec3("velocity", d.velocity, anyFinite());
+    d.seed = static_cast<std::uint64_t>(
+        r.integer("seed", static_cast<std::int64_t>(d.seed), 0,
+                  std::numeric_limits<std::int64_t>::max()));
+    d.randomOrientation = r.boolean("random_orientation", d.randomOrientation);
+
+    if (d.count > 0) {
+      particleMaterials_.insert(d.material);
+      materialUse_.emplace(d.material, MaterialUse{&materialNode, r.path("material")});
+    }
+    scene_.insertions.push_back(d);
+  }
+
+  /// `shapes = { ball = 0.5, cube = 0.5 }` (number fractions, normalised), or a single name.
+  std::vector<ShapeFraction> readShapeFractions(const TableReader& r) {
+    const toml::node& node = r.required("shapes");
+    const std::string path = r.path("shapes");
+    std::vector<ShapeFraction> out;
+    if (node.is_string()) {
+      out.push_back({shapeRef(node, path), 1.0});
+      return out;
+    }
+    const auto* t = node.as_table();
+    if (!t)
+      rep_.fail(node.source(), fmt::format("{}: expected a table of number fractions, e.g. "
+                                           "{{ ball = 0.5, cube = 0.5 }}, or one shape name, "
+                                           "got {}", path, describeType(node.type())));
+    // toml++ keeps keys sorted; file order is what a reader of the scene expects.
+    std::vector<std::pair<const toml::key*, const toml::node*>> entries;
+    for (const auto& [key, value] : *t) entries.emplace_back(&key, &value);
+    std::sort(entries.begin(), entries.end(),
+              [](const auto& a, const auto& b) { return before(a.first->source(), b.first->source()); });
+    double sum = 0.0;
+    for (const auto& [key, value] : entries) {
+      const std::string name(key->str());
+      if (shapeNames_.find(name) == shapeNames_.end())
+        rep_.fail(key->source(), unknownName("shape", joinPath(path, name), name, shapeNames_));
+      const double f = readNumber(rep_, *value, joinPath(path, name), nonNegative());
+      sum += f;
+      if (f > 0.0) out.push_back({name, f});
+    }
+    if (!(sum > 0.0))
+      rep_.fail(node.source(), fmt::format("{}: the fractions must sum to more than 0", path));
+    for (ShapeFraction& f : out) f.fraction /= sum;
+    return out;
+  }
+
+  /// Largest bounding radius among the shapes an insertion uses (a guess for polyhedra).
+  double largestBound(const InsertionDef& d) const {
+    double r = 0.0;
+    for (const ShapeFraction& f : d.shapes)
+      r = std::max(r, boundingRadiusGuess_[shapeNames_.at(f.shape).index]);
+    return r;
+  }
+
+  /// The insertion places whole bounding spheres inside the region. So the region must
+  /// hold the largest shape, lie inside the vessel and in front of every plane, and have
+  /// room for the count; each failure here would otherwise surface later without a line.
+  void checkRegion(const TableReader& r, const TableReader& region, const InsertionDef& d) const {
+    const double rb = largestBound(d);
+    if (d.regionRadius < rb)
+      rep_.fail(region.get("radius")->source(),
+                fmt::format("{}: {} m is less than the bounding radius {:.4g} m of the largest "
+                            "shape, which must fit inside the region",
+                            region.path("radius"), d.regionRadius, rb));
+    if (d.regionZMax - d.regionZMin < 2.0 * rb)
+      rep_.fail(region.get("z_max")->source(),
+                fmt::format("{}: the region is {:.4g} m tall, but the largest shape needs "
+                            "{:.4g} m (twice its bounding radius)",
+                            region.path("z_max"), d.regionZMax - d.regionZMin, 2.0 * rb));
+    if (scene_.vessel.present) {
+      if (d.regionRadius > scene_.vessel.radius)
+        rep_.fail(region.get("radius")->source(),
+                  fmt::format("{}: must be <= the vessel radius {} m (got {})",
+                              region.path("radius"), scene_.vessel.radius, d.regionRadius));
+      if (d.regionZMin < 0.0)
+        rep_.fail(region.get("z_min")->source(),
+                  fmt::format("{}: must be >= 0, the vessel bottom (got {})",
+                              region.path("z_min"), d.regionZMin));
+    }
+    for (std::size_t k = 0; k < scene_.planes.size(); ++k) {
+      const PlaneDef& p = scene_.planes[k];
+      // Lowest value of n . x over the region cylinder, measured from the plane.
+      const double radial = std::hypot(p.normal.x(), p.normal.y()) * d.regionRadius;
+      const double axial = std::min(p.normal.z() * d.regionZMin, p.normal.z() * d.regionZMax);
+      const double gap = axial - radial - p.normal.dot(p.point);
+      if (gap < 0.0)
+        rep_.fail(region.table().source(),
+                  fmt::format("{}: part of the region lies behind plane[{}] (by {:.4g} m); "
+                              "move the region or the plane",
+                              region.path(), k, -gap));
+    }
+    // Random sequential placement of spheres jams near 38 % of the volume and, with a
+    // bounded number of attempts, gives up well before; beyond 40 % it cannot succeed.
+    double sphereVolume = 0.0;
+    for (const ShapeFraction& f : d.shapes) {
+      const double rk = boundingRadiusGuess_[shapeNames_.at(f.shape).index];
+      sphereVolume += f.fraction * 4.0 / 3.0 * kPi * rk * rk * rk;
+    }
+    const double regionVolume =
+        kPi * d.regionRadius * d.regionRadius * (d.regionZMax - d.regionZMin);
+    const double fill = d.count * sphereVolume / regionVolume;
+    if (fill > 0.4)
+      rep_.fail(r.get("count")->source(),
+                fmt::format("{}: {} particles would fill {:.0f} % of the region with their "
+                            "bounding spheres, but random placement without overlaps rarely "
+                            "exceeds 30 %; make the region larger or the count smaller",
+                            r.path("count"), d.count, 100.0 * fill));
+  }
+
+  /// Every material pair that can meet needs a contact law: particle-particle among the
+  /// materials of all particles, and particle-wall for each wall's material. A silent
+  /// default law would hide a forgotten table, so a missing one is an error.
+  void checkInteractionCoverage() const {
+    struct Need {
+      std::string a, b;
+      std::string what;
+    };
+    for (const auto& [material, use] : materialUse_) {
+      std::vector<Need> needs;
+      for (const std::string& other : particleMaterials_)
+        needs.push_back({material, other, "particle-particle contact"});
+      if (scene_.vessel.present)
+        needs.push_back({material, scene_.vessel.material, "particle-vessel contact"});
+      for (std::size_t k = 0; k < scene_.planes.size(); ++k)
+        needs.push_back({material, scene_.planes[k].material,
+                         fmt::format("particle contact with plane[{}]", k)});
+      for (const Need& n : needs) {
+        if (interactionLines_.count(pairKey(n.a, n.b))) continue;
+        rep_.fail(use.node->source(),
+                  fmt::format("{}: no [[interaction]] for materials '{}' and '{}' ({}); add "
+                              "one with materials = [\"{}\", \"{}\"]",
+                              use.path, n.a, n.b, n.what, n.a, n.b));
+      }
+    }
+  }
+
+  void addName(std::map<std::string, NamedEntry>& names, const std::string& name,
+               const TableReader& r, const char* kind, std::size_t index) const {
+    const toml::node* n = r.get("name");
+    const auto [it, inserted] =
+        names.emplace(name, NamedEntry{index, static_cast<int>(n->source().begin.line)});
+    if (!inserted)
+      rep_.fail(n->source(), fmt::format("{}: duplicate {} name '{}' (first defined at line {})",
+                                         r.path("name"), kind, name, it->second.line));
+  }
+
+  std::string unknownName(const char* kind, const std::string& path, const std::string& name,
+                          const std::map<std::string, NamedEntry>& names) const {
+    std::vector<std::string> defined;
+    for (const auto& [n, entry] : names) defined.push_back(n);
+    return fmt::format("{}: {} '{}' is not defined{} (defined {}s: {})", path, kind, name,
+                       didYouMean(name, defined), kind, join(defined));
+  }
+
+  std::string materialRef(const toml::node& node, const std::string& path) const {
+    const std::string name = readString(rep_, node, path);
+    if (materialNames_.find(name) == materialNames_.end())
+      rep_.fail(node.source(), unknownName("material", path, name, materialNames_));
+    return name;
+  }
+
+  std::string shapeRef(const toml::node& node, const std::string& path) const {
+    const std::string name = readString(rep_, node, path);
+    if (shapeNames_.find(name) == shapeNames_.end())
+      rep_.fail(node.source(), unknownName("shape", path, name, shapeNames_));
+    return name;
+  }
+
+  static std::pair<std::string, std::string> pairKey(const std::string& a, const std::string& b) {
+    return a < b ? std::make_pair(a, b) : std::make_pair(b, a);
+  }
+
+  const Reporter& rep_;
+  const toml::table& root_;
+  SceneDef scene_;
+  std::map<std::string, NamedEntry> materialNames_;
+  std::map<std::string, NamedEntry> shapeNames_;
+  std::vector<double> boundingRadiusGuess_;  ///< per shape (m)
+  std::map<std::pair<std::string, std::string>, int> interactionLines_;
+  std::set<std::string> particleMaterials_;
+  /// First `material` value of an insertion that uses each particle material.
+  struct MaterialUse {
+    const toml::node* node = nullptr;
+    std::string path;
+  };
+  std::map<std::string, MaterialUse> materialUse_;
+};
+
+}  // namespace
+
+SceneDef parseScene(const std::string& text, const std::string& sourceName) {
+  const Reporter rep(sourceName);
+  toml::table root;
+  try {
+    root = toml::parse(std::string_view(text), std::string_view(sourceName));
+  } catch (const toml::parse_error& e) {
+    rep.fail(e.source(), fmt::format("TOML syntax error: {}", e.description()));
+  }
+  return SceneParser(rep, root, sourceName).parse();
+}
+
+SceneDef loadScene(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path, 0, 0, "is a directory, not a scene file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, 0, "cannot open the scene file for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path, 0, 0, "error while reading the scene file");
+  return parseScene(text.str(), path);
+}
+
+}  // namespace cdem::io

@@ -1,0 +1,47 @@
+#pragma once
+// The files of a ParaView time series, one function each. VtkSeriesWriter puts them
+// together for a running World; they take plain state so that they can also be used
+// (and tested) without one. Every .vtp is binary and zlib-compressed, and is written to a
+// temporary name and renamed, so a reader never sees half a file.
+#include <string>
+#include <vector>
+
+#include "cdem/common.h"
+#include "cdem/contact/contact.h"
+#include "cdem/dynamics/particles.h"
+#include "cdem/geometry/shape.h"
+#include "cdem/world/scene_def.h"
+
+namespace cdem::io {
+
+/// Particle surfaces in world coordinates: each shape's `surface` (principal frame) turned
+/// by the particle's orientation and moved to its position (m). One triangle per cell, with
+/// cell fields id, shape, velocity (m/s), angular_velocity (rad/s, world frame) and
+/// coordination. `coordination` holds one count per particle, or is empty for zeros.
+/// `time` (s) is stored as the field TimeValue. Throws cdem::Error if writing fails.
+void writeParticlesVtp(const std::string& path, const Particles& particles,
+                       const std::vector<geometry::Shape>& shapes,
+                       const std::vector<int>& coordination, double time);
+
+/// Touching contacts as line cells: between the two centres, or for a wall (b >= kWallBase)
+/// from the particle centre to the contact point. Cell fields: force (N, on B),
+/// normal_force (N, force . normal, > 0 when pushing apart) and overlap (m).
+void writeContactsVtp(const std::string& path, const Particles& particles,
+                      const std::vector<ContactRecord>& contacts, double time);
+
+/// The scene's walls: the vessel as its open side (z from 0 to its height) and bottom disc,
+/// each plane as a square patch centred on its point, large enough to hold the vessel,
+/// the insertion regions and `particles`. Cell field: material (index in scene.materials).
+void writeWallsVtp(const std::string& path, const SceneDef& scene, const Particles& particles);
+
+/// One DataSet line of a .pvd collection.
+struct PvdEntry {
+  double time = 0.0;  ///< s
+  int part = 0;
+  std::string file;   ///< relative to the .pvd's folder
+};
+
+/// The text of a .pvd collection listing `entries` in order.
+std::string pvdText(const std::vector<PvdEntry>& entries);
+
+}  // namespace cdem::io

@@ -1,0 +1,75 @@
+// VtkSeriesWriter: the files of one frame, then the .pvd that lists all frames so far.
+#include "cdem/io/vtk_output.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <system_error>
+
+#include "cdem/io/vtk_frames.h"
+
+namespace cdem::io {
+namespace {
+
+constexpr const char* kWallsFile = "walls.vtp";
+
+// ParaView's convention for multi-part collections: the same part number at every
+// timestep is one object whose file changes over time.
+constexpr int kParticlesPart = 0;
+constexpr int kContactsPart = 1;
+constexpr int kWallsPart = 2;
+
+}  // namespace
+
+VtkSeriesWriter::VtkSeriesWriter(const std::string& directory, const std::string& name)
+    : directory_(directory), name_(name) {
+  if (name_.empty() || name_.find('/') != std::string::npos)
+    throw Error(fmt::format("invalid series name '{}': it must be a plain file name", name_));
+  if (!directory_.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(directory_, ec);
+    if (ec)
+      throw Error(fmt::format("cannot create the output directory '{}': {}", directory_,
+                              ec.message()));
+  }
+  pvdPath_ = (std::filesystem::path(directory_) / (name_ + ".pvd")).string();
+}
+
+void VtkSeriesWriter::writeFrame(const World& world) {
+  if (!wallsWritten_) writeWalls(world);
+  const auto inDir = [&](const std::string& file) {
+    return (std::filesystem::path(directory_) / file).string();
+  };
+  const double t = world.time();
+  const std::string particlesFile = fmt::format("particles_{:06d}.vtp", frame_);
+  const std::string contactsFile = fmt::format("contacts_{:06d}.vtp", frame_);
+  writeParticlesVtp(inDir(particlesFile), world.particles(), world.shapes(),
+                    world.coordinationNumbers(), t);
+  writeContactsVtp(inDir(contactsFile), world.particles(), world.contacts(), t);
+  particleFrames_.emplace_back(t, particlesFile);
+  contactFrames_.emplace_back(t, contactsFile);
+  ++frame_;
+  // Last, so that the .pvd only ever names files that are complete.
+  writePvd();
+}
+
+void VtkSeriesWriter::writeWalls(const World& world) {
+  // The walls do not move: one file serves every frame.
+  writeWallsVtp((std::filesystem::path(directory_) / kWallsFile).string(), world.scene(),
+                world.particles());
+  wallsWritten_ = true;
+}
+
+void VtkSeriesWriter::writePvd() {
+  std::vector<PvdEntry> entries;
+  entries.reserve(3 * particleFrames_.size());
+  for (std::size_t k = 0; k < particleFrames_.size(); ++k) {
+    const double t = particleFrames_[k].first;
+    entries.push_back({t, kParticlesPart, particleFrames_[k].second});
+    entries.push_back({t, kContactsPart, contactFrames_[k].second});
+    entries.push_back({t, kWallsPart, kWallsFile});
+  }
+  writeFileAtomic(pvdPath_, pvdText(entries));
+}
+
+}  // namespace cdem::io

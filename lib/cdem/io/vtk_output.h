@@ -1,0 +1,41 @@
+#pragma once
+// ParaView output: a .pvd time series of binary, zlib-compressed .vtp frames.
+#include <string>
+#include <vector>
+
+#include "cdem/world/world.h"
+
+namespace cdem::io {
+
+/// Writes, in `directory`:
+///   walls.vtp                 the vessel and plane walls (once)
+///   particles_NNNNNN.vtp      particle surfaces in world coordinates, with cell fields
+///                             id, shape, velocity, angular_velocity, coordination
+///   contacts_NNNNNN.vtp       touching contacts as lines between the two centres, with
+///                             force, normal_force, overlap (walls: to the contact point)
+///   <name>.pvd                the series, rewritten after each frame
+/// Every file is written to a temporary name and renamed, so a kill leaves every finished
+/// frame readable and the .pvd valid.
+class VtkSeriesWriter {
+ public:
+  VtkSeriesWriter(const std::string& directory, const std::string& name = "series");
+  void writeFrame(const World& world);
+  int framesWritten() const { return frame_; }
+  const std::string& pvdPath() const { return pvdPath_; }
+
+ private:
+  void writeWalls(const World& world);
+  void writePvd();
+  std::string directory_;
+  std::string name_;
+  std::string pvdPath_;
+  int frame_ = 0;
+  bool wallsWritten_ = false;
+  std::vector<std::pair<double, std::string>> particleFrames_;
+  std::vector<std::pair<double, std::string>> contactFrames_;
+};
+
+/// Writes `text` to `path` atomically (temporary file in the same folder, then rename).
+void writeFileAtomic(const std::string& path, const std::string& text);
+
+}  // namespace cdem::io

@@ -1,0 +1,126 @@
+#pragma once
+// What a scene asks for, as plain data with SI units and defaults. The io layer fills it
+// from a TOML file; tests and benchmarks may fill it directly.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cdem/common.h"
+
+namespace cdem {
+
+struct MaterialDef {
+  std::string name;
+  double density = 2500.0;  ///< kg/m^3, > 0
+};
+
+/// Contact law between two materials (the same law serves walls).
+struct InteractionDef {
+  std::string materialA, materialB;
+  /// Normal spring k_n (N/m). If 0, set from collisionTime.
+  double stiffness = 0.0;
+  /// Collision time t_c (s) of a binary collision between two of the lightest particles
+  /// of the scene; used when stiffness is 0.
+  double collisionTime = 1e-4;
+  double restitution = 0.5;               ///< normal coefficient of restitution e in [0, 1]
+  double friction = 0.5;                  ///< Coulomb coefficient mu >= 0
+  double tangentialStiffnessRatio = 2.0 / 7.0;  ///< k_t / k_n
+  /// Tangential damping gamma_t as a fraction of the normal damping coefficient gamma_n,
+  /// so that sticking contacts do not ring; 0 gives an undamped tangential spring.
+  double tangentialDampingRatio = 1.0;
+};
+
+enum class ShapeType { Sphere, Polyhedron, Cuboid, Tetrahedron };
+
+struct ShapeDef {
+  std::string name;
+  ShapeType type = ShapeType::Sphere;
+  double radius = 0.0;                 ///< sphere (m)
+  Vec3 edges = Vec3::Zero();           ///< cuboid edges (m)
+  double edge = 0.0;                   ///< regular tetrahedron edge (m)
+  std::vector<Vec3> vertices;          ///< polyhedron vertices (m)
+  double rounding = -1.0;              ///< rounding radius (m); < 0: default fraction
+  int line = 0;                        ///< where it was defined (for messages)
+};
+
+/// A cylindrical vessel: axis along z, flat bottom at z = 0, open top.
+struct VesselDef {
+  bool present = false;
+  double radius = 0.05;  ///< inner radius (m)
+  double height = 0.2;   ///< m (for the drawing and the domain check)
+  std::string material;
+};
+
+/// An infinite plane wall: points x with normal . x >= offset are outside the wall.
+struct PlaneDef {
+  Vec3 normal = Vec3(0, 0, 1);  ///< unit, pointing into the free space
+  Vec3 point = Vec3::Zero();    ///< a point on the plane (m)
+  std::string material;
+};
+
+/// Number fraction of one shape in an insertion.
+struct ShapeFraction {
+  std::string shape;
+  double fraction = 1.0;
+};
+
+struct InsertionDef {
+  int count = 0;
+  std::vector<ShapeFraction> shapes;
+  std::string material;
+  /// Cylindrical region: axis z through the origin (m).
+  double regionRadius = 0.0;
+  double regionZMin = 0.0;
+  double regionZMax = 0.0;
+  Vec3 velocity = Vec3::Zero();  ///< initial velocity (m/s)
+  std::uint64_t seed = 1;
+  /// Random orientations, uniform on SO(3).
+  bool randomOrientation = true;
+};
+
+/// One particle placed by hand (towers, impacts, restarts).
+struct ParticleDef {
+  std::string shape;
+  std::string material;
+  Vec3 position = Vec3::Zero();             ///< centre of mass (m)
+  Quat orientation = Quat::Identity();      ///< principal frame -> world
+  Vec3 velocity = Vec3::Zero();             ///< m/s
+  Vec3 angularVelocity = Vec3::Zero();      ///< world frame (rad/s)
+};
+
+struct SceneDef {
+  std::string sourceFile;  ///< for messages
+  Vec3 gravity = Vec3(0, 0, -9.81);  ///< m/s^2
+
+  std::vector<MaterialDef> materials;
+  std::vector<InteractionDef> interactions;
+  std::vector<ShapeDef> shapes;
+  VesselDef vessel;
+  std::vector<PlaneDef> planes;
+  std::vector<InsertionDef> insertions;
+  std::vector<ParticleDef> particles;  ///< placed before the insertions
+
+  /// Time step (s); 0 = automatic: timeStepFraction * smallest collision time.
+  double timeStep = 0.0;
+  double timeStepFraction = 0.02;  ///< of t_c, for the automatic step
+
+  /// End conditions: the run stops at endTime, or earlier once settled (if enabled).
+  double endTime = 1.0;  ///< s
+  /// Settled when the total kinetic energy is below settleEnergyRatio * sum(m g d)
+  /// and no particle moves faster than settleSpeedRatio * sqrt(g d); 0 disables.
+  double settleEnergyRatio = 0.0;
+  double settleSpeedRatio = 0.0;
+  double settleMinTime = 0.0;  ///< s, do not test before this time
+
+  /// Skin added to the tight bounding boxes in the broad phase, in units of the
+  /// smallest equivalent diameter.
+  double skinFraction = 0.1;
+  /// Stop when an overlap exceeds this fraction of the smaller particle's size.
+  double maxOverlapFraction = 0.05;
+
+  double outputInterval = 0.05;  ///< s between frames; 0: first and last only
+  std::string outputDirectory = "out";
+  int threads = 0;  ///< 0: OpenMP default
+};
+
+}  // namespace cdem

@@ -1,0 +1,569 @@
+#include "cdem/world/world.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "cdem/collision/broad_phase.h"
+#include "cdem/collision/narrow_phase.h"
+#include "cdem/collision/walls.h"
+#include "cdem/contact/force_law.h"
+#include "cdem/dynamics/integrator.h"
+#include "cdem/world/insertion.h"
+
+namespace cdem {
+
+namespace {
+
+// Below this many items a parallel loop costs more in thread wake-ups than it saves.
+constexpr std::int64_t kParallelMin = 256;
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+
+geometry::Shape buildShape(const ShapeDef& d, const std::string& file) {
+  try {
+    switch (d.type) {
+      case ShapeType::Sphere: return geometry::makeSphere(d.name, d.radius);
+      case ShapeType::Cuboid: return geometry::makeCuboid(d.name, d.edges, d.rounding);
+      case ShapeType::Tetrahedron: return geometry::makeRegularTetrahedron(d.name, d.edge, d.rounding);
+      case ShapeType::Polyhedron: return geometry::makePolyhedron(d.name, d.vertices, d.rounding);
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    throw InputError(file, d.line, 0, "shape '" + d.name + "': " + e.what());
+  }
+  throw Error("unknown shape type");
+}
+
+}  // namespace
+
+class WorldImpl {
+ public:
+  using Pose = collision::Pose;
+  explicit WorldImpl(const SceneDef& scene);
+  void step();
+  void computeForces();
+
+  // The stages of one step, in order.
+  void stageKickDrift();
+  void stageBroadPhase();
+  void stageNarrowPhase();
+  void stageForces();
+  void stageWalls();
+  void stageKick();
+  void checkState() const;
+
+  Pose poseOf(ParticleId i) const {
+    return collision::Pose{&shapes[static_cast<std::size_t>(particles.shape[i])],
+                           particles.position[i], particles.orientation[i]};
+  }
+  collision::Aabb tightBox(ParticleId i) const;
+  Vec3 contactVelocity(ParticleId i, const Vec3& point) const {
+    return particles.velocity[i] + particles.omegaWorld(i).cross(point - particles.position[i]);
+  }
+  const ContactLaw& law(MaterialId a, MaterialId b) const {
+    return laws[static_cast<std::size_t>(a) * materialCount + static_cast<std::size_t>(b)];
+  }
+  int threadCount() const { return threads > 0 ? threads : omp_get_max_threads(); }
+  double size(ParticleId i) const { return shapes[particles.shape[i]].equivalentDiameter; }
+
+  SceneDef scene;
+  std::vector<geometry::Shape> shapes;
+  std::size_t materialCount = 0;
+  std::vector<ContactLaw> laws;
+  std::vector<bool> lawDefined;
+  std::vector<WallInfo> walls;
+  Particles particles;
+
+  double lengthScale = 1.0;  // smallest equivalent diameter (m)
+  double skin = 0.0;
+  double reach = 0.0;  // gap (m) within which pairs enter the force stage
+  double dt = 0.0;
+  double tcMin = 0.0;
+  double time = 0.0;
+  std::int64_t steps = 0;
+  int threads = 0;
+
+  std::unique_ptr<collision::BroadPhase> broad;
+  std::unique_ptr<collision::NarrowPhase> narrow;
+  std::vector<collision::ParticlePair> candidates;
+  std::vector<ContactRecord> scratch;   // one per candidate
+  std::vector<ContactRecord> contacts;  // touching, sorted by key
+  std::vector<ContactRecord> wallSlots; // particle * walls + wall
+  mutable std::vector<ContactRecord> allContacts;
+  mutable std::int64_t allContactsStep = -1;
+  double maxOverlapRatio = 0.0;
+  ParticleId maxOverlapA = -1;
+  std::int32_t maxOverlapB = -1;
+
+  StepProfile profile;
+  NarrowPhaseStats stats;
+  std::vector<std::string> warnings;
+};
+
+WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
+  const std::string& file = scene.sourceFile;
+  // Materials and their laws.
+  std::map<std::string, MaterialId> materialIds;
+  for (const MaterialDef& m : scene.materials) {
+    if (!(m.density > 0) || !std::isfinite(m.density))
+      throw InputError(file, 0, 0, "material '" + m.name + "': density must be > 0 kg/m^3");
+    materialIds[m.name] = static_cast<MaterialId>(materialIds.size());
+  }
+  auto materialId = [&](const std::string& name, const std::string& where) {
+    auto it = materialIds.find(name);
+    if (it == materialIds.end()) throw InputError(file, 0, 0, where + ": unknown material '" + name + "'");
+    return it->second;
+  };
+  materialCount = materialIds.size();
+
+  std::map<std::string, ShapeId> shapeIds;
+  for (const ShapeDef& d : scene.shapes) {
+    shapeIds[d.name] = static_cast<ShapeId>(shapes.size());
+    shapes.push_back(buildShape(d, file));
+  }
+
+  // Walls.
+  if (scene.vessel.present) {
+    const MaterialId m = materialId(scene.vessel.material, "vessel");
+    walls.push_back(WallInfo{WallInfo::Kind::Plane, Vec3::UnitZ(), 0.0, scene.vessel.radius,
+                             scene.vessel.height, m});
+    walls.push_back(WallInfo{WallInfo::Kind::CylinderInside, Vec3::UnitZ(), 0.0,
+                             scene.vessel.radius, scene.vessel.height, m});
+  }
+  for (const PlaneDef& p : scene.planes) {
+    const Vec3 n = p.normal.normalized();
+    walls.push_back(WallInfo{WallInfo::Kind::Plane, n, n.dot(p.point), 0.0, 0.0,
+                             materialId(p.material, "plane")});
+  }
+
+  // Particles: first those placed by hand, then the random insertions around them.
+  std::vector<std::pair<Vec3, double>> placed;
+  for (std::size_t k = 0; k < scene.particles.size(); ++k) {
+    const ParticleDef& d = scene.particles[k];
+    const std::string where = "particle " + std::to_string(k + 1);
+    auto it = shapeIds.find(d.shape);
+    if (it == shapeIds.end()) throw InputError(file, 0, 0, where + ": unknown shape '" + d.shape + "'");
+    const MaterialId m = materialId(d.material, where);
+    const geometry::Shape& s = shapes[it->second];
+    const double density = scene.materials[static_cast<std::size_t>(m)].density;
+    particles.add(it->second, m, density * s.volume, density * s.principalMoments, s.boundingRadius,
+                  d.position, d.orientation, d.velocity, d.angularVelocity);
+    placed.emplace_back(d.position, s.boundingRadius);
+  }
+  for (std::size_t k = 0; k < scene.insertions.size(); ++k) {
+    const InsertionDef& ins = scene.insertions[k];
+    const MaterialId m = materialId(ins.material, "insertion " + std::to_string(k + 1));
+    const double density = scene.materials[static_cast<std::size_t>(m)].density;
+    std::vector<ShapeId> ids;
+    std::vector<double> radii;
+    for (const ShapeFraction& f : ins.shapes) {
+      auto it = shapeIds.find(f.shape);
+      if (it == shapeIds.end())
+        throw InputError(file, 0, 0, "insertion " + std::to_string(k + 1) + ": unknown shape '" + f.shape + "'");
+      ids.push_back(it->second);
+      radii.push_back(shapes[it->second].boundingRadius);
+    }
+    for (const Placement& pl : placeParticles(ins, ids, radii, placed)) {
+      const geometry::Shape& s = shapes[pl.shape];
+      particles.add(pl.shape, m, density * s.volume, density * s.principalMoments,
+                    s.boundingRadius, pl.position, pl.orientation, ins.velocity, Vec3::Zero());
+    }
+  }
+
+  lengthScale = std::numeric_limits<double>::infinity();
+  for (const geometry::Shape& s : shapes) lengthScale = std::min(lengthScale, s.equivalentDiameter);
+  if (!std::isfinite(lengthScale)) lengthScale = 1.0;
+  skin = scene.skinFraction * lengthScale;
+
+  // Contact laws. collisionTime refers to the lightest pair that can meet: two of the
+  // lightest particles of the two materials, or the lightest particle against a wall.
+  std::vector<double> lightest(materialCount, std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    auto m = static_cast<std::size_t>(particles.material[i]);
+    lightest[m] = std::min(lightest[m], particles.mass[i]);
+  }
+  laws.assign(materialCount * materialCount, ContactLaw{});
+  lawDefined.assign(materialCount * materialCount, false);
+  std::vector<double> pairTc(materialCount * materialCount, 0.0);
+  for (const InteractionDef& d : scene.interactions) {
+    const auto a = static_cast<std::size_t>(materialId(d.materialA, "interaction"));
+    const auto b = static_cast<std::size_t>(materialId(d.materialB, "interaction"));
+    const double ma = lightest[a], mb = lightest[b];
+    double mRef;
+    if (std::isfinite(ma) && std::isfinite(mb)) mRef = ma * mb / (ma + mb);
+    else mRef = std::isfinite(ma) ? ma : (std::isfinite(mb) ? mb : 1.0);
+    ContactLaw law;
+    law.beta = dampingRatioFromRestitution(d.restitution);
+    law.kn = d.stiffness > 0 ? d.stiffness
+                             : stiffnessFromCollisionTime(d.collisionTime, mRef, d.restitution);
+    law.kt = d.tangentialStiffnessRatio * law.kn;
+    law.tangentialDampingRatio = d.tangentialDampingRatio;
+    law.mu = d.friction;
+    for (auto [i, j] : {std::pair{a, b}, std::pair{b, a}}) {
+      laws[i * materialCount + j] = law;
+      lawDefined[i * materialCount + j] = true;
+    }
+    // Stiffness from t_c is defined with the undamped period when e = 0.
+    const double tc = d.restitution > 0 ? collisionTime(law.kn, mRef, law.beta)
+                                        : M_PI * std::sqrt(mRef / law.kn);
+    pairTc[a * materialCount + b] = pairTc[b * materialCount + a] = tc;
+  }
+  // Every pair that can meet needs a law; its t_c bounds the time step.
+  tcMin = std::numeric_limits<double>::infinity();
+  auto require = [&](std::size_t a, std::size_t b, const std::string& what) {
+    if (!lawDefined[a * materialCount + b])
+      throw InputError(file, 0, 0, "no [[interaction]] for materials '" +
+                                       scene.materials[a].name + "' and '" +
+                                       scene.materials[b].name + "' (" + what + ")");
+    tcMin = std::min(tcMin, pairTc[a * materialCount + b]);
+  };
+  for (std::size_t a = 0; a < materialCount; ++a) {
+    if (!std::isfinite(lightest[a])) continue;
+    for (std::size_t b = a; b < materialCount; ++b)
+      if (std::isfinite(lightest[b])) require(a, b, "particle-particle");
+    for (const WallInfo& w : walls) require(a, static_cast<std::size_t>(w.material), "particle-wall");
+  }
+  if (!std::isfinite(tcMin)) tcMin = 1.0;
+  dt = scene.timeStep > 0 ? scene.timeStep : scene.timeStepFraction * tcMin;
+  if (scene.timeStep > 0 && scene.timeStep > 0.1 * tcMin)
+    warnings.push_back("time_step " + num(scene.timeStep) + " s is larger than a tenth of the " +
+                       "smallest collision time " + num(tcMin) +
+                       " s: contacts are resolved in fewer than 10 steps and restitution will be wrong");
+
+  broad = std::make_unique<collision::BroadPhase>(lengthScale);
+  narrow = std::make_unique<collision::NarrowPhase>(shapes, lengthScale);
+  wallSlots.assign(particles.size() * walls.size(), ContactRecord{});
+  computeForces();
+  initialiseHalfStep(particles, dt);
+}
+
+collision::Aabb WorldImpl::tightBox(ParticleId i) const {
+  const geometry::Shape& s = shapes[particles.shape[i]];
+  const Vec3& x = particles.position[i];
+  if (s.kind == geometry::ShapeKind::Sphere) {
+    const Vec3 r = Vec3::Constant(s.radius);
+    return collision::Aabb{x - r, x + r};
+  }
+  const Pose p = poseOf(i);
+  collision::Aabb box;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 e = Vec3::Unit(k);
+    box.hi[k] = collision::supportWorld(p, e)[k];
+    box.lo[k] = collision::supportWorld(p, -e)[k];
+  }
+  return box;
+}
+
+void WorldImpl::computeForces() {
+  stageBroadPhase();
+  stageNarrowPhase();
+  stageForces();
+  stageWalls();
+}
+
+// One time step: a table of contents. Each stage is timed into `profile`.
+void WorldImpl::step() {
+  stageKickDrift();
+  stageBroadPhase();
+  stageNarrowPhase();
+  stageForces();
+  stageWalls();
+  stageKick();
+  time += dt;
+  ++steps;
+  ++profile.steps;
+  checkState();
+}
+
+void WorldImpl::stageKickDrift() {
+  ScopedStageTimer t(profile, Stage::KickDrift);
+  const auto n = static_cast<std::int64_t>(particles.size());
+#pragma omp parallel for schedule(static) num_threads(threadCount()) if (n > kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i)
+    kickDrift(particles, dt, static_cast<std::size_t>(i), static_cast<std::size_t>(i) + 1);
+}
+
+void WorldImpl::stageBroadPhase() {
+  ScopedStageTimer t(profile, Stage::BroadPhase);
+  // The dashpot needs the pairs that come within one step's travel: the fastest surface
+  // point moves at most |v| + |omega| r_bound.
+  double fastest = 0;
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    fastest = std::max(fastest, particles.velocity[i].norm() +
+                                    particles.omegaBody[i].norm() * particles.boundingRadius[i]);
+  reach = fastest * dt;
+  // Tree updates stay serial: Debian's Bullet is not thread-safe.
+  const Vec3 grow = Vec3::Constant(0.5 * reach);
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    collision::Aabb box = tightBox(static_cast<ParticleId>(i));
+    box.lo -= grow;
+    box.hi += grow;
+    broad->update(static_cast<ParticleId>(i), box, skin);
+  }
+  broad->pairs(candidates);
+}
+
+void WorldImpl::stageNarrowPhase() {
+  ScopedStageTimer t(profile, Stage::NarrowPhase);
+  scratch.resize(candidates.size());
+  const auto n = static_cast<std::int64_t>(candidates.size());
+  std::int64_t tested = 0, gjk = 0, rejected = 0, epa = 0, corrected = 0, failures = 0;
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threadCount()) if (n > kParallelMin) \
+    reduction(+ : tested, gjk, rejected, epa, corrected, failures)
+  for (std::int64_t k = 0; k < n; ++k) {
+    const auto [a, b] = candidates[static_cast<std::size_t>(k)];
+    ContactRecord& rec = scratch[static_cast<std::size_t>(k)];
+    rec = ContactRecord{};
+    rec.key = contactKey(a, b);
+    rec.a = a;
+    rec.b = b;
+    // History of this pair, if it touched last step (the store is sorted by key).
+    auto old = std::lower_bound(contacts.begin(), contacts.end(), rec.key,
+                                [](const ContactRecord& c, std::int64_t key) { return c.key < key; });
+    if (old != contacts.end() && old->key == rec.key) {
+      rec.tangentialSpring = old->tangentialSpring;
+      rec.lastNormal = old->lastNormal;
+    }
+    NarrowPhaseStats s;
+    rec.active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b),
+                                 rec.lastNormal, reach, rec.geometry, s);
+    rec.touching = rec.active && rec.geometry.overlap > 0;
+    if (rec.active) rec.lastNormal = rec.geometry.normal;
+    tested += s.pairsTested;
+    gjk += s.gjkCalls;
+    rejected += s.gjkRejected;
+    epa += s.epaFallbacks;
+    corrected += s.epaCorrected;
+    failures += s.failures;
+  }
+  stats.pairsTested += tested;
+  stats.gjkCalls += gjk;
+  stats.gjkRejected += rejected;
+  stats.epaFallbacks += epa;
+  stats.epaCorrected += corrected;
+  stats.failures += failures;
+  // The contact store, in key order: touching pairs and those within reach. Pairs that
+  // moved farther apart lose their history.
+  contacts.clear();
+  for (const ContactRecord& r : scratch)
+    if (r.active) contacts.push_back(r);
+}
+
+void WorldImpl::stageForces() {
+  ScopedStageTimer t(profile, Stage::Forces);
+  const int nt = threadCount();
+  const auto nc = static_cast<std::int64_t>(contacts.size());
+#pragma omp parallel for schedule(static) num_threads(nt) if (nc > kParallelMin)
+  for (std::int64_t k = 0; k < nc; ++k) {
+    ContactRecord& c = contacts[static_cast<std::size_t>(k)];
+    const ParticleId a = c.a, b = c.b;
+    const double ma = particles.mass[a], mb = particles.mass[b];
+    const Vec3& point = c.geometry.point;
+    ContactKinematics kin{contactVelocity(b, point) - contactVelocity(a, point), ma * mb / (ma + mb)};
+    c.force = contactForce(law(particles.material[a], particles.material[b]), c.geometry, kin, dt,
+                           c.tangentialSpring);
+    c.torqueA = (point - particles.position[a]).cross(-c.force);
+    c.torqueB = (point - particles.position[b]).cross(c.force);
+  }
+  const auto np = static_cast<std::int64_t>(particles.size());
+#pragma omp parallel for schedule(static) num_threads(nt) if (np > kParallelMin)
+  for (std::int64_t i = 0; i < np; ++i) {
+    particles.force[i] = particles.mass[i] * scene.gravity;
+    particles.torque[i] = Vec3::Zero();
+  }
+  // Reduction in key order on one thread: the sums do not depend on the thread count.
+  maxOverlapRatio = 0;
+  for (const ContactRecord& c : contacts) {
+    particles.force[c.a] -= c.force;
+    particles.force[c.b] += c.force;
+    particles.torque[c.a] += c.torqueA;
+    particles.torque[c.b] += c.torqueB;
+    const double ratio = c.geometry.overlap / std::min(size(c.a), size(c.b));
+    if (ratio > maxOverlapRatio) {
+      maxOverlapRatio = ratio;
+      maxOverlapA = c.a;
+      maxOverlapB = c.b;
+    }
+  }
+}
+
+void WorldImpl::stageWalls() {
+  ScopedStageTimer t(profile, Stage::Walls);
+  const std::size_t nw = walls.size();
+  if (nw == 0) return;
+  const auto np = static_cast<std::int64_t>(particles.size());
+  double worst = 0;
+  std::int64_t worstSlot = -1;
+  // Each particle adds its own wall forces, in wall order: deterministic for any thread count.
+#pragma omp parallel for schedule(static) num_threads(threadCount()) if (np > kParallelMin)
+  for (std::int64_t i = 0; i < np; ++i) {
+    const auto p = static_cast<ParticleId>(i);
+    const Pose pose = poseOf(p);
+    for (std::size_t w = 0; w < nw; ++w) {
+      ContactRecord& c = wallSlots[static_cast<std::size_t>(i) * nw + w];
+      const WallInfo& wall = walls[w];
+      c.a = p;
+      c.b = kWallBase + static_cast<std::int32_t>(w);
+      c.key = contactKey(c.a, c.b);
+      c.active = wall.kind == WallInfo::Kind::Plane
+                     ? collision::collidePlane(pose, collision::PlaneWall{wall.normal, wall.offset},
+                                               reach, c.geometry)
+                     : collision::collideCylinder(pose, collision::CylinderWall{wall.radius}, reach,
+                                                  c.geometry);
+      c.touching = c.active && c.geometry.overlap > 0;
+      if (!c.active) {
+        c.tangentialSpring = Vec3::Zero();
+        continue;
+      }
+      const Vec3& point = c.geometry.point;
+      ContactKinematics kin{-contactVelocity(p, point), particles.mass[i]};
+      c.force = contactForce(law(particles.material[i], wall.material), c.geometry, kin, dt,
+                             c.tangentialSpring);
+      c.torqueA = (point - particles.position[i]).cross(-c.force);
+      c.torqueB = Vec3::Zero();
+      particles.force[i] -= c.force;
+      particles.torque[i] += c.torqueA;
+    }
+  }
+  for (std::size_t s = 0; s < wallSlots.size(); ++s) {
+    const ContactRecord& c = wallSlots[s];
+    if (!c.touching) continue;
+    const double ratio = c.geometry.overlap / size(c.a);
+    if (ratio > worst) {
+      worst = ratio;
+      worstSlot = static_cast<std::int64_t>(s);
+    }
+  }
+  if (worst > maxOverlapRatio) {
+    maxOverlapRatio = worst;
+    maxOverlapA = wallSlots[static_cast<std::size_t>(worstSlot)].a;
+    maxOverlapB = wallSlots[static_cast<std::size_t>(worstSlot)].b;
+  }
+}
+
+void WorldImpl::stageKick() {
+  ScopedStageTimer t(profile, Stage::Kick);
+  const auto n = static_cast<std::int64_t>(particles.size());
+#pragma omp parallel for schedule(static) num_threads(threadCount()) if (n > kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i)
+    kick(particles, dt, static_cast<std::size_t>(i), static_cast<std::size_t>(i) + 1);
+}
+
+void WorldImpl::checkState() const {
+  const std::string advice = " (dt = " + num(dt) + " s, smallest collision time " + num(tcMin) +
+                             " s): reduce time_step or time_step_fraction, or raise the stiffness";
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const bool finite = particles.position[i].allFinite() && particles.velocity[i].allFinite() &&
+                        particles.omegaBody[i].allFinite();
+    if (!finite)
+      throw Error("step " + std::to_string(steps) + ": particle " + std::to_string(i) +
+                  " has a non-finite position or velocity" + advice);
+  }
+  if (maxOverlapRatio > scene.maxOverlapFraction) {
+    const std::string other = isWall(maxOverlapB) ? "wall " + std::to_string(maxOverlapB - kWallBase)
+                                                   : "particle " + std::to_string(maxOverlapB);
+    throw Error("step " + std::to_string(steps) + ": overlap of particle " +
+                std::to_string(maxOverlapA) + " with " + other + " is " +
+                num(100 * maxOverlapRatio) + "% of the particle size, above max_overlap_fraction " +
+                num(100 * scene.maxOverlapFraction) + "%" + advice);
+  }
+  if (scene.vessel.present) {
+    const double margin = 2 * lengthScale;
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      const Vec3& x = particles.position[i];
+      if (std::hypot(x.x(), x.y()) > scene.vessel.radius + margin || x.z() < -margin)
+        throw Error("step " + std::to_string(steps) + ": particle " + std::to_string(i) +
+                    " left the vessel at (" + num(x.x()) + ", " + num(x.y()) + ", " + num(x.z()) +
+                    ") m" + advice);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+
+World::World(const SceneDef& scene) : impl_(std::make_unique<WorldImpl>(scene)) {}
+World::~World() = default;
+void World::step() { impl_->step(); }
+double World::time() const { return impl_->time; }
+std::int64_t World::stepCount() const { return impl_->steps; }
+double World::timeStep() const { return impl_->dt; }
+double World::minCollisionTime() const { return impl_->tcMin; }
+const Particles& World::particles() const { return impl_->particles; }
+Particles& World::mutableParticles() { return impl_->particles; }
+const std::vector<geometry::Shape>& World::shapes() const { return impl_->shapes; }
+const std::vector<WallInfo>& World::walls() const { return impl_->walls; }
+const SceneDef& World::scene() const { return impl_->scene; }
+const StepProfile& World::profile() const { return impl_->profile; }
+const NarrowPhaseStats& World::narrowPhaseStats() const { return impl_->stats; }
+void World::setThreads(int n) { impl_->threads = n; }
+double World::maxOverlapRatio() const { return impl_->maxOverlapRatio; }
+const std::vector<std::string>& World::warnings() const { return impl_->warnings; }
+
+void World::reinitialise() {
+  impl_->computeForces();
+  initialiseHalfStep(impl_->particles, impl_->dt);
+}
+
+const std::vector<ContactRecord>& World::contacts() const {
+  if (impl_->allContactsStep != impl_->steps) {
+    impl_->allContacts.clear();
+    for (const ContactRecord& c : impl_->contacts)
+      if (c.touching) impl_->allContacts.push_back(c);
+    for (const ContactRecord& c : impl_->wallSlots)
+      if (c.touching) impl_->allContacts.push_back(c);
+    std::sort(impl_->allContacts.begin(), impl_->allContacts.end(),
+              [](const ContactRecord& x, const ContactRecord& y) { return x.key < y.key; });
+    impl_->allContactsStep = impl_->steps;
+  }
+  return impl_->allContacts;
+}
+
+std::vector<int> World::coordinationNumbers() const {
+  std::vector<int> z(impl_->particles.size(), 0);
+  for (const ContactRecord& c : impl_->contacts) {
+    if (!c.touching) continue;
+    ++z[static_cast<std::size_t>(c.a)];
+    ++z[static_cast<std::size_t>(c.b)];
+  }
+  return z;
+}
+
+double World::kineticEnergy() const {
+  const Particles& p = impl_->particles;
+  double e = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    e += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+         0.5 * p.omegaBody[i].dot(p.inertiaBody[i].cwiseProduct(p.omegaBody[i]));
+  return e;
+}
+
+bool World::settled() const {
+  const SceneDef& s = impl_->scene;
+  if (s.settleEnergyRatio <= 0 && s.settleSpeedRatio <= 0) return false;
+  if (impl_->time < s.settleMinTime) return false;
+  const Particles& p = impl_->particles;
+  // Without gravity, speeds and energies are measured against a unit acceleration.
+  const double g = s.gravity.norm() > 0 ? s.gravity.norm() : 1.0;
+  double scale = 0, vmax2Ratio = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double d = impl_->size(static_cast<ParticleId>(i));
+    scale += p.mass[i] * g * d;
+    vmax2Ratio = std::max(vmax2Ratio, p.velocity[i].squaredNorm() / (g * d));
+  }
+  const bool energyOk = s.settleEnergyRatio <= 0 || kineticEnergy() < s.settleEnergyRatio * scale;
+  const bool speedOk = s.settleSpeedRatio <= 0 || vmax2Ratio < s.settleSpeedRatio * s.settleSpeedRatio;
+  return energyOk && speedOk;
+}
+
+}  // namespace cdem

@@ -1,0 +1,80 @@
+#pragma once
+// The simulation: particles, shapes, walls, contacts, and the time step.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cdem/common.h"
+#include "cdem/contact/contact.h"
+#include "cdem/dynamics/particles.h"
+#include "cdem/geometry/shape.h"
+#include "cdem/world/profile.h"
+#include "cdem/world/scene_def.h"
+
+namespace cdem {
+
+class WorldImpl;
+
+/// Wall descriptions as the world holds them (for output and analysis).
+struct WallInfo {
+  enum class Kind { Plane, CylinderInside } kind = Kind::Plane;
+  Vec3 normal = Vec3(0, 0, 1);  ///< plane: unit normal into the free space
+  double offset = 0.0;          ///< plane: normal . x = offset on the wall
+  double radius = 0.0;          ///< cylinder: inner radius, axis z (m)
+  double height = 0.0;          ///< cylinder: drawn height (m)
+  MaterialId material = 0;
+};
+
+class World {
+ public:
+  /// Builds shapes, materials, walls and inserts the particles. Throws cdem::Error
+  /// (InputError for bad scene values) with a message naming what to change.
+  explicit World(const SceneDef& scene);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// Advances by one time step. Throws cdem::Error on NaN, escape or excessive overlap.
+  void step();
+
+  double time() const;
+  std::int64_t stepCount() const;
+  double timeStep() const;
+  /// Smallest binary collision time in the scene (s).
+  double minCollisionTime() const;
+
+  const Particles& particles() const;
+  const std::vector<geometry::Shape>& shapes() const;
+  const std::vector<WallInfo>& walls() const;
+  const SceneDef& scene() const;
+  /// Touching contacts of the last step, sorted by key.
+  const std::vector<ContactRecord>& contacts() const;
+  /// Number of touching particle-particle contacts per particle.
+  std::vector<int> coordinationNumbers() const;
+
+  double kineticEnergy() const;  ///< translational + rotational (J)
+  /// True when the scene's settling criterion holds now.
+  bool settled() const;
+  /// Largest overlap of the last step relative to the smaller equivalent diameter.
+  double maxOverlapRatio() const;
+
+  /// Warnings from setting up the scene (for example a time step above t_c / 10).
+  const std::vector<std::string>& warnings() const;
+
+  const StepProfile& profile() const;
+  /// Counters of the narrow phase (GJK calls, EPA fallbacks, failures).
+  const NarrowPhaseStats& narrowPhaseStats() const;
+
+  /// Threads for the parallel stages (results do not depend on it).
+  void setThreads(int n);
+
+  /// For tests: direct access to the state (e.g. to set up initial conditions).
+  Particles& mutableParticles();
+  /// Recomputes the initial forces after the state was edited by hand.
+  void reinitialise();
+
+ private:
+  std::unique_ptr<WorldImpl> impl_;
+};
+
+}  // namespace cdem

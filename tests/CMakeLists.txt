@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per layer; each file in the folder is part of it.
+function(cdem_test_suite name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main cdem_warnings)
+  target_compile_definitions(${name} PRIVATE
+    CDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+cdem_test_suite(geometry_tests geometry cdem_geometry)
+cdem_test_suite(collision_tests collision cdem cdem_bullet)
+cdem_test_suite(dynamics_tests dynamics cdem)
+cdem_test_suite(scenario_tests scenario cdem cdem_io)
+cdem_test_suite(io_tests io cdem cdem_io)

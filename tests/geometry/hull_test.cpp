@@ -1,0 +1,291 @@
+// Convex hull construction: topology, merged faces, tolerances and error paths.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <random>
+#include <set>
+#include <string>
+
+#include "cdem/geometry/convex_polyhedron.h"
+
+namespace cdem::geometry {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Structural invariants every hull must satisfy: faces are planar, strictly convex and
+// counter-clockwise about their outward unit normal; the edge table matches the face loops
+// (faceLeft runs a -> b); V - E + F = 2; each vertex has at least three faces.
+void expectValidPolyhedron(const ConvexPolyhedron& p, double tol) {
+  const auto& vs = p.vertices();
+  const auto& fs = p.faces();
+  std::map<std::pair<int, int>, int> directed;
+  std::vector<int> degree(vs.size(), 0);
+  for (int f = 0; f < static_cast<int>(fs.size()); ++f) {
+    const Face& face = fs[f];
+    const std::size_t k = face.vertices.size();
+    ASSERT_GE(k, 3u);
+    EXPECT_NEAR(face.normal.norm(), 1.0, 1e-12);
+    for (std::size_t i = 0; i < k; ++i) {
+      const Vec3& a = vs[face.vertices[i]];
+      const Vec3& b = vs[face.vertices[(i + 1) % k]];
+      const Vec3& c = vs[face.vertices[(i + 2) % k]];
+      EXPECT_NEAR(face.normal.dot(a), face.offset, tol) << "face " << f << " not planar";
+      // Strictly convex, counter-clockwise turn seen from outside.
+      EXPECT_GT((b - a).cross(c - b).dot(face.normal), 0.0) << "face " << f;
+      directed[{face.vertices[i], face.vertices[(i + 1) % k]}] = f;
+      ++degree[face.vertices[i]];
+    }
+    // Every vertex lies on or below every face plane.
+    for (const Vec3& v : vs) EXPECT_LE(face.normal.dot(v) - face.offset, tol);
+  }
+  for (int d : degree) EXPECT_GE(d, 3);
+  EXPECT_EQ(directed.size(), 2 * p.edges().size());
+  for (const auto& e : p.edges()) {
+    EXPECT_LT(e.a, e.b);
+    ASSERT_TRUE(directed.count({e.a, e.b}));
+    ASSERT_TRUE(directed.count({e.b, e.a}));
+    EXPECT_EQ(directed[std::make_pair(e.a, e.b)], e.faceLeft);
+    EXPECT_EQ(directed[std::make_pair(e.b, e.a)], e.faceRight);
+  }
+  EXPECT_EQ(static_cast<long>(vs.size()) - static_cast<long>(p.edges().size()) +
+                static_cast<long>(fs.size()),
+            2);
+}
+
+std::vector<Vec3> cubeCorners(double lo, double hi) {
+  std::vector<Vec3> c;
+  for (double x : {lo, hi})
+    for (double y : {lo, hi})
+      for (double z : {lo, hi}) c.emplace_back(x, y, z);
+  return c;
+}
+
+void expectThrowsWith(const std::function<void()>& f, const std::string& text) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception, expected one containing '" << text << "'";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos)
+        << "message '" << e.what() << "' lacks '" << text << "'";
+  }
+}
+
+TEST(Hull, CubeWithInteriorDuplicateAndEdgePoints) {
+  std::vector<Vec3> pts = cubeCorners(0.0, 1.0);
+  pts.emplace_back(0.5, 0.5, 0.5);          // centre
+  pts.emplace_back(0.0, 0.0, 0.0);          // exact duplicate
+  pts.emplace_back(1.0, 1.0, 1.0 + 1e-13);  // near duplicate, inside the weld tolerance
+  for (int axis = 0; axis < 3; ++axis)      // the 12 edge midpoints and 6 face centres
+    for (double a : {0.0, 1.0})
+      for (double b : {0.0, 1.0}) {
+        Vec3 m;
+        m[axis] = 0.5;
+        m[(axis + 1) % 3] = a;
+        m[(axis + 2) % 3] = b;
+        pts.push_back(m);
+        Vec3 c = Vec3::Constant(0.5);
+        c[axis] = a;
+        pts.push_back(c);
+      }
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.05, 0.95);
+  for (int i = 0; i < 40; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+  std::shuffle(pts.begin(), pts.end(), rng);
+
+  const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(pts);
+  EXPECT_EQ(h.vertices().size(), 8u);
+  EXPECT_EQ(h.faces().size(), 6u);
+  EXPECT_EQ(h.edges().size(), 12u);
+  for (const Face& f : h.faces()) {
+    EXPECT_EQ(f.vertices.size(), 4u);
+    // Axis-aligned unit normal, offset 0 (min faces) or 1 (max faces).
+    EXPECT_NEAR(f.normal.cwiseAbs().maxCoeff(), 1.0, 1e-15);
+    const double o = f.normal.sum() > 0.0 ? 1.0 : 0.0;
+    EXPECT_NEAR(f.offset, o, 1e-15);
+  }
+  for (const Vec3& v : h.vertices())
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(v[k] == 0.0 || std::abs(v[k] - 1.0) < 1e-12);
+  expectValidPolyhedron(h, 1e-12);
+  EXPECT_NEAR(h.surfaceArea(), 6.0, 1e-14);
+  // M = sum of length * exterior angle / 2 = 12 * (pi/2) / 2.
+  EXPECT_NEAR(h.meanCurvatureIntegral(), 3.0 * kPi, 1e-13);
+}
+
+TEST(Hull, GridPointsGiveTheCube) {
+  // 125 points with massive exact coplanarity and collinearity.
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 5; ++k) pts.emplace_back(0.25 * i, 0.25 * j, 0.25 * k);
+  const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(pts);
+  EXPECT_EQ(h.vertices().size(), 8u);
+  EXPECT_EQ(h.faces().size(), 6u);
+  expectValidPolyhedron(h, 1e-12);
+}
+
+TEST(Hull, RotatedCubeMergesNearlyCoplanarTriangles) {
+  // After a generic rotation the four corners of a face are coplanar only to rounding.
+  const Mat3 rot = Quat(Eigen::AngleAxisd(0.7, Vec3(1.0, 2.0, -0.5).normalized())).matrix();
+  std::vector<Vec3> pts;
+  for (const Vec3& c : cubeCorners(-0.5, 0.5)) pts.push_back(rot * c + Vec3(3.0, -2.0, 1.0));
+  const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(pts);
+  EXPECT_EQ(h.vertices().size(), 8u);
+  EXPECT_EQ(h.faces().size(), 6u);
+  expectValidPolyhedron(h, 1e-12);
+}
+
+TEST(Hull, OctahedronHasDegreeFourVertices) {
+  const std::vector<Vec3> pts{Vec3(1, 0, 0),  Vec3(-1, 0, 0), Vec3(0, 1, 0),
+                              Vec3(0, -1, 0), Vec3(0, 0, 1),  Vec3(0, 0, -1)};
+  const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(pts);
+  EXPECT_EQ(h.vertices().size(), 6u);
+  EXPECT_EQ(h.faces().size(), 8u);
+  EXPECT_EQ(h.edges().size(), 12u);
+  expectValidPolyhedron(h, 1e-14);
+  for (int v = 0; v < 6; ++v) EXPECT_EQ(h.facesAround(v).size(), 4u);
+}
+
+TEST(Hull, RandomPointsEulerAndContainment) {
+  std::mt19937_64 rng(12345);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 400; ++i) pts.emplace_back(2.0 * g(rng), g(rng), 0.5 * g(rng));
+  const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(pts);
+  double extent = 0.0;
+  for (const Vec3& a : pts) extent = std::max(extent, a.norm());
+  const double tol = 1e-9 * 2.0 * extent;
+  expectValidPolyhedron(h, tol);
+  for (const Face& f : h.faces())
+    for (const Vec3& q : pts) EXPECT_LE(f.normal.dot(q) - f.offset, tol);
+  // Vertices are input points, in input order.
+  std::size_t next = 0;
+  for (const Vec3& v : h.vertices()) {
+    while (next < pts.size() && pts[next] != v) ++next;
+    ASSERT_LT(next, pts.size()) << "vertex not an input point or out of order";
+  }
+  // facesAround is counter-clockwise seen from outside: consecutive normals turn positively
+  // about the vertex's mean normal.
+  for (int v = 0; v < static_cast<int>(h.vertices().size()); ++v) {
+    const std::vector<int> around = h.facesAround(v);
+    Vec3 mean = Vec3::Zero();
+    for (int f : around) mean += h.faces()[f].normal;
+    for (std::size_t i = 0; i < around.size(); ++i)
+      EXPECT_GT(h.faces()[around[i]]
+                    .normal.cross(h.faces()[around[(i + 1) % around.size()]].normal)
+                    .dot(mean),
+                0.0);
+  }
+}
+
+TEST(Hull, PointsOnASphereAreAllExtreme) {
+  std::mt19937_64 rng(99);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 600; ++i) pts.push_back(Vec3(g(rng), g(rng), g(rng)).normalized());
+  const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(pts);
+  EXPECT_EQ(h.vertices().size(), pts.size());
+  // Generic points: every face is a triangle, so F = 2V - 4 and E = 3V - 6.
+  EXPECT_EQ(h.faces().size(), 2 * pts.size() - 4);
+  EXPECT_EQ(h.edges().size(), 3 * pts.size() - 6);
+  expectValidPolyhedron(h, 1e-9);
+}
+
+TEST(Hull, IsDeterministicAndOrderIndependentInShape) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 100; ++i) pts.emplace_back(u(rng), u(rng), u(rng));
+  const ConvexPolyhedron a = ConvexPolyhedron::fromPoints(pts);
+  const ConvexPolyhedron b = ConvexPolyhedron::fromPoints(pts);
+  ASSERT_EQ(a.vertices().size(), b.vertices().size());
+  ASSERT_EQ(a.faces().size(), b.faces().size());
+  for (std::size_t i = 0; i < a.vertices().size(); ++i) EXPECT_EQ(a.vertices()[i], b.vertices()[i]);
+  for (std::size_t f = 0; f < a.faces().size(); ++f)
+    EXPECT_EQ(a.faces()[f].vertices, b.faces()[f].vertices);
+  // A permutation of the input gives the same vertex set.
+  std::vector<Vec3> shuffled = pts;
+  std::shuffle(shuffled.begin(), shuffled.end(), rng);
+  const ConvexPolyhedron c = ConvexPolyhedron::fromPoints(shuffled);
+  auto key = [](const Vec3& v) { return std::array<double, 3>{v.x(), v.y(), v.z()}; };
+  std::set<std::array<double, 3>> sa, sc;
+  for (const Vec3& v : a.vertices()) sa.insert(key(v));
+  for (const Vec3& v : c.vertices()) sc.insert(key(v));
+  EXPECT_EQ(sa, sc);
+  EXPECT_EQ(a.faces().size(), c.faces().size());
+}
+
+TEST(Hull, ThinButValidTetrahedron) {
+  // Height 1e-6 of the extent: well above the 1e-9 relative tolerance.
+  const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(
+      {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0.3, 0.3, 1e-6)});
+  EXPECT_EQ(h.vertices().size(), 4u);
+  EXPECT_EQ(h.faces().size(), 4u);
+  expectValidPolyhedron(h, 1e-15);
+}
+
+TEST(Hull, SupportIndexAndTransform) {
+  const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(cubeCorners(0.0, 1.0));
+  EXPECT_EQ(h.support(Vec3(1.0, 1.0, 1.0)), Vec3(1.0, 1.0, 1.0));
+  EXPECT_EQ(h.support(Vec3(-1.0, -2.0, -3.0)), Vec3(0.0, 0.0, 0.0));
+  // Ties go to the lowest index.
+  const int tie = h.supportIndex(Vec3(1.0, 0.0, 0.0));
+  for (int i = 0; i < tie; ++i) EXPECT_LT(h.vertices()[i].x(), 1.0);
+  EXPECT_NEAR(h.boundingRadius(Vec3::Constant(0.5)), 0.5 * std::sqrt(3.0), 1e-15);
+
+  const Mat3 rot = Quat(Eigen::AngleAxisd(1.1, Vec3(0.3, -1.0, 0.2).normalized())).matrix();
+  const Vec3 shift(1.0, 2.0, 3.0);
+  const ConvexPolyhedron t = h.transformed(rot, shift);
+  expectValidPolyhedron(t, 1e-12);
+  for (std::size_t f = 0; f < h.faces().size(); ++f) {
+    EXPECT_LT((t.faces()[f].normal - rot * h.faces()[f].normal).norm(), 1e-15);
+    EXPECT_NEAR(t.faces()[f].offset, h.faces()[f].offset + t.faces()[f].normal.dot(shift), 1e-12);
+  }
+  // A mirror keeps faces counter-clockwise from outside.
+  const ConvexPolyhedron m = h.transformed(Vec3(-1.0, 1.0, 1.0).asDiagonal(), Vec3::Zero());
+  expectValidPolyhedron(m, 1e-12);
+}
+
+TEST(Hull, DegenerateInputsThrow) {
+  expectThrowsWith(
+      [] {
+        ConvexPolyhedron::fromPoints({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)});
+      },
+      "fewer than 4 non-coplanar points");
+  expectThrowsWith(
+      [] {
+        ConvexPolyhedron::fromPoints(
+            {Vec3(0, 0, 0), Vec3(0, 0, 0), Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 0, 0)});
+      },
+      "fewer than 4 non-coplanar points");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  expectThrowsWith(
+      [&] {
+        ConvexPolyhedron::fromPoints(
+            {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, nan, 0), Vec3(0, 0, 1)});
+      },
+      "NaN or Inf in vertex 2");
+  expectThrowsWith(
+      [&] {
+        ConvexPolyhedron::fromPoints(
+            {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(inf, 0, 1)});
+      },
+      "NaN or Inf in vertex 3");
+  std::vector<Vec3> line, plane;
+  for (int i = 0; i < 10; ++i) {
+    line.emplace_back(i, 2.0 * i, -1.0 * i);
+    plane.emplace_back(i % 3, i / 3, 1e-12 * (i % 2));  // flat to 1e-12 of a 4-unit extent
+  }
+  expectThrowsWith([&] { ConvexPolyhedron::fromPoints(line); }, "collinear");
+  expectThrowsWith([&] { ConvexPolyhedron::fromPoints(plane); }, "coplanar");
+  expectThrowsWith([] { ConvexPolyhedron::fromPoints(cubeCorners(0, 1), 0.0); }, "tolerance");
+}
+
+}  // namespace
+}  // namespace cdem::geometry

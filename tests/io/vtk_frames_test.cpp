@@ -1,0 +1,263 @@
+// The .vtp and .pvd building blocks, on hand-made state (no World needed): files are
+// read back with VTK's reader and their geometry and fields compared with the input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "cdem/io/vtk_frames.h"
+#include "cdem/io/vtk_output.h"
+#include "cdem/io/vtk_read.h"
+
+namespace cdem::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path freshDir(const std::string& name) {
+  const fs::path dir = fs::path(CDEM_BINARY_DIR) / "test_output" / "io" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::size_t countOf(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (std::size_t pos = text.find(needle); pos != std::string::npos;
+       pos = text.find(needle, pos + needle.size()))
+    ++n;
+  return n;
+}
+
+/// A shape whose surface is a small closed mesh; the rest of Shape is not used by output.
+geometry::Shape meshShape(const std::string& name, std::vector<Vec3> points,
+                          std::vector<std::array<int, 3>> triangles) {
+  geometry::Shape s;
+  s.name = name;
+  s.kind = geometry::ShapeKind::Polyhedron;
+  s.surface.points = std::move(points);
+  s.surface.triangles = std::move(triangles);
+  return s;
+}
+
+std::vector<geometry::Shape> testShapes() {
+  const double a = 0.001;
+  std::vector<geometry::Shape> shapes;
+  shapes.push_back(meshShape("tet", {{a, a, a}, {a, -a, -a}, {-a, a, -a}, {-a, -a, a}},
+                             {{{0, 1, 2}}, {{0, 3, 1}}, {{0, 2, 3}}, {{1, 3, 2}}}));
+  shapes.push_back(meshShape("oct",
+                             {{a, 0, 0}, {-a, 0, 0}, {0, a, 0}, {0, -a, 0}, {0, 0, a}, {0, 0, -a}},
+                             {{{0, 2, 4}}, {{2, 1, 4}}, {{1, 3, 4}}, {{3, 0, 4}},
+                              {{2, 0, 5}}, {{1, 2, 5}}, {{3, 1, 5}}, {{0, 3, 5}}}));
+  return shapes;
+}
+
+/// Appends a particle directly to the arrays (the output reads nothing else).
+void addParticle(Particles& p, ShapeId shape, const Vec3& x, const Quat& q, const Vec3& v,
+                 const Vec3& omegaBody) {
+  p.position.push_back(x);
+  p.velocity.push_back(v);
+  p.velocityHalf.push_back(v);
+  p.orientation.push_back(q);
+  p.omegaBody.push_back(omegaBody);
+  p.omegaBodyHalf.push_back(omegaBody);
+  p.force.push_back(Vec3::Zero());
+  p.torque.push_back(Vec3::Zero());
+  p.shape.push_back(shape);
+  p.material.push_back(0);
+  p.mass.push_back(1e-5);
+  p.inertiaBody.push_back(Vec3::Constant(1e-12));
+  p.boundingRadius.push_back(0.0018);
+}
+
+Particles testParticles() {
+  Particles p;
+  const Quat quarterTurnZ(Eigen::AngleAxisd(0.5 * std::acos(-1.0), Vec3::UnitZ()));
+  addParticle(p, 0, Vec3(0, 0, 0.01), Quat::Identity(), Vec3(1, 2, 3), Vec3(0, 0, 5));
+  addParticle(p, 1, Vec3(0.01, 0, 0.01), quarterTurnZ, Vec3(-1, 0, 0), Vec3(1, 0, 0));
+  addParticle(p, 0, Vec3(0, 0.01, 0.02), quarterTurnZ, Vec3::Zero(), Vec3::Zero());
+  return p;
+}
+
+TEST(VtkFrames, ParticlesRoundTrip) {
+  const fs::path dir = freshDir("particles");
+  const std::string path = (dir / "particles.vtp").string();
+  const Particles particles = testParticles();
+  writeParticlesVtp(path, particles, testShapes(), {3, 1, 0}, 0.25);
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+
+  // Binary and compressed, as the header says.
+  const std::string text = readText(path);
+  EXPECT_NE(text.find("format=\"binary\""), std::string::npos);
+  EXPECT_NE(text.find("vtkZLibDataCompressor"), std::string::npos);
+
+  const VtpContents c = readVtp(path);
+  EXPECT_EQ(c.points.size(), 4u + 6u + 4u);
+  ASSERT_EQ(c.cells, 4 + 8 + 4);
+  for (int size : c.cellSizes) EXPECT_EQ(size, 3);
+
+  // World coordinates: the octahedron's +x tip, turned a quarter about z, points along +y.
+  const Vec3 tip = c.points[4];
+  EXPECT_NEAR((tip - Vec3(0.01, 0.001, 0.01)).norm(), 0.0, 1e-8);
+
+  ASSERT_EQ(c.cellData.count("id"), 1u);
+  const VtpArray& id = c.cellData.at("id");
+  EXPECT_EQ(id.components, 1);
+  EXPECT_EQ(id.values[0], 0);
+  EXPECT_EQ(id.values[4], 1);
+  EXPECT_EQ(id.values[15], 2);
+  EXPECT_EQ(c.cellData.at("shape").values[4], 1);
+  EXPECT_EQ(c.cellData.at("coordination").values[0], 3);
+  EXPECT_EQ(c.cellData.at("coordination").values[11], 1);
+
+  const VtpArray& v = c.cellData.at("velocity");
+  ASSERT_EQ(v.components, 3);
+  EXPECT_EQ(v.values[0], 1);
+  EXPECT_EQ(v.values[2], 3);
+  EXPECT_EQ(v.values[3 * 4], -1);
+
+  // Angular velocity in the world frame: body x turned a quarter about z is world y.
+  const VtpArray& w = c.cellData.at("angular_velocity");
+  EXPECT_NEAR(w.values[3 * 4 + 0], 0.0, 1e-12);
+  EXPECT_NEAR(w.values[3 * 4 + 1], 1.0, 1e-12);
+  EXPECT_NEAR(w.values[2], 5.0, 1e-12);
+
+  ASSERT_EQ(c.fieldData.count("TimeValue"), 1u);
+  EXPECT_EQ(c.fieldData.at("TimeValue").values[0], 0.25);
+}
+
+TEST(VtkFrames, ParticlesBadShapeIdThrows) {
+  const fs::path dir = freshDir("bad_shape");
+  Particles particles = testParticles();
+  particles.shape[1] = 7;
+  EXPECT_THROW(writeParticlesVtp((dir / "p.vtp").string(), particles, testShapes(), {}, 0.0),
+               Error);
+}
+
+TEST(VtkFrames, ContactsRoundTrip) {
+  const fs::path dir = freshDir("contacts");
+  const Particles particles = testParticles();
+  std::vector<ContactRecord> contacts(3);
+  contacts[0].a = 0;
+  contacts[0].b = 1;
+  contacts[0].touching = true;
+  contacts[0].geometry.normal = Vec3(1, 0, 0);
+  contacts[0].geometry.overlap = 1e-5;
+  contacts[0].force = Vec3(2, 0.5, 0);
+  contacts[1].a = 0;
+  contacts[1].b = 2;
+  contacts[1].touching = false;  // near but apart: not drawn
+  contacts[2].a = 2;
+  contacts[2].b = kWallBase + 0;
+  contacts[2].touching = true;
+  contacts[2].geometry.normal = Vec3(0, 0, -1);
+  contacts[2].geometry.point = Vec3(0, 0.01, 0.0185);
+  contacts[2].geometry.overlap = 2e-6;
+  contacts[2].force = Vec3(0, 0, -0.1);
+
+  const std::string path = (dir / "contacts.vtp").string();
+  writeContactsVtp(path, particles, contacts, 1.5);
+  const VtpContents c = readVtp(path);
+  ASSERT_EQ(c.cells, 2);
+  ASSERT_EQ(c.points.size(), 4u);
+  EXPECT_NEAR((c.points[0] - particles.position[0]).norm(), 0.0, 1e-8);
+  EXPECT_NEAR((c.points[1] - particles.position[1]).norm(), 0.0, 1e-8);
+  EXPECT_NEAR((c.points[2] - particles.position[2]).norm(), 0.0, 1e-8);
+  EXPECT_NEAR((c.points[3] - contacts[2].geometry.point).norm(), 0.0, 1e-8);
+  EXPECT_EQ(c.cellSizes, (std::vector<int>{2, 2}));
+
+  const VtpArray& fn = c.cellData.at("normal_force");
+  EXPECT_DOUBLE_EQ(fn.values[0], 2.0);
+  EXPECT_DOUBLE_EQ(fn.values[1], 0.1);
+  EXPECT_EQ(c.cellData.at("force").components, 3);
+  EXPECT_DOUBLE_EQ(c.cellData.at("force").values[1], 0.5);
+  EXPECT_DOUBLE_EQ(c.cellData.at("overlap").values[1], 2e-6);
+}
+
+TEST(VtkFrames, EmptyContactsFileIsValid) {
+  const fs::path dir = freshDir("no_contacts");
+  const std::string path = (dir / "contacts.vtp").string();
+  writeContactsVtp(path, testParticles(), {}, 0.0);
+  const VtpContents c = readVtp(path);
+  EXPECT_EQ(c.cells, 0);
+  EXPECT_EQ(c.cellData.count("force"), 1u);
+}
+
+TEST(VtkFrames, WallsHaveVesselAndPlanes) {
+  const fs::path dir = freshDir("walls");
+  SceneDef scene;
+  scene.materials = {{"glass", 2500}, {"steel", 7800}};
+  scene.vessel.present = true;
+  scene.vessel.radius = 0.03;
+  scene.vessel.height = 0.1;
+  scene.vessel.material = "steel";
+  PlaneDef plane;
+  plane.normal = Vec3(0, 0, 1);
+  plane.point = Vec3(0, 0, 0.05);
+  plane.material = "glass";
+  scene.planes.push_back(plane);
+
+  const std::string path = (dir / "walls.vtp").string();
+  writeWallsVtp(path, scene, testParticles());
+  const VtpContents c = readVtp(path);
+  // 96 side quads, 96 bottom triangles, one plane quad.
+  ASSERT_EQ(c.cells, 96 + 96 + 1);
+  EXPECT_EQ(c.cellSizes.front(), 4);
+  EXPECT_EQ(c.cellSizes[96], 3);
+  EXPECT_EQ(c.cellSizes.back(), 4);
+  const VtpArray& m = c.cellData.at("material");
+  EXPECT_EQ(m.values.front(), 1);
+  EXPECT_EQ(m.values.back(), 0);
+
+  double zMax = 0, rMax = 0;
+  for (std::size_t i = 0; i + 4 < c.points.size(); ++i) {
+    zMax = std::max(zMax, c.points[i].z());
+    rMax = std::max(rMax, std::hypot(c.points[i].x(), c.points[i].y()));
+  }
+  EXPECT_NEAR(zMax, 0.1, 1e-7);
+  EXPECT_NEAR(rMax, 0.03, 1e-7);
+  // The plane patch lies in its plane and covers the vessel.
+  for (std::size_t i = c.points.size() - 4; i < c.points.size(); ++i) {
+    EXPECT_NEAR(c.points[i].z(), 0.05, 1e-7);
+    EXPECT_GT(c.points[i].head<2>().cwiseAbs().minCoeff(), 0.03);
+  }
+}
+
+TEST(VtkFrames, PvdText) {
+  const std::string text = pvdText({{0.0, 0, "particles_000000.vtp"},
+                                    {0.0, 2, "walls.vtp"},
+                                    {0.05, 0, "a&b.vtp"}});
+  EXPECT_EQ(countOf(text, "<DataSet "), 3u);
+  EXPECT_NE(text.find("timestep=\"0.05\" group=\"\" part=\"0\" file=\"a&amp;b.vtp\""),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("type=\"Collection\""), std::string::npos);
+}
+
+TEST(WriteFileAtomic, WritesAndReplaces) {
+  const fs::path dir = freshDir("atomic");
+  const std::string path = (dir / "a.txt").string();
+  writeFileAtomic(path, "first");
+  EXPECT_EQ(readText(path), "first");
+  writeFileAtomic(path, "second, longer");
+  EXPECT_EQ(readText(path), "second, longer");
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_THROW(writeFileAtomic((dir / "missing" / "a.txt").string(), "x"), Error);
+}
+
+TEST(ReadVtp, MissingFileThrows) {
+  EXPECT_THROW(readVtp("no/such/file.vtp"), Error);
+}
+
+}  // namespace
+}  // namespace cdem::io

@@ -1,0 +1,142 @@
+// Whole-world scenarios with analytic answers: binary impact, rolling, free fall.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cdem/contact/force_law.h"
+#include "cdem/world/world.h"
+
+namespace cdem {
+namespace {
+
+SceneDef twoMaterialScene(double tc, double e, double mu) {
+  SceneDef s;
+  s.sourceFile = "test";
+  s.gravity = Vec3::Zero();
+  s.materials = {MaterialDef{"glass", 2500.0}, MaterialDef{"steel", 7800.0}};
+  for (auto [a, b] : {std::pair{"glass", "glass"}, std::pair{"glass", "steel"}}) {
+    InteractionDef d;
+    d.materialA = a;
+    d.materialB = b;
+    d.collisionTime = tc;
+    d.restitution = e;
+    d.friction = mu;
+    s.interactions.push_back(d);
+  }
+  s.shapes.push_back(ShapeDef{});
+  s.shapes[0].name = "ball";
+  s.shapes[0].type = ShapeType::Sphere;
+  s.shapes[0].radius = 0.005;
+  s.timeStep = tc / 50;
+  s.endTime = 1.0;
+  return s;
+}
+
+ParticleDef ball(const Vec3& x, const Vec3& v, const Vec3& w = Vec3::Zero()) {
+  ParticleDef p;
+  p.shape = "ball";
+  p.material = "glass";
+  p.position = x;
+  p.velocity = v;
+  p.angularVelocity = w;
+  return p;
+}
+
+struct ImpactResult {
+  double restitution;
+  double duration;
+};
+
+// Head-on impact of two equal spheres; the contact's start and end are located by linear
+// interpolation of the gap between steps, so the duration is resolved well below dt.
+// `phase` in [0, 1) shifts the moment of first contact within a time step.
+ImpactResult binaryImpact(double e, double tc, double stepsPerTc, double phase) {
+  SceneDef s = twoMaterialScene(tc, e, 0.0);
+  s.timeStep = tc / stepsPerTc;
+  const double R = 0.005, v = 0.5;
+  const double gap = 0.4 * v * tc + 2 * v * s.timeStep * phase;
+  s.particles = {ball(Vec3(0, 0, 0), Vec3(v, 0, 0)), ball(Vec3(2 * R + gap, 0, 0), Vec3(-v, 0, 0))};
+  World w(s);
+  auto surfaceGap = [&] { return (w.particles().position[1] - w.particles().position[0]).norm() - 2 * R; };
+  double prevGap = surfaceGap(), start = -1, end = -1;
+  while (end < 0 && w.time() < 20 * tc) {
+    w.step();
+    const double g = surfaceGap();
+    const double crossing = w.time() - w.timeStep() * g / (g - prevGap);
+    if (prevGap > 0 && g <= 0) start = crossing;
+    if (prevGap <= 0 && g > 0) end = crossing;
+    prevGap = g;
+  }
+  EXPECT_GT(start, 0);
+  EXPECT_GT(end, 0);
+  const double vOut = (w.particles().velocity[1] - w.particles().velocity[0]).x();
+  return {vOut / (2 * v), end - start};
+}
+
+TEST(Scenario, BinaryImpactRestitutionAndDuration) {
+  // dt = t_c/50, and contacts starting anywhere within a step (the phase), including
+  // exactly on a step: restitution within 1% and duration within 2% for every e.
+  const double tc = 1e-4;
+  for (double e : {0.1, 0.3, 0.5, 0.7, 0.9, 1.0})
+    for (double phase : {0.0, 0.25, 0.5, 0.75}) {
+      const ImpactResult r = binaryImpact(e, tc, 50, phase);
+      EXPECT_NEAR(r.restitution, e, 0.01 * e) << "e = " << e << ", phase " << phase;
+      EXPECT_NEAR(r.duration, tc, 0.02 * tc) << "e = " << e << ", phase " << phase;
+    }
+}
+
+TEST(Scenario, BinaryImpactRestitutionConvergesAtSecondOrder) {
+  // The dashpot acts on the fraction of each step in contact, so the error in e falls
+  // by 4 when dt halves (charging whole steps would make it first order, 2x).
+  const double tc = 1e-4, e = 0.3;
+  const double err50 = std::abs(binaryImpact(e, tc, 50, 0.3).restitution - e);
+  const double err100 = std::abs(binaryImpact(e, tc, 100, 0.3).restitution - e);
+  EXPECT_NEAR(err50 / err100, 4.0, 0.5);
+}
+
+TEST(Scenario, SlidingSphereEndsRollingAtFiveSeventhsOfV0) {
+  // A sphere launched without spin slides, friction spins it up, and it rolls at
+  // v = 5/7 v0 once v = omega R (angular momentum about the contact point is conserved).
+  const double mu = 0.3, v0 = 1.0, R = 0.005, tc = 1e-4;
+  SceneDef s = twoMaterialScene(tc, 0.5, mu);
+  s.gravity = Vec3(0, 0, -9.81);
+  s.planes.push_back(PlaneDef{Vec3::UnitZ(), Vec3::Zero(), "steel"});
+  s.particles = {ball(Vec3(0, 0, R), Vec3(v0, 0, 0))};
+  World w(s);
+  const double tRoll = 2 * v0 / (7 * mu * 9.81);
+  while (w.time() < 1.5 * tRoll) w.step();
+  const Particles& p = w.particles();
+  EXPECT_NEAR(p.velocity[0].x(), 5.0 / 7.0 * v0, 0.01 * 5.0 / 7.0 * v0);
+  // Rolling without slip on a floor below: v = omega_y R.
+  EXPECT_NEAR(w.particles().omegaWorld(0).y() * R, p.velocity[0].x(), 0.01 * v0);
+  EXPECT_LT(std::abs(p.velocity[0].y()), 1e-9);
+}
+
+TEST(Scenario, FreeFallIsExact) {
+  SceneDef s = twoMaterialScene(1e-4, 0.5, 0.3);
+  s.gravity = Vec3(0, 0, -9.81);
+  const Vec3 x0(0.01, 0.02, 1.0), v0(0.3, -0.1, 2.0);
+  s.particles = {ball(x0, v0, Vec3(1.0, 2.0, 3.0))};
+  s.timeStep = 1e-4;
+  World w(s);
+  for (int k = 0; k < 5000; ++k) w.step();
+  const double t = w.time();
+  const Vec3 x = x0 + v0 * t + 0.5 * s.gravity * t * t;
+  EXPECT_LT((w.particles().position[0] - x).norm(), 1e-12 * x.norm());
+  EXPECT_LT((w.particles().velocity[0] - (v0 + s.gravity * t)).norm(), 1e-12);
+  // A sphere spins freely at constant angular velocity.
+  EXPECT_LT((w.particles().omegaWorld(0) - Vec3(1.0, 2.0, 3.0)).norm(), 1e-12);
+}
+
+TEST(ForceLaw, StiffnessAndDampingFromCollisionTime) {
+  for (double e : {0.01, 0.3, 0.9, 1.0}) {
+    const double m = 1e-3, tc = 1e-4;
+    const double k = stiffnessFromCollisionTime(tc, m, e);
+    EXPECT_NEAR(collisionTime(k, m, dampingRatioFromRestitution(e)), tc, 1e-12 * tc);
+    const double beta = dampingRatioFromRestitution(e);
+    EXPECT_NEAR(std::exp(-M_PI * beta / std::sqrt(1 - beta * beta)), e, 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace cdem
