@@ -62,7 +62,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       "  \"particle_steps_per_s\": {:.6g},\n"
       "  \"packing\": {{\n    \"bed_top_m\": {:.6g},\n    \"bulk_solid_fraction\": {:.5f},\n"
       "    \"mean_coordination\": {:.4f},\n    \"particle_contacts\": {},\n    \"wall_contacts\": {}\n  }},\n"
-      "  \"narrow_phase\": {{\n    \"pairs_tested\": {},\n    \"gjk_calls\": {},\n    \"gjk_rejected\": {},\n"
+      "  \"narrow_phase\": {{\n    \"pairs_tested\": {},\n    \"axis_rejections\": {},\n    \"gjk_calls\": {},\n    \"gjk_rejected\": {},\n"
       "    \"epa_fallbacks\": {},\n    \"epa_corrected\": {},\n    \"failures\": {}\n  }},\n"
       "  \"stage_seconds\": {{\n{}\n  }}\n}}\n",
       jsonString(scenePath), jsonString(status), n, world.time(), world.stepCount(),
@@ -70,7 +70,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       world.kineticEnergy(), setupSeconds, runSeconds,
       runSeconds > 0 ? particleSteps / runSeconds : 0.0, top, bulk, zMean,
       world.contacts().size() - static_cast<std::size_t>(wallContacts), wallContacts,
-      np.pairsTested, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures, stages);
+      np.pairsTested, np.axisRejections, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures, stages);
   const std::string path = (std::filesystem::path(scene.outputDirectory) / "report.json").string();
   io::writeFileAtomic(path, json);
   return path;

@@ -12,6 +12,9 @@ static_assert(sizeof(btScalar) == 8, "Bullet must be used in double precision (b
 namespace cdem::collision {
 
 namespace {
+// Relative to the length scale; see the GJK check in collideCores.
+constexpr double kGjkCheckTolerance = 1e-3;
+
 btVector3 bt(const Vec3& v) { return btVector3(v.x(), v.y(), v.z()); }
 Vec3 eig(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
 btTransform btPose(const Pose& p, double inverseScale) {
@@ -76,10 +79,13 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
     const Vec3 n = -(a.orientation * eig(r.normal));
     // Check GJK with two support queries: along its normal the bodies must overlap by just
     // its answer. It is rarely wrong (2 in 1e5 random overlapping box pairs without margin
-    // come back "separated"); such answers go to EPA.
+    // come back "separated", with normals far off); such answers go to EPA. Over polytopes
+    // the overlap along a direction varies linearly with its angle, so the tolerance
+    // (1e-3 of the size) admits GJK's own normal error and catches only gross failures.
     const bool consistent = n.squaredNorm() > 0.5 &&
-                            overlapAlongAxis(a, b, n) <= overlap + 1e-8 * lengthScale_;
+                            overlapAlongAxis(a, b, n) <= overlap + kGjkCheckTolerance * lengthScale_;
     if (consistent) {
+      out.normal = n;
       if (overlap <= -reach) return false;
       const Vec3 wa = eig(r.witnesses[0]) * lengthScale_, wb = eig(r.witnesses[1]) * lengthScale_;
       out.normal = n;
@@ -96,6 +102,10 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
   btGjkEpaSolver2::sResults p;
   const bool ok = btGjkEpaSolver2::Penetration(bullet_->shape(shapeA), ta, bullet_->shape(shapeB),
                                                tb, localGuess, p, true);
+  if (!ok && p.status == btGjkEpaSolver2::sResults::Separated) {
+    // EPA's own GJK finds the rounded bodies apart: no contact.
+    return false;
+  }
   Vec3 n = Vec3::Zero();
   if (ok) n = -(a.orientation * eig(p.normal));
   if (!(n.squaredNorm() > 0.5) || !std::isfinite(n.x())) {

@@ -36,9 +36,16 @@ bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const P
   const bool sphereB = b.shape->kind == geometry::ShapeKind::Sphere;
   if (sphereA && sphereB)
     return collideSpheres(a.position, a.shape->radius, b.position, b.shape->radius, reach, out);
-  // Cheap rejection by bounding spheres before any GJK work.
+  // Cheap rejections before any GJK work: bounding spheres, then last step's separating
+  // axis (any direction along which the bodies are apart by `reach` proves the pair is out
+  // of reach; between steps most near pairs stay apart along the same axis).
   const double far = a.shape->boundingRadius + b.shape->boundingRadius + reach;
   if ((b.position - a.position).squaredNorm() >= far * far) return false;
+  if (guess.squaredNorm() > 0.5 && overlapAlongAxis(a, b, guess) <= -reach) {
+    ++stats.axisRejections;
+    out.normal = guess;
+    return false;
+  }
   return collideCores(shapeA, a, shapeB, b, guess, reach, out, stats);
 }
 

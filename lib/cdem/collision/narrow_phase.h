@@ -30,8 +30,10 @@ class NarrowPhase {
 
   /// Overlap of the rounded bodies A and B. Returns false when they are farther apart than
   /// `reach` (m); a returned overlap may be negative down to -reach (a gap), so that the
-  /// force stage sees pairs about to touch. `guess` is last step's normal A->B (or zero)
-  /// to warm-start GJK. Thread-safe: the counters go to the caller's `stats`.
+  /// force stage sees pairs about to touch. `guess` is last step's normal A->B (or zero):
+  /// it is tried first as a separating axis, then warm-starts GJK. When the pair is apart
+  /// and a separating direction is known, out.normal holds it (for the next step's guess).
+  /// Thread-safe: the counters go to the caller's `stats`.
   bool collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
                double reach, ContactGeometry& out, NarrowPhaseStats& stats) const;
 

@@ -422,10 +422,10 @@ struct Analysis {
   std::vector<Face> faces;  // indices into the point array
 };
 
-// Removal of points that are within eps of the hull of others. A point is removed only
-// together with its witnesses (the points it is close to the hull of) being kept in the same
-// pass, so a cluster of nearly coincident or nearly collinear points always keeps a member
-// and the error cannot accumulate within one pass.
+// Removal of points that are within eps of the hull of others (their witnesses). A point is
+// removed only if none of its witnesses is removed in the same pass, and its witnesses are
+// then kept for the rest of the pass. So a cluster of nearly coincident or nearly collinear
+// points always keeps a member, and one pass moves the hull by at most eps.
 class DropSet {
  public:
   explicit DropSet(std::size_t n) : dropped_(n, 0), protected_(n, 0) {}

@@ -43,6 +43,7 @@ class ScopedStageTimer {
 
 struct NarrowPhaseStats {
   std::int64_t pairsTested = 0;   ///< candidate pairs after the AABB re-test
+  std::int64_t axisRejections = 0;  ///< pairs proven apart by last step's separating axis
   std::int64_t gjkCalls = 0;
   std::int64_t gjkRejected = 0;   ///< GJK said "apart" but the support check disagreed
   std::int64_t epaFallbacks = 0;  ///< cores overlapped: deep contact

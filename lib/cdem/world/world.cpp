@@ -19,8 +19,10 @@ namespace cdem {
 
 namespace {
 
-// Below this many items a parallel loop costs more in thread wake-ups than it saves.
-constexpr std::int64_t kParallelMin = 256;
+// Below these many items a parallel loop costs more in thread wake-ups than it saves:
+// per-particle updates cost ~0.05 us, a narrow-phase pair ~1 us.
+constexpr std::int64_t kParallelMin = 4096;
+constexpr std::int64_t kParallelMinPairs = 128;
 
 std::string num(double v) {
   std::ostringstream s;
@@ -318,9 +320,9 @@ void WorldImpl::stageNarrowPhase() {
   ScopedStageTimer t(profile, Stage::NarrowPhase);
   scratch.resize(candidates.size());
   const auto n = static_cast<std::int64_t>(candidates.size());
-  std::int64_t tested = 0, gjk = 0, rejected = 0, epa = 0, corrected = 0, failures = 0;
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threadCount()) if (n > kParallelMin) \
-    reduction(+ : tested, gjk, rejected, epa, corrected, failures)
+  std::int64_t tested = 0, axis = 0, gjk = 0, rejected = 0, epa = 0, corrected = 0, failures = 0;
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threadCount()) if (n > kParallelMinPairs) \
+    reduction(+ : tested, axis, gjk, rejected, epa, corrected, failures)
   for (std::int64_t k = 0; k < n; ++k) {
     const auto [a, b] = candidates[static_cast<std::size_t>(k)];
     ContactRecord& rec = scratch[static_cast<std::size_t>(k)];
@@ -336,11 +338,14 @@ void WorldImpl::stageNarrowPhase() {
       rec.lastNormal = old->lastNormal;
     }
     NarrowPhaseStats s;
+    rec.geometry.normal = Vec3::Zero();
     rec.active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b),
                                  rec.lastNormal, reach, rec.geometry, s);
     rec.touching = rec.active && rec.geometry.overlap > 0;
-    if (rec.active) rec.lastNormal = rec.geometry.normal;
+    if (rec.geometry.normal.squaredNorm() > 0.5) rec.lastNormal = rec.geometry.normal;
+    if (!rec.active) rec.tangentialSpring = Vec3::Zero();
     tested += s.pairsTested;
+    axis += s.axisRejections;
     gjk += s.gjkCalls;
     rejected += s.gjkRejected;
     epa += s.epaFallbacks;
@@ -348,25 +353,26 @@ void WorldImpl::stageNarrowPhase() {
     failures += s.failures;
   }
   stats.pairsTested += tested;
+  stats.axisRejections += axis;
   stats.gjkCalls += gjk;
   stats.gjkRejected += rejected;
   stats.epaFallbacks += epa;
   stats.epaCorrected += corrected;
   stats.failures += failures;
-  // The contact store, in key order: touching pairs and those within reach. Pairs that
-  // moved farther apart lose their history.
-  contacts.clear();
-  for (const ContactRecord& r : scratch)
-    if (r.active) contacts.push_back(r);
+  // The contact store, in key order: every candidate pair. Touching ones carry their
+  // tangential spring, and all keep their last normal as next step's separating axis.
+  // A pair that leaves the broad phase's list loses both.
+  contacts.swap(scratch);
 }
 
 void WorldImpl::stageForces() {
   ScopedStageTimer t(profile, Stage::Forces);
   const int nt = threadCount();
   const auto nc = static_cast<std::int64_t>(contacts.size());
-#pragma omp parallel for schedule(static) num_threads(nt) if (nc > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(nt) if (nc > kParallelMinPairs)
   for (std::int64_t k = 0; k < nc; ++k) {
     ContactRecord& c = contacts[static_cast<std::size_t>(k)];
+    if (!c.active) continue;
     const ParticleId a = c.a, b = c.b;
     const double ma = particles.mass[a], mb = particles.mass[b];
     const Vec3& point = c.geometry.point;
@@ -385,6 +391,7 @@ void WorldImpl::stageForces() {
   // Reduction in key order on one thread: the sums do not depend on the thread count.
   maxOverlapRatio = 0;
   for (const ContactRecord& c : contacts) {
+    if (!c.active) continue;
     particles.force[c.a] -= c.force;
     particles.force[c.b] += c.force;
     particles.torque[c.a] += c.torqueA;
