@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -39,10 +40,12 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
   auto tLast = tRun;
   std::int64_t stepsLast = 0;
   double settledAt = -1;
+  cdem::app::RunExtremes extremes;
   std::string status = "end_time";
   try {
     while (world.time() < scene.endTime - 0.5 * world.timeStep()) {
       world.step();
+      extremes.maxOverlap = std::max(extremes.maxOverlap, world.maxOverlapRatio());
       if (world.time() >= nextFrame - 0.5 * world.timeStep()) {
         writer.writeFrame(world);
         nextFrame += scene.outputInterval > 0 ? scene.outputInterval : scene.endTime;
@@ -68,14 +71,14 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
     std::cerr << "error: " << e.what() << "\n";
     cdem::app::writeRunReport(world, scene, scenePath, "stopped: " + std::string(e.what()),
                               setupSeconds, std::chrono::duration<double>(Clock::now() - tRun).count(),
-                              settledAt);
+                              settledAt, extremes);
     return 3;
   }
   if (writer.framesWritten() == 0 || world.time() > 0) writer.writeFrame(world);
   const double runSeconds = std::chrono::duration<double>(Clock::now() - tRun).count();
   if (!quiet) std::cerr << "\n";
   const std::string reportPath = cdem::app::writeRunReport(world, scene, scenePath, status,
-                                                           setupSeconds, runSeconds, settledAt);
+                                                           setupSeconds, runSeconds, settledAt, extremes);
   const double particleSteps = static_cast<double>(world.particles().size()) *
                                static_cast<double>(world.stepCount());
   std::cerr << fmt::format(

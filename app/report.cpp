@@ -27,7 +27,7 @@ std::string jsonString(const std::string& s) {
 
 std::string writeRunReport(const World& world, const SceneDef& scene, const std::string& scenePath,
                            const std::string& status, double setupSeconds, double runSeconds,
-                           double settledAt) {
+                           double settledAt, const RunExtremes& extremes) {
   const Particles& p = world.particles();
   const auto n = p.size();
   double solidVolume = 0, top = 0;
@@ -59,7 +59,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       "  \"scene\": {},\n  \"status\": {},\n  \"particles\": {},\n  \"time_s\": {:.6g},\n"
       "  \"steps\": {},\n  \"time_step_s\": {:.6g},\n  \"settled_at_s\": {},\n"
       "  \"kinetic_energy_J\": {:.6g},\n  \"setup_wall_s\": {:.4g},\n  \"run_wall_s\": {:.4g},\n"
-      "  \"particle_steps_per_s\": {:.6g},\n"
+      "  \"particle_steps_per_s\": {:.6g},\n  \"largest_overlap_fraction\": {:.5f},\n"
       "  \"packing\": {{\n    \"bed_top_m\": {:.6g},\n    \"bulk_solid_fraction\": {:.5f},\n"
       "    \"mean_coordination\": {:.4f},\n    \"particle_contacts\": {},\n    \"wall_contacts\": {}\n  }},\n"
       "  \"narrow_phase\": {{\n    \"pairs_tested\": {},\n    \"axis_rejections\": {},\n    \"gjk_calls\": {},\n    \"gjk_rejected\": {},\n"
@@ -68,7 +68,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       jsonString(scenePath), jsonString(status), n, world.time(), world.stepCount(),
       world.timeStep(), settledAt >= 0 ? fmt::format("{:.6g}", settledAt) : "null",
       world.kineticEnergy(), setupSeconds, runSeconds,
-      runSeconds > 0 ? particleSteps / runSeconds : 0.0, top, bulk, zMean,
+      runSeconds > 0 ? particleSteps / runSeconds : 0.0, extremes.maxOverlap, top, bulk, zMean,
       world.contacts().size() - static_cast<std::size_t>(wallContacts), wallContacts,
       np.pairsTested, np.axisRejections, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures, stages);
   const std::string path = (std::filesystem::path(scene.outputDirectory) / "report.json").string();

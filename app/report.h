@@ -6,9 +6,14 @@
 
 namespace cdem::app {
 
+/// What the run loop tracks over the whole run.
+struct RunExtremes {
+  double maxOverlap = 0.0;  ///< largest overlap / particle size seen in any step
+};
+
 /// Writes report.json in the scene's output folder; returns its path.
 std::string writeRunReport(const World& world, const SceneDef& scene, const std::string& scenePath,
                            const std::string& status, double setupSeconds, double runSeconds,
-                           double settledAt);
+                           double settledAt, const RunExtremes& extremes);
 
 }  // namespace cdem::app

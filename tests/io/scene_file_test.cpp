@@ -509,7 +509,9 @@ TEST(SceneFile, ShippedScenesLoad) {
   EXPECT_TRUE(demo.vessel.present);
   EXPECT_DOUBLE_EQ(demo.vessel.radius, 0.04);
   ASSERT_EQ(demo.insertions.size(), 1u);
-  EXPECT_EQ(demo.insertions[0].count, 600);
+  // The README promises a few hundred to a thousand grains.
+  EXPECT_GE(demo.insertions[0].count, 300);
+  EXPECT_LE(demo.insertions[0].count, 1000);
   EXPECT_EQ(demo.insertions[0].seed, 42u);
   EXPECT_EQ(demo.shapes.size(), 3u);
   EXPECT_EQ(demo.outputDirectory, "out/demo");

@@ -49,6 +49,10 @@ class BroadPhase {
   std::vector<Aabb> tight_;
   std::vector<Aabb> fat_;
   std::int64_t proxyUpdates_ = 0;
+  // The cache's pairs, sorted; rebuilt only after a proxy moved (the fat boxes, and so the
+  // tree's pairs, change only then).
+  std::vector<ParticlePair> fatPairs_;
+  std::int64_t fatPairsAt_ = -1;
 };
 
 }  // namespace cdem::collision

@@ -61,17 +61,24 @@ void BroadPhase::update(ParticleId i, const Aabb& tight, double skin) {
 }
 
 void BroadPhase::pairs(std::vector<ParticlePair>& out) {
-  impl_->tree.calculateOverlappingPairs(nullptr);
-  const btBroadphasePairArray& cache =
-      impl_->tree.getOverlappingPairCache()->getOverlappingPairArray();
-  out.clear();
-  for (int k = 0; k < cache.size(); ++k) {
-    auto a = static_cast<ParticleId>(reinterpret_cast<std::uintptr_t>(cache[k].m_pProxy0->m_clientObject));
-    auto b = static_cast<ParticleId>(reinterpret_cast<std::uintptr_t>(cache[k].m_pProxy1->m_clientObject));
-    if (a > b) std::swap(a, b);
-    if (tight_[a].overlaps(tight_[b])) out.emplace_back(a, b);
+  if (fatPairsAt_ != proxyUpdates_) {
+    impl_->tree.calculateOverlappingPairs(nullptr);
+    const btBroadphasePairArray& cache =
+        impl_->tree.getOverlappingPairCache()->getOverlappingPairArray();
+    fatPairs_.clear();
+    for (int k = 0; k < cache.size(); ++k) {
+      auto a = static_cast<ParticleId>(reinterpret_cast<std::uintptr_t>(cache[k].m_pProxy0->m_clientObject));
+      auto b = static_cast<ParticleId>(reinterpret_cast<std::uintptr_t>(cache[k].m_pProxy1->m_clientObject));
+      if (a > b) std::swap(a, b);
+      // The cache also holds stale pairs whose fat boxes no longer meet.
+      if (fat_[a].overlaps(fat_[b])) fatPairs_.emplace_back(a, b);
+    }
+    std::sort(fatPairs_.begin(), fatPairs_.end());
+    fatPairsAt_ = proxyUpdates_;
   }
-  std::sort(out.begin(), out.end());
+  out.clear();
+  for (const ParticlePair& p : fatPairs_)
+    if (tight_[p.first].overlaps(tight_[p.second])) out.push_back(p);
 }
 
 std::size_t BroadPhase::cachedPairs() const {

@@ -6,7 +6,8 @@
 
 namespace cdem::io {
 
-/// Reads and validates a scene file. Relative paths inside it resolve against its folder.
+/// Reads and validates a scene file. output.directory is kept as written (relative to the
+/// working directory).
 /// Throws cdem::InputError naming the file, line, column and key, and what would be valid.
 SceneDef loadScene(const std::string& path);
 

@@ -39,7 +39,7 @@ struct ShapeDef {
   Vec3 edges = Vec3::Zero();           ///< cuboid edges (m)
   double edge = 0.0;                   ///< regular tetrahedron edge (m)
   std::vector<Vec3> vertices;          ///< polyhedron vertices (m)
-  double rounding = -1.0;              ///< rounding radius (m); < 0: default fraction
+  double rounding = -1.0;              ///< rounding radius (m); -1: the default (1% of the size)
   int line = 0;                        ///< where it was defined (for messages)
 };
 

@@ -257,14 +257,16 @@ collision::Aabb WorldImpl::tightBox(ParticleId i) const {
     const Vec3 r = Vec3::Constant(s.radius);
     return collision::Aabb{x - r, x + r};
   }
-  const Pose p = poseOf(i);
-  collision::Aabb box;
-  for (int k = 0; k < 3; ++k) {
-    const Vec3 e = Vec3::Unit(k);
-    box.hi[k] = collision::supportWorld(p, e)[k];
-    box.lo[k] = collision::supportWorld(p, -e)[k];
+  // The core's vertices turned into the world once: cheaper than six support queries.
+  const Mat3 R = particles.orientation[i].toRotationMatrix();
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& v : s.core.vertices()) {
+    const Vec3 w = R * v;
+    lo = lo.cwiseMin(w);
+    hi = hi.cwiseMax(w);
   }
-  return box;
+  const Vec3 r = Vec3::Constant(s.rounding);
+  return collision::Aabb{x + lo - r, x + hi + r};
 }
 
 void WorldImpl::computeForces() {
