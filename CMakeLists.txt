@@ -21,6 +21,10 @@ target_compile_options(cdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
 if(CDEM_WERROR)
   target_compile_options(cdem_warnings INTERFACE -Werror)
 endif()
+# Results must not depend on the compiler's choice to fuse multiply-adds (it does with
+# -march=native): a seed and a scene give the same bits with GCC and Clang.
+add_compile_options(-ffp-contract=off)
+
 if(CDEM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "cdem/collision/validation.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/io/vtk_output.h"
 #include "cdem/world/world.h"
@@ -26,6 +27,7 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
   const auto t0 = Clock::now();
   cdem::World world(scene);
   world.setThreads(scene.threads);
+  for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   for (const std::string& w : world.warnings()) std::cerr << "warning: " << w << "\n";
   const double setupSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
   std::cerr << fmt::format("{}: {} particles, {} shapes, dt = {:.3g} s (t_c,min = {:.3g} s), "
@@ -90,6 +92,33 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
   return 0;
 }
 
+int validateCommand(int samples, std::uint64_t seed, const std::string& outDir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  cdem::collision::ValidationOptions options;
+  options.samples = samples;
+  options.seed = seed;
+  // Millimetre grains: the units where Bullet's absolute defaults would fail.
+  const auto rows = cdem::collision::validateDetection(cdem::collision::validationShapes(0.005), options);
+  std::filesystem::create_directories(outDir);
+  const std::string csv = (std::filesystem::path(outDir) / "detection_validation.csv").string();
+  cdem::io::writeFileAtomic(csv, cdem::collision::validationCsv(rows));
+  std::cout << fmt::format("{:<28} {:<6} {:>5} {:>8} {:>11} {:>11} {:>9} {:>9} {:>5} {:>5}\n",
+                           "pair", "ref", "n", "disagree", "depth p50", "depth p99", "ang p50",
+                           "ang p99", "epa", "fail");
+  for (const auto& r : rows) {
+    if (r.compared == 0) continue;
+    std::cout << fmt::format("{:<28} {:<6} {:>5} {:>8} {:>11.2e} {:>11.2e} {:>8.3f}° {:>8.3f}° {:>5} {:>5}\n",
+                             r.pair, r.reference, r.compared, r.overlapDisagree, r.depthErrorMedian,
+                             r.depthErrorP99, r.angleMedianDeg, r.angleP99Deg, r.epaFallbacks,
+                             r.failures);
+  }
+  std::cerr << fmt::format("{} pair types, {} poses each, {:.1f} s; depth errors relative to the "
+                           "particle size\n  CSV: {}\n",
+                           rows.size() / 2, samples,
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), csv);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -105,9 +134,19 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads, "Threads (overrides simulation.threads; 0 = all)");
   run->add_flag("--quiet", quiet, "No progress line");
 
+  int samples = 500;
+  std::uint64_t seed = 1;
+  std::string validateOut = "docs/validation";
+  CLI::App* validate = app.add_subcommand(
+      "validate-detection", "Compare the narrow phase with exact answers and with Bullet's pipeline");
+  validate->add_option("--samples", samples, "Poses per pair type")->check(CLI::Range(1, 1000000));
+  validate->add_option("--seed", seed, "Random seed");
+  validate->add_option("--out", validateOut, "Output folder for the CSV");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return runCommand(scenePath, outDir, threads, quiet);
+    if (*validate) return validateCommand(samples, seed, validateOut);
   } catch (const cdem::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

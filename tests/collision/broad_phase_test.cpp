@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "cdem/collision/broad_phase.h"
-#include "cdem/world/random.h"
+#include "cdem/random.h"
 
 namespace cdem {
 namespace {

@@ -5,8 +5,8 @@
 
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/collision/walls.h"
-#include "cdem/world/random.h"
-#include "reference.h"
+#include "cdem/random.h"
+#include "cdem/collision/exact_reference.h"
 
 namespace cdem {
 namespace {

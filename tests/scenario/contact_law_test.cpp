@@ -128,6 +128,21 @@ TEST(Scenario, FreeFallIsExact) {
   EXPECT_LT((w.particles().omegaWorld(0) - Vec3(1.0, 2.0, 3.0)).norm(), 1e-12);
 }
 
+TEST(Scenario, TimeStepAboveATenthOfTheCollisionTimeIsWarnedAbout) {
+  SceneDef s = twoMaterialScene(1e-4, 0.5, 0.3);
+  s.particles = {ball(Vec3::Zero(), Vec3::Zero())};
+  s.timeStep = 1e-4 / 50;
+  EXPECT_TRUE(World(s).warnings().empty());
+  s.timeStep = 1e-4 / 5;
+  const World w(s);
+  ASSERT_EQ(w.warnings().size(), 1u);
+  EXPECT_NE(w.warnings()[0].find("collision time"), std::string::npos);
+  // The automatic step is the stated fraction of t_c.
+  s.timeStep = 0;
+  s.timeStepFraction = 0.02;
+  EXPECT_NEAR(World(s).timeStep(), 0.02 * 1e-4, 1e-18);
+}
+
 TEST(ForceLaw, StiffnessAndDampingFromCollisionTime) {
   for (double e : {0.01, 0.3, 0.9, 1.0}) {
     const double m = 1e-3, tc = 1e-4;

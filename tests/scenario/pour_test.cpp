@@ -5,7 +5,7 @@
 
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/io/scene_file.h"
-#include "cdem/world/random.h"
+#include "cdem/random.h"
 #include "cdem/world/world.h"
 
 namespace cdem {

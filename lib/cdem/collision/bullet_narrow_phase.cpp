@@ -1,10 +1,13 @@
 // Bullet adapter, narrow phase. One of the two files that include Bullet headers.
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletCollision/CollisionShapes/btConvexInternalShape.h>
+#include <BulletCollision/CollisionShapes/btCylinderShape.h>
 #include <BulletCollision/CollisionShapes/btSphereShape.h>
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
 
 #include <cmath>
 
+#include "cdem/collision/core_probe.h"
 #include "cdem/collision/narrow_phase.h"
 
 static_assert(sizeof(btScalar) == 8, "Bullet must be used in double precision (bullet-float64)");
@@ -21,25 +24,127 @@ btTransform btPose(const Pose& p, double inverseScale) {
   const Quat& q = p.orientation;
   return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), bt(p.position * inverseScale));
 }
+
+/// An ellipsoid core for Bullet: semi-axes a along the local axes, the rounding as margin.
+/// Bullet has no ellipsoid (a scaled sphere keeps its whole body in the margin). GJK and EPA
+/// reach it through btConvexShape::localGetSupportVertex(WithoutMargin)NonVirtual, which switch
+/// on the shape type; CUSTOM_CONVEX_SHAPE_TYPE falls through to the virtual functions here, and
+/// getMargin comes from btConvexInternalShape.
+class EllipsoidCore final : public btConvexInternalShape {
+ public:
+  EllipsoidCore(const btVector3& semiAxes, btScalar margin) {
+    m_shapeType = CUSTOM_CONVEX_SHAPE_TYPE;
+    m_implicitShapeDimensions = semiAxes;
+    btConvexInternalShape::setMargin(margin);
+  }
+  /// A^2 d / |A d|, A = diag(semi-axes): the point whose normal is d.
+  btVector3 localGetSupportingVertexWithoutMargin(const btVector3& d) const override {
+    const btVector3& a = m_implicitShapeDimensions;
+    const btVector3 ad = a * d;
+    const btScalar len = ad.length();
+    return len > 0 ? a * ad / len : btVector3(0, 0, 0);
+  }
+  void batchedUnitVectorGetSupportingVertexWithoutMargin(const btVector3* d, btVector3* out,
+                                                         int n) const override {
+    for (int i = 0; i < n; ++i) out[i] = localGetSupportingVertexWithoutMargin(d[i]);
+  }
+  /// Exact box: along world axis k the core reaches sqrt(sum_j (R_kj a_j)^2).
+  void getAabb(const btTransform& t, btVector3& aabbMin, btVector3& aabbMax) const override {
+    const btMatrix3x3& R = t.getBasis();
+    const btVector3& a = m_implicitShapeDimensions;
+    btVector3 half;
+    for (int k = 0; k < 3; ++k) half[k] = (R[k] * a).length() + getMargin();
+    aabbMin = t.getOrigin() - half;
+    aabbMax = t.getOrigin() + half;
+  }
+  /// Solid ellipsoid with the outer semi-axes (a + margin): never used by the narrow phase.
+  void calculateLocalInertia(btScalar mass, btVector3& inertia) const override {
+    const btScalar m = getMargin();
+    const btVector3 e = m_implicitShapeDimensions + btVector3(m, m, m);
+    inertia = mass / 5 * btVector3(e.y() * e.y() + e.z() * e.z(), e.x() * e.x() + e.z() * e.z(),
+                                   e.x() * e.x() + e.y() * e.y());
+  }
+  const char* getName() const override { return "cdemEllipsoidCore"; }
+};
+
+// Ellipsoid and cylinder cores: curved, so EPA's polytope only approximates them.
+bool curved(const Pose& p) {
+  return p.shape->kind == geometry::ShapeKind::Ellipsoid ||
+         p.shape->kind == geometry::ShapeKind::Cylinder;
+}
+
+// Lowers the overlap along the unit axis n (A -> B), f = overlapAlongAxis(a, b, n), by
+// gradient descent on the sphere. That overlap is the support function of the Minkowski
+// difference, whose gradient is the difference of the support points, w = s_A(n) - s_B(-n);
+// its part square to n points uphill. Steps with backtracking (the step doubles after a
+// success, halves after a failure) until the step turns n by less than 1e-10. Every value is
+// the overlap along some axis, so the result stays an upper bound on the penetration depth.
+void descendOverlapAxis(const Pose& a, const Pose& b, Vec3& n, double& f) {
+  double t = -1;
+  for (int it = 0; it < 200; ++it) {
+    const Vec3 w = supportWorld(a, n) - supportWorld(b, -n);
+    const Vec3 g = w - w.dot(n) * n;
+    const double gn = g.norm();
+    if (!(gn > 1e-14 * w.norm())) return;
+    if (t < 0) t = 0.1 / gn;  // first trial: turn n by about 0.1 rad
+    bool moved = false;
+    while (t * gn > 1e-10) {
+      const Vec3 trial = (n - t * g).normalized();
+      const double ft = overlapAlongAxis(a, b, trial);
+      if (ft < f) {
+        n = trial;
+        f = ft;
+        t *= 2;
+        moved = true;
+        break;
+      }
+      t *= 0.5;
+    }
+    if (!moved) return;
+  }
+}
 }  // namespace
 
 /// The cores as Bullet convex shapes, scaled by 1/lengthScale. A sphere's core is its
 /// centre: btSphereShape has no core (its support without margin is the origin) and its
-/// radius as margin. A polyhedron's core is its hull with the rounding radius as margin.
+/// radius as margin. A polyhedron's core is its hull with the rounding radius as margin, an
+/// ellipsoid's an EllipsoidCore, a cylinder's a btCylinderShapeZ whose implicit dimensions
+/// (Bullet's core) are set to the core's radius and half-length.
 /// The margins matter only to EPA; GJK's distance is taken between the bare cores.
 class BulletShapes {
  public:
   BulletShapes(const std::vector<geometry::Shape>& shapes, double lengthScale) {
     const double s = 1.0 / lengthScale;
     for (const geometry::Shape& shape : shapes) {
-      if (shape.kind == geometry::ShapeKind::Sphere) {
-        convex_.push_back(std::make_unique<btSphereShape>(shape.radius * s));
-      } else {
-        auto hull = std::make_unique<btConvexHullShape>();
-        for (const Vec3& v : shape.core.vertices()) hull->addPoint(bt(v * s), false);
-        hull->recalcLocalAabb();
-        hull->setMargin(shape.rounding * s);
-        convex_.push_back(std::move(hull));
+      switch (shape.kind) {
+        case geometry::ShapeKind::Sphere:
+          convex_.push_back(std::make_unique<btSphereShape>(shape.radius * s));
+          break;
+        case geometry::ShapeKind::Polyhedron: {
+          auto hull = std::make_unique<btConvexHullShape>();
+          for (const Vec3& v : shape.core.vertices()) hull->addPoint(bt(v * s), false);
+          hull->recalcLocalAabb();
+          hull->setMargin(shape.rounding * s);
+          convex_.push_back(std::move(hull));
+          break;
+        }
+        case geometry::ShapeKind::Ellipsoid:
+          convex_.push_back(
+              std::make_unique<EllipsoidCore>(bt(shape.semiAxes * s), shape.rounding * s));
+          break;
+        case geometry::ShapeKind::Cylinder: {
+          // Bullet keeps the outer half extents and stores the core as halfExtents - margin;
+          // setMargin re-derives the core from the old margin, so set the core last, exactly.
+          const double outerRadius = shape.coreRadius + shape.rounding;
+          const double outerHalf = shape.coreHalfLength + shape.rounding;
+          auto cyl = std::make_unique<btCylinderShapeZ>(
+              btVector3(outerRadius, outerRadius, outerHalf) * s);
+          cyl->setMargin(shape.rounding * s);
+          cyl->setImplicitShapeDimensions(
+              btVector3(shape.coreRadius, shape.coreRadius, shape.coreHalfLength) * s);
+          convex_.push_back(std::move(cyl));
+          break;
+        }
       }
       coreRadius_.push_back(shape.kind == geometry::ShapeKind::Sphere ? shape.radius
                                                                        : shape.rounding);
@@ -136,12 +241,38 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
       const Vec3 w = b.orientation * f.normal;
       tryAxis(w.dot(ab) >= 0 ? w : Vec3(-w));
     }
+  if (curved(a) || curved(b)) {
+    // EPA on curved cores stops on a polytope of at most 64 support points and now and then
+    // (~1% of deep ellipsoid pairs) returns a normal far from the answer. More candidates: a
+    // cylinder's caps (its flat faces, normal along its axis), last step's normal and the
+    // line of centres; then a descent from the best of them.
+    for (const Pose* body : {&a, &b})
+      if (body->shape->kind == geometry::ShapeKind::Cylinder) {
+        const Vec3 w = body->orientation * Vec3::UnitZ();
+        tryAxis(w.dot(ab) >= 0 ? w : Vec3(-w));
+      }
+    if (guess.squaredNorm() > 0.5) tryAxis(guess.normalized());
+    if (ab.squaredNorm() > 0) tryAxis(ab.normalized());
+    descendOverlapAxis(a, b, bestAxis, best);
+  }
   if (bestAxis != n) ++stats.epaCorrected;
   if (best <= -reach) return false;
   out.normal = bestAxis;
   out.overlap = best;
   out.point = 0.5 * (supportWorld(a, bestAxis) + supportWorld(b, -bestAxis));
   return true;
+}
+
+CoreProbe probeBulletCore(const geometry::Shape& shape, double lengthScale, const Vec3& direction) {
+  const BulletShapes shapes({shape}, lengthScale);
+  const btConvexShape* core = shapes.shape(0);
+  CoreProbe p;
+  p.support = eig(core->localGetSupportVertexWithoutMarginNonVirtual(bt(direction))) * lengthScale;
+  p.supportWithMargin = eig(core->localGetSupportVertexNonVirtual(bt(direction))) * lengthScale;
+  p.margin = core->getMarginNonVirtual() * lengthScale;
+  p.coreRadius = shapes.margin(0);
+  p.customType = core->getShapeType() == CUSTOM_CONVEX_SHAPE_TYPE;
+  return p;
 }
 
 }  // namespace cdem::collision

@@ -17,6 +17,70 @@ bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, Contact
   return true;
 }
 
+namespace {
+
+// Relative size of a direction component below which the cylinder's support set is treated as
+// flat (a side segment or a cap disc) rather than a single rim point.
+constexpr double kFlatTolerance = 1e-12;
+
+double axisDistance(const Vec3& p) { return std::hypot(p.x(), p.y()); }
+
+// Of the core's support set in the horizontal world direction u, the point farthest from the
+// axis. Every point of the set has the same u . p, but a flat part of a cylinder (its side
+// segment when u is square to the axis, a cap when u is along it) also holds points farther
+// out than the segment's middle or the cap's centre that Shape::coreSupport returns; taking
+// the farthest keeps the ascent below from stopping there.
+Vec3 farthestCoreSupport(const Pose& body, const Vec3& u) {
+  const geometry::Shape& shape = *body.shape;
+  const Vec3 local = body.orientation.conjugate() * u;
+  if (shape.kind != geometry::ShapeKind::Cylinder)
+    return body.position + body.orientation * shape.coreSupport(local);
+  const double a = shape.coreRadius, h = shape.coreHalfLength;
+  const double dxy = std::hypot(local.x(), local.y());
+  const Vec3 axis = body.orientation * Vec3::UnitZ();
+  auto better = [](const Vec3& p, const Vec3& q) {
+    return axisDistance(q) > axisDistance(p) ? q : p;
+  };
+  if (dxy <= kFlatTolerance) {
+    // A cap faces u: its rim points farthest from the axis lie along the cap's horizontal
+    // direction square to u (the cap's plane holds the vertical).
+    const Vec3 centre = body.position + (local.z() >= 0 ? h : -h) * axis;
+    Vec3 side = Vec3::UnitZ().cross(axis);
+    if (side.squaredNorm() == 0) side = Vec3::UnitX();
+    side.normalize();
+    return better(centre + a * side, centre - a * side);
+  }
+  const Vec3 radial = body.orientation * Vec3(a * local.x() / dxy, a * local.y() / dxy, 0.0);
+  if (std::abs(local.z()) <= kFlatTolerance)  // the side segment: the end farther out
+    return better(body.position + radial + h * axis, body.position + radial - h * axis);
+  return body.position + radial + (local.z() > 0 ? h : -h) * axis;
+}
+
+// The core point farthest from the axis. Its distance is max over horizontal unit u of the
+// core's support value h(u), and u -> radial direction of the support point in u is an ascent
+// for it: rho(p_{k+1}) >= u_{k+1} . p_{k+1} >= u_{k+1} . p_k = rho(p_k). Started from the
+// centre's radial direction, whose support point is the core point reaching farthest along
+// it; for a body much smaller than the vessel the ascent contracts by about size / radius per
+// step, and for a cylinder it ends at a rim point in one or two steps.
+Vec3 farthestCurvedCorePoint(const Pose& body) {
+  const Vec3& x = body.position;
+  const double rhoCentre = std::hypot(x.x(), x.y());
+  Vec3 u = rhoCentre > 0 ? Vec3(x.x() / rhoCentre, x.y() / rhoCentre, 0) : Vec3(Vec3::UnitX());
+  Vec3 p = farthestCoreSupport(body, u);
+  for (int it = 0; it < 200; ++it) {
+    const double rho = axisDistance(p);
+    if (!(rho > 0)) break;
+    const Vec3 next(p.x() / rho, p.y() / rho, 0.0);
+    const double step = (next - u).norm();
+    u = next;
+    if (step <= 1e-12) break;
+    p = farthestCoreSupport(body, u);
+  }
+  return p;
+}
+
+}  // namespace
+
 bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, ContactGeometry& out) {
   const geometry::Shape& shape = *body.shape;
   const Vec3& x = body.position;
@@ -26,7 +90,10 @@ bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, C
   // Core point farthest from the axis, and the rounding radius around it.
   Vec3 core = x;
   double margin = shape.radius;
-  if (shape.kind == geometry::ShapeKind::Polyhedron) {
+  if (shape.kind == geometry::ShapeKind::Ellipsoid || shape.kind == geometry::ShapeKind::Cylinder) {
+    margin = shape.rounding;
+    core = farthestCurvedCorePoint(body);
+  } else if (shape.kind == geometry::ShapeKind::Polyhedron) {
     margin = shape.rounding;
     double best = -1;
     for (const Vec3& v : shape.core.vertices()) {

@@ -23,7 +23,8 @@ bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, Contact
 
 /// Contact with the inside of the cylinder. The deepest point maximises the distance from
 /// the axis, a convex function, so over a polytope core it is attained at a vertex (exact
-/// by a vertex scan); for a sphere it is analytic.
+/// by a vertex scan); for a sphere it is analytic; for an ellipsoid or cylinder core it is
+/// found by an ascent over support points (to 1e-12 in direction), plus the rounding.
 bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, ContactGeometry& out);
 
 }  // namespace cdem::collision

@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "cdem/geometry/curved_mass.h"
+
 namespace cdem::geometry {
 namespace {
 
@@ -21,25 +23,82 @@ double equivalentDiameterOf(double volume) { return std::cbrt(6.0 * volume / kPi
 
 // The outer body core (+) ball(r) is a valid particle only if the core survives with room to
 // spare; a quarter of the inradius keeps the faces and the contact normals well defined.
-void checkRounding(const std::string& name, double rounding, double inradius) {
+// `sizeName` says what `size` is, for the message.
+void checkRounding(const std::string& name, double rounding, double size,
+                   const std::string& sizeName = "the inradius") {
   if (!std::isfinite(rounding))
     throw Error("shape '" + name + "': rounding must be finite, got " + num(rounding));
   if (rounding < 0.0)
     throw Error("shape '" + name + "': rounding must be >= 0 (or kDefaultRounding = -1 for " +
                 "the default), got " + num(rounding));
-  if (rounding > 0.25 * inradius)
+  if (rounding > 0.25 * size)
     throw Error("shape '" + name + "': rounding " + num(rounding) +
-                " m is too large; it must be at most a quarter of the inradius, i.e. <= " +
-                num(0.25 * inradius) + " m");
+                " m is too large; it must be at most a quarter of " + sizeName + ", i.e. <= " +
+                num(0.25 * size) + " m");
+}
+
+// A hair more than 1, so that a curved core touching a circumscribing polytope's faces stays
+// inside it after rounding.
+constexpr double kCircumscribedSlack = 1.0 + 1e-12;
+
+// Icosahedron whose faces touch the ellipsoid with semi-axes a: the icosahedron with vertices
+// the cyclic permutations of (0, +-1, +-phi) has inradius phi^2 / sqrt(3); scaled to inradius
+// 1 it holds the unit ball, and the map diag(a) takes that ball onto the ellipsoid.
+ConvexPolyhedron circumscribedEllipsoidPolytope(const Vec3& a) {
+  const double phi = 0.5 * (1.0 + std::sqrt(5.0));
+  const double scale = kCircumscribedSlack * std::sqrt(3.0) / (phi * phi);
+  std::vector<Vec3> v;
+  for (double s1 : {-1.0, 1.0})
+    for (double s2 : {-phi, phi}) {
+      v.emplace_back(0.0, s1, s2);
+      v.emplace_back(s1, s2, 0.0);
+      v.emplace_back(s2, 0.0, s1);
+    }
+  for (Vec3& p : v) p = scale * a.cwiseProduct(p);
+  return ConvexPolyhedron::fromPoints(v);
+}
+
+// Regular octagonal prism around the cylinder of radius a and half-length h (apothem a): the
+// radial overshoot is 1 / cos(pi / 8) - 1 = 8%.
+ConvexPolyhedron circumscribedCylinderPolytope(double a, double h) {
+  const double rho = kCircumscribedSlack * a / std::cos(kPi / 8.0);
+  std::vector<Vec3> v;
+  for (int k = 0; k < 8; ++k) {
+    const double t = (k + 0.5) * kPi / 4.0;
+    for (double z : {-h, h})
+      v.emplace_back(rho * std::cos(t), rho * std::sin(t), kCircumscribedSlack * z);
+  }
+  return ConvexPolyhedron::fromPoints(v);
 }
 
 }  // namespace
+
+Vec3 Shape::coreSupport(const Vec3& d) const {
+  switch (kind) {
+    case ShapeKind::Sphere:
+      return Vec3::Zero();
+    case ShapeKind::Polyhedron:
+      return core.support(d);
+    case ShapeKind::Ellipsoid: {
+      const Vec3 ad = semiAxes.cwiseProduct(d);
+      const double len = ad.norm();
+      return len > 0.0 ? Vec3(semiAxes.cwiseProduct(ad) / len) : Vec3::Zero();
+    }
+    case ShapeKind::Cylinder: {
+      const double dxy = std::hypot(d.x(), d.y());
+      const double z = d.z() > 0.0 ? coreHalfLength : (d.z() < 0.0 ? -coreHalfLength : 0.0);
+      if (!(dxy > 0.0)) return Vec3(0.0, 0.0, z);
+      return Vec3(coreRadius * d.x() / dxy, coreRadius * d.y() / dxy, z);
+    }
+  }
+  return Vec3::Zero();
+}
 
 Vec3 Shape::support(const Vec3& direction) const {
   const double len = direction.norm();
   const Vec3 unit = len > 0.0 ? Vec3(direction / len) : Vec3::Zero();
   if (kind == ShapeKind::Sphere) return radius * unit;
-  return core.support(direction) + rounding * unit;
+  return coreSupport(direction) + rounding * unit;
 }
 
 Shape makeSphere(const std::string& name, double radius) {
@@ -120,6 +179,69 @@ Shape makeRegularTetrahedron(const std::string& name, double edge, double roundi
   const double a = edge / (2.0 * std::sqrt(2.0));
   return makePolyhedron(name, {Vec3(a, a, a), Vec3(a, -a, -a), Vec3(-a, a, -a), Vec3(-a, -a, a)},
                         rounding);
+}
+
+Shape makeEllipsoid(const std::string& name, const Vec3& semiAxes, double rounding) {
+  if (!semiAxes.allFinite() || !(semiAxes.minCoeff() > 0.0))
+    throw Error("ellipsoid '" + name + "': semi-axes must be finite numbers > 0 (m), got (" +
+                num(semiAxes.x()) + ", " + num(semiAxes.y()) + ", " + num(semiAxes.z()) + ")");
+  const double smallest = semiAxes.minCoeff();
+  if (rounding == kDefaultRounding)
+    rounding = std::min(kDefaultRoundingFraction * 2.0 * std::cbrt(semiAxes.prod()),
+                        0.25 * smallest);
+  checkRounding(name, rounding, smallest, "the smallest semi-axis");
+
+  Shape s;
+  s.name = name;
+  s.kind = ShapeKind::Ellipsoid;
+  s.rounding = rounding;
+  s.semiAxes = semiAxes - Vec3::Constant(rounding);
+  MassProperties mp;
+  try {
+    mp = roundedEllipsoidMassProperties(s.semiAxes, rounding);
+  } catch (const Error& e) {
+    throw Error("ellipsoid '" + name + "': " + e.what());
+  }
+  s.volume = mp.volume;
+  s.principalMoments = mp.inertia.diagonal();
+  // The core's longest semi-axis plus r: the support point along that axis is the farthest.
+  s.boundingRadius = s.semiAxes.maxCoeff() + rounding;
+  s.equivalentDiameter = equivalentDiameterOf(mp.volume);
+  s.core = circumscribedEllipsoidPolytope(s.semiAxes);
+  s.surface = roundedEllipsoidMesh(s.semiAxes, rounding);
+  return s;
+}
+
+Shape makeCylinder(const std::string& name, double diameter, double length, double rounding) {
+  if (!std::isfinite(diameter) || !(diameter > 0.0))
+    throw Error("cylinder '" + name + "': diameter must be a finite number > 0 (m), got " +
+                num(diameter));
+  if (!std::isfinite(length) || !(length > 0.0))
+    throw Error("cylinder '" + name + "': length must be a finite number > 0 (m), got " +
+                num(length));
+  const double radius = 0.5 * diameter, halfLength = 0.5 * length;
+  const double smallest = std::min(radius, halfLength);
+  // Equivalent diameter of the outer cylinder: cbrt(6 V / pi) with V = pi R^2 L.
+  if (rounding == kDefaultRounding)
+    rounding = std::min(kDefaultRoundingFraction * std::cbrt(6.0 * radius * radius * length),
+                        0.25 * smallest);
+  checkRounding(name, rounding, smallest, "min(radius, half-length)");
+
+  Shape s;
+  s.name = name;
+  s.kind = ShapeKind::Cylinder;
+  s.rounding = rounding;
+  s.coreRadius = radius - rounding;
+  s.coreHalfLength = halfLength - rounding;
+  const MassProperties mp = roundedCylinderMassProperties(s.coreRadius, s.coreHalfLength, rounding);
+  s.volume = mp.volume;
+  s.principalMoments = mp.inertia.diagonal();
+  // The core's farthest points are on its rims.
+  s.boundingRadius = std::hypot(s.coreRadius, s.coreHalfLength) + rounding;
+  s.equivalentDiameter = equivalentDiameterOf(mp.volume);
+  s.core = circumscribedCylinderPolytope(s.coreRadius, s.coreHalfLength);
+  s.surface = roundedCylinderMesh(s.coreRadius, s.coreHalfLength, rounding);
+  return s;
 }
 
 }  // namespace cdem::geometry

@@ -12,18 +12,33 @@
 
 namespace cdem::geometry {
 
-enum class ShapeKind { Sphere, Polyhedron };
+/// Sphere: a ball. The others are sphero-shapes, core (+) ball(rounding): a convex polyhedron,
+/// an ellipsoid or a circular cylinder as the core. Curved cores are never tessellated for
+/// contact; they enter through their analytic support functions.
+enum class ShapeKind { Sphere, Polyhedron, Ellipsoid, Cylinder };
 
 struct Shape {
   std::string name;
   ShapeKind kind = ShapeKind::Sphere;
-  /// Sphere: the radius (m). Polyhedron: unused.
+  /// Sphere: the radius (m). Other kinds: unused.
   double radius = 0.0;
   /// Polyhedron: the core, in the principal frame. The body is core (+) ball(rounding).
+  /// Ellipsoid, Cylinder: a convex polytope circumscribing the curved core, never used for
+  /// contact; it keeps code that bounds a body by its core's vertices plus `rounding` (the
+  /// broad phase's boxes) conservative.
   ConvexPolyhedron core;
+  /// Ellipsoid: the core's semi-axes along x, y, z (m): the given outer semi-axes minus the
+  /// rounding. The body's extent along each axis is the given semi-axis.
+  Vec3 semiAxes = Vec3::Zero();
+  /// Cylinder, axis z: the core's radius and half-length (m), the given radius and half-length
+  /// minus the rounding. The body has the given radius and length, with rims rounded by r.
+  double coreRadius = 0.0;
+  double coreHalfLength = 0.0;
   /// Rounding radius r (m): the margin around the core. 0 for spheres.
   double rounding = 0.0;
-  /// Volume (m^3) and principal moments per unit density (m^5) of the rounded body.
+  /// Volume (m^3) and principal moments per unit density (m^5) of the rounded body, about the
+  /// principal frame's x, y, z axes. Polyhedra have them in ascending order; ellipsoids and
+  /// cylinders keep their own axes (semi-axes along x, y, z; cylinder axis z), in any order.
   double volume = 0.0;
   Vec3 principalMoments = Vec3::Zero();
   /// Radius of the smallest origin-centred sphere that holds the body (m).
@@ -40,6 +55,11 @@ struct Shape {
   /// Support point (m) of the rounded body in `direction` (any nonzero vector; only its
   /// direction matters), principal frame.
   Vec3 support(const Vec3& direction) const;
+  /// Support point (m) of the core alone; support = coreSupport + rounding * unit direction.
+  /// A sphere's core is its centre (with `radius` as the margin). Ellipsoid: A^2 d / |A d|,
+  /// A = diag(semiAxes). Cylinder: coreRadius d_xy / |d_xy| (0 if d_xy = 0) plus
+  /// sign(d_z) coreHalfLength along z (0 if d_z = 0): on a flat part, its centre.
+  Vec3 coreSupport(const Vec3& direction) const;
 };
 
 /// Default rounding radius as a fraction of the equivalent diameter.
@@ -66,5 +86,25 @@ Shape makeCuboid(const std::string& name, const Vec3& edges, double rounding = k
 /// Regular tetrahedron with edge length `edge` (m, finite and > 0).
 Shape makeRegularTetrahedron(const std::string& name, double edge,
                              double rounding = kDefaultRounding);
+
+/// Rounded ellipsoid with outer semi-axes `semiAxes` (m, finite and > 0) along x, y, z: the
+/// core ellipsoid has semi-axes semiAxes - rounding, so that the body reaches exactly
+/// +-semiAxes along the axes (it slightly contains the ellipsoid with those semi-axes).
+/// `rounding` = kDefaultRounding (-1) selects kDefaultRoundingFraction of the outer ellipsoid's
+/// equivalent diameter, capped at a quarter of the smallest semi-axis; otherwise it must be
+/// finite and in [0, smallest semi-axis / 4]. The principal frame is the input frame.
+/// Throws cdem::Error for invalid arguments.
+Shape makeEllipsoid(const std::string& name, const Vec3& semiAxes,
+                    double rounding = kDefaultRounding);
+
+/// Rounded circular cylinder of the given outer `diameter` and `length` (m, finite and > 0),
+/// axis z: the core has radius diameter / 2 - rounding and half-length length / 2 - rounding,
+/// so flat caps and the side are where given and the rims are rounded with radius `rounding`.
+/// `rounding` = kDefaultRounding (-1) selects kDefaultRoundingFraction of the outer cylinder's
+/// equivalent diameter, capped at a quarter of min(radius, half-length); otherwise it must be
+/// finite and in [0, min(radius, half-length) / 4]. The principal frame is the input frame.
+/// Throws cdem::Error for invalid arguments.
+Shape makeCylinder(const std::string& name, double diameter, double length,
+                   double rounding = kDefaultRounding);
 
 }  // namespace cdem::geometry

@@ -205,4 +205,84 @@ TriangleMesh roundedPolyhedronMesh(const ConvexPolyhedron& core, double r, int a
   return mesh;
 }
 
+TriangleMesh roundedEllipsoidMesh(const Vec3& a, double r, int subdivisions) {
+  if (!a.allFinite() || !(a.minCoeff() > 0.0))
+    throw Error("ellipsoid mesh: semi-axes must be finite and > 0, got (" + num(a.x()) + ", " +
+                num(a.y()) + ", " + num(a.z()) + ")");
+  if (!std::isfinite(r) || r < 0.0)
+    throw Error("ellipsoid mesh: rounding radius must be finite and >= 0, got " + num(r));
+  TriangleMesh mesh = sphereMesh(1.0, subdivisions);
+  // The icosphere's point w goes to the core point y = A w (A = diag(a)), whose outward normal
+  // is A^-1 w normalised, then out by r along it. Both maps are orientation-preserving
+  // bijections onto the surfaces, so the triangles stay counter-clockwise. The affine map
+  // spaces the points like the sphere's over the core (its inscribed polyhedron keeps the
+  // icosphere's volume fraction, 99.6% at 3 subdivisions); the support map of the icosphere
+  // would crowd them into the tips of a needle and leave its sides coarse.
+  for (Vec3& w : mesh.points) w = a.cwiseProduct(w) + r * w.cwiseQuotient(a).normalized();
+  return mesh;
+}
+
+TriangleMesh roundedCylinderMesh(double coreRadius, double coreHalfLength, double r, int segments,
+                                 int arcSegments) {
+  if (!std::isfinite(coreRadius) || !(coreRadius > 0.0) || !std::isfinite(coreHalfLength) ||
+      !(coreHalfLength > 0.0))
+    throw Error("cylinder mesh: core radius and half-length must be finite and > 0, got " +
+                num(coreRadius) + " and " + num(coreHalfLength));
+  if (!std::isfinite(r) || r < 0.0)
+    throw Error("cylinder mesh: rounding radius must be finite and >= 0, got " + num(r));
+  if (segments < 3 || segments > 1024)
+    throw Error("cylinder mesh: segments must be in 3..1024, got " + std::to_string(segments));
+  if (arcSegments < 1 || arcSegments > 64)
+    throw Error("cylinder mesh: arcSegments must be in 1..64, got " + std::to_string(arcSegments));
+  const double a = coreRadius, h = coreHalfLength;
+  const double pi = 3.14159265358979323846;
+  // The profile (rho, z) from the top cap's rim down to the bottom cap's rim: the top rim's
+  // quarter circle about (a, h), then the bottom one's about (a, -h); the straight side joins
+  // them. Without rounding each rim is a single corner. The ends of each arc are set exactly,
+  // so that the caps are flat and the side is straight to the last bit.
+  std::vector<std::pair<double, double>> profile;
+  const int m = r > 0.0 ? arcSegments : 0;
+  auto arc = [&](double zCentre, double t0, double t1) {
+    for (int k = 0; k <= m; ++k) {
+      const double t = m > 0 ? t0 + (t1 - t0) * k / m : t0;
+      profile.emplace_back(a + r * std::cos(t), zCentre + r * std::sin(t));
+    }
+  };
+  arc(h, 0.5 * pi, 0.0);    // top rim: from the cap's edge (a, h + r) to the side (a + r, h)
+  arc(-h, 0.0, -0.5 * pi);  // bottom rim: from the side (a + r, -h) to the cap's edge
+  if (m > 0) {
+    profile[0] = {a, h + r};
+    profile[static_cast<std::size_t>(m)] = {a + r, h};
+    profile[static_cast<std::size_t>(m + 1)] = {a + r, -h};
+    profile.back() = {a, -h - r};
+  }
+  TriangleMesh mesh;
+  const int top = 0;
+  mesh.points.emplace_back(0.0, 0.0, h + r);
+  std::vector<double> c(static_cast<std::size_t>(segments)), s(c.size());
+  for (int j = 0; j < segments; ++j) {
+    c[static_cast<std::size_t>(j)] = std::cos(2.0 * pi * j / segments);
+    s[static_cast<std::size_t>(j)] = std::sin(2.0 * pi * j / segments);
+  }
+  // ring(i, j): the point of profile entry i at azimuth j (counter-clockwise seen from +z).
+  const int rings = static_cast<int>(profile.size());
+  for (const auto& [rho, z] : profile)
+    for (int j = 0; j < segments; ++j)
+      mesh.points.emplace_back(rho * c[static_cast<std::size_t>(j)],
+                               rho * s[static_cast<std::size_t>(j)], z);
+  const int bottom = static_cast<int>(mesh.points.size());
+  mesh.points.emplace_back(0.0, 0.0, -h - r);
+  auto ring = [segments](int i, int j) { return 1 + i * segments + (j % segments); };
+  for (int j = 0; j < segments; ++j) {
+    mesh.triangles.push_back({top, ring(0, j), ring(0, j + 1)});
+    for (int i = 0; i + 1 < rings; ++i) {
+      // Ring i lies above ring i + 1: this order makes the normal point away from the axis.
+      mesh.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
+      mesh.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
+    }
+    mesh.triangles.push_back({bottom, ring(rings - 1, j + 1), ring(rings - 1, j)});
+  }
+  return mesh;
+}
+
 }  // namespace cdem::geometry

@@ -24,4 +24,17 @@ TriangleMesh sphereMesh(double radius, int subdivisions = 2);
 /// Throws cdem::Error for invalid arguments or an empty core.
 TriangleMesh roundedPolyhedronMesh(const ConvexPolyhedron& core, double r, int arcSegments = 3);
 
+/// Surface of core ellipsoid (+) ball(r), the core's semi-axes `coreSemiAxes` (m, finite, > 0)
+/// along x, y, z, r in m (finite, >= 0): the icosphere (`subdivisions` in 0..7,
+/// 20 * 4^subdivisions triangles) stretched onto the core by diag(coreSemiAxes), each point
+/// then moved out by r along the core's normal there. Closed, oriented, inscribed in the body.
+TriangleMesh roundedEllipsoidMesh(const Vec3& coreSemiAxes, double r, int subdivisions = 3);
+
+/// Surface of core cylinder (+) ball(r) about the z axis: core radius and half-length (m,
+/// finite, > 0), r (m, finite, >= 0). A surface of revolution with `segments` (3..1024) around:
+/// two flat caps (fans about the axis), two rims of `arcSegments` (1..64) quarter-circle steps,
+/// and the straight side. Closed, oriented, inscribed in the body.
+TriangleMesh roundedCylinderMesh(double coreRadius, double coreHalfLength, double r,
+                                 int segments = 32, int arcSegments = 3);
+
 }  // namespace cdem::geometry

@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -26,6 +27,8 @@
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#include "cdem/io/mesh_file.h"
 
 namespace cdem::io {
 namespace {
@@ -376,10 +379,16 @@ class TableReader {
 const std::vector<std::string> kRootKeys = {"simulation", "settle", "output",   "material",
                                             "interaction", "shape", "vessel",  "plane",
                                             "particle",   "insertion"};
-const std::vector<std::string> kShapeTypes = {"sphere", "polyhedron", "cuboid", "tetrahedron"};
+const std::vector<std::string> kShapeTypes = {"sphere",   "cuboid", "tetrahedron",
+                                              "ellipsoid", "cylinder", "polyhedron",
+                                              "mesh",     "sand",   "woodchips"};
 
 constexpr std::int64_t kMaxCount = 10'000'000;
 constexpr std::int64_t kMaxThreads = 4096;
+/// Unique shapes in one sand or woodchips population.
+constexpr std::int64_t kMaxPopulation = 100'000;
+/// Beyond this the apex lies far outside the base and the tetrahedron is a sliver.
+constexpr double kMaxEccentricity = 1.5;
 
 /// Where a name was defined, for duplicate and reference messages.
 struct NamedEntry {
@@ -525,7 +534,10 @@ class SceneParser {
 
   void readShape(const toml::table& t, std::size_t i) {
     const TableReader r(rep_, t, indexPath("shape", i),
-                        {"name", "type", "radius", "edges", "edge", "vertices", "rounding"},
+                        {"name", "type", "radius", "edges", "edge", "height_ratio",
+                         "eccentricity", "semi_axes", "diameter", "length", "vertices", "file",
+                         "scale", "expected_size", "count", "size", "elongation", "flatness",
+                         "seed", "rounding"},
                         "[[shape]]");
     ShapeDef s;
     s.line = static_cast<int>(t.source().begin.line);
@@ -536,6 +548,7 @@ class SceneParser {
     const std::string type = readString(rep_, typeNode, r.path("type"));
     const std::string why = fmt::format("a shape of type '{}'", type);
     double bound = 0.0;
+    double meanBoundCubed = -1.0;  // < 0: bound^3 (one size only)
     if (type == "sphere") {
       r.restrictTo({"name", "type", "radius"}, why);
       s.type = ShapeType::Sphere;
@@ -549,11 +562,29 @@ class SceneParser {
       // A box's inradius is half its shortest edge.
       s.rounding = readRounding(r, 0.5 * s.edges.minCoeff());
     } else if (type == "tetrahedron") {
-      r.restrictTo({"name", "type", "edge", "rounding"}, why);
+      r.restrictTo({"name", "type", "edge", "height_ratio", "eccentricity", "rounding"}, why);
       s.type = ShapeType::Tetrahedron;
       s.edge = r.requiredNumber("edge", positive());
-      bound = s.edge * std::sqrt(6.0) / 4.0;  // circumradius
-      s.rounding = readRounding(r, s.edge / (2.0 * std::sqrt(6.0)));  // inradius
+      s.heightRatio = r.number("height_ratio", s.heightRatio, positive());
+      s.eccentricity =
+          r.number("eccentricity", s.eccentricity, {0.0, kMaxEccentricity, true, false});
+      double inradius = 0.0;
+      tetrahedronSizes(s, bound, inradius);
+      s.rounding = readRounding(r, inradius);
+    } else if (type == "ellipsoid") {
+      r.restrictTo({"name", "type", "semi_axes", "rounding"}, why);
+      s.type = ShapeType::Ellipsoid;
+      s.semiAxes = readVec3(rep_, r.required("semi_axes"), r.path("semi_axes"), positive());
+      bound = s.semiAxes.maxCoeff();
+      // The largest sphere inside an ellipsoid has its shortest semi-axis as radius.
+      s.rounding = readRounding(r, s.semiAxes.minCoeff());
+    } else if (type == "cylinder") {
+      r.restrictTo({"name", "type", "diameter", "length", "rounding"}, why);
+      s.type = ShapeType::Cylinder;
+      s.diameter = r.requiredNumber("diameter", positive());
+      s.length = r.requiredNumber("length", positive());
+      bound = 0.5 * std::hypot(s.diameter, s.length);
+      s.rounding = readRounding(r, 0.5 * std::min(s.diameter, s.length));
     } else if (type == "polyhedron") {
       r.restrictTo({"name", "type", "vertices", "rounding"}, why);
       s.type = ShapeType::Polyhedron;
@@ -564,13 +595,192 @@ class SceneParser {
       for (const Vec3& v : s.vertices) bound = std::max(bound, (v - mean).norm());
       // The inradius needs the hull; the geometry layer checks the rounding against it.
       s.rounding = readRounding(r, kInf);
+    } else if (type == "mesh") {
+      r.restrictTo({"name", "type", "file", "scale", "expected_size", "rounding"}, why);
+      bound = readMeshShape(r, s);
+      s.rounding = readRounding(r, kInf);  // as for a polyhedron
+    } else if (type == "sand" || type == "woodchips") {
+      r.restrictTo({"name", "type", "count", "size", "elongation", "flatness", "vertices",
+                    "seed", "rounding"},
+                   why);
+      s.type = type == "sand" ? ShapeType::Sand : ShapeType::Woodchips;
+      s.population = readPopulation(r, type == "sand" ? sandDefaults() : woodchipsDefaults());
+      populationBounds(s.population, bound, meanBoundCubed);
+      // Each shape of the population has its own inradius; the geometry layer checks.
+      s.rounding = readRounding(r, kInf);
     } else {
       rep_.fail(typeNode.source(), fmt::format("{}: unknown shape type '{}'{} (valid types: {})",
                                                r.path("type"), type, didYouMean(type, kShapeTypes),
                                                join(kShapeTypes)));
     }
     boundingRadiusGuess_.push_back(bound);
+    meanBoundCubed_.push_back(meanBoundCubed >= 0.0 ? meanBoundCubed : bound * bound * bound);
     scene_.shapes.push_back(s);
+  }
+
+  /// Circumscribed radius about the centroid and inradius (m) of the tetrahedron family:
+  /// equilateral base of edge a in z = 0 with its centroid at the origin, apex at height
+  /// heightRatio * a sqrt(2/3) above the point eccentricity * (a / sqrt 3) towards base
+  /// vertex 0.
+  static void tetrahedronSizes(const ShapeDef& s, double& circumradius, double& inradius) {
+    const double a = s.edge, rBase = a / std::sqrt(3.0);
+    std::array<Vec3, 4> v;
+    for (int k = 0; k < 3; ++k) {
+      const double phi = 2.0 * kPi * k / 3.0;
+      v[static_cast<std::size_t>(k)] = Vec3(rBase * std::cos(phi), rBase * std::sin(phi), 0.0);
+    }
+    v[3] = Vec3(s.eccentricity * rBase, 0.0, s.heightRatio * a * std::sqrt(2.0 / 3.0));
+    const Vec3 centroid = 0.25 * (v[0] + v[1] + v[2] + v[3]);
+    circumradius = 0.0;
+    for (const Vec3& p : v) circumradius = std::max(circumradius, (p - centroid).norm());
+    const double volume = std::abs((v[1] - v[0]).cross(v[2] - v[0]).dot(v[3] - v[0])) / 6.0;
+    double area = 0.0;
+    for (int k = 0; k < 4; ++k) {  // face k omits vertex k
+      const Vec3& p = v[static_cast<std::size_t>((k + 1) % 4)];
+      const Vec3& q = v[static_cast<std::size_t>((k + 2) % 4)];
+      const Vec3& w = v[static_cast<std::size_t>((k + 3) % 4)];
+      area += 0.5 * (q - p).cross(w - p).norm();
+    }
+    inradius = 3.0 * volume / area;
+  }
+
+  /// A relative path is taken from the scene file's folder, so that a scene and its meshes
+  /// can move together.
+  std::string resolveMeshPath(const std::string& file) const {
+    const std::filesystem::path p(file);
+    if (p.is_absolute()) return file;
+    const std::filesystem::path base = std::filesystem::path(scene_.sourceFile).parent_path();
+    return (base / p).lexically_normal().string();
+  }
+
+  /// type = "mesh": loads the file, fills the shape with its convex hull's vertices and
+  /// returns the bounding radius about the hull's centroid.
+  double readMeshShape(const TableReader& r, ShapeDef& s) {
+    const toml::node& fileNode = r.required("file");
+    const std::string file = readString(rep_, fileNode, r.path("file"));
+    const double scale = r.number("scale", 1.0, positive());
+    const toml::node* expectedNode = r.get("expected_size");
+    double expectedMin = 0.0, expectedMax = kInf;
+    if (expectedNode)
+      readExpectedSize(*expectedNode, r.path("expected_size"), expectedMin, expectedMax);
+
+    const std::string path = resolveMeshPath(file);
+    io::MeshData mesh;
+    io::MeshHull hull;
+    try {
+      mesh = io::loadMesh(path, scale);
+      hull = io::convexHullOf(mesh);
+    } catch (const Error& e) {
+      rep_.fail(fileNode.source(), fmt::format("{}: {}", r.path("file"), e.what()));
+    }
+
+    // A mesh in millimetres read as metres is a thousand times too large, and nothing
+    // else would notice: the scene would simply run with boulders.
+    const double size = mesh.size().maxCoeff();
+    if (expectedNode && !(size >= expectedMin && size <= expectedMax)) {
+      const toml::node* scaleNode = r.get("scale");
+      const toml::node& at = scaleNode ? *scaleNode : fileNode;
+      rep_.fail(at.source(),
+                fmt::format("{}: the mesh {} is {:.4g} m across (largest bounding-box edge at "
+                            "scale = {}), outside expected_size [{}, {}] m; the units look "
+                            "wrong: {}",
+                            r.path(scaleNode ? "scale" : "file"), path, size, scale,
+                            expectedMin, expectedMax,
+                            suggestScale(size / scale, scale, expectedMin, expectedMax)));
+    }
+
+    s.type = ShapeType::Polyhedron;
+    s.vertices = hull.vertices;
+    s.sourceFile = path;
+    const int line = static_cast<int>(fileNode.source().begin.line);
+    for (const std::string& w : hull.warnings)
+      scene_.warnings.push_back(
+          fmt::format("{}:{}: {}: {}", scene_.sourceFile, line, r.path("file"), w));
+    double bound = 0.0;
+    for (const Vec3& v : hull.vertices) bound = std::max(bound, (v - hull.centroid).norm());
+    return bound;
+  }
+
+  /// expected_size = [min, max] (m, 0 < min <= max).
+  void readExpectedSize(const toml::node& node, const std::string& path, double& lo,
+                        double& hi) const {
+    const auto* a = node.as_array();
+    if (!a || a->size() != 2)
+      rep_.fail(node.source(),
+                fmt::format("{}: expected [min, max], the range of the mesh's largest extent "
+                            "in m, got {}",
+                            path, a ? fmt::format("an array of {} elements", a->size())
+                                    : std::string(describeType(node.type()))));
+    lo = readNumber(rep_, (*a)[0], indexPath(path, 0), positive());
+    hi = readNumber(rep_, (*a)[1], indexPath(path, 1), {lo, kInf, true, true});
+  }
+
+  /// The common units a mesh file might be in, and the scale that reads each as metres;
+  /// names the first that brings `rawSize` (file units) into [lo, hi], or else the scale
+  /// that puts it in the middle of the range (geometrically).
+  static std::string suggestScale(double rawSize, double scale, double lo, double hi) {
+    const std::pair<double, const char*> units[] = {
+        {1e-3, "millimetres"}, {0.0254, "inches"},      {1e-2, "centimetres"},
+        {1.0, "metres"},       {1e-6, "micrometres"}, {0.3048, "feet"}};
+    for (const auto& [factor, name] : units) {
+      if (factor == scale) continue;
+      const double size = rawSize * factor;
+      if (size >= lo && size <= hi)
+        return fmt::format("if the file is in {}, scale = {} gives {:.4g} m", name, factor, size);
+    }
+    const double target = std::sqrt(lo * hi);
+    return fmt::format("scale = {:.3g} would make it {:.4g} m across", target / rawSize, target);
+  }
+
+  static PopulationDef sandDefaults() { return PopulationDef{}; }
+  /// Chips are flat and elongated, and larger than sand grains.
+  static PopulationDef woodchipsDefaults() {
+    PopulationDef p;
+    p.size = {0.01, 0.2};
+    p.elongation = {0.5, 0.1};
+    p.flatness = {0.3, 0.1};
+    return p;
+  }
+
+  PopulationDef readPopulation(const TableReader& r, PopulationDef p) const {
+    p.count = static_cast<int>(r.integer("count", p.count, 1, kMaxPopulation));
+    p.size = readDistribution(r, "size", p.size, positive());
+    p.elongation = readDistribution(r, "elongation", p.elongation, leftOpen(0.0, 1.0));
+    p.flatness = readDistribution(r, "flatness", p.flatness, leftOpen(0.0, 1.0));
+    p.vertices = static_cast<int>(r.integer("vertices", p.vertices, 8, 200));
+    p.seed = static_cast<std::uint64_t>(
+        r.integer("seed", static_cast<std::int64_t>(p.seed), 0,
+                  std::numeric_limits<std::int64_t>::max()));
+    return p;
+  }
+
+  /// `key = { mean = ..., spread = ... }`; either may be omitted (then the default).
+  Distribution readDistribution(const TableReader& r, std::string_view key, Distribution d,
+                                const Range& meanRange) const {
+    const toml::node* n = r.get(key);
+    if (!n) return d;
+    const auto* t = n->as_table();
+    if (!t)
+      rep_.fail(n->source(), fmt::format("{}: expected a table {{ mean = ..., spread = ... }}, "
+                                         "got {}", r.path(key), describeType(n->type())));
+    const TableReader dr(rep_, *t, r.path(key), {"mean", "spread"}, "a distribution");
+    d.mean = dr.number("mean", d.mean, meanRange);
+    d.spread = dr.number("spread", d.spread, closed(0.0, 1.0));
+    return d;
+  }
+
+  /// Largest and mean-cubed bounding radius of a population, for the insertion checks.
+  /// The shapes themselves are made later, so this assumes ellipsoid-like shapes with the
+  /// mean aspect ratios: the longest extent L of a body of equivalent diameter d is
+  /// d / cbrt(e^2 f). Sizes are log-normal; the largest is taken two standard deviations
+  /// above the median.
+  static void populationBounds(const PopulationDef& p, double& largest, double& meanCubed) {
+    const double shape = std::cbrt(p.elongation.mean * p.elongation.mean * p.flatness.mean);
+    const double sigma2 = std::log1p(p.size.spread * p.size.spread);
+    const double sigma = std::sqrt(sigma2);
+    largest = 0.5 * p.size.mean * std::exp(2.0 * sigma - 0.5 * sigma2) / shape;
+    const double typical = 0.5 * p.size.mean / shape;
+    meanCubed = typical * typical * typical * std::exp(3.0 * sigma2);  // E[d^3] of a log-normal
   }
 
   /// Optional rounding radius (m); the geometry layer refuses more than a quarter of the
@@ -844,10 +1054,9 @@ class SceneParser {
     // Random sequential placement of spheres jams near 38 % of the volume and, with a
     // bounded number of attempts, gives up well before; beyond 40 % it cannot succeed.
     double sphereVolume = 0.0;
-    for (const ShapeFraction& f : d.shapes) {
-      const double rk = boundingRadiusGuess_[shapeNames_.at(f.shape).index];
-      sphereVolume += f.fraction * 4.0 / 3.0 * kPi * rk * rk * rk;
-    }
+    for (const ShapeFraction& f : d.shapes)
+      sphereVolume +=
+          f.fraction * 4.0 / 3.0 * kPi * meanBoundCubed_[shapeNames_.at(f.shape).index];
     const double regionVolume =
         kPi * d.regionRadius * d.regionRadius * (d.regionZMax - d.regionZMin);
     const double fill = d.count * sphereVolume / regionVolume;
@@ -927,7 +1136,9 @@ class SceneParser {
   SceneDef scene_;
   std::map<std::string, NamedEntry> materialNames_;
   std::map<std::string, NamedEntry> shapeNames_;
-  std::vector<double> boundingRadiusGuess_;  ///< per shape (m)
+  std::vector<double> boundingRadiusGuess_;  ///< per shape, the largest (m)
+  /// Per shape, the mean cube of the bounding radius (m^3): populations vary in size.
+  std::vector<double> meanBoundCubed_;
   std::map<std::pair<std::string, std::string>, int> interactionLines_;
   std::set<std::string> particleMaterials_;
   /// First `material` value of an insertion that uses each particle material.

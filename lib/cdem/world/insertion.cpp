@@ -6,7 +6,7 @@
 #include <string>
 #include <unordered_map>
 
-#include "cdem/world/random.h"
+#include "cdem/random.h"
 
 namespace cdem {
 

@@ -30,15 +30,49 @@ struct InteractionDef {
   double tangentialDampingRatio = 1.0;
 };
 
-enum class ShapeType { Sphere, Polyhedron, Cuboid, Tetrahedron };
+/// Mesh files are resolved by the io layer into `Polyhedron` vertices (their convex hull);
+/// `Sand` and `Woodchips` are populations of unique random polyhedra.
+enum class ShapeType {
+  Sphere, Polyhedron, Cuboid, Tetrahedron, Ellipsoid, Cylinder, Sand, Woodchips
+};
+
+/// A distribution of a positive quantity: mean and relative standard deviation
+/// (log-normal, so values stay positive; spread 0 gives the mean exactly).
+struct Distribution {
+  double mean = 1.0;
+  double spread = 0.0;  ///< standard deviation / mean
+};
+
+/// A seeded population of unique random convex polyhedra.
+struct PopulationDef {
+  int count = 50;                  ///< number of unique shapes
+  Distribution size{0.005, 0.1};   ///< equivalent-volume diameter (m)
+  /// Aspect ratios of the principal extents L >= I >= S:
+  /// elongation I / L and flatness S / I, each in (0, 1].
+  Distribution elongation{0.8, 0.1};
+  Distribution flatness{0.8, 0.1};
+  int vertices = 24;               ///< points drawn per shape before the hull (>= 8)
+  std::uint64_t seed = 1;
+};
 
 struct ShapeDef {
   std::string name;
   ShapeType type = ShapeType::Sphere;
   double radius = 0.0;                 ///< sphere (m)
   Vec3 edges = Vec3::Zero();           ///< cuboid edges (m)
-  double edge = 0.0;                   ///< regular tetrahedron edge (m)
-  std::vector<Vec3> vertices;          ///< polyhedron vertices (m)
+  /// Tetrahedron: edge of the base triangle (equilateral) (m), and the Zhao et al. (2015)
+  /// family: height ratio (apex height over that of the regular tetrahedron on the same
+  /// base) and eccentricity (distance of the apex's projection from the base centroid,
+  /// over the base circumradius, towards a base vertex). 1 and 0 give the regular one.
+  double edge = 0.0;
+  double heightRatio = 1.0;
+  double eccentricity = 0.0;
+  Vec3 semiAxes = Vec3::Zero();        ///< ellipsoid semi-axes a, b, c (m)
+  double diameter = 0.0;               ///< cylinder diameter (m)
+  double length = 0.0;                 ///< cylinder length along its axis (m)
+  std::vector<Vec3> vertices;          ///< polyhedron vertices (m), also from a mesh file
+  std::string sourceFile;              ///< mesh file the vertices came from, if any
+  PopulationDef population;            ///< sand, woodchips
   double rounding = -1.0;              ///< rounding radius (m); -1: the default (1% of the size)
   int line = 0;                        ///< where it was defined (for messages)
 };
@@ -90,6 +124,7 @@ struct ParticleDef {
 
 struct SceneDef {
   std::string sourceFile;  ///< for messages
+  std::vector<std::string> warnings;  ///< from reading the scene (e.g. a non-convex mesh)
   Vec3 gravity = Vec3(0, 0, -9.81);  ///< m/s^2
 
   std::vector<MaterialDef> materials;

@@ -13,6 +13,7 @@
 #include "cdem/collision/walls.h"
 #include "cdem/contact/force_law.h"
 #include "cdem/dynamics/integrator.h"
+#include "cdem/geometry/generators.h"
 #include "cdem/world/insertion.h"
 
 namespace cdem {
@@ -31,13 +32,34 @@ std::string num(double v) {
   return s.str();
 }
 
+geometry::PopulationParams populationParams(const PopulationDef& d) {
+  geometry::PopulationParams p;
+  p.count = d.count;
+  p.sizeMean = d.size.mean;
+  p.sizeSpread = d.size.spread;
+  p.elongationMean = d.elongation.mean;
+  p.elongationSpread = d.elongation.spread;
+  p.flatnessMean = d.flatness.mean;
+  p.flatnessSpread = d.flatness.spread;
+  p.vertices = d.vertices;
+  p.seed = d.seed;
+  return p;
+}
+
 geometry::Shape buildShape(const ShapeDef& d, const std::string& file) {
   try {
     switch (d.type) {
       case ShapeType::Sphere: return geometry::makeSphere(d.name, d.radius);
       case ShapeType::Cuboid: return geometry::makeCuboid(d.name, d.edges, d.rounding);
-      case ShapeType::Tetrahedron: return geometry::makeRegularTetrahedron(d.name, d.edge, d.rounding);
+      case ShapeType::Tetrahedron:
+        return geometry::makePolyhedron(
+            d.name, geometry::tetrahedronVertices(d.edge, d.heightRatio, d.eccentricity), d.rounding);
       case ShapeType::Polyhedron: return geometry::makePolyhedron(d.name, d.vertices, d.rounding);
+      case ShapeType::Ellipsoid: return geometry::makeEllipsoid(d.name, d.semiAxes, d.rounding);
+      case ShapeType::Cylinder: return geometry::makeCylinder(d.name, d.diameter, d.length, d.rounding);
+      case ShapeType::Sand:
+      case ShapeType::Woodchips:
+        throw Error("this shape type is not available in this version");
     }
   } catch (const InputError&) {
     throw;
@@ -129,9 +151,34 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
   };
   materialCount = materialIds.size();
 
+  // Shapes. A population (sand, woodchips) is a group of unique shapes named name#k; an
+  // insertion that asks for the population's name draws its members in equal numbers.
   std::map<std::string, ShapeId> shapeIds;
+  std::map<std::string, std::vector<ShapeId>> shapeGroups;
   for (const ShapeDef& d : scene.shapes) {
+    std::vector<ShapeId>& group = shapeGroups[d.name];
+    if (d.type == ShapeType::Sand || d.type == ShapeType::Woodchips) {
+      std::vector<std::vector<Vec3>> grains;
+      try {
+        grains = geometry::randomConvexPopulation(populationParams(d.population));
+      } catch (const InputError&) {
+        throw;
+      } catch (const Error& e) {
+        throw InputError(file, d.line, 0, "shape '" + d.name + "': " + e.what());
+      }
+      for (std::size_t k = 0; k < grains.size(); ++k) {
+        ShapeDef member = d;
+        member.name = d.name + "#" + std::to_string(k);
+        member.type = ShapeType::Polyhedron;
+        member.vertices = grains[k];
+        shapeIds[member.name] = static_cast<ShapeId>(shapes.size());
+        group.push_back(static_cast<ShapeId>(shapes.size()));
+        shapes.push_back(buildShape(member, file));
+      }
+      continue;
+    }
     shapeIds[d.name] = static_cast<ShapeId>(shapes.size());
+    group.push_back(static_cast<ShapeId>(shapes.size()));
     shapes.push_back(buildShape(d, file));
   }
 
@@ -167,16 +214,23 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
     const InsertionDef& ins = scene.insertions[k];
     const MaterialId m = materialId(ins.material, "insertion " + std::to_string(k + 1));
     const double density = scene.materials[static_cast<std::size_t>(m)].density;
+    // One entry per shape, a group's fraction split evenly among its members.
+    InsertionDef expanded = ins;
+    expanded.shapes.clear();
     std::vector<ShapeId> ids;
     std::vector<double> radii;
     for (const ShapeFraction& f : ins.shapes) {
-      auto it = shapeIds.find(f.shape);
-      if (it == shapeIds.end())
+      auto it = shapeGroups.find(f.shape);
+      if (it == shapeGroups.end())
         throw InputError(file, 0, 0, "insertion " + std::to_string(k + 1) + ": unknown shape '" + f.shape + "'");
-      ids.push_back(it->second);
-      radii.push_back(shapes[it->second].boundingRadius);
+      for (ShapeId id : it->second) {
+        expanded.shapes.push_back(
+            ShapeFraction{shapes[id].name, f.fraction / static_cast<double>(it->second.size())});
+        ids.push_back(id);
+        radii.push_back(shapes[id].boundingRadius);
+      }
     }
-    for (const Placement& pl : placeParticles(ins, ids, radii, placed)) {
+    for (const Placement& pl : placeParticles(expanded, ids, radii, placed)) {
       const geometry::Shape& s = shapes[pl.shape];
       particles.add(pl.shape, m, density * s.volume, density * s.principalMoments,
                     s.boundingRadius, pl.position, pl.orientation, ins.velocity, Vec3::Zero());
@@ -284,8 +338,8 @@ void WorldImpl::step() {
   stageForces();
   stageWalls();
   stageKick();
-  time += dt;
   ++steps;
+  time = static_cast<double>(steps) * dt;  // no drift from summing dt
   ++profile.steps;
   checkState();
 }

@@ -1,5 +1,6 @@
 #pragma once
-// Brute-force references for the collision tests: slow, simple and independent of Bullet.
+// Brute-force references for validating the narrow phase: slow, simple and independent of
+// Bullet. Used by the tests and by `cdem validate-detection`.
 #include <algorithm>
 #include <cmath>
 #include <limits>
