@@ -1,7 +1,7 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Chart of `cdem validate-detection` output: depth error and normal error per pair type.
 
-Usage: python3 docs/plot_validation.py [CSV] [PNG]
+Usage: /usr/bin/python3 docs/plot_validation.py (Debian's python3 with python3-matplotlib) [CSV] [PNG]
 (defaults: docs/validation/detection_validation.csv -> docs/validation/detection_validation.png)
 """
 import csv
