@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -40,6 +41,14 @@ class InputError : public Error {
   int line_;
   int column_;
 };
+
+/// A number for messages, with `digits` significant digits (%g style).
+inline std::string formatNumber(double x, int digits = 6) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << x;
+  return s.str();
+}
 
 /// Ids are indices into contiguous arrays.
 using ParticleId = std::int32_t;

@@ -13,13 +13,7 @@
 namespace cdem::geometry {
 namespace {
 
-// A double for error messages, six significant digits (%g style).
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
+std::string num(double x) { return formatNumber(x, 6); }
 
 // ---------------------------------------------------------------------------------------
 // Exact orientation predicate.

@@ -12,12 +12,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
+std::string num(double x) { return formatNumber(x, 6); }
 
 void checkRounding(const char* what, double r) {
   if (!std::isfinite(r) || r < 0.0)

@@ -9,13 +9,7 @@
 namespace cdem::geometry {
 namespace {
 
-// A double for error messages, six significant digits (%g style).
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
+std::string num(double x) { return formatNumber(x, 6); }
 
 constexpr double kPi = 3.14159265358979323846;
 

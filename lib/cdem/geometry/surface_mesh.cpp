@@ -10,13 +10,7 @@
 namespace cdem::geometry {
 namespace {
 
-// A double for error messages, six significant digits (%g style).
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
+std::string num(double x) { return formatNumber(x, 6); }
 
 // Fan triangulation of every (strictly convex, counter-clockwise) face.
 TriangleMesh triangulate(const ConvexPolyhedron& poly) {

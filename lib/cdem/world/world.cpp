@@ -25,12 +25,7 @@ namespace {
 constexpr std::int64_t kParallelMin = 4096;
 constexpr std::int64_t kParallelMinPairs = 128;
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(4);
-  s << v;
-  return s.str();
-}
+std::string num(double x) { return formatNumber(x, 4); }
 
 geometry::PopulationParams populationParams(const PopulationDef& d) {
   geometry::PopulationParams p;
