@@ -8,6 +8,7 @@
 
 #include "cdem/geometry/convex_polyhedron.h"
 #include "cdem/geometry/mass_properties.h"
+#include "cdem/random.h"
 
 namespace cdem::geometry {
 namespace {
@@ -26,26 +27,9 @@ std::string num(double x) { return formatNumber(x, 6); }
 // The functions below are accurate to a few units in the last place, which is all the
 // statistics need; what matters is that they give the same bits everywhere.
 
-// SplitMix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number generators",
-// OOPSLA 2014): a 64-bit counter passed through an invertible mixing function. Every seed
-// is good, the period is 2^64, and it passes BigCrush.
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  // Uniform on [0, 1): the top 53 bits as a fraction, exactly representable.
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  // Uniform on [-1, 1); exact, since 2u - 1 needs no more than 53 bits.
-  double symmetric() { return 2.0 * uniform() - 1.0; }
-
- private:
-  std::uint64_t state_;
-};
+// The project's seeded generator (SplitMix64); uniform(-1, 1) is exact (2u - 1 needs no
+// more than 53 bits), so the draws are the same bits everywhere.
+using SplitMix64 = cdem::Random;
 
 // ln 2 split so that k * kLn2Hi is exact for |k| < 2^20 (the low 21 bits of kLn2Hi are zero);
 // kLn2Lo = ln 2 - kLn2Hi to double precision (the split used by fdlibm).
@@ -113,8 +97,8 @@ double cbrtPortable(double x) {
 // it keeps every draw self-contained at negligible cost.
 double standardNormal(SplitMix64& rng) {
   for (;;) {
-    const double u = rng.symmetric();
-    const double v = rng.symmetric();
+    const double u = rng.uniform(-1.0, 1.0);
+    const double v = rng.uniform(-1.0, 1.0);
     const double s = u * u + v * v;
     if (s > 0.0 && s < 1.0) return u * std::sqrt(-2.0 * logPortable(s) / s);
   }
@@ -141,9 +125,9 @@ Vec3 shellPoint(SplitMix64& rng) {
   for (;;) {
     // One statement per draw: the evaluation order of constructor arguments is unspecified
     // (GCC and Clang differ), so Vec3(draw(), draw(), draw()) would not be portable.
-    const double x = rng.symmetric();
-    const double y = rng.symmetric();
-    const double z = rng.symmetric();
+    const double x = rng.uniform(-1.0, 1.0);
+    const double y = rng.uniform(-1.0, 1.0);
+    const double z = rng.uniform(-1.0, 1.0);
     const Vec3 p(x, y, z);
     const double r2 = p.x() * p.x() + p.y() * p.y() + p.z() * p.z();
     if (r2 > 1e-6 && r2 < 1.0) {
