@@ -22,17 +22,29 @@ TEST(Validation, NarrowPhaseAgreesWithExactAnswersAndWithBulletWhereBulletIsRigh
       EXPECT_LT(r.depthErrorMax, 1e-9) << r.pair;
       EXPECT_LT(r.angleMaxDeg, 0.01) << r.pair;
       EXPECT_EQ(r.failures, 0) << r.pair;
-    } else if (r.pair.find("sphere") != std::string::npos || r.pair.find("plane") != std::string::npos) {
-      // Bullet handles margins correctly for spheres and planes: it must agree with us.
-      // (Hull-hull pairs with polyhedral features ignore the margin; docs/validation.md.)
-      if (r.pair.find("ellipsoid") != std::string::npos || r.pair.find("cylinder") != std::string::npos) continue;
-      EXPECT_EQ(r.overlapDisagree, 0) << r.pair << " vs bullet";
-      EXPECT_LT(r.depthErrorMax, 1e-9) << r.pair << " vs bullet";
+    } else {
+      const bool curved = r.pair.find("ellipsoid") != std::string::npos ||
+                          r.pair.find("cylinder") != std::string::npos;
+      const bool sphereOrPlane = r.pair.find("sphere") != std::string::npos ||
+                                 r.pair.find("plane") != std::string::npos;
+      if (curved && r.pair.find("plane") == std::string::npos) {
+        // Bullet's pair detector on curved cores stops at a relative tolerance (its GJK
+        // accepts a distance once it improves by less than 1e-6 relative, squared): it
+        // agrees on touching, and on depth to 1e-3 of the size.
+        EXPECT_EQ(r.overlapDisagree, 0) << r.pair << " vs bullet";
+        EXPECT_LT(r.depthErrorMax, 1e-3) << r.pair << " vs bullet";
+      } else if (sphereOrPlane) {
+        // Bullet handles margins correctly for spheres and planes: it agrees to rounding.
+        // (Hull-hull pairs with polyhedral features ignore the margin: docs/validation.md.)
+        EXPECT_EQ(r.overlapDisagree, 0) << r.pair << " vs bullet";
+        EXPECT_LT(r.depthErrorMax, 1e-9) << r.pair << " vs bullet";
+      }
     }
   }
-  // Exact references exist for the pairs of sphere, cuboid, tetrahedron and hull (10) and
-  // for those four on the plane and the vessel wall (8).
-  EXPECT_EQ(exactRows, 18);
+  // Exact references exist for the pairs of sphere, cuboid, tetrahedron and hull (10), for
+  // those four on the plane and the vessel wall (8), and for ellipsoid and cylinder on the
+  // plane (2).
+  EXPECT_EQ(exactRows, 20);
 }
 
 }  // namespace

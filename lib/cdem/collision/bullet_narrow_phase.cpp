@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "cdem/collision/bullet_cores.h"
 #include "cdem/collision/core_probe.h"
 #include "cdem/collision/narrow_phase.h"
 
@@ -24,48 +25,6 @@ btTransform btPose(const Pose& p, double inverseScale) {
   const Quat& q = p.orientation;
   return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), bt(p.position * inverseScale));
 }
-
-/// An ellipsoid core for Bullet: semi-axes a along the local axes, the rounding as margin.
-/// Bullet has no ellipsoid (a scaled sphere keeps its whole body in the margin). GJK and EPA
-/// reach it through btConvexShape::localGetSupportVertex(WithoutMargin)NonVirtual, which switch
-/// on the shape type; CUSTOM_CONVEX_SHAPE_TYPE falls through to the virtual functions here, and
-/// getMargin comes from btConvexInternalShape.
-class EllipsoidCore final : public btConvexInternalShape {
- public:
-  EllipsoidCore(const btVector3& semiAxes, btScalar margin) {
-    m_shapeType = CUSTOM_CONVEX_SHAPE_TYPE;
-    m_implicitShapeDimensions = semiAxes;
-    btConvexInternalShape::setMargin(margin);
-  }
-  /// A^2 d / |A d|, A = diag(semi-axes): the point whose normal is d.
-  btVector3 localGetSupportingVertexWithoutMargin(const btVector3& d) const override {
-    const btVector3& a = m_implicitShapeDimensions;
-    const btVector3 ad = a * d;
-    const btScalar len = ad.length();
-    return len > 0 ? a * ad / len : btVector3(0, 0, 0);
-  }
-  void batchedUnitVectorGetSupportingVertexWithoutMargin(const btVector3* d, btVector3* out,
-                                                         int n) const override {
-    for (int i = 0; i < n; ++i) out[i] = localGetSupportingVertexWithoutMargin(d[i]);
-  }
-  /// Exact box: along world axis k the core reaches sqrt(sum_j (R_kj a_j)^2).
-  void getAabb(const btTransform& t, btVector3& aabbMin, btVector3& aabbMax) const override {
-    const btMatrix3x3& R = t.getBasis();
-    const btVector3& a = m_implicitShapeDimensions;
-    btVector3 half;
-    for (int k = 0; k < 3; ++k) half[k] = (R[k] * a).length() + getMargin();
-    aabbMin = t.getOrigin() - half;
-    aabbMax = t.getOrigin() + half;
-  }
-  /// Solid ellipsoid with the outer semi-axes (a + margin): never used by the narrow phase.
-  void calculateLocalInertia(btScalar mass, btVector3& inertia) const override {
-    const btScalar m = getMargin();
-    const btVector3 e = m_implicitShapeDimensions + btVector3(m, m, m);
-    inertia = mass / 5 * btVector3(e.y() * e.y() + e.z() * e.z(), e.x() * e.x() + e.z() * e.z(),
-                                   e.x() * e.x() + e.y() * e.y());
-  }
-  const char* getName() const override { return "cdemEllipsoidCore"; }
-};
 
 // Ellipsoid and cylinder cores: curved, so EPA's polytope only approximates them.
 bool curved(const Pose& p) {
@@ -116,36 +75,7 @@ class BulletShapes {
   BulletShapes(const std::vector<geometry::Shape>& shapes, double lengthScale) {
     const double s = 1.0 / lengthScale;
     for (const geometry::Shape& shape : shapes) {
-      switch (shape.kind) {
-        case geometry::ShapeKind::Sphere:
-          convex_.push_back(std::make_unique<btSphereShape>(shape.radius * s));
-          break;
-        case geometry::ShapeKind::Polyhedron: {
-          auto hull = std::make_unique<btConvexHullShape>();
-          for (const Vec3& v : shape.core.vertices()) hull->addPoint(bt(v * s), false);
-          hull->recalcLocalAabb();
-          hull->setMargin(shape.rounding * s);
-          convex_.push_back(std::move(hull));
-          break;
-        }
-        case geometry::ShapeKind::Ellipsoid:
-          convex_.push_back(
-              std::make_unique<EllipsoidCore>(bt(shape.semiAxes * s), shape.rounding * s));
-          break;
-        case geometry::ShapeKind::Cylinder: {
-          // Bullet keeps the outer half extents and stores the core as halfExtents - margin;
-          // setMargin re-derives the core from the old margin, so set the core last, exactly.
-          const double outerRadius = shape.coreRadius + shape.rounding;
-          const double outerHalf = shape.coreHalfLength + shape.rounding;
-          auto cyl = std::make_unique<btCylinderShapeZ>(
-              btVector3(outerRadius, outerRadius, outerHalf) * s);
-          cyl->setMargin(shape.rounding * s);
-          cyl->setImplicitShapeDimensions(
-              btVector3(shape.coreRadius, shape.coreRadius, shape.coreHalfLength) * s);
-          convex_.push_back(std::move(cyl));
-          break;
-        }
-      }
+      convex_.push_back(makeBulletCore(shape, s));
       coreRadius_.push_back(shape.kind == geometry::ShapeKind::Sphere ? shape.radius
                                                                        : shape.rounding);
     }

@@ -4,6 +4,7 @@
 
 #include <limits>
 
+#include "cdem/collision/bullet_cores.h"
 #include "cdem/collision/bullet_reference.h"
 
 static_assert(sizeof(btScalar) == 8, "Bullet must be used in double precision (bullet-float64)");
@@ -17,7 +18,7 @@ Vec3 eig(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
 
 struct BulletReference::Impl {
   double scale = 1.0;
-  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btConvexShape>> shapes;
   btDefaultCollisionConfiguration config;
 
   btTransform pose(const Pose& p) const {
@@ -68,21 +69,12 @@ struct BulletReference::Impl {
 BulletReference::BulletReference(const std::vector<geometry::Shape>& shapes, double lengthScale)
     : impl_(std::make_unique<Impl>()) {
   impl_->scale = lengthScale;
-  const double s = 1.0 / lengthScale;
   for (const geometry::Shape& shape : shapes) {
-    if (shape.kind == geometry::ShapeKind::Sphere) {
-      impl_->shapes.push_back(std::make_unique<btSphereShape>(shape.radius * s));
-    } else if (shape.kind == geometry::ShapeKind::Polyhedron) {
-      auto hull = std::make_unique<btConvexHullShape>();
-      for (const Vec3& v : shape.core.vertices()) hull->addPoint(bt(v * s), false);
-      hull->recalcLocalAabb();
-      hull->setMargin(shape.rounding * s);
-      // The rigid-body pipeline's face clipping (btPolyhedralContactClipping).
-      hull->initializePolyhedralFeatures();
-      impl_->shapes.push_back(std::move(hull));
-    } else {
-      impl_->shapes.push_back(nullptr);
-    }
+    std::unique_ptr<btConvexShape> core = makeBulletCore(shape, 1.0 / lengthScale);
+    // Hulls get the rigid-body pipeline's face clipping (btPolyhedralContactClipping).
+    if (shape.kind == geometry::ShapeKind::Polyhedron)
+      static_cast<btConvexHullShape*>(core.get())->initializePolyhedralFeatures();
+    impl_->shapes.push_back(std::move(core));
   }
 }
 BulletReference::~BulletReference() = default;

@@ -64,9 +64,27 @@ Answer exactPair(const Shape& sa, const Pose& a, const Shape& sb, const Pose& b)
   return out;
 }
 
-/// Exact wall overlaps by a scan of the core's vertices (or the sphere's centre).
+/// Half the extent of a curved core along the unit direction n (world): for an ellipsoid
+/// with semi-axes a, sqrt(sum_j (n . R e_j)^2 a_j^2); for a cylinder of radius rho and
+/// half-length h about the axis u, |n.u| h + rho sqrt(1 - (n.u)^2). Closed forms, not
+/// support mappings.
+double curvedHalfExtent(const Shape& s, const Quat& q, const Vec3& n) {
+  const Vec3 local = q.conjugate() * n;
+  if (s.kind == ShapeKind::Ellipsoid) return local.cwiseProduct(s.semiAxes).norm();
+  const double c = std::abs(local.z());
+  return c * s.coreHalfLength + s.coreRadius * std::sqrt(std::max(0.0, 1 - c * c));
+}
+
+/// Exact wall overlaps by a scan of the core's vertices (or the sphere's centre); for
+/// ellipsoids and cylinders on the plane, their closed-form extents.
 Answer exactWall(const Shape& s, const Pose& p, bool cylinder, double wallRadius) {
   Answer out;
+  if (!cylinder && (s.kind == ShapeKind::Ellipsoid || s.kind == ShapeKind::Cylinder)) {
+    out.available = true;
+    out.overlap = curvedHalfExtent(s, p.orientation, Vec3::UnitZ()) + s.rounding - p.position.z();
+    out.normal = -Vec3::UnitZ();
+    return out;
+  }
   if (!exactKind(s)) return out;
   out.available = true;
   const auto C = coreOf(s, p);
@@ -252,7 +270,8 @@ std::vector<ValidationRow> validateDetection(const std::vector<Shape>& shapes,
         double lo = 0, hi = tMax;
         for (int it = 0; it < 60; ++it) {
           const double mid = 0.5 * (lo + hi);
-          const double ov = exactKind(sa) ? exactWall(sa, poseAt(mid), cylinder, R).overlap : oursAt(mid);
+          const Answer ex = exactWall(sa, poseAt(mid), cylinder, R);
+          const double ov = ex.available ? ex.overlap : oursAt(mid);
           (ov < target ? lo : hi) = mid;
         }
         const Pose p = poseAt(lo);

@@ -70,19 +70,30 @@ class SphereGrid {
 
 }  // namespace
 
-std::vector<Placement> placeParticles(const InsertionDef& def, const std::vector<ShapeId>& shapes,
-                                      const std::vector<double>& boundingRadius,
+std::vector<Placement> placeParticles(const InsertionDef& def,
+                                      const std::vector<std::vector<ShapeId>>& groups,
+                                      const std::vector<double>& radius,
+                                      const std::vector<std::string>& names,
                                       std::vector<std::pair<Vec3, double>>& existing) {
   Random rng(def.seed);
   std::vector<double> fractions;
   for (const ShapeFraction& f : def.shapes) fractions.push_back(f.fraction);
   const std::vector<int> counts = exactCounts(def.count, fractions);
-  std::vector<std::size_t> order;  // index into def.shapes, one per particle
-  for (std::size_t k = 0; k < counts.size(); ++k) order.insert(order.end(), counts[k], k);
+  std::vector<ShapeId> order;  // one shape per particle
+  for (std::size_t k = 0; k < counts.size(); ++k) {
+    const auto n = static_cast<int>(groups[k].size());
+    for (int j = 0; j < n; ++j)
+      order.insert(order.end(), static_cast<std::size_t>(counts[k] / n + (j < counts[k] % n ? 1 : 0)),
+                   groups[k][static_cast<std::size_t>(j)]);
+  }
   for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+  // Largest first: a large particle finds no room once many small ones are placed (its
+  // excluded volume around each grows with the sum of the radii). Positions stay uniform.
+  std::stable_sort(order.begin(), order.end(),
+                   [&](ShapeId x, ShapeId y) { return radius[x] > radius[y]; });
 
   double rMax = 0;
-  for (double r : boundingRadius) rMax = std::max(rMax, r);
+  for (ShapeId id : order) rMax = std::max(rMax, radius[id]);
   for (const auto& e : existing) rMax = std::max(rMax, e.second);
   SphereGrid grid(std::max(2 * rMax, 1e-12));
   for (const auto& e : existing) grid.add(e.first, e.second);
@@ -90,8 +101,8 @@ std::vector<Placement> placeParticles(const InsertionDef& def, const std::vector
   std::vector<Placement> out;
   out.reserve(order.size());
   constexpr int kAttempts = 2000;
-  for (std::size_t k : order) {
-    const double r = boundingRadius[k];
+  for (ShapeId shape : order) {
+    const double r = radius[shape];
     const double rhoMax = def.regionRadius - r;
     const double z0 = def.regionZMin + r, z1 = def.regionZMax - r;
     if (rhoMax < 0 || z1 < z0)
@@ -108,14 +119,14 @@ std::vector<Placement> placeParticles(const InsertionDef& def, const std::vector
       grid.add(c, r);
       existing.emplace_back(c, r);
       const Quat q = def.randomOrientation ? rng.rotation() : Quat::Identity();
-      out.push_back(Placement{shapes[k], c, q});
+      out.push_back(Placement{shape, c, q});
       placed = true;
     }
     if (!placed)
       throw Error("insertion: placed only " + std::to_string(out.size()) + " of " +
-                  std::to_string(def.count) +
-                  " particles without overlap; make the region taller or wider, or the count "
-                  "smaller");
+                  std::to_string(def.count) + " particles without overlap (the next, '" +
+                  names[shape] + "', found no free place in " + std::to_string(kAttempts) +
+                  " tries); make the region taller or wider, or the count smaller");
   }
   return out;
 }

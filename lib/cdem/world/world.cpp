@@ -205,27 +205,24 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
                   d.position, d.orientation, d.velocity, d.angularVelocity);
     placed.emplace_back(d.position, s.boundingRadius);
   }
+  std::vector<double> radii;
+  std::vector<std::string> names;
+  for (const geometry::Shape& s : shapes) {
+    radii.push_back(s.boundingRadius);
+    names.push_back(s.name);
+  }
   for (std::size_t k = 0; k < scene.insertions.size(); ++k) {
     const InsertionDef& ins = scene.insertions[k];
     const MaterialId m = materialId(ins.material, "insertion " + std::to_string(k + 1));
     const double density = scene.materials[static_cast<std::size_t>(m)].density;
-    // One entry per shape, a group's fraction split evenly among its members.
-    InsertionDef expanded = ins;
-    expanded.shapes.clear();
-    std::vector<ShapeId> ids;
-    std::vector<double> radii;
+    std::vector<std::vector<ShapeId>> groups;
     for (const ShapeFraction& f : ins.shapes) {
       auto it = shapeGroups.find(f.shape);
       if (it == shapeGroups.end())
         throw InputError(file, 0, 0, "insertion " + std::to_string(k + 1) + ": unknown shape '" + f.shape + "'");
-      for (ShapeId id : it->second) {
-        expanded.shapes.push_back(
-            ShapeFraction{shapes[id].name, f.fraction / static_cast<double>(it->second.size())});
-        ids.push_back(id);
-        radii.push_back(shapes[id].boundingRadius);
-      }
+      groups.push_back(it->second);
     }
-    for (const Placement& pl : placeParticles(expanded, ids, radii, placed)) {
+    for (const Placement& pl : placeParticles(ins, groups, radii, names, placed)) {
       const geometry::Shape& s = shapes[pl.shape];
       particles.add(pl.shape, m, density * s.volume, density * s.principalMoments,
                     s.boundingRadius, pl.position, pl.orientation, ins.velocity, Vec3::Zero());
