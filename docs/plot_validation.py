@@ -22,7 +22,7 @@ def main():
     colours = {"exact": "tab:blue", "bullet": "tab:orange"}
     floor = 1e-17  # so that exact zeros show on a log axis
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 0.32 * len(pairs) + 1.5), sharey=True)
+    fig, axes = plt.subplots(1, 4, figsize=(19, 0.32 * len(pairs) + 1.5), sharey=True)
     y = range(len(pairs))
     for k, ref in enumerate(refs):
         by_pair = {r["pair"]: r for r in rows if r["reference"] == ref}
@@ -34,15 +34,18 @@ def main():
         dis = [int(by_pair[p]["overlap_disagree"]) / int(by_pair[p]["compared"]) if p in by_pair
                else float("nan") for p in pairs]
         axes[2].barh(off, dis, height=0.36, color=colours[ref], label=ref)
+        axes[3].barh(off, col("point_err_p99"), height=0.36, color=colours[ref], label=ref)
     axes[0].set_xscale("log")
     axes[0].set_xlabel("99th percentile |depth error| / particle size")
     axes[1].set_xscale("symlog", linthresh=1e-6)
     axes[1].set_xlabel("99th percentile normal error (degrees)")
     axes[2].set_xlabel("fraction of poses where touching disagrees")
+    axes[3].set_xscale("log")
+    axes[3].set_xlabel("99th percentile |contact point error| / size")
     axes[0].set_yticks(list(y))
     axes[0].set_yticklabels(pairs)
     axes[0].invert_yaxis()
-    axes[2].legend(loc="lower right")
+    axes[3].legend(loc="lower right")
     fig.suptitle("convex-dem narrow phase against exact answers and Bullet's own pipeline")
     fig.tight_layout()
     fig.savefig(dst, dpi=110)

@@ -22,6 +22,8 @@ TEST(Validation, NarrowPhaseAgreesWithExactAnswersAndWithBulletWhereBulletIsRigh
       EXPECT_LT(r.depthErrorMax, 1e-9) << r.pair;
       EXPECT_LT(r.angleMaxDeg, 0.01) << r.pair;
       EXPECT_EQ(r.failures, 0) << r.pair;
+      // With the cores apart the witness midpoint is the unique contact point.
+      EXPECT_LT(r.pointErrorP99, 1e-6) << r.pair;
     } else {
       const bool curved = r.pair.find("ellipsoid") != std::string::npos ||
                           r.pair.find("cylinder") != std::string::npos;

@@ -22,6 +22,8 @@ struct Answer {
   bool available = false;
   double overlap = 0;  // signed: negative is a gap
   Vec3 normal = Vec3::Zero();
+  bool hasPoint = false;  // a unique contact point (cores apart, or a sphere pair)
+  Vec3 point = Vec3::Zero();
 };
 
 reference::WorldPolytope coreOf(const Shape& s, const Pose& p) {
@@ -49,6 +51,8 @@ Answer exactPair(const Shape& sa, const Pose& a, const Shape& sb, const Pose& b)
     const Vec3 d = b.position - a.position;
     out.overlap = margins - d.norm();
     out.normal = d.normalized();
+    out.hasPoint = true;
+    out.point = 0.5 * ((a.position + marginOf(sa) * out.normal) + (b.position - marginOf(sb) * out.normal));
     return out;
   }
   const auto A = coreOf(sa, a), B = coreOf(sb, b);
@@ -61,6 +65,8 @@ Answer exactPair(const Shape& sa, const Pose& a, const Shape& sb, const Pose& b)
   const auto [p, q] = reference::closestPoints(A, B);
   out.overlap = margins - (q - p).norm();
   out.normal = (q - p).normalized();
+  out.hasPoint = true;
+  out.point = 0.5 * ((p + marginOf(sa) * out.normal) + (q - marginOf(sb) * out.normal));
   return out;
 }
 
@@ -117,7 +123,10 @@ double quantile(std::vector<double> v, double q) {
 /// Accumulates one reference's comparisons for one pair type.
 struct Tally {
   ValidationRow row;
-  std::vector<double> depth, angle;
+  std::vector<double> depth, angle, point;
+  void addPoint(const Vec3& ours, const Vec3& ref, double size) {
+    point.push_back((ours - ref).norm() / size);
+  }
   /// `truth` is the best known signed overlap (exact, or else ours): poses within 1e-9 of
   /// the size from touching count as agreeing either way.
   void add(bool oursTouch, double oursOverlap, const Vec3& oursNormal, bool refTouch,
@@ -138,6 +147,9 @@ struct Tally {
     row.angleMedianDeg = quantile(angle, 0.5);
     row.angleP99Deg = quantile(angle, 0.99);
     row.angleMaxDeg = quantile(angle, 1.0);
+    row.pointsCompared = static_cast<int>(point.size());
+    row.pointErrorMedian = quantile(point, 0.5);
+    row.pointErrorP99 = quantile(point, 0.99);
     row.gjkRejected = s.gjkRejected;
     row.epaFallbacks = s.epaFallbacks;
     row.epaCorrected = s.epaCorrected;
@@ -227,10 +239,13 @@ std::vector<ValidationRow> validateDetection(const std::vector<Shape>& shapes,
           const Answer ref = exactPair(sa, a, sb, b);
           truth = ref.overlap;
           exact.add(ours, g.overlap, g.normal, ref.overlap > 0, ref.overlap, ref.normal, size, truth);
+          if (ours && ref.overlap > 0 && ref.hasPoint) exact.addPoint(g.point, ref.point, size);
         }
         const ReferenceContact ref = bullet.pair(static_cast<ShapeId>(ia), a, static_cast<ShapeId>(ib), b);
-        if (ref.available)
+        if (ref.available) {
           bt.add(ours, g.overlap, g.normal, ref.touching, ref.overlap, ref.normal, size, truth);
+          if (ours && ref.touching) bt.addPoint(g.point, ref.point, size);
+        }
       }
       rows.push_back(exact.finish(stats));
       rows.push_back(bt.finish(stats));
@@ -301,13 +316,14 @@ std::string validationCsv(const std::vector<ValidationRow>& rows) {
   std::ostringstream s;
   s.precision(6);
   s << "pair,reference,samples,compared,overlap_disagree,touching_both,depth_err_median,"
-       "depth_err_p99,depth_err_max,angle_median_deg,angle_p99_deg,angle_max_deg,gjk_rejected,"
-       "epa_fallbacks,epa_corrected,failures\n";
+       "depth_err_p99,depth_err_max,angle_median_deg,angle_p99_deg,angle_max_deg,points_compared,"
+       "point_err_median,point_err_p99,gjk_rejected,epa_fallbacks,epa_corrected,failures\n";
   for (const ValidationRow& r : rows)
     s << r.pair << ',' << r.reference << ',' << r.samples << ',' << r.compared << ','
       << r.overlapDisagree << ',' << r.touchingBoth << ',' << r.depthErrorMedian << ','
       << r.depthErrorP99 << ',' << r.depthErrorMax << ',' << r.angleMedianDeg << ','
-      << r.angleP99Deg << ',' << r.angleMaxDeg << ',' << r.gjkRejected << ',' << r.epaFallbacks
+      << r.angleP99Deg << ',' << r.angleMaxDeg << ',' << r.pointsCompared << ','
+      << r.pointErrorMedian << ',' << r.pointErrorP99 << ',' << r.gjkRejected << ',' << r.epaFallbacks
       << ',' << r.epaCorrected << ',' << r.failures << '\n';
   return s.str();
 }

@@ -31,6 +31,12 @@ struct ValidationRow {
   /// the poses where both sides report a contact.
   double depthErrorMedian = 0, depthErrorP99 = 0, depthErrorMax = 0;
   double angleMedianDeg = 0, angleP99Deg = 0, angleMaxDeg = 0;
+  /// |contact point - reference point| / particle size, where the reference defines a
+  /// point: the midpoint of the two surfaces' closest points when the cores are apart
+  /// (exact), the deepest manifold point (Bullet). Face contacts have no unique point, so
+  /// large values there are expected until the face-centroid point is in.
+  int pointsCompared = 0;
+  double pointErrorMedian = 0, pointErrorP99 = 0;
   // The narrow phase's own counters over these poses.
   std::int64_t gjkRejected = 0, epaFallbacks = 0, epaCorrected = 0, failures = 0;
 };
