@@ -14,7 +14,7 @@ namespace {
 TEST(AllShapes, EveryTypeIsInsertedInItsFractionAndTakesPartInContacts) {
   const SceneDef scene = io::loadScene(std::string(CDEM_SOURCE_DIR) + "/data/scenes/tests/all_shapes.toml");
   World w(scene);
-  // Nine types, equal fractions, 90 particles: 10 of each, populations spread over members.
+  // Ten entries, equal fractions, 100 particles: 10 of each, populations spread over members.
   std::map<std::string, int> perType;
   const Particles& p = w.particles();
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -22,19 +22,28 @@ TEST(AllShapes, EveryTypeIsInsertedInItsFractionAndTakesPartInContacts) {
     name = name.substr(0, name.find('#'));
     ++perType[name];
   }
-  ASSERT_EQ(perType.size(), 9u);
+  ASSERT_EQ(perType.size(), 10u);
   for (const auto& [name, n] : perType) EXPECT_EQ(n, 10) << name;
   // The grains fall at most 10 cm and pile up within 0.2 s; run until every type has touched.
   std::map<std::string, bool> touched;
-  while (w.time() < 0.25 && touched.size() < 9) {
+  while (w.time() < 0.25 && touched.size() < 10) {
     w.step();
     for (const ContactRecord& c : w.contacts()) {
       std::string name = w.shapes()[p.shape[c.a]].name;
       touched[name.substr(0, name.find('#'))] = true;
     }
   }
-  EXPECT_EQ(touched.size(), 9u) << "some shape type never touched anything";
+  EXPECT_EQ(touched.size(), 10u) << "some shape type never touched anything";
   EXPECT_LT(w.maxOverlapRatio(), 0.02);
+  // The prism is a polyhedron with 12 + 2 faces, the analytic disc is not.
+  for (const auto& s : w.shapes()) {
+    if (s.name == "prism") {
+      EXPECT_EQ(s.core.faces().size(), 14u);
+    }
+    if (s.name == "disc") {
+      EXPECT_EQ(s.kind, geometry::ShapeKind::Cylinder);
+    }
+  }
 }
 
 TEST(AllShapes, ThePapersShapeCatalogueBuilds) {

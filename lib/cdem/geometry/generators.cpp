@@ -261,4 +261,38 @@ std::vector<std::vector<Vec3>> randomConvexPopulation(const PopulationParams& pa
   return grains;
 }
 
+namespace {
+void checkFacets(int facets, bool sizesPositive) {
+  if (facets < 6)
+    throw Error("facets must be at least 6 (or 0 for the analytic shape), got " + std::to_string(facets));
+  if (!sizesPositive) throw Error("sizes must be finite and > 0 (m)");
+}
+}  // namespace
+
+std::vector<Vec3> ellipsoidPolyhedronVertices(const Vec3& a, int facets) {
+  checkFacets(facets, a.allFinite() && a.minCoeff() > 0);
+  std::vector<Vec3> out{Vec3(0, 0, a.z()), Vec3(0, 0, -a.z())};
+  const int rings = facets / 2 - 1;
+  for (int i = 1; i <= rings; ++i) {
+    const double theta = kPi * i / (rings + 1);  // polar angle
+    for (int j = 0; j < facets; ++j) {
+      const double phi = 2 * kPi * j / facets;
+      out.emplace_back(a.x() * std::sin(theta) * std::cos(phi), a.y() * std::sin(theta) * std::sin(phi),
+                       a.z() * std::cos(theta));
+    }
+  }
+  return out;
+}
+
+std::vector<Vec3> cylinderPrismVertices(double diameter, double length, int facets) {
+  checkFacets(facets, std::isfinite(diameter) && std::isfinite(length) && diameter > 0 && length > 0);
+  std::vector<Vec3> out;
+  for (int j = 0; j < facets; ++j) {
+    const double phi = 2 * kPi * j / facets;
+    for (double z : {-0.5 * length, 0.5 * length})
+      out.emplace_back(0.5 * diameter * std::cos(phi), 0.5 * diameter * std::sin(phi), z);
+  }
+  return out;
+}
+
 }  // namespace cdem::geometry

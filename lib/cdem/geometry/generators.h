@@ -72,4 +72,13 @@ struct PopulationParams {
 /// Throws cdem::Error for invalid parameters, naming the parameter and its valid range.
 std::vector<std::vector<Vec3>> randomConvexPopulation(const PopulationParams& params);
 
+/// Polyhedral versions of the curved shapes, for scenes that ask for them (and for charts
+/// of accuracy against facet count). Vertices on the given surface, so the hull is
+/// inscribed. Throw cdem::Error for fewer than 6 facets or non-positive sizes.
+/// Ellipsoid with outer semi-axes a: `facets` meridians and facets/2 - 1 rings of latitude,
+/// plus the two poles.
+std::vector<Vec3> ellipsoidPolyhedronVertices(const Vec3& semiAxes, int facets);
+/// Cylinder of the given diameter and length along z: a regular `facets`-gon prism.
+std::vector<Vec3> cylinderPrismVertices(double diameter, double length, int facets);
+
 }  // namespace cdem::geometry

@@ -389,6 +389,9 @@ constexpr std::int64_t kMaxThreads = 4096;
 constexpr std::int64_t kMaxPopulation = 100'000;
 /// Beyond this the apex lies far outside the base and the tetrahedron is a sliver.
 constexpr double kMaxEccentricity = 1.5;
+// Polyhedral versions of curved shapes: facets around the axis (0 keeps the analytic shape;
+// 1 to 5 are refused by the geometry layer, which names the shape).
+constexpr std::int64_t kMaxFacets = 256;
 
 /// Where a name was defined, for duplicate and reference messages.
 struct NamedEntry {
@@ -537,7 +540,7 @@ class SceneParser {
                         {"name", "type", "radius", "edges", "edge", "height_ratio",
                          "eccentricity", "semi_axes", "diameter", "length", "vertices", "file",
                          "scale", "expected_size", "count", "size", "elongation", "flatness",
-                         "seed", "rounding"},
+                         "seed", "rounding", "facets"},
                         "[[shape]]");
     ShapeDef s;
     s.line = static_cast<int>(t.source().begin.line);
@@ -572,15 +575,17 @@ class SceneParser {
       tetrahedronSizes(s, bound, inradius);
       s.rounding = readRounding(r, inradius);
     } else if (type == "ellipsoid") {
-      r.restrictTo({"name", "type", "semi_axes", "rounding"}, why);
+      r.restrictTo({"name", "type", "semi_axes", "rounding", "facets"}, why);
       s.type = ShapeType::Ellipsoid;
+      s.facets = static_cast<int>(r.integer("facets", 0, 0, kMaxFacets));
       s.semiAxes = readVec3(rep_, r.required("semi_axes"), r.path("semi_axes"), positive());
       bound = s.semiAxes.maxCoeff();
       // The largest sphere inside an ellipsoid has its shortest semi-axis as radius.
       s.rounding = readRounding(r, s.semiAxes.minCoeff());
     } else if (type == "cylinder") {
-      r.restrictTo({"name", "type", "diameter", "length", "rounding"}, why);
+      r.restrictTo({"name", "type", "diameter", "length", "rounding", "facets"}, why);
       s.type = ShapeType::Cylinder;
+      s.facets = static_cast<int>(r.integer("facets", 0, 0, kMaxFacets));
       s.diameter = r.requiredNumber("diameter", positive());
       s.length = r.requiredNumber("length", positive());
       bound = 0.5 * std::hypot(s.diameter, s.length);

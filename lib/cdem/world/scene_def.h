@@ -70,6 +70,9 @@ struct ShapeDef {
   Vec3 semiAxes = Vec3::Zero();        ///< ellipsoid semi-axes a, b, c (m)
   double diameter = 0.0;               ///< cylinder diameter (m)
   double length = 0.0;                 ///< cylinder length along its axis (m)
+  /// Ellipsoid, cylinder: 0 keeps the analytic shape; n >= 6 asks for a polyhedral version
+  /// with n facets around the axis (and n/2 rings for the ellipsoid).
+  int facets = 0;
   std::vector<Vec3> vertices;          ///< polyhedron vertices (m), also from a mesh file
   std::string sourceFile;              ///< mesh file the vertices came from, if any
   PopulationDef population;            ///< sand, woodchips

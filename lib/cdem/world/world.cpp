@@ -50,8 +50,16 @@ geometry::Shape buildShape(const ShapeDef& d, const std::string& file) {
         return geometry::makePolyhedron(
             d.name, geometry::tetrahedronVertices(d.edge, d.heightRatio, d.eccentricity), d.rounding);
       case ShapeType::Polyhedron: return geometry::makePolyhedron(d.name, d.vertices, d.rounding);
-      case ShapeType::Ellipsoid: return geometry::makeEllipsoid(d.name, d.semiAxes, d.rounding);
-      case ShapeType::Cylinder: return geometry::makeCylinder(d.name, d.diameter, d.length, d.rounding);
+      case ShapeType::Ellipsoid:
+        if (d.facets > 0)
+          return geometry::makePolyhedron(
+              d.name, geometry::ellipsoidPolyhedronVertices(d.semiAxes, d.facets), d.rounding);
+        return geometry::makeEllipsoid(d.name, d.semiAxes, d.rounding);
+      case ShapeType::Cylinder:
+        if (d.facets > 0)
+          return geometry::makePolyhedron(
+              d.name, geometry::cylinderPrismVertices(d.diameter, d.length, d.facets), d.rounding);
+        return geometry::makeCylinder(d.name, d.diameter, d.length, d.rounding);
       case ShapeType::Sand:
       case ShapeType::Woodchips:
         throw Error("this shape type is not available in this version");
