@@ -11,7 +11,13 @@ function(cdem_test_suite name dir)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main cdem_warnings)
   target_compile_definitions(${name} PRIVATE
     CDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Sanitized builds run the pours 10 to 20 times slower.
+  if(CDEM_SANITIZE)
+    set(timeout 3000)
+  else()
+    set(timeout 600)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${timeout})
 endfunction()
 
 cdem_test_suite(geometry_tests geometry cdem_geometry)

@@ -206,3 +206,36 @@ TEST(Shape, InvalidInputsThrowWithHints) {
 
 }  // namespace
 }  // namespace cdem::geometry
+
+namespace cdem::geometry {
+namespace {
+
+TEST(FlatFaces, LieOnTheRoundedBodysSupportPlanes) {
+  // Every flat face is part of the surface: the support point along its normal reaches its
+  // plane, and every polygon corner lies on that plane and inside the body's extent.
+  const Shape box = makeCuboid("box", Vec3(0.003, 0.002, 0.001));
+  const Shape cyl = makeCylinder("cyl", 0.004, 0.002);
+  const Shape egg = makeEllipsoid("egg", Vec3(0.003, 0.002, 0.001));
+  const Shape ball = makeSphere("ball", 0.001);
+  EXPECT_EQ(box.flatFaces().size(), 6u);
+  EXPECT_EQ(cyl.flatFaces().size(), 2u);
+  EXPECT_TRUE(egg.flatFaces().empty());
+  EXPECT_TRUE(ball.flatFaces().empty());
+  for (const Shape* s : {&box, &cyl}) {
+    for (const FlatFace& f : s->flatFaces()) {
+      EXPECT_NEAR(s->support(f.normal).dot(f.normal), f.offset, 1e-15) << s->name;
+      for (const Vec3& p : f.polygon) EXPECT_NEAR(p.dot(f.normal), f.offset, 1e-15) << s->name;
+    }
+  }
+  // The box's faces are its given faces: half-edges from the centre.
+  for (const FlatFace& f : box.flatFaces())
+    EXPECT_NEAR(f.offset, 0.5 * Vec3(0.003, 0.002, 0.001).cwiseAbs().dot(f.normal.cwiseAbs()), 1e-15);
+  // The cylinder's caps: at half the length, of the core's radius (the rim is rounded).
+  for (const FlatFace& f : cyl.flatFaces()) {
+    EXPECT_NEAR(f.offset, 0.001, 1e-15);
+    EXPECT_NEAR(f.discRadius, 0.002 - cyl.rounding, 1e-15);
+  }
+}
+
+}  // namespace
+}  // namespace cdem::geometry

@@ -96,6 +96,29 @@ Vec3 Shape::support(const Vec3& direction) const {
   return coreSupport(direction) + rounding * unit;
 }
 
+std::vector<FlatFace> Shape::flatFaces() const {
+  std::vector<FlatFace> out;
+  if (kind == ShapeKind::Polyhedron) {
+    for (const Face& f : core.faces()) {
+      FlatFace face;
+      face.normal = f.normal;
+      face.offset = f.offset + rounding;
+      for (int v : f.vertices) face.polygon.push_back(core.vertices()[v] + rounding * f.normal);
+      out.push_back(face);
+    }
+  } else if (kind == ShapeKind::Cylinder) {
+    for (double side : {1.0, -1.0}) {
+      FlatFace cap;
+      cap.normal = Vec3(0, 0, side);
+      cap.offset = coreHalfLength + rounding;
+      cap.centre = Vec3(0, 0, side * cap.offset);
+      cap.discRadius = coreRadius;
+      out.push_back(cap);
+    }
+  }
+  return out;
+}
+
 Shape makeSphere(const std::string& name, double radius) {
   if (!std::isfinite(radius) || !(radius > 0.0))
     throw Error("sphere '" + name + "': radius must be a finite number > 0 (m), got " +

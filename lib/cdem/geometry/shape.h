@@ -17,6 +17,17 @@ namespace cdem::geometry {
 /// contact; they enter through their analytic support functions.
 enum class ShapeKind { Sphere, Polyhedron, Ellipsoid, Cylinder };
 
+/// A flat face of a rounded body's surface, in the principal frame: the outward unit
+/// normal, the plane offset (normal . x = offset on the face), and its outline: a convex
+/// polygon (counter-clockwise seen from outside), or for a cylinder's end cap a disc.
+struct FlatFace {
+  Vec3 normal = Vec3::Zero();
+  double offset = 0.0;           ///< m
+  std::vector<Vec3> polygon;     ///< m; empty for a disc
+  Vec3 centre = Vec3::Zero();    ///< disc centre (m)
+  double discRadius = 0.0;       ///< m; 0 for a polygon
+};
+
 struct Shape {
   std::string name;
   ShapeKind kind = ShapeKind::Sphere;
@@ -51,6 +62,10 @@ struct Shape {
   Vec3 centroidInInput = Vec3::Zero();
   /// Visualisation surface of the rounded body, in the principal frame.
   TriangleMesh surface;
+
+  /// The flat faces of the rounded body: a polyhedron's core faces pushed out by the
+  /// rounding, a cylinder's two end caps; none for spheres and ellipsoids.
+  std::vector<FlatFace> flatFaces() const;
 
   /// Support point (m) of the rounded body in `direction` (any nonzero vector; only its
   /// direction matters), principal frame.
