@@ -1,4 +1,4 @@
-// Bullet adapter, broad phase. One of the two files that include Bullet headers.
+// Bullet adapter, broad phase. Only the bullet_*.cpp files include Bullet headers.
 #include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
 #include <BulletCollision/BroadphaseCollision/btOverlappingPairCache.h>
 

@@ -1,8 +1,4 @@
-// Bullet adapter, narrow phase. One of the two files that include Bullet headers.
-#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
-#include <BulletCollision/CollisionShapes/btConvexInternalShape.h>
-#include <BulletCollision/CollisionShapes/btCylinderShape.h>
-#include <BulletCollision/CollisionShapes/btSphereShape.h>
+// Bullet adapter, narrow phase. Only the bullet_*.cpp files include Bullet headers.
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
 
 #include <cmath>
@@ -64,12 +60,9 @@ void descendOverlapAxis(const Pose& a, const Pose& b, Vec3& n, double& f) {
 }
 }  // namespace
 
-/// The cores as Bullet convex shapes, scaled by 1/lengthScale. A sphere's core is its
-/// centre: btSphereShape has no core (its support without margin is the origin) and its
-/// radius as margin. A polyhedron's core is its hull with the rounding radius as margin, an
-/// ellipsoid's an EllipsoidCore, a cylinder's a btCylinderShapeZ whose implicit dimensions
-/// (Bullet's core) are set to the core's radius and half-length.
-/// The margins matter only to EPA; GJK's distance is taken between the bare cores.
+/// The cores as Bullet convex shapes (makeBulletCore), scaled by 1/lengthScale, and the
+/// radius GJK's core distance is reduced by. The margins matter only to EPA; GJK's distance
+/// is taken between the bare cores.
 class BulletShapes {
  public:
   BulletShapes(const std::vector<geometry::Shape>& shapes, double lengthScale) {

@@ -62,7 +62,8 @@ geometry::Shape buildShape(const ShapeDef& d, const std::string& file) {
         return geometry::makeCylinder(d.name, d.diameter, d.length, d.rounding);
       case ShapeType::Sand:
       case ShapeType::Woodchips:
-        throw Error("this shape type is not available in this version");
+        // Populations are expanded into their members before any shape is built.
+        throw Error("internal: a population reached buildShape");
     }
   } catch (const InputError&) {
     throw;
