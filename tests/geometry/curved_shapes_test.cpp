@@ -18,21 +18,12 @@
 #include "cdem/geometry/curved_mass.h"
 #include "cdem/geometry/shape.h"
 #include "cdem/geometry/surface_mesh.h"
+#include "expect_error.h"
 
 namespace cdem::geometry {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-void expectThrowsWith(const std::function<void()>& f, const std::string& text) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception, expected one containing '" << text << "'";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos)
-        << "message '" << e.what() << "' lacks '" << text << "'";
-  }
-}
 
 // Distance from q to the solid ellipsoid with semi-axes a: the closest point is
 // y_i = a_i^2 q_i / (a_i^2 + t), t >= 0 the root of sum (a_i q_i / (a_i^2 + t))^2 = 1, which

@@ -14,21 +14,12 @@
 
 #include "cdem/geometry/convex_polyhedron.h"
 #include "cdem/geometry/mass_properties.h"
+#include "expect_error.h"
 
 namespace cdem::geometry {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-void expectThrowsWith(const std::function<void()>& f, const std::string& text) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception, expected one containing '" << text << "'";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos)
-        << "message '" << e.what() << "' lacks '" << text << "'";
-  }
-}
 
 // ---------------------------------------------------------------------------------------
 // Tetrahedron family

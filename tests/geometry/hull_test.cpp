@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cdem/geometry/convex_polyhedron.h"
+#include "expect_error.h"
 
 namespace cdem::geometry {
 namespace {
@@ -64,16 +65,6 @@ std::vector<Vec3> cubeCorners(double lo, double hi) {
     for (double y : {lo, hi})
       for (double z : {lo, hi}) c.emplace_back(x, y, z);
   return c;
-}
-
-void expectThrowsWith(const std::function<void()>& f, const std::string& text) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception, expected one containing '" << text << "'";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos)
-        << "message '" << e.what() << "' lacks '" << text << "'";
-  }
 }
 
 TEST(Hull, CubeWithInteriorDuplicateAndEdgePoints) {

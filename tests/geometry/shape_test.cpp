@@ -9,21 +9,12 @@
 #include <limits>
 #include <random>
 #include <string>
+#include "expect_error.h"
 
 namespace cdem::geometry {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-void expectThrowsWith(const std::function<void()>& f, const std::string& text) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception, expected one containing '" << text << "'";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos)
-        << "message '" << e.what() << "' lacks '" << text << "'";
-  }
-}
 
 std::vector<Vec3> randomPoints(unsigned seed, int n) {
   std::mt19937_64 rng(seed);

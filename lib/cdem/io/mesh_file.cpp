@@ -358,11 +358,10 @@ double signedVolume(const MeshData& m) {
   return sixV / 6.0;
 }
 
-/// "" if the points span a solid, otherwise what they span instead. Grows a tetrahedron
-/// greedily: the point farthest from the first, then from their line, then from the
-/// plane of the three.
-std::string flatness(const std::vector<Vec3>& points, double diagonal) {
-  const double tol = kFlatRel * diagonal;
+}  // namespace
+
+std::string spanDeficiency(const std::vector<Vec3>& points, double tol) {
+  if (points.empty()) return "it has no points";
   const Vec3 p0 = points[0];
   auto farthest = [&](const std::function<double(const Vec3&)>& distance) {
     std::size_t best = 0;
@@ -386,10 +385,11 @@ std::string flatness(const std::vector<Vec3>& points, double diagonal) {
   const auto [i3, dPlane] = farthest([&](const Vec3& p) { return std::abs((p - p0).dot(n)); });
   (void)i3;
   if (dPlane <= tol)
-    return fmt::format("it is flat: all its points lie in one plane (within {:.3g} m, a "
-                       "millionth of its size)", tol);
+    return fmt::format("it is flat: all its points lie in one plane (within {:.3g} m)", tol);
   return "";
 }
+
+namespace {
 
 /// Turns triangles so that every edge is run both ways (breadth-first over shared edges);
 /// in each part the orientation most triangles already have is kept. Returns how many
@@ -497,7 +497,7 @@ MeshData readMesh(const std::string& path, double scale) {
 MeshData loadMesh(const std::string& path, double scale) {
   MeshData m = readMesh(path, scale);
   const double diagonal = m.size().norm();
-  const std::string flat = flatness(m.vertices, diagonal);
+  const std::string flat = spanDeficiency(m.vertices, kFlatRel * diagonal);
   if (!flat.empty())
     fail(path, fmt::format("degenerate mesh: {}; a particle needs at least 4 points that are "
                            "not in one plane, enclosing a volume", flat));

@@ -79,4 +79,10 @@ struct MeshHull {
 /// the mesh's". Throws cdem::Error if the hull is degenerate.
 MeshHull convexHullOf(const MeshData& mesh);
 
+/// What the points span if not a solid: "" for a solid, otherwise a phrase ("all its
+/// points coincide", "... lie on one line", "it is flat: ... in one plane"). Distances
+/// below `tolerance` (m) count as zero. Grows a tetrahedron greedily: the point farthest
+/// from the first, then from their line, then from the plane of the three.
+std::string spanDeficiency(const std::vector<Vec3>& points, double tolerance);
+
 }  // namespace cdem::io

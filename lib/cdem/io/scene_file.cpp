@@ -811,38 +811,16 @@ class SceneParser {
     for (std::size_t k = 0; k < a->size(); ++k)
       points.push_back(readVec3(rep_, (*a)[k], indexPath(path, k), anyFinite()));
 
-    // A hull needs volume. Grow a tetrahedron greedily: farthest point from the first,
-    // from the line of the two, from the plane of the three. If the last distance is
-    // negligible against the extent, the points are (nearly) coplanar.
-    const Vec3 p0 = points[0];
-    auto farthest = [&](auto&& distance) {
-      std::size_t best = 0;
-      double dBest = -1.0;
-      for (std::size_t k = 0; k < points.size(); ++k) {
-        const double dk = distance(points[k]);
-        if (dk > dBest) {
-          dBest = dk;
-          best = k;
-        }
-      }
-      return std::make_pair(best, dBest);
-    };
-    const auto [i1, extent] = farthest([&](const Vec3& p) { return (p - p0).norm(); });
-    const double tol = 1e-9 * extent;
-    if (extent <= 0.0)
-      rep_.fail(node.source(), fmt::format("{}: all points coincide", path));
-    const Vec3 u = (points[i1] - p0) / extent;
-    const auto [i2, dLine] =
-        farthest([&](const Vec3& p) { return (p - p0 - (p - p0).dot(u) * u).norm(); });
-    if (dLine <= tol)
-      rep_.fail(node.source(), fmt::format("{}: the points are collinear; a polyhedron needs "
-                                           "4 points that are not in one plane", path));
-    const Vec3 n = u.cross(points[i2] - p0).normalized();
-    const auto [i3, dPlane] = farthest([&](const Vec3& p) { return std::abs((p - p0).dot(n)); });
-    (void)i3;
-    if (dPlane <= tol)
-      rep_.fail(node.source(), fmt::format("{}: the points are coplanar; a polyhedron needs "
-                                           "4 points that are not in one plane", path));
+    // A hull needs volume; tolerance relative to the extent of the points.
+    Vec3 lo = points[0], hi = points[0];
+    for (const Vec3& p : points) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const std::string deficiency = spanDeficiency(points, 1e-9 * (hi - lo).norm());
+    if (!deficiency.empty())
+      rep_.fail(node.source(), fmt::format("{}: the points are not a solid ({}); a polyhedron "
+                                           "needs 4 points that are not coplanar", path, deficiency));
     return points;
   }
 
