@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -19,6 +20,17 @@ void checkRounding(const char* what, double r) {
     throw Error(std::string(what) + ": rounding radius must be finite and >= 0 (m), got " + num(r));
 }
 
+// P_n(x) and P_n'(x) by the three-term recurrence (j P_j = (2j-1) x P_{j-1} - (j-1) P_{j-2}).
+std::pair<double, double> legendre(int n, double x) {
+  double p = 1.0, pPrev = 0.0;
+  for (int j = 1; j <= n; ++j) {
+    const double pNext = ((2.0 * j - 1.0) * x * p - (j - 1.0) * pPrev) / j;
+    pPrev = p;
+    p = pNext;
+  }
+  return {p, n * (x * p - pPrev) / (x * x - 1.0)};
+}
+
 // Gauss-Legendre nodes and weights on [0, 1]: Newton on the Legendre polynomial from the
 // Tricomi estimate of each root, the polynomial and its derivative from the three-term recurrence.
 void gaussLegendreUnit(int n, std::vector<double>& nodes, std::vector<double>& weights) {
@@ -28,25 +40,14 @@ void gaussLegendreUnit(int n, std::vector<double>& nodes, std::vector<double>& w
     double x = std::cos(kPi * (i + 0.75) / (n + 0.5));
     double dp = 1.0;
     for (int it = 0; it < 100; ++it) {
-      double p = 1.0, pPrev = 0.0;
-      for (int j = 1; j <= n; ++j) {
-        const double pNext = ((2.0 * j - 1.0) * x * p - (j - 1.0) * pPrev) / j;
-        pPrev = p;
-        p = pNext;
-      }
-      dp = n * (x * p - pPrev) / (x * x - 1.0);
+      const auto [p, slope] = legendre(n, x);
+      dp = slope;
       const double step = p / dp;
       x -= step;
       if (std::abs(step) <= 1e-16) break;
     }
     // Recompute the derivative at the converged root for the weight.
-    double p = 1.0, pPrev = 0.0;
-    for (int j = 1; j <= n; ++j) {
-      const double pNext = ((2.0 * j - 1.0) * x * p - (j - 1.0) * pPrev) / j;
-      pPrev = p;
-      p = pNext;
-    }
-    dp = n * (x * p - pPrev) / (x * x - 1.0);
+    dp = legendre(n, x).second;
     const double w = 2.0 / ((1.0 - x * x) * dp * dp);
     // Map [-1, 1] to [0, 1]; roots come in pairs +-x.
     const auto lo = static_cast<std::size_t>(i), hi = static_cast<std::size_t>(n - 1 - i);

@@ -312,6 +312,16 @@ collision::Aabb WorldImpl::tightBox(ParticleId i) const {
     const Vec3 r = Vec3::Constant(s.radius);
     return collision::Aabb{x - r, x + r};
   }
+  if (s.kind != geometry::ShapeKind::Polyhedron) {
+    // Curved cores: six analytic support queries give the exact box.
+    const Pose p = poseOf(i);
+    collision::Aabb box;
+    for (int k = 0; k < 3; ++k) {
+      box.hi[k] = collision::supportWorld(p, Vec3::Unit(k))[k];
+      box.lo[k] = collision::supportWorld(p, -Vec3::Unit(k))[k];
+    }
+    return box;
+  }
   // The core's vertices turned into the world once: cheaper than six support queries.
   const Mat3 R = particles.orientation[i].toRotationMatrix();
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
