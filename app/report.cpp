@@ -63,14 +63,16 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       "  \"packing\": {{\n    \"bed_top_m\": {:.6g},\n    \"bulk_solid_fraction\": {:.5f},\n"
       "    \"mean_coordination\": {:.4f},\n    \"particle_contacts\": {},\n    \"wall_contacts\": {}\n  }},\n"
       "  \"narrow_phase\": {{\n    \"pairs_tested\": {},\n    \"axis_rejections\": {},\n    \"gjk_calls\": {},\n    \"gjk_rejected\": {},\n"
-      "    \"epa_fallbacks\": {},\n    \"epa_corrected\": {},\n    \"failures\": {}\n  }},\n"
+      "    \"epa_fallbacks\": {},\n    \"epa_corrected\": {},\n    \"failures\": {},\n"
+      "    \"centroid_fallbacks\": {}\n  }},\n"
       "  \"stage_seconds\": {{\n{}\n  }}\n}}\n",
       jsonString(scenePath), jsonString(status), n, world.time(), world.stepCount(),
       world.timeStep(), settledAt >= 0 ? fmt::format("{:.6g}", settledAt) : "null",
       world.kineticEnergy(), setupSeconds, runSeconds,
       runSeconds > 0 ? particleSteps / runSeconds : 0.0, extremes.maxOverlap, top, bulk, zMean,
       world.contacts().size() - static_cast<std::size_t>(wallContacts), wallContacts,
-      np.pairsTested, np.axisRejections, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures, stages);
+      np.pairsTested, np.axisRejections, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures,
+      np.centroidFallbacks, stages);
   const std::string path = (std::filesystem::path(scene.outputDirectory) / "report.json").string();
   io::writeFileAtomic(path, json);
   return path;

@@ -1,4 +1,4 @@
-# Layers: geometry -> collision -> contact -> dynamics -> world -> io.
+# Layers: geometry -> collision -> contact -> dynamics -> world -> io -> analysis.
 # Only cdem/collision/bullet_*.cpp include Bullet headers.
 
 # Pure geometry: support functions, hulls, mass properties, surface meshes.
@@ -20,3 +20,8 @@ add_library(cdem_io STATIC ${CDEM_IO_SOURCES})
 target_link_libraries(cdem_io PUBLIC cdem
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt assimp::assimp
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML cdem_warnings)
+
+# Measurements on runs and packings: the stability suite, packing analysis.
+file(GLOB CDEM_ANALYSIS_SOURCES CONFIGURE_DEPENDS cdem/analysis/*.cpp)
+add_library(cdem_analysis STATIC ${CDEM_ANALYSIS_SOURCES})
+target_link_libraries(cdem_analysis PUBLIC cdem cdem_io PRIVATE fmt::fmt cdem_warnings)

@@ -23,6 +23,11 @@ threads = 2
 skin_fraction = 0.2
 max_overlap_fraction = 0.04
 
+[contact]
+point = "bullet_manifold"
+centroid_weight = "area"
+feature_angle = 0.02
+
 [settle]
 energy_ratio = 1e-6
 speed_ratio = 0.005
@@ -250,6 +255,18 @@ TEST(SceneFile, GoodSceneFillsEveryField) {
   EXPECT_EQ(b.seed, 1u);
   EXPECT_TRUE(b.randomOrientation);
   EXPECT_EQ(b.velocity, Vec3::Zero());
+}
+
+TEST(SceneFile, ContactPointMethodIsReadAndChecked) {
+  const SceneDef s = parseScene(kGood, "good.toml");
+  EXPECT_EQ(s.contactPoint.method, ContactPointMethod::BulletManifold);
+  EXPECT_EQ(s.contactPoint.weight, CentroidWeight::Area);
+  EXPECT_DOUBLE_EQ(s.contactPoint.featureAngle, 0.02);
+  expectError(replaced(kGood, "point = \"bullet_manifold\"", "point = \"face_centriod\""),
+              lineOf(kGood, "point = \"bullet_manifold\""),
+              {"contact.point", "did you mean 'face_centroid'?", "face_centroid, epa, bullet_manifold"});
+  expectError(replaced(kGood, "feature_angle = 0.02", "feature_angle = 0.5"),
+              lineOf(kGood, "feature_angle = 0.02"), {"contact.feature_angle"});
 }
 
 TEST(SceneFile, MinimalSceneUsesDefaults) {

@@ -153,5 +153,22 @@ TEST(ForceLaw, StiffnessAndDampingFromCollisionTime) {
   }
 }
 
+// A fixed particle is a support: it does not move, and a ball dropped on it bounces off it
+// with the restitution of a wall (its partner counts as infinitely heavy).
+TEST(ContactLaw, FixedParticleIsAnImmovableSupport) {
+  const double tc = 1e-4, e = 0.6;
+  SceneDef s = twoMaterialScene(tc, e, 0.0);
+  ParticleDef support = ball(Vec3::Zero(), Vec3(0.3, 0, 0));
+  support.fixed = true;
+  s.particles = {support, ball(Vec3(0, 0, 0.0105), Vec3(0, 0, -0.5))};
+  World w(s);
+  while (w.time() < 0.01) w.step();
+  EXPECT_EQ(w.particles().position[0], Vec3::Zero());
+  EXPECT_EQ(w.particles().velocity[0], Vec3::Zero());
+  // e from the rebound speed; the stiffness was set for a pair of equal balls, so the
+  // contact with the fixed one is longer but the restitution is the same.
+  EXPECT_NEAR(w.particles().velocity[1].z() / 0.5, e, 0.01);
+}
+
 }  // namespace
 }  // namespace cdem

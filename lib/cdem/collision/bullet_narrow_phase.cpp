@@ -1,6 +1,11 @@
 // Bullet adapter, narrow phase. Only the bullet_*.cpp files include Bullet headers.
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletCollision/CollisionShapes/btConvexPolyhedron.h>
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
+#include <BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
+#include <BulletCollision/NarrowPhaseCollision/btPolyhedralContactClipping.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cdem/collision/bullet_cores.h"
@@ -28,6 +33,25 @@ bool curved(const Pose& p) {
          p.shape->kind == geometry::ShapeKind::Cylinder;
 }
 
+}  // namespace
+
+// The least overlap over candidate axes, each turned to point from A towards B.
+struct AxisSearch {
+  const Pose& a;
+  const Pose& b;
+  double best;  ///< least overlap so far (m)
+  Vec3 axis;    ///< its axis
+  void tryAxis(Vec3 candidate) {
+    if (candidate.dot(b.position - a.position) < 0) candidate = -candidate;
+    const double d = overlapAlongAxis(a, b, candidate);
+    if (d < best) {
+      best = d;
+      axis = candidate;
+    }
+  }
+};
+
+namespace {
 // Lowers the overlap along the unit axis n (A -> B), f = overlapAlongAxis(a, b, n), by
 // gradient descent on the sphere. That overlap is the support function of the Minkowski
 // difference, whose gradient is the difference of the support points, w = s_A(n) - s_B(-n);
@@ -65,26 +89,142 @@ void descendOverlapAxis(const Pose& a, const Pose& b, Vec3& n, double& f) {
 /// is taken between the bare cores.
 class BulletShapes {
  public:
-  BulletShapes(const std::vector<geometry::Shape>& shapes, double lengthScale) {
+  BulletShapes(const std::vector<geometry::Shape>& shapes, double lengthScale, bool withPolyhedra) {
     const double s = 1.0 / lengthScale;
     for (const geometry::Shape& shape : shapes) {
       convex_.push_back(makeBulletCore(shape, s));
       coreRadius_.push_back(shape.kind == geometry::ShapeKind::Sphere ? shape.radius
                                                                        : shape.rounding);
+      // Bullet's polyhedral features (faces for its clipping) on a separate copy of the
+      // core, so that GJK sees the same shape whichever contact-point method runs.
+      std::unique_ptr<btConvexHullShape> hull;
+      if (withPolyhedra && shape.kind == geometry::ShapeKind::Polyhedron) {
+        hull.reset(static_cast<btConvexHullShape*>(makeBulletCore(shape, s).release()));
+        hull->initializePolyhedralFeatures();
+      }
+      polyhedral_.push_back(std::move(hull));
     }
   }
   const btConvexShape* shape(ShapeId id) const { return convex_[id].get(); }
+  /// Bullet's polyhedron of a polytope core, or null.
+  const btConvexPolyhedron* polyhedron(ShapeId id) const {
+    return polyhedral_[id] ? polyhedral_[id]->getConvexPolyhedron() : nullptr;
+  }
   /// The rounding radius around the core (m): the radius for spheres.
   double margin(ShapeId id) const { return coreRadius_[id]; }
 
  private:
   std::vector<std::unique_ptr<btConvexShape>> convex_;
+  std::vector<std::unique_ptr<btConvexHullShape>> polyhedral_;
   std::vector<double> coreRadius_;
 };
 
-NarrowPhase::NarrowPhase(const std::vector<geometry::Shape>& shapes, double lengthScale)
-    : bullet_(std::make_unique<BulletShapes>(shapes, lengthScale)), lengthScale_(lengthScale) {}
+namespace {
+// Distinct edge directions of a core (unit, up to sign): a cube has 3, not 12.
+std::vector<Vec3> distinctEdgeDirections(const geometry::Shape& shape) {
+  std::vector<Vec3> dirs;
+  if (shape.kind != geometry::ShapeKind::Polyhedron) return dirs;
+  const auto& v = shape.core.vertices();
+  for (const auto& e : shape.core.edges()) {
+    const Vec3 d = (v[static_cast<std::size_t>(e.b)] - v[static_cast<std::size_t>(e.a)]).normalized();
+    const bool known = std::any_of(dirs.begin(), dirs.end(), [&](const Vec3& k) {
+      return k.cross(d).squaredNorm() < 1e-16;
+    });
+    if (!known) dirs.push_back(d);
+  }
+  return dirs;
+}
+
+// Collects the points of Bullet's clipping into a persistent manifold, which keeps 4 of them
+// (the deepest and those spanning the largest area) the way Bullet's rigid solver sees them.
+struct ManifoldCollector final : btDiscreteCollisionDetectorInterface::Result {
+  btPersistentManifold manifold{nullptr, nullptr, 0, BT_LARGE_FLOAT, BT_LARGE_FLOAT};
+  void setShapeIdentifiersA(int, int) override {}
+  void setShapeIdentifiersB(int, int) override {}
+  void addContactPoint(const btVector3& normalOnB, const btVector3& point, btScalar depth) override {
+    manifold.addManifoldPoint(btManifoldPoint(point, point, normalOnB, depth));
+  }
+};
+
+// The manifold's points as one force. With the stiffness split equally between the N points,
+// point i pushes with (k / N) d_i: together k * mean(d_i), acting at the depth-weighted mean
+// of the points. `depthOf(i)` is point i's overlap (m), `pointOf(i)` its mid-depth point.
+template <class Depth, class Point>
+void applyManifold(const btPersistentManifold& m, Depth depthOf, Point pointOf, ContactGeometry& g) {
+  double sum = 0;
+  Vec3 moment = Vec3::Zero();
+  int n = 0;
+  for (int i = 0; i < m.getNumContacts(); ++i) {
+    const double d = depthOf(m.getContactPoint(i));
+    if (!(d > 0)) continue;
+    sum += d;
+    moment += d * pointOf(m.getContactPoint(i), d);
+    ++n;
+  }
+  if (n == 0) return;  // nothing clipped inside: keep the witness
+  g.overlap = sum / n;
+  g.point = moment / sum;
+}
+}  // namespace
+
+NarrowPhase::NarrowPhase(const std::vector<geometry::Shape>& shapes, double lengthScale,
+                         const ContactPointOptions& options)
+    : bullet_(std::make_unique<BulletShapes>(
+          shapes, lengthScale, options.method == ContactPointMethod::BulletManifold)),
+      options_(options),
+      lengthScale_(lengthScale) {
+  for (const geometry::Shape& shape : shapes) edgeDirections_.push_back(distinctEdgeDirections(shape));
+}
 NarrowPhase::~NarrowPhase() = default;
+
+void NarrowPhase::placePoint(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
+                             ContactGeometry& out) const {
+  switch (options_.method) {
+    case ContactPointMethod::FaceCentroid:
+      out.centroidFallback = !faceCentroidPoint(a, b, options_, out);
+      return;
+    case ContactPointMethod::Epa:
+      return;
+    case ContactPointMethod::BulletManifold:
+      break;
+  }
+  const btConvexPolyhedron* pa = bullet_->polyhedron(shapeA);
+  const btConvexPolyhedron* pb = bullet_->polyhedron(shapeB);
+  if (!pa || !pb) return;  // Bullet clips polytope pairs only; others keep the witness
+  const double inv = 1.0 / lengthScale_;
+  const double ra = bullet_->margin(shapeA), rb = bullet_->margin(shapeB);
+  ManifoldCollector collector;
+  btVertexArray work1, work2;
+  // Bullet's separating normal points from B to A. Its points lie on B's core, with depth the
+  // signed distance of the cores there.
+  const Vec3 n = out.normal;
+  btPolyhedralContactClipping::clipHullAgainstHull(bt(-n), *pa, *pb, btPose(a, inv), btPose(b, inv),
+                                                   -BT_LARGE_FLOAT, (ra + rb) * inv, work1, work2,
+                                                   collector);
+  applyManifold(
+      collector.manifold,
+      [&](const btManifoldPoint& p) { return ra + rb - p.getDistance() * lengthScale_; },
+      [&](const btManifoldPoint& p, double d) {
+        return Vec3(eig(p.m_localPointB) * lengthScale_ - (rb - 0.5 * d) * n);
+      },
+      out);
+}
+
+void manifoldPointOnWall(const Pose& body, const Vec3& wallPoint, double featureAngle,
+                         ContactGeometry& g) {
+  const Vec3 n = g.normal;  // from the body into the wall
+  const SupportFeature f = supportFeature(body, n, featureAngle);
+  if (f.kind == FeatureKind::Point) return;
+  ManifoldCollector collector;
+  for (int i = 0; i < f.count; ++i) {
+    const double depth = n.dot(f.points[i] - wallPoint);
+    if (depth > 0) collector.addContactPoint(bt(-n), bt(f.points[i]), -depth);
+  }
+  applyManifold(
+      collector.manifold, [](const btManifoldPoint& p) { return -p.getDistance(); },
+      [&](const btManifoldPoint& p, double d) { return Vec3(eig(p.m_localPointB) - 0.5 * d * n); },
+      g);
+}
 
 bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
                                const Vec3& guess, double reach, ContactGeometry& out,
@@ -120,6 +260,7 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
       out.overlap = overlap;
       // Midpoint of the two rounded surfaces' witness points.
       out.point = 0.5 * ((wa + ra * n) + (wb - rb * n));
+      if (overlap > 0) placePoint(shapeA, a, shapeB, b, out);
       return true;
     }
     ++stats.gjkRejected;
@@ -142,52 +283,56 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
   }
   n.normalize();
   // Check EPA's answer: the overlap along its normal from two support queries, and the
-  // cores' face normals (EPA is known to return a diagonal for aligned faces). Keep the
+  // candidate separating axes (EPA is known to return a diagonal for aligned faces). Keep the
   // axis of least overlap: that is the penetration depth.
-  double best = overlapAlongAxis(a, b, n);
-  Vec3 bestAxis = n;
-  auto tryAxis = [&](const Vec3& axis) {
-    const double d = overlapAlongAxis(a, b, axis);
-    if (d < best) {
-      best = d;
-      bestAxis = axis;
-    }
-  };
-  const Vec3 ab = b.position - a.position;
-  if (a.shape->kind == geometry::ShapeKind::Polyhedron)
-    for (const geometry::Face& f : a.shape->core.faces()) {
-      const Vec3 w = a.orientation * f.normal;
-      tryAxis(w.dot(ab) >= 0 ? w : Vec3(-w));
-    }
-  if (b.shape->kind == geometry::ShapeKind::Polyhedron)
-    for (const geometry::Face& f : b.shape->core.faces()) {
-      const Vec3 w = b.orientation * f.normal;
-      tryAxis(w.dot(ab) >= 0 ? w : Vec3(-w));
-    }
+  AxisSearch search{a, b, overlapAlongAxis(a, b, n), n};
+  checkPolytopeAxes(shapeA, shapeB, search);
   if (curved(a) || curved(b)) {
     // EPA on curved cores stops on a polytope of at most 64 support points and now and then
     // (~1% of deep ellipsoid pairs) returns a normal far from the answer. More candidates: a
     // cylinder's caps (its flat faces, normal along its axis), last step's normal and the
     // line of centres; then a descent from the best of them.
     for (const Pose* body : {&a, &b})
-      if (body->shape->kind == geometry::ShapeKind::Cylinder) {
-        const Vec3 w = body->orientation * Vec3::UnitZ();
-        tryAxis(w.dot(ab) >= 0 ? w : Vec3(-w));
-      }
-    if (guess.squaredNorm() > 0.5) tryAxis(guess.normalized());
-    if (ab.squaredNorm() > 0) tryAxis(ab.normalized());
-    descendOverlapAxis(a, b, bestAxis, best);
+      if (body->shape->kind == geometry::ShapeKind::Cylinder)
+        search.tryAxis(body->orientation * Vec3::UnitZ());
+    if (guess.squaredNorm() > 0.5) search.tryAxis(guess.normalized());
+    const Vec3 ab = b.position - a.position;
+    if (ab.squaredNorm() > 0) search.tryAxis(ab.normalized());
+    descendOverlapAxis(a, b, search.axis, search.best);
   }
+  const double best = search.best;
+  const Vec3 bestAxis = search.axis;
   if (bestAxis != n) ++stats.epaCorrected;
   if (best <= -reach) return false;
   out.normal = bestAxis;
   out.overlap = best;
   out.point = 0.5 * (supportWorld(a, bestAxis) + supportWorld(b, -bestAxis));
+  if (best > 0) placePoint(shapeA, a, shapeB, b, out);
   return true;
 }
 
+void NarrowPhase::checkPolytopeAxes(ShapeId shapeA, ShapeId shapeB, AxisSearch& search) const {
+  const Pose& a = search.a;
+  const Pose& b = search.b;
+  for (const Pose* body : {&a, &b})
+    if (body->shape->kind == geometry::ShapeKind::Polyhedron)
+      for (const geometry::Face& f : body->shape->core.faces()) search.tryAxis(body->orientation * f.normal);
+  // Edge against edge: the axes square to an edge of each (needed when two edges cross,
+  // where no face normal separates). Only when both are polytopes.
+  const auto& ea = edgeDirections_[static_cast<std::size_t>(shapeA)];
+  const auto& eb = edgeDirections_[static_cast<std::size_t>(shapeB)];
+  if (ea.empty() || eb.empty()) return;
+  for (const Vec3& da : ea) {
+    const Vec3 wa = a.orientation * da;
+    for (const Vec3& db : eb) {
+      const Vec3 c = wa.cross(b.orientation * db);
+      if (c.squaredNorm() > 1e-12) search.tryAxis(c.normalized());
+    }
+  }
+}
+
 CoreProbe probeBulletCore(const geometry::Shape& shape, double lengthScale, const Vec3& direction) {
-  const BulletShapes shapes({shape}, lengthScale);
+  const BulletShapes shapes({shape}, lengthScale, false);
   const btConvexShape* core = shapes.shape(0);
   CoreProbe p;
   p.support = eig(core->localGetSupportVertexWithoutMarginNonVirtual(bt(direction))) * lengthScale;

@@ -5,25 +5,23 @@
 #include <vector>
 
 #include "cdem/common.h"
+#include "cdem/collision/contact_point.h"
+#include "cdem/collision/pose.h"
 #include "cdem/contact/contact.h"
 #include "cdem/geometry/shape.h"
 #include "cdem/world/profile.h"
 
 namespace cdem::collision {
 
-/// A body placed in the world: its shape, centre of mass and orientation (body -> world).
-struct Pose {
-  const geometry::Shape* shape;
-  Vec3 position;
-  Quat orientation;
-};
-
 class BulletShapes;
+struct AxisSearch;
 
 class NarrowPhase {
  public:
-  /// Builds one Bullet core per shape, in units of `lengthScale` (m).
-  NarrowPhase(const std::vector<geometry::Shape>& shapes, double lengthScale);
+  /// Builds one Bullet core per shape, in units of `lengthScale` (m). Touching pairs get
+  /// their contact point by `options` (contact_point.h).
+  NarrowPhase(const std::vector<geometry::Shape>& shapes, double lengthScale,
+              const ContactPointOptions& options = {});
   ~NarrowPhase();
   NarrowPhase(const NarrowPhase&) = delete;
   NarrowPhase& operator=(const NarrowPhase&) = delete;
@@ -41,16 +39,17 @@ class NarrowPhase {
   bool collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
                     const Vec3& guess, double reach, ContactGeometry& out,
                     NarrowPhaseStats& stats) const;
+  /// The candidate separating axes of two polytopes that EPA's answer is checked against:
+  /// face normals, and cross products of edge directions.
+  void checkPolytopeAxes(ShapeId shapeA, ShapeId shapeB, AxisSearch& search) const;
+  void placePoint(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
+                  ContactGeometry& out) const;
   std::unique_ptr<BulletShapes> bullet_;
+  ContactPointOptions options_;
+  /// Per shape, its core's distinct edge directions (body frame, unit); empty unless a polytope.
+  std::vector<std::vector<Vec3>> edgeDirections_;
   double lengthScale_;
 };
-
-/// Depth of the rounded bodies' overlap along unit axis n (A->B): h_A(n) + h_B(-n) - n.(xB-xA),
-/// from two support queries. Negative means a separating gap along n.
-double overlapAlongAxis(const Pose& a, const Pose& b, const Vec3& n);
-
-/// Support point of a placed rounded body in world direction `direction` (unit).
-Vec3 supportWorld(const Pose& p, const Vec3& direction);
 
 /// Sphere-sphere, exact; false beyond a gap of `reach` (m).
 bool collideSpheres(const Vec3& xa, double ra, const Vec3& xb, double rb, double reach,

@@ -15,6 +15,9 @@ namespace cdem::collision {
 
 namespace {
 
+const ContactPointOptions kWitness{ContactPointMethod::Epa};
+
+
 using geometry::Shape;
 using geometry::ShapeKind;
 
@@ -182,7 +185,8 @@ std::vector<ValidationRow> validateDetection(const std::vector<Shape>& shapes,
                                              const ValidationOptions& options) {
   double L = std::numeric_limits<double>::infinity();
   for (const Shape& s : shapes) L = std::min(L, s.equivalentDiameter);
-  const NarrowPhase narrow(shapes, L);
+  // Detection alone: normal, depth and the witness midpoint, which the references also give.
+  const NarrowPhase narrow(shapes, L, kWitness);
   const BulletReference bullet(shapes, L);
   std::vector<ValidationRow> rows;
   std::uint64_t stream = 0;
@@ -276,8 +280,8 @@ std::vector<ValidationRow> validateDetection(const std::vector<Shape>& shapes,
         auto oursAt = [&](double t) {
           ContactGeometry g;
           const Pose p = poseAt(t);
-          const bool hit = cylinder ? collideCylinder(p, CylinderWall{R}, 2 * size, g)
-                                    : collidePlane(p, PlaneWall{Vec3::UnitZ(), 0.0}, 2 * size, g);
+          const bool hit = cylinder ? collideCylinder(p, CylinderWall{R}, 2 * size, g, kWitness)
+                                    : collidePlane(p, PlaneWall{Vec3::UnitZ(), 0.0}, 2 * size, g, kWitness);
           return hit ? g.overlap : -2 * size;
         };
         // Moving along `out` deepens the contact: bisect on the negated distance.
@@ -291,8 +295,8 @@ std::vector<ValidationRow> validateDetection(const std::vector<Shape>& shapes,
         }
         const Pose p = poseAt(lo);
         ContactGeometry g;
-        const bool ours = cylinder ? collideCylinder(p, CylinderWall{R}, 0.0, g)
-                                   : collidePlane(p, PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g);
+        const bool ours = cylinder ? collideCylinder(p, CylinderWall{R}, 0.0, g, kWitness)
+                                   : collidePlane(p, PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g, kWitness);
         ++exact.row.samples;
         ++bt.row.samples;
         const Answer ref = exactWall(sa, p, cylinder, R);

@@ -4,7 +4,8 @@
 
 namespace cdem::collision {
 
-bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, ContactGeometry& out) {
+bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, ContactGeometry& out,
+                  const ContactPointOptions& options) {
   const Vec3& n = wall.normal;
   // Quick rejection: the body lies entirely on the free side.
   if (n.dot(body.position) - wall.offset >= body.shape->boundingRadius + reach) return false;
@@ -14,6 +15,7 @@ bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, Contact
   out.normal = -n;
   out.overlap = overlap;
   out.point = deepest + 0.5 * overlap * n;
+  if (overlap > 0) placeWallContactPoint(body, wall.offset * n, options, out);
   return true;
 }
 
@@ -81,7 +83,8 @@ Vec3 farthestCurvedCorePoint(const Pose& body) {
 
 }  // namespace
 
-bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, ContactGeometry& out) {
+bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, ContactGeometry& out,
+                     const ContactPointOptions& options) {
   const geometry::Shape& shape = *body.shape;
   const Vec3& x = body.position;
   const double rhoCentre = std::hypot(x.x(), x.y());
@@ -113,6 +116,9 @@ bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, C
   out.normal = radial;
   out.overlap = overlap;
   out.point = core + (margin - 0.5 * overlap) * radial;
+  if (overlap > 0)
+    placeWallContactPoint(body, Vec3(wall.radius * radial.x(), wall.radius * radial.y(), core.z()),
+                          options, out);
   return true;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 // Analytic walls: exact for any convex rounded body, from support queries.
+#include "cdem/collision/contact_point.h"
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/contact/contact.h"
 
@@ -18,13 +19,18 @@ struct CylinderWall {
 
 /// Contact of a body (A) with a plane (B): the deepest point is the support point
 /// against the plane normal. Normal points from the body into the wall.
-/// False beyond a gap of `reach` (m); the overlap may be negative down to -reach.
-bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, ContactGeometry& out);
+/// False beyond a gap of `reach` (m); the overlap may be negative down to -reach. A touching
+/// contact's point is placed by `options` (the face-centroid point by default).
+bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, ContactGeometry& out,
+                  const ContactPointOptions& options = {});
 
 /// Contact with the inside of the cylinder. The deepest point maximises the distance from
 /// the axis, a convex function, so over a polytope core it is attained at a vertex (exact
 /// by a vertex scan); for a sphere it is analytic; for an ellipsoid or cylinder core it is
 /// found by an ascent over support points (to 1e-12 in direction), plus the rounding.
-bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, ContactGeometry& out);
+/// The contact point is placed against the wall's tangent plane at the deepest point, which
+/// is exact for a vessel much wider than the particle.
+bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, ContactGeometry& out,
+                     const ContactPointOptions& options = {});
 
 }  // namespace cdem::collision

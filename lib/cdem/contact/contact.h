@@ -6,11 +6,56 @@
 
 namespace cdem {
 
+/// Where a contact's force acts; see collision/contact_point.h for the algorithms.
+enum class ContactPointMethod : std::uint8_t {
+  FaceCentroid,   ///< centroid of the touching area (default)
+  Epa,            ///< the raw midpoint of the narrow phase's witness points
+  BulletManifold  ///< forces at the points of Bullet's clipped manifold (polytope pairs)
+};
+
+enum class CentroidWeight : std::uint8_t {
+  /// Centroid of the touching area weighted by the local overlap depth, over the part where
+  /// the surfaces overlap. For parallel faces the depth is uniform and this is the area
+  /// centroid; for faces at a small angle it moves towards the deeper side, continuously, so
+  /// that a tilted face feels a restoring torque and the normal force's point of action on an
+  /// incline moves downhill as the statics requires.
+  Depth,
+  /// The plain area centroid of the projected intersection, as in the paper.
+  Area
+};
+
+struct ContactPointOptions {
+  ContactPointMethod method = ContactPointMethod::FaceCentroid;
+  CentroidWeight weight = CentroidWeight::Depth;
+  /// A face is a body's support feature when its normal lies within this angle of the
+  /// contact normal (rad); an edge when it lies within this angle of the contact plane.
+  /// Scale-free, so it holds for any particle size.
+  double featureAngle = 0.01;
+};
+
+/// A body's support feature along a contact normal (see collision/contact_point.h).
+enum class FeatureKind : std::uint8_t { Point, Segment, Face };
+
 /// Geometry of an overlap from the narrow phase.
 struct ContactGeometry {
   Vec3 normal = Vec3::Zero();  ///< unit, from body A towards body B
   double overlap = 0.0;        ///< penetration depth (m), > 0 when touching
   Vec3 point = Vec3::Zero();   ///< contact point, world frame (m)
+  /// The touching features, when the face-centroid point was computed (else points).
+  FeatureKind featureA = FeatureKind::Point;
+  FeatureKind featureB = FeatureKind::Point;
+  /// The face-centroid point was asked for, but the features did not intersect: the point
+  /// is the witness midpoint (counted in the run summary).
+  bool centroidFallback = false;
+  /// For a face or edge contact, K = mean over the touching area of s s^T, s = r x n, r
+  /// from the area's centroid (m^2); zero for a point. The dashpot spread over the area
+  /// resists rocking with the torque -gamma_n K (omega_B - omega_A) on B; a single point
+  /// at the centroid would leave rocking about it undamped.
+  Mat3 rocking = Mat3::Zero();
+  /// For a face or edge contact with depth weighting: the mean depth over the projected
+  /// intersection of the two features (m), which the normal spring uses, so that force and
+  /// torque are those of a thin elastic layer (conservative). Negative: use `overlap`.
+  double springDepth = -1.0;
 };
 
 /// A pair in the contact store, keyed by (a, b) with a < b. Walls use b = kWallBase + wall.

@@ -37,8 +37,9 @@ Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const Contact
   const double vn = n.dot(v);  // > 0 when separating
   const Vec3 vt = v - vn * n;
   const double gammaN = 2.0 * law.beta * std::sqrt(k.reducedMass * law.kn);
+  const double springDepth = g.springDepth >= 0 ? g.springDepth : g.overlap;
   const double fn =
-      law.kn * std::max(g.overlap, 0.0) - dashpotFraction(g.overlap, vn, dt) * gammaN * vn;
+      law.kn * std::max(springDepth, 0.0) - dashpotFraction(g.overlap, vn, dt) * gammaN * vn;
   if (g.overlap <= 0) {
     xi = Vec3::Zero();
     return fn * n;
@@ -61,6 +62,13 @@ Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const Contact
     xi = law.kt > 0 ? Vec3(-(ft + gammaT * vt) / law.kt) : Vec3(Vec3::Zero());
   }
   return fn * n + ft;
+}
+
+Vec3 rockingTorque(const ContactLaw& law, const ContactGeometry& g, double reducedMass,
+                   const Vec3& relativeOmega) {
+  if (g.overlap <= 0) return Vec3::Zero();
+  const double gammaN = 2.0 * law.beta * std::sqrt(reducedMass * law.kn);
+  return -gammaN * (g.rocking * relativeOmega);
 }
 
 }  // namespace cdem

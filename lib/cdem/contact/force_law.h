@@ -42,12 +42,18 @@ double dashpotFraction(double overlap, double vn, double dt);
 
 /// Computes the force on B (A gets the opposite) and updates the tangential spring, which
 /// is first rotated into the current tangent plane (the contact frame turns with the pair).
-/// Normal: F_n = kn max(delta, 0) - phi gamma_n v_n (phi from dashpotFraction), not
+/// Normal: F_n = kn max(delta, 0) - phi gamma_n v_n (phi from dashpotFraction; delta is
+/// g.springDepth for face contacts, else the overlap), not
 /// clamped at zero, so that restitution is e. At delta <= 0 only the dashpot's share of the
 /// step acts, and there is no tangential force and no tangential history.
 /// Tangential: xi += v_t dt; F_t = -kt xi - gamma_t v_t, limited to mu max(F_n, 0); on
 /// sliding the spring is reset to the value consistent with the limit.
 Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
                   double dt, Vec3& tangentialSpring);
+
+/// The dashpot's torque on B against rocking, -gamma_n K (omega_B - omega_A), for a touching
+/// face or edge contact (K = g.rocking); zero otherwise.
+Vec3 rockingTorque(const ContactLaw& law, const ContactGeometry& g, double reducedMass,
+                   const Vec3& relativeOmega);
 
 }  // namespace cdem

@@ -33,6 +33,7 @@ Quat rotationVectorToQuat(const Vec3& phi) {
 
 void kickDrift(Particles& p, double dt, std::size_t begin, std::size_t end) {
   for (std::size_t i = begin; i < end; ++i) {
+    if (p.fixed[i]) continue;
     const double invM = 1.0 / p.mass[i];
     p.velocityHalf[i] += dt * invM * p.force[i];
     p.position[i] += dt * p.velocityHalf[i];
@@ -51,6 +52,7 @@ void kickDrift(Particles& p, double dt, std::size_t begin, std::size_t end) {
 
 void kick(Particles& p, double dt, std::size_t begin, std::size_t end) {
   for (std::size_t i = begin; i < end; ++i) {
+    if (p.fixed[i]) continue;
     p.velocity[i] = p.velocityHalf[i] + 0.5 * dt / p.mass[i] * p.force[i];
     const Vec3 torqueBody = p.orientation[i].conjugate() * p.torque[i];
     const Vec3& wh = p.omegaBodyHalf[i];
@@ -60,6 +62,7 @@ void kick(Particles& p, double dt, std::size_t begin, std::size_t end) {
 
 void initialiseHalfStep(Particles& p, double dt) {
   for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.fixed[i]) continue;
     p.velocityHalf[i] = p.velocity[i] - 0.5 * dt / p.mass[i] * p.force[i];
     const Vec3 torqueBody = p.orientation[i].conjugate() * p.torque[i];
     p.omegaBodyHalf[i] =

@@ -20,6 +20,7 @@ ParticleId Particles::add(ShapeId s, MaterialId m, double massKg, const Vec3& mo
   mass.push_back(massKg);
   inertiaBody.push_back(moments);
   boundingRadius.push_back(rBound);
+  fixed.push_back(0);
   return id;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 // The particle store: contiguous hot state indexed by ParticleId, per-particle info apart.
+#include <cstdint>
 #include <vector>
 
 #include "cdem/common.h"
@@ -23,9 +24,17 @@ struct Particles {
   std::vector<double> mass;           ///< kg
   std::vector<Vec3> inertiaBody;      ///< principal moments (kg m^2)
   std::vector<double> boundingRadius; ///< m
+  /// 1: held in place (an obstacle or a support): it feels forces but does not move.
+  std::vector<std::uint8_t> fixed;
 
   std::size_t size() const { return position.size(); }
 
+  /// Mass of the pair as a two-body problem (kg); a fixed partner counts as infinitely heavy.
+  double reducedMass(ParticleId a, ParticleId b) const {
+    if (fixed[a]) return mass[b];
+    if (fixed[b]) return mass[a];
+    return mass[a] * mass[b] / (mass[a] + mass[b]);
+  }
   /// Angular velocity in the world frame at the full step (rad/s).
   Vec3 omegaWorld(ParticleId i) const { return orientation[i] * omegaBody[i]; }
 

@@ -376,9 +376,11 @@ class TableReader {
 // ---------------------------------------------------------------------------------------
 // The scene
 
-const std::vector<std::string> kRootKeys = {"simulation", "settle", "output",   "material",
-                                            "interaction", "shape", "vessel",  "plane",
-                                            "particle",   "insertion"};
+const std::vector<std::string> kRootKeys = {"simulation", "contact", "settle",  "output",
+                                            "material",   "interaction", "shape", "vessel",
+                                            "plane",      "particle",    "insertion"};
+const std::vector<std::string> kContactPoints = {"face_centroid", "epa", "bullet_manifold"};
+const std::vector<std::string> kCentroidWeights = {"depth", "area"};
 const std::vector<std::string> kShapeTypes = {"sphere",   "cuboid", "tetrahedron",
                                               "ellipsoid", "cylinder", "polyhedron",
                                               "mesh",     "sand",   "woodchips"};
@@ -409,6 +411,7 @@ class SceneParser {
   SceneDef parse() {
     const TableReader top(rep_, root_, "", kRootKeys, "the scene");
     if (const auto* t = top.subTable("simulation")) readSimulation(*t);
+    if (const auto* t = top.subTable("contact")) readContact(*t);
     if (const auto* t = top.subTable("settle")) readSettle(*t);
     if (const auto* t = top.subTable("output")) readOutput(*t);
     const auto materials = top.tableArray("material");
@@ -455,6 +458,30 @@ class SceneParser {
     scene_.skinFraction = r.number("skin_fraction", scene_.skinFraction, closed(0.0, 10.0));
     scene_.maxOverlapFraction =
         r.number("max_overlap_fraction", scene_.maxOverlapFraction, leftOpen(0.0, 1.0));
+  }
+
+  // One of `choices` (index), with a "did you mean" for a near miss.
+  std::size_t choice(const TableReader& r, std::string_view key,
+                     const std::vector<std::string>& choices, std::size_t fallback) const {
+    const toml::node* n = r.get(key);
+    if (!n) return fallback;
+    const std::string value = readString(rep_, *n, r.path(key));
+    for (std::size_t i = 0; i < choices.size(); ++i)
+      if (choices[i] == value) return i;
+    rep_.fail(n->source(), fmt::format("{}: unknown value '{}'{} (valid: {})", r.path(key), value,
+                                       didYouMean(value, choices), join(choices)));
+  }
+
+  void readContact(const toml::table& t) {
+    const TableReader r(rep_, t, "contact", {"point", "centroid_weight", "feature_angle"},
+                        "[contact]");
+    ContactPointOptions& o = scene_.contactPoint;
+    o.method = static_cast<ContactPointMethod>(
+        choice(r, "point", kContactPoints, static_cast<std::size_t>(o.method)));
+    o.weight = static_cast<CentroidWeight>(
+        choice(r, "centroid_weight", kCentroidWeights, static_cast<std::size_t>(o.weight)));
+    // Beyond ~0.2 rad (11 degrees) distinct faces of ordinary grains start to merge.
+    o.featureAngle = r.number("feature_angle", o.featureAngle, leftOpen(0.0, 0.2));
   }
 
   void readSettle(const toml::table& t) {
@@ -857,7 +884,7 @@ class SceneParser {
   void readParticle(const toml::table& t, std::size_t i) {
     const TableReader r(rep_, t, indexPath("particle", i),
                         {"shape", "material", "position", "orientation", "velocity",
-                         "angular_velocity"},
+                         "angular_velocity", "fixed"},
                         "[[particle]]");
     ParticleDef d;
     d.shape = shapeRef(r.required("shape"), r.path("shape"));
@@ -869,6 +896,7 @@ class SceneParser {
       d.orientation = readOrientation(*n, r.path("orientation"));
     d.velocity = r.vec3("velocity", d.velocity, anyFinite());
     d.angularVelocity = r.vec3("angular_velocity", d.angularVelocity, anyFinite());
+    d.fixed = r.boolean("fixed", d.fixed);
 
     // Only the centre is checked against the walls: a particle may rest on a wall, and
     // whether its body touches one depends on its orientation.

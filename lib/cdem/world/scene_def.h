@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cdem/common.h"
+#include "cdem/contact/contact.h"
 
 namespace cdem {
 
@@ -123,6 +124,7 @@ struct ParticleDef {
   Quat orientation = Quat::Identity();      ///< principal frame -> world
   Vec3 velocity = Vec3::Zero();             ///< m/s
   Vec3 angularVelocity = Vec3::Zero();      ///< world frame (rad/s)
+  bool fixed = false;  ///< held in place: a support or an obstacle of particle shape
 };
 
 struct SceneDef {
@@ -153,6 +155,8 @@ struct SceneDef {
   /// Skin added to the tight bounding boxes in the broad phase, in units of the
   /// smallest equivalent diameter.
   double skinFraction = 0.1;
+  /// Where contact forces act: the face-centroid point by default.
+  ContactPointOptions contactPoint;
   /// Stop when an overlap exceeds this fraction of the smaller particle's size.
   double maxOverlapFraction = 0.05;
 

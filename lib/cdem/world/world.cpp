@@ -27,6 +27,9 @@ constexpr std::int64_t kParallelMinPairs = 128;
 
 std::string num(double x) { return formatNumber(x, 4); }
 
+// Counters summed over threads; integer sums, so the order does not matter.
+#pragma omp declare reduction(+ : NarrowPhaseStats : omp_out += omp_in)
+
 geometry::PopulationParams populationParams(const PopulationDef& d) {
   geometry::PopulationParams p;
   p.count = d.count;
@@ -210,8 +213,12 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
     const MaterialId m = materialId(d.material, where);
     const geometry::Shape& s = shapes[it->second];
     const double density = scene.materials[static_cast<std::size_t>(m)].density;
-    particles.add(it->second, m, density * s.volume, density * s.principalMoments, s.boundingRadius,
-                  d.position, d.orientation, d.velocity, d.angularVelocity);
+    const ParticleId id =
+        particles.add(it->second, m, density * s.volume, density * s.principalMoments,
+                      s.boundingRadius, d.position, d.orientation,
+                      d.fixed ? Vec3(Vec3::Zero()) : d.velocity,
+                      d.fixed ? Vec3(Vec3::Zero()) : d.angularVelocity);
+    particles.fixed[static_cast<std::size_t>(id)] = d.fixed ? 1 : 0;
     placed.emplace_back(d.position, s.boundingRadius);
   }
   std::vector<double> radii;
@@ -299,7 +306,7 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
                        " s: contacts are resolved in fewer than 10 steps and restitution will be wrong");
 
   broad = std::make_unique<collision::BroadPhase>(lengthScale);
-  narrow = std::make_unique<collision::NarrowPhase>(shapes, lengthScale);
+  narrow = std::make_unique<collision::NarrowPhase>(shapes, lengthScale, scene.contactPoint);
   wallSlots.assign(particles.size() * walls.size(), ContactRecord{});
   computeForces();
   initialiseHalfStep(particles, dt);
@@ -387,9 +394,9 @@ void WorldImpl::stageNarrowPhase() {
   ScopedStageTimer t(profile, Stage::NarrowPhase);
   scratch.resize(candidates.size());
   const auto n = static_cast<std::int64_t>(candidates.size());
-  std::int64_t tested = 0, axis = 0, gjk = 0, rejected = 0, epa = 0, corrected = 0, failures = 0;
+  NarrowPhaseStats sum;
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threadCount()) if (n > kParallelMinPairs) \
-    reduction(+ : tested, axis, gjk, rejected, epa, corrected, failures)
+    reduction(+ : sum)
   for (std::int64_t k = 0; k < n; ++k) {
     const auto [a, b] = candidates[static_cast<std::size_t>(k)];
     ContactRecord& rec = scratch[static_cast<std::size_t>(k)];
@@ -411,21 +418,10 @@ void WorldImpl::stageNarrowPhase() {
     rec.touching = rec.active && rec.geometry.overlap > 0;
     if (rec.geometry.normal.squaredNorm() > 0.5) rec.lastNormal = rec.geometry.normal;
     if (!rec.active) rec.tangentialSpring = Vec3::Zero();
-    tested += s.pairsTested;
-    axis += s.axisRejections;
-    gjk += s.gjkCalls;
-    rejected += s.gjkRejected;
-    epa += s.epaFallbacks;
-    corrected += s.epaCorrected;
-    failures += s.failures;
+    if (rec.touching && rec.geometry.centroidFallback) ++s.centroidFallbacks;
+    sum += s;
   }
-  stats.pairsTested += tested;
-  stats.axisRejections += axis;
-  stats.gjkCalls += gjk;
-  stats.gjkRejected += rejected;
-  stats.epaFallbacks += epa;
-  stats.epaCorrected += corrected;
-  stats.failures += failures;
+  stats += sum;
   // The contact store, in key order: every candidate pair. Touching ones carry their
   // tangential spring, and all keep their last normal as next step's separating axis.
   // A pair that leaves the broad phase's list loses both.
@@ -441,13 +437,15 @@ void WorldImpl::stageForces() {
     ContactRecord& c = contacts[static_cast<std::size_t>(k)];
     if (!c.active) continue;
     const ParticleId a = c.a, b = c.b;
-    const double ma = particles.mass[a], mb = particles.mass[b];
     const Vec3& point = c.geometry.point;
-    ContactKinematics kin{contactVelocity(b, point) - contactVelocity(a, point), ma * mb / (ma + mb)};
-    c.force = contactForce(law(particles.material[a], particles.material[b]), c.geometry, kin, dt,
-                           c.tangentialSpring);
-    c.torqueA = (point - particles.position[a]).cross(-c.force);
-    c.torqueB = (point - particles.position[b]).cross(c.force);
+    ContactKinematics kin{contactVelocity(b, point) - contactVelocity(a, point),
+                          particles.reducedMass(a, b)};
+    const ContactLaw& pairLaw = law(particles.material[a], particles.material[b]);
+    c.force = contactForce(pairLaw, c.geometry, kin, dt, c.tangentialSpring);
+    const Vec3 rocking = rockingTorque(pairLaw, c.geometry, kin.reducedMass,
+                                       particles.omegaWorld(b) - particles.omegaWorld(a));
+    c.torqueA = (point - particles.position[a]).cross(-c.force) - rocking;
+    c.torqueB = (point - particles.position[b]).cross(c.force) + rocking;
   }
   const auto np = static_cast<std::int64_t>(particles.size());
 #pragma omp parallel for schedule(static) num_threads(nt) if (np > kParallelMin)
@@ -489,12 +487,13 @@ void WorldImpl::stageWalls() {
       const WallInfo& wall = walls[w];
       c.a = p;
       c.b = kWallBase + static_cast<std::int32_t>(w);
+      c.geometry = ContactGeometry{};
       c.key = contactKey(c.a, c.b);
       c.active = wall.kind == WallInfo::Kind::Plane
                      ? collision::collidePlane(pose, collision::PlaneWall{wall.normal, wall.offset},
-                                               reach, c.geometry)
+                                               reach, c.geometry, scene.contactPoint)
                      : collision::collideCylinder(pose, collision::CylinderWall{wall.radius}, reach,
-                                                  c.geometry);
+                                                  c.geometry, scene.contactPoint);
       c.touching = c.active && c.geometry.overlap > 0;
       if (!c.active) {
         c.tangentialSpring = Vec3::Zero();
@@ -502,9 +501,11 @@ void WorldImpl::stageWalls() {
       }
       const Vec3& point = c.geometry.point;
       ContactKinematics kin{-contactVelocity(p, point), particles.mass[i]};
-      c.force = contactForce(law(particles.material[i], wall.material), c.geometry, kin, dt,
-                             c.tangentialSpring);
-      c.torqueA = (point - particles.position[i]).cross(-c.force);
+      const ContactLaw& wallLaw = law(particles.material[i], wall.material);
+      c.force = contactForce(wallLaw, c.geometry, kin, dt, c.tangentialSpring);
+      // The wall does not turn: the relative angular velocity is -omega.
+      c.torqueA = (point - particles.position[i]).cross(-c.force) -
+                  rockingTorque(wallLaw, c.geometry, kin.reducedMass, -particles.omegaWorld(p));
       c.torqueB = Vec3::Zero();
       particles.force[i] -= c.force;
       particles.torque[i] += c.torqueA;
@@ -513,6 +514,7 @@ void WorldImpl::stageWalls() {
   for (std::size_t s = 0; s < wallSlots.size(); ++s) {
     const ContactRecord& c = wallSlots[s];
     if (!c.touching) continue;
+    if (c.geometry.centroidFallback) ++stats.centroidFallbacks;
     const double ratio = c.geometry.overlap / size(c.a);
     if (ratio > worst) {
       worst = ratio;

@@ -1,0 +1,48 @@
+// The stability suite (data/scenes/stability): every case passes with the face-centroid
+// point; the witness point of EPA is run beside it to show that the suite tells them apart.
+// `cdem stability` runs all four methods and writes the table that docs/stability.md charts.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "cdem/analysis/stability.h"
+
+namespace cdem {
+namespace {
+
+const std::string kScenes = std::string(CDEM_SOURCE_DIR) + "/data/scenes/stability";
+
+class StabilitySuite : public ::testing::TestWithParam<analysis::StabilityCase> {};
+
+void print(const analysis::StabilityResult& r) {
+  std::printf("%-16s %-15s %s drift %.2e tilt %.3f deg motion %.2e force %.2e line %.2e%s%s\n",
+              r.caseName.c_str(), analysis::methodName(r.options).c_str(),
+              r.passed ? "passed" : "FAILED", r.drift, r.tiltDegrees, r.motionError,
+              r.forceError, r.lineOffset, r.failure.empty() ? "" : ": ", r.failure.c_str());
+}
+
+TEST_P(StabilitySuite, PassesWithTheFaceCentroidPoint) {
+  const analysis::StabilityResult r = analysis::runStabilityCase(GetParam(), kScenes, {});
+  print(r);
+  EXPECT_TRUE(r.passed) << r.failure;
+  EXPECT_EQ(r.centroidFallbacks, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, StabilitySuite, ::testing::ValuesIn(analysis::stabilitySuite()),
+                         [](const auto& p) { return p.param.name; });
+
+// The witness point puts the force at a corner of the touching area: a body on a flat face
+// is pushed off balance, and the checks catch it where statics is exact.
+TEST(StabilitySuite, WitnessPointFailsFlatRestingContacts) {
+  ContactPointOptions epa;
+  epa.method = ContactPointMethod::Epa;
+  for (const char* name : {"cube_on_plane", "tower_cubes", "tet_on_plane"}) {
+    const analysis::StabilityResult r =
+        analysis::runStabilityCase({name, analysis::Expectation::Rest}, kScenes, epa);
+    print(r);
+    EXPECT_FALSE(r.passed) << name;
+  }
+}
+
+}  // namespace
+}  // namespace cdem
