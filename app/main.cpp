@@ -84,11 +84,15 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
                                                            setupSeconds, runSeconds, settledAt, extremes);
   const double particleSteps = static_cast<double>(world.particles().size()) *
                                static_cast<double>(world.stepCount());
+  const cdem::NarrowPhaseStats& np = world.narrowPhaseStats();
   std::cerr << fmt::format(
       "done: {} ({}), t = {:.4f} s, {} steps in {:.1f} s wall, {:.3g} particle-steps/s\n"
+      "  narrow phase: {} GJK calls, {} EPA fallbacks ({} corrected by a separating axis), "
+      "{} failures, {} face-centroid fallbacks\n"
       "  ParaView: {}\n  report:   {}\n",
       status, settledAt >= 0 ? fmt::format("settled at {:.3f} s", settledAt) : "not settled",
-      world.time(), world.stepCount(), runSeconds, particleSteps / runSeconds, writer.pvdPath(),
+      world.time(), world.stepCount(), runSeconds, particleSteps / runSeconds, np.gjkCalls,
+      np.epaFallbacks, np.epaCorrected, np.failures, np.centroidFallbacks, writer.pvdPath(),
       reportPath);
   return 0;
 }
