@@ -18,6 +18,7 @@
 #include "cdem/geometry/curved_mass.h"
 #include "cdem/geometry/shape.h"
 #include "cdem/geometry/surface_mesh.h"
+#include "../common/ellipsoid_reference.h"
 #include "expect_error.h"
 
 namespace cdem::geometry {
@@ -25,32 +26,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Distance from q to the solid ellipsoid with semi-axes a: the closest point is
-// y_i = a_i^2 q_i / (a_i^2 + t), t >= 0 the root of sum (a_i q_i / (a_i^2 + t))^2 = 1, which
-// decreases and is convex in t, so Newton from t = 0 rises monotonically to it.
+// Distance from q to the solid ellipsoid with semi-axes a.
 double ellipsoidDistance(const Vec3& a, const Vec3& q) {
-  double inside = 0;
-  for (int i = 0; i < 3; ++i) inside += q[i] * q[i] / (a[i] * a[i]);
-  if (inside <= 1) return 0;
-  double t = 0;
-  for (int it = 0; it < 200; ++it) {
-    double v = -1, dv = 0;
-    for (int i = 0; i < 3; ++i) {
-      const double e = a[i] * q[i] / (a[i] * a[i] + t);
-      v += e * e;
-      dv -= 2 * e * e / (a[i] * a[i] + t);
-    }
-    if (v <= 0) break;
-    const double next = t - v / dv;
-    if (!(next > t)) break;
-    t = next;
-  }
-  double d2 = 0;
-  for (int i = 0; i < 3; ++i) {
-    const double e = q[i] * t / (a[i] * a[i] + t);
-    d2 += e * e;
-  }
-  return std::sqrt(d2);
+  return (q - reference::closestOnEllipsoid(a, q)).norm();
 }
 
 // Distance from q to the solid cylinder of radius a and half-length h about z.

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "cdem/collision/bullet_cores.h"
+#include "cdem/collision/contact_point.h"
 #include "cdem/collision/core_probe.h"
 #include "cdem/collision/narrow_phase.h"
 
@@ -194,7 +195,8 @@ void NarrowPhase::placePoint(ShapeId shapeA, const Pose& a, ShapeId shapeB, cons
   const double inv = 1.0 / lengthScale_;
   const double ra = bullet_->margin(shapeA), rb = bullet_->margin(shapeB);
   ManifoldCollector collector;
-  btVertexArray work1, work2;
+  // Bullet's clipping buffers grow on the heap; one pair per thread, reused across calls.
+  thread_local btVertexArray work1, work2;
   // Bullet's separating normal points from B to A. Its points lie on B's core, with depth the
   // signed distance of the cores there.
   const Vec3 n = out.normal;

@@ -303,19 +303,18 @@ Mat3 rockingTensor(const Frame& fr, const Centroid& c) {
          c.juv * (fr.u * fr.v.transpose() + fr.v * fr.u.transpose());
 }
 
-// The point of action from two projected features; false if they do not intersect.
-bool centroidPoint(const Frame& fr, const Feature2& a, const Feature2& b,
-                   const ContactPointOptions& options, double tinyDepth, ContactGeometry& g) {
-  Region r;
-  if (!intersect(a, b, options.featureAngle, r)) return false;
-  // Overlap depth along n: A's surface reaches up to h_A, B's comes down to h_B.
-  const double c = a.h.c - b.h.c;
-  const Vec2 grad = a.h.g - b.h.g;
+// Places g's point of action on region r (in the contact plane), where A's surface reaches
+// up to height ha and B's comes down to hb; sets the rocking tensor and the spring's depth.
+// False if no part of r overlaps.
+bool placeOnRegion(const Frame& fr, const Region& r, const Height& ha, const Height& hb,
+                   const ContactPointOptions& options, double size, ContactGeometry& g) {
   Centroid x;
-  // The depth field of the two planes can miss an overlap of rounding size (1e-18 m at first
-  // touch): the witness stands for it, and only larger misses count as fallbacks.
-  if (!weightedCentroid(r, c, grad, options.weight, x)) return g.overlap <= tinyDepth;
-  g.point = fr.lift(x.point, 0.5 * (a.h.at(x.point) + b.h.at(x.point)));
+  if (!weightedCentroid(r, ha.c - hb.c, ha.g - hb.g, options.weight, x)) {
+    // The depth field of the two planes can miss an overlap of rounding size (1e-18 m at
+    // first touch): the witness stands for it, and only larger misses count as fallbacks.
+    return g.overlap <= 1e-9 * size;
+  }
+  g.point = fr.lift(x.point, 0.5 * (ha.at(x.point) + hb.at(x.point)));
   g.rocking = rockingTensor(fr, x);
   if (x.meanDepth > 0) g.springDepth = x.meanDepth;
   return true;
@@ -445,8 +444,11 @@ bool faceCentroidPoint(const Pose& a, const Pose& b, const ContactPointOptions& 
   // Against a vertex (or a curved surface) the touching area is a point: the witness.
   if (fa.kind == FeatureKind::Point || fb.kind == FeatureKind::Point) return true;
   const Frame fr(g.point, n);
-  const double tinyDepth = 1e-9 * (a.shape->boundingRadius + b.shape->boundingRadius);
-  return centroidPoint(fr, projectFeature(fr, fa), projectFeature(fr, fb), options, tinyDepth, g);
+  const Feature2 pa = projectFeature(fr, fa), pb = projectFeature(fr, fb);
+  Region r;
+  return intersect(pa, pb, options.featureAngle, r) &&
+         placeOnRegion(fr, r, pa.h, pb.h, options,
+                       a.shape->boundingRadius + b.shape->boundingRadius, g);
 }
 
 bool faceCentroidPointOnWall(const Pose& body, const Vec3& wallPoint,
@@ -459,19 +461,10 @@ bool faceCentroidPointOnWall(const Pose& body, const Vec3& wallPoint,
   const Frame fr(g.point, n);
   const Feature2 a = projectFeature(fr, fa);
   // The wall is unbounded: the touching region is the body's feature itself.
-  Feature2 wall;
-  wall.kind = FeatureKind::Face;
-  wall.h = fr.plane(-n, wallPoint);
   Region r;
   r.kind = a.kind;
   r.poly = a.poly;
-  Centroid x;
-  if (!weightedCentroid(r, a.h.c - wall.h.c, a.h.g - wall.h.g, options.weight, x))
-    return g.overlap <= 1e-9 * body.shape->boundingRadius;  // as in centroidPoint
-  g.point = fr.lift(x.point, 0.5 * (a.h.at(x.point) + wall.h.at(x.point)));
-  g.rocking = rockingTensor(fr, x);
-  if (x.meanDepth > 0) g.springDepth = x.meanDepth;
-  return true;
+  return placeOnRegion(fr, r, a.h, fr.plane(-n, wallPoint), options, body.shape->boundingRadius, g);
 }
 
 void placeWallContactPoint(const Pose& body, const Vec3& wallPoint,

@@ -31,6 +31,7 @@ bool collideSpheres(const Vec3& xa, double ra, const Vec3& xb, double rb, double
 bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
                           const Vec3& guess, double reach, ContactGeometry& out,
                           NarrowPhaseStats& stats) const {
+  out = ContactGeometry{};  // every field is this call's answer
   ++stats.pairsTested;
   const bool sphereA = a.shape->kind == geometry::ShapeKind::Sphere;
   const bool sphereB = b.shape->kind == geometry::ShapeKind::Sphere;

@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "cdem/common.h"
-#include "cdem/collision/contact_point.h"
 #include "cdem/collision/pose.h"
 #include "cdem/contact/contact.h"
 #include "cdem/geometry/shape.h"

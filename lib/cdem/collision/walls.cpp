@@ -2,10 +2,13 @@
 
 #include <cmath>
 
+#include "cdem/collision/contact_point.h"
+
 namespace cdem::collision {
 
 bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, ContactGeometry& out,
                   const ContactPointOptions& options) {
+  out = ContactGeometry{};  // every field is this call's answer
   const Vec3& n = wall.normal;
   // Quick rejection: the body lies entirely on the free side.
   if (n.dot(body.position) - wall.offset >= body.shape->boundingRadius + reach) return false;
@@ -85,6 +88,7 @@ Vec3 farthestCurvedCorePoint(const Pose& body) {
 
 bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, ContactGeometry& out,
                      const ContactPointOptions& options) {
+  out = ContactGeometry{};  // every field is this call's answer
   const geometry::Shape& shape = *body.shape;
   const Vec3& x = body.position;
   const double rhoCentre = std::hypot(x.x(), x.y());

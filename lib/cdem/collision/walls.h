@@ -1,6 +1,5 @@
 #pragma once
 // Analytic walls: exact for any convex rounded body, from support queries.
-#include "cdem/collision/contact_point.h"
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/contact/contact.h"
 

@@ -412,7 +412,6 @@ void WorldImpl::stageNarrowPhase() {
       rec.lastNormal = old->lastNormal;
     }
     NarrowPhaseStats s;
-    rec.geometry.normal = Vec3::Zero();
     rec.active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b),
                                  rec.lastNormal, reach, rec.geometry, s);
     rec.touching = rec.active && rec.geometry.overlap > 0;
@@ -487,7 +486,6 @@ void WorldImpl::stageWalls() {
       const WallInfo& wall = walls[w];
       c.a = p;
       c.b = kWallBase + static_cast<std::int32_t>(w);
-      c.geometry = ContactGeometry{};
       c.key = contactKey(c.a, c.b);
       c.active = wall.kind == WallInfo::Kind::Plane
                      ? collision::collidePlane(pose, collision::PlaneWall{wall.normal, wall.offset},
