@@ -170,5 +170,45 @@ TEST(ContactLaw, FixedParticleIsAnImmovableSupport) {
   EXPECT_NEAR(w.particles().velocity[1].z() / 0.5, e, 0.01);
 }
 
+// Rolling resistance: a sphere rolling on a plane meets the torque mu_r R m g, and with
+// friction enough to keep it rolling decelerates at a = mu_r g / (1 + I / (m R^2)) =
+// 5/7 mu_r g; it then stops and stays.
+TEST(ContactLaw, RollingResistanceDeceleratesARollingSphereAtFiveSeventhsMuRG) {
+  const double tc = 1e-3, R = 0.005, v0 = 0.5, muR = 0.05, g = 9.81;
+  SceneDef s = twoMaterialScene(tc, 0.5, 0.5);
+  for (InteractionDef& d : s.interactions) d.rollingFriction = muR;
+  s.gravity = Vec3(0, 0, -g);
+  PlaneDef floor;
+  floor.material = "steel";
+  s.planes = {floor};
+  s.particles = {ball(Vec3(0, 0, R), Vec3(v0, 0, 0), Vec3(0, v0 / R, 0))};
+  World w(s);
+  auto speedAt = [&](double t) {
+    while (w.time() < t - 0.5 * w.timeStep()) w.step();
+    return w.particles().velocity[0].x();
+  };
+  const double v1 = speedAt(0.2), v2 = speedAt(0.8);
+  const double expected = 5.0 / 7.0 * muR * g;
+  EXPECT_NEAR((v1 - v2) / 0.6, expected, 0.02 * expected);
+  // Stopped by v0 / a = 1.43 s; at rest it does not creep.
+  speedAt(2.0);
+  const double x = w.particles().position[0].x();
+  speedAt(2.5);
+  EXPECT_LT(std::abs(w.particles().velocity[0].x()), 1e-4);
+  EXPECT_LT(std::abs(w.particles().position[0].x() - x), 1e-6);
+}
+
+// Cundall's local damping takes alpha |F| off each force component against the motion: in
+// free fall the body accelerates at (1 - alpha) g.
+TEST(ContactLaw, LocalDampingSlowsFreeFallToOneMinusAlphaG) {
+  SceneDef s = twoMaterialScene(1e-4, 0.5, 0.3);
+  s.gravity = Vec3(0, 0, -9.81);
+  s.localDamping = 0.3;
+  s.particles = {ball(Vec3(0, 0, 1), Vec3(0, 0, -0.1))};
+  World w(s);
+  while (w.time() < 0.1 - 0.5 * w.timeStep()) w.step();
+  EXPECT_NEAR(w.particles().velocity[0].z(), -0.1 - 0.7 * 9.81 * w.time(), 1e-9);
+}
+
 }  // namespace
 }  // namespace cdem

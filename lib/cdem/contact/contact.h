@@ -66,6 +66,7 @@ struct ContactRecord {
   std::int32_t b = 0;
   ContactGeometry geometry;
   Vec3 tangentialSpring = Vec3::Zero();  ///< accumulated tangential displacement (m)
+  Vec3 rollingSpring = Vec3::Zero();     ///< rolling-resistance torque on A (N m)
   Vec3 lastNormal = Vec3::Zero();        ///< warm start for the next narrow phase
   Vec3 force = Vec3::Zero();             ///< force on B (on A it is -force), world (N)
   Vec3 torqueA = Vec3::Zero();           ///< torque on A about its centre (N m)

@@ -24,6 +24,69 @@ double collisionTime(double kn, double mEff, double beta) {
   return M_PI / (std::sqrt(kn / mEff) * std::sqrt(1 - beta * beta));
 }
 
+namespace {
+// Restitution of the dimensionless Hertz-Tsuji impact x'' = -x^1.5 - alpha x^0.25 x',
+// x(0) = 0, x'(0) = 1: the speed when x returns to 0. Classical RK4; the step is small against
+// the impact's duration (about 3.2), and the end is located by linear interpolation.
+double tsujiRestitution(double alpha) {
+  auto acc = [alpha](double x, double v) {
+    const double xp = std::max(x, 0.0);
+    return -xp * std::sqrt(xp) - alpha * std::sqrt(std::sqrt(xp)) * v;
+  };
+  const double h = 2e-4;
+  double x = 0, v = 1;
+  for (int i = 0; i < 1000000; ++i) {
+    const double k1x = v, k1v = acc(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+    const double xn = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    const double vn = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (i > 0 && xn <= 0) {
+      const double f = x / (x - xn);
+      return -(v + f * (vn - v));
+    }
+    if (vn >= 0 && xn < x) return 0.0;  // came to rest inside: no rebound
+    x = xn;
+    v = vn;
+  }
+  return 0.0;
+}
+}  // namespace
+
+double hertzDampingFromRestitution(double e) {
+  const double target = std::clamp(e, 1e-3, 1.0);
+  if (target >= 1) return 0.0;
+  double lo = 0, hi = 1;
+  while (tsujiRestitution(hi) > target) hi *= 2;
+  while (hi - lo > 1e-9 * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (tsujiRestitution(mid) > target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double hertzCollisionTime(double eStar, double rStar, double mEff, double v) {
+  const double deltaMax = std::pow(15 * mEff * v * v / (16 * eStar * std::sqrt(rStar)), 0.4);
+  return 2.9432 * deltaMax / v;
+}
+
+namespace {
+// The depth the normal spring sees (see ContactGeometry::springDepth), >= 0.
+double springDepthOf(const ContactGeometry& g) {
+  return std::max(g.springDepth >= 0 ? g.springDepth : g.overlap, 0.0);
+}
+// Hertz's normal stiffness coefficient: F = k_h delta^(3/2).
+double hertzCoefficient(const ContactLaw& law, const ContactKinematics& k) {
+  return 4.0 / 3.0 * law.eStar * std::sqrt(k.effectiveRadius);
+}
+// The normal dashpot's coefficient gamma_n (N s/m) at spring depth d.
+double normalDamping(const ContactLaw& law, const ContactKinematics& k, double d) {
+  if (law.model == ContactModel::Linear) return 2.0 * law.beta * std::sqrt(k.reducedMass * law.kn);
+  return law.alpha * std::sqrt(k.reducedMass * hertzCoefficient(law, k)) * std::sqrt(std::sqrt(d));
+}
+}  // namespace
+
 double dashpotFraction(double overlap, double vn, double dt) {
   const double speed = std::abs(vn) * dt;
   if (!(speed > 0)) return overlap > 0 ? 1.0 : 0.0;
@@ -36,10 +99,17 @@ Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const Contact
   const Vec3& v = k.relativeVelocity;
   const double vn = n.dot(v);  // > 0 when separating
   const Vec3 vt = v - vn * n;
-  const double gammaN = 2.0 * law.beta * std::sqrt(k.reducedMass * law.kn);
-  const double springDepth = g.springDepth >= 0 ? g.springDepth : g.overlap;
-  const double fn =
-      law.kn * std::max(springDepth, 0.0) - dashpotFraction(g.overlap, vn, dt) * gammaN * vn;
+  const double d = springDepthOf(g);
+  const double gammaN = normalDamping(law, k, d);
+  double fn, kt;
+  if (law.model == ContactModel::Linear) {
+    fn = law.kn * d - dashpotFraction(g.overlap, vn, dt) * gammaN * vn;
+    kt = law.kt;
+  } else {
+    // Tsuji's damping vanishes with the overlap, so it needs no share of a step.
+    fn = g.overlap > 0 ? hertzCoefficient(law, k) * d * std::sqrt(d) - gammaN * vn : 0.0;
+    kt = 8.0 * law.gStar * std::sqrt(k.effectiveRadius * d);
+  }
   if (g.overlap <= 0) {
     xi = Vec3::Zero();
     return fn * n;
@@ -54,21 +124,52 @@ Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const Contact
   }
   xi += vt * dt;
   const double gammaT = law.tangentialDampingRatio * gammaN;
-  Vec3 ft = -law.kt * xi - gammaT * vt;
+  Vec3 ft = -kt * xi - gammaT * vt;
   const double limit = law.mu * std::max(fn, 0.0);
   const double ftNorm = ft.norm();
   if (ftNorm > limit) {
     ft *= ftNorm > 0 ? limit / ftNorm : 0.0;
-    xi = law.kt > 0 ? Vec3(-(ft + gammaT * vt) / law.kt) : Vec3(Vec3::Zero());
+    xi = kt > 0 ? Vec3(-(ft + gammaT * vt) / kt) : Vec3(Vec3::Zero());
   }
   return fn * n + ft;
 }
 
-Vec3 rockingTorque(const ContactLaw& law, const ContactGeometry& g, double reducedMass,
+Vec3 rockingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
                    const Vec3& relativeOmega) {
   if (g.overlap <= 0) return Vec3::Zero();
-  const double gammaN = 2.0 * law.beta * std::sqrt(reducedMass * law.kn);
-  return -gammaN * (g.rocking * relativeOmega);
+  return -normalDamping(law, k, springDepthOf(g)) * (g.rocking * relativeOmega);
+}
+
+Vec3 rollingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
+                   const Vec3& omegaAMinusB, double normalForce, double dt, Vec3& spring) {
+  if (!(law.muRolling > 0) || g.overlap <= 0) {
+    spring = Vec3::Zero();
+    return spring;
+  }
+  const Vec3& n = g.normal;
+  const double len = spring.norm();
+  if (len > 0) {  // into the current tangent plane, keeping its size
+    spring -= n.dot(spring) * n;
+    const double projected = spring.norm();
+    spring = projected > 0 ? Vec3(spring * (len / projected)) : Vec3(Vec3::Zero());
+  }
+  const double d = springDepthOf(g);
+  const double kn = law.model == ContactModel::Linear ? law.kn
+                                                      : 1.5 * hertzCoefficient(law, k) * std::sqrt(d);
+  const double r = k.effectiveRadius;
+  const Vec3 roll = omegaAMinusB - n.dot(omegaAMinusB) * n;
+  const double kr = 2.25 * kn * law.muRolling * law.muRolling * r * r;
+  spring -= kr * roll * dt;
+  const double limit = law.muRolling * r * std::max(normalForce, 0.0);
+  const double size = spring.norm();
+  if (size > limit) {  // fully mobilised: the constant torque, no damping
+    spring *= limit / size;
+    return spring;
+  }
+  // Below the limit the spring is damped, C_r = eta_r 2 sqrt(I_r k_r), I_r = 7/5 m* R*^2
+  // (a sphere about its contact point), so that a body at rest does not rock for ever.
+  const double inertia = 1.4 * k.reducedMass * r * r;
+  return spring - law.rollingDampingRatio * 2.0 * std::sqrt(inertia * kr) * roll;
 }
 
 }  // namespace cdem

@@ -5,14 +5,35 @@
 
 namespace cdem {
 
+enum class ContactModel { Linear, HertzMindlin };
+
 /// Parameters of one material pair, in SI units.
 struct ContactLaw {
-  double kn = 0.0;    ///< normal stiffness (N/m)
-  double beta = 0.0;  ///< damping ratio from restitution: gamma_n = 2 beta sqrt(m_eff kn)
-  double kt = 0.0;    ///< tangential stiffness (N/m)
+  ContactModel model = ContactModel::Linear;
+  double kn = 0.0;    ///< linear: normal stiffness (N/m)
+  double beta = 0.0;  ///< linear: damping ratio from restitution: gamma_n = 2 beta sqrt(m_eff kn)
+  double kt = 0.0;    ///< linear: tangential stiffness (N/m)
+  /// Hertz-Mindlin: effective moduli E* = 1 / sum (1 - nu_i^2) / E_i and
+  /// G* = 1 / sum 2 (2 - nu_i)(1 + nu_i) / E_i (Pa), and Tsuji's damping coefficient alpha,
+  /// set from the restitution by hertzDampingFromRestitution.
+  double eStar = 0.0;
+  double gStar = 0.0;
+  double alpha = 0.0;
   double tangentialDampingRatio = 0.0;  ///< gamma_t / gamma_n
   double mu = 0.0;    ///< Coulomb friction coefficient
+  double muRolling = 0.0;  ///< rolling friction coefficient mu_r (0: no rolling resistance)
+  double rollingDampingRatio = 0.3;  ///< eta_r of the rolling spring's dashpot (Ai et al.)
 };
+
+/// Tsuji et al. (1992) damping for Hertz contacts: F_d = -alpha sqrt(m* k_h) delta^(1/4) v_n,
+/// k_h = 4/3 E* sqrt(R*). The restitution then does not depend on the impact speed; alpha
+/// is found for e in [0, 1] by bisection on the dimensionless impact
+/// x'' = -x^(3/2) - alpha x^(1/4) x' (to 1e-6 in e; e = 0 is taken as 1e-3).
+double hertzDampingFromRestitution(double e);
+
+/// Duration of an undamped Hertz impact at normal speed v (s): 2.9432 delta_max / v with
+/// delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5).
+double hertzCollisionTime(double eStar, double rStar, double mEff, double v);
 
 /// Damping ratio beta of a linear spring-dashpot with restitution e in [0, 1]:
 /// e = exp(-pi beta / sqrt(1 - beta^2))  <=>  beta = -ln e / sqrt(pi^2 + ln^2 e).
@@ -30,6 +51,9 @@ double collisionTime(double kn, double mEff, double beta);
 struct ContactKinematics {
   Vec3 relativeVelocity;  ///< velocity of B's material point minus A's, at the contact (m/s)
   double reducedMass;     ///< m_a m_b / (m_a + m_b) (kg); m_a for a wall
+  /// R* = R_a R_b / (R_a + R_b), R_a for a wall (m); R is a sphere's radius and, for other
+  /// shapes, the radius of the sphere of equal volume. Used by Hertz-Mindlin.
+  double effectiveRadius = 0.0;
 };
 
 /// Fraction of the step's force interval [t - dt/2, t + dt/2] that the contact occupies,
@@ -48,12 +72,26 @@ double dashpotFraction(double overlap, double vn, double dt);
 /// step acts, and there is no tangential force and no tangential history.
 /// Tangential: xi += v_t dt; F_t = -kt xi - gamma_t v_t, limited to mu max(F_n, 0); on
 /// sliding the spring is reset to the value consistent with the limit.
+/// Hertz-Mindlin: F_n = k_h delta^(3/2) - alpha sqrt(m* k_h) delta^(1/4) v_n (Tsuji), and the
+/// tangential spring stiffens with the contact radius, kt = 8 G* sqrt(R* delta) (Mindlin's
+/// no-slip stiffness), its damping tangentialDampingRatio times the normal coefficient.
 Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
                   double dt, Vec3& tangentialSpring);
 
+/// Rolling resistance, the elastic-plastic spring of Ai et al. (Powder Technol. 206, 2011,
+/// "model C"), on A (B gets the opposite): the spring torque M is
+/// turned into the tangent plane, loaded by M -= k_r omega_roll dt with omega_roll the part of
+/// omega_A - omega_B in that plane, k_r = 2.25 k_n mu_r^2 R*^2 (k_n the normal tangent
+/// stiffness), and capped at mu_r R* max(F_n, 0): a rolling body meets the constant torque
+/// mu_r R* F_n. Below the cap a dashpot, eta_r 2 sqrt(I_r k_r) with I_r = 7/5 m* R*^2,
+/// damps the spring. R* is the Hertz radius (kinematics), the equal-volume radius for
+/// non-spheres. Zero, with the spring reset, when mu_r = 0 or the bodies do not overlap.
+Vec3 rollingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
+                   const Vec3& omegaAMinusB, double normalForce, double dt, Vec3& spring);
+
 /// The dashpot's torque on B against rocking, -gamma_n K (omega_B - omega_A), for a touching
 /// face or edge contact (K = g.rocking); zero otherwise.
-Vec3 rockingTorque(const ContactLaw& law, const ContactGeometry& g, double reducedMass,
+Vec3 rockingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
                    const Vec3& relativeOmega);
 
 }  // namespace cdem

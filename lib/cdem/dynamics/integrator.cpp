@@ -50,6 +50,18 @@ void kickDrift(Particles& p, double dt, std::size_t begin, std::size_t end) {
   }
 }
 
+void localDamping(Particles& p, double alpha, std::size_t begin, std::size_t end) {
+  auto damp = [alpha](Vec3& f, const Vec3& v) {
+    for (int k = 0; k < 3; ++k)
+      if (v[k] != 0) f[k] -= alpha * std::abs(f[k]) * (v[k] > 0 ? 1.0 : -1.0);
+  };
+  for (std::size_t i = begin; i < end; ++i) {
+    if (p.fixed[i]) continue;
+    damp(p.force[i], p.velocity[i]);
+    damp(p.torque[i], p.omegaWorld(static_cast<ParticleId>(i)));
+  }
+}
+
 void kick(Particles& p, double dt, std::size_t begin, std::size_t end) {
   for (std::size_t i = begin; i < end; ++i) {
     if (p.fixed[i]) continue;

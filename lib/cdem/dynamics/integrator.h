@@ -30,6 +30,10 @@ Quat rotationVectorToQuat(const Vec3& phi);
 
 /// Stage 1. Uses force and torque at t. Particles in [begin, end).
 void kickDrift(Particles& p, double dt, std::size_t begin, std::size_t end);
+/// Cundall's local non-viscous damping, for quasi-static settling (Zhao et al. 2015 use it):
+/// each component of the force and torque loses alpha times its magnitude against the
+/// component of the (predicted) velocity, F_k -= alpha |F_k| sign(v_k). alpha in [0, 1).
+void localDamping(Particles& p, double alpha, std::size_t begin, std::size_t end);
 /// Stage 8. Uses force and torque at t+dt.
 void kick(Particles& p, double dt, std::size_t begin, std::size_t end);
 /// After the forces at t = 0 are known: sets the half-step state to t = -dt/2.

@@ -381,6 +381,7 @@ const std::vector<std::string> kRootKeys = {"simulation", "contact", "settle",  
                                             "plane",      "particle",    "insertion"};
 const std::vector<std::string> kContactPoints = {"face_centroid", "epa", "bullet_manifold"};
 const std::vector<std::string> kCentroidWeights = {"depth", "area"};
+const std::vector<std::string> kContactModels = {"linear", "hertz_mindlin"};
 const std::vector<std::string> kShapeTypes = {"sphere",   "cuboid", "tetrahedron",
                                               "ellipsoid", "cylinder", "polyhedron",
                                               "mesh",     "sand",   "woodchips"};
@@ -435,7 +436,7 @@ class SceneParser {
   void readSimulation(const toml::table& t) {
     const TableReader r(rep_, t, "simulation",
                         {"gravity", "time_step", "time_step_fraction", "end_time", "threads",
-                         "skin_fraction", "max_overlap_fraction"},
+                         "skin_fraction", "max_overlap_fraction", "local_damping"},
                         "[simulation]");
     scene_.gravity = r.vec3("gravity", scene_.gravity, anyFinite());
     if (const toml::node* n = r.get("time_step")) {
@@ -458,6 +459,8 @@ class SceneParser {
     scene_.skinFraction = r.number("skin_fraction", scene_.skinFraction, closed(0.0, 10.0));
     scene_.maxOverlapFraction =
         r.number("max_overlap_fraction", scene_.maxOverlapFraction, leftOpen(0.0, 1.0));
+    scene_.localDamping =
+        r.number("local_damping", scene_.localDamping, Range{0.0, 1.0, true, false});
   }
 
   // One of `choices` (index), with a "did you mean" for a near miss.
@@ -500,20 +503,36 @@ class SceneParser {
   }
 
   void readMaterial(const toml::table& t, std::size_t i) {
-    const TableReader r(rep_, t, indexPath("material", i), {"name", "density"}, "[[material]]");
+    const TableReader r(rep_, t, indexPath("material", i),
+                        {"name", "density", "youngs_modulus", "poisson_ratio"}, "[[material]]");
     MaterialDef m;
     m.name = r.requiredString("name");
     addName(materialNames_, m.name, r, "material", scene_.materials.size());
     m.density = r.requiredNumber("density", positive());
+    if (const toml::node* n = r.get("youngs_modulus")) {
+      // "rigid" reads better than an infinite modulus, which TOML would allow but we refuse.
+      if (const auto* str = n->as_string()) {
+        if (str->get() != "rigid")
+          rep_.fail(n->source(), fmt::format("{}: expected a number > 0 (Pa) or \"rigid\" "
+                                             "(got \"{}\")", r.path("youngs_modulus"), str->get()));
+        m.youngsModulus = kInf;
+      } else {
+        m.youngsModulus = readNumber(rep_, *n, r.path("youngs_modulus"), positive());
+      }
+    }
+    // nu = 0.5 is incompressible, where E* and G* stay finite but the material is no solid.
+    m.poissonRatio = r.number("poisson_ratio", m.poissonRatio, Range{0.0, 0.5, true, false});
     scene_.materials.push_back(m);
   }
 
   void readInteraction(const toml::table& t, std::size_t i) {
     const TableReader r(rep_, t, indexPath("interaction", i),
-                        {"materials", "stiffness", "collision_time", "restitution", "friction",
+                        {"materials", "model", "stiffness", "collision_time", "impact_speed",
+                         "restitution", "friction", "rolling_friction", "rolling_damping_ratio",
                          "tangential_stiffness_ratio", "tangential_damping_ratio"},
                         "[[interaction]]");
     InteractionDef d;
+    d.model = static_cast<ContactModelDef>(choice(r, "model", kContactModels, 0));
     const toml::node& pair = r.required("materials");
     const auto* a = pair.as_array();
     if (!a || a->size() != 2)
@@ -535,6 +554,20 @@ class SceneParser {
                                            it->second));
     interactionLines_[key] = line;
 
+    if (d.model == ContactModelDef::HertzMindlin) {
+      // The springs come from the materials' E and nu.
+      r.restrictTo({"materials", "model", "impact_speed", "restitution", "friction",
+                    "rolling_friction", "rolling_damping_ratio", "tangential_damping_ratio"},
+                   "a hertz_mindlin interaction (its stiffness comes from the materials' "
+                   "youngs_modulus and poisson_ratio)");
+      d.impactSpeed = r.number("impact_speed", d.impactSpeed, positive());
+      readFrictionAndDamping(r, d);
+      scene_.interactions.push_back(d);
+      return;
+    }
+    if (r.has("impact_speed"))
+      rep_.fail(r.keySource("impact_speed"),
+                fmt::format("{}: only a hertz_mindlin interaction uses impact_speed", r.path()));
     // The normal spring is given directly or through the collision time it produces;
     // both at once would contradict each other.
     const bool hasK = r.has("stiffness"), hasTc = r.has("collision_time");
@@ -553,13 +586,21 @@ class SceneParser {
       d.stiffness = 0.0;
       d.collisionTime = r.requiredNumber("collision_time", positive());
     }
-    d.restitution = r.number("restitution", d.restitution, closed(0.0, 1.0));
-    d.friction = r.number("friction", d.friction, nonNegative());
     d.tangentialStiffnessRatio =
         r.number("tangential_stiffness_ratio", d.tangentialStiffnessRatio, leftOpen(0.0, 1.0));
+    readFrictionAndDamping(r, d);
+    scene_.interactions.push_back(d);
+  }
+
+  // The keys every contact model reads.
+  void readFrictionAndDamping(const TableReader& r, InteractionDef& d) const {
+    d.restitution = r.number("restitution", d.restitution, closed(0.0, 1.0));
+    d.friction = r.number("friction", d.friction, nonNegative());
+    d.rollingFriction = r.number("rolling_friction", d.rollingFriction, nonNegative());
+    d.rollingDampingRatio =
+        r.number("rolling_damping_ratio", d.rollingDampingRatio, closed(0.0, 1.0));
     d.tangentialDampingRatio =
         r.number("tangential_damping_ratio", d.tangentialDampingRatio, closed(0.0, 1.0));
-    scene_.interactions.push_back(d);
   }
 
   void readShape(const toml::table& t, std::size_t i) {

@@ -13,11 +13,23 @@ namespace cdem {
 struct MaterialDef {
   std::string name;
   double density = 2500.0;  ///< kg/m^3, > 0
+  /// Elastic constants, for Hertz-Mindlin contacts: Young's modulus E (Pa, > 0; infinite for
+  /// a rigid wall; 0 = not given) and Poisson's ratio nu in [0, 0.5).
+  double youngsModulus = 0.0;
+  double poissonRatio = 0.25;
 };
+
+enum class ContactModelDef { Linear, HertzMindlin };
 
 /// Contact law between two materials (the same law serves walls).
 struct InteractionDef {
   std::string materialA, materialB;
+  /// Linear spring-dashpot (stiffness or collisionTime), or Hertz-Mindlin (from the two
+  /// materials' E and nu, with Tsuji's damping for the restitution).
+  ContactModelDef model = ContactModelDef::Linear;
+  /// Hertz-Mindlin: the normal impact speed (m/s) whose contact duration sets the automatic
+  /// time step; faster impacts are shorter and resolved by fewer steps.
+  double impactSpeed = 1.0;
   /// Normal spring k_n (N/m). If 0, set from collisionTime.
   double stiffness = 0.0;
   /// Collision time t_c (s) of a binary collision between two of the lightest particles
@@ -25,6 +37,11 @@ struct InteractionDef {
   double collisionTime = 1e-4;
   double restitution = 0.5;               ///< normal coefficient of restitution e in [0, 1]
   double friction = 0.5;                  ///< Coulomb coefficient mu >= 0
+  /// Rolling friction coefficient mu_r >= 0 (dimensionless): a rolling body meets the torque
+  /// mu_r R* F_n; 0 (off) by default.
+  double rollingFriction = 0.0;
+  /// Damping ratio eta_r of the rolling spring below its limit (Ai et al. 2011 suggest 0.3).
+  double rollingDampingRatio = 0.3;
   double tangentialStiffnessRatio = 2.0 / 7.0;  ///< k_t / k_n
   /// Tangential damping gamma_t as a fraction of the normal damping coefficient gamma_n,
   /// so that sticking contacts do not ring; 0 gives an undamped tangential spring.
@@ -155,6 +172,9 @@ struct SceneDef {
   /// Skin added to the tight bounding boxes in the broad phase, in units of the
   /// smallest equivalent diameter.
   double skinFraction = 0.1;
+  /// Cundall's local damping alpha in [0, 1) for quasi-static settling; 0 (off) by default,
+  /// since it damps free flight too (a falling body accelerates at (1 - alpha) g).
+  double localDamping = 0.0;
   /// Where contact forces act: the face-centroid point by default.
   ContactPointOptions contactPoint;
   /// Stop when an overlap exceeds this fraction of the smaller particle's size.

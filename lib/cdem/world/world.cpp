@@ -91,6 +91,9 @@ class WorldImpl {
   void stageNarrowPhase();
   void stageForces();
   void stageWalls();
+  void stageLocalDamping();
+  void applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
+                const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB, ContactRecord& c) const;
   void stageKick();
   void checkState() const;
 
@@ -101,6 +104,10 @@ class WorldImpl {
   collision::Aabb tightBox(ParticleId i) const;
   Vec3 contactVelocity(ParticleId i, const Vec3& point) const {
     return particles.velocity[i] + particles.omegaWorld(i).cross(point - particles.position[i]);
+  }
+  /// The radius Hertz's law sees: a sphere's, or that of the sphere of equal volume (m).
+  double contactRadius(ParticleId i) const {
+    return 0.5 * shapes[static_cast<std::size_t>(particles.shape[i])].equivalentDiameter;
   }
   const ContactLaw& law(MaterialId a, MaterialId b) const {
     return laws[static_cast<std::size_t>(a) * materialCount + static_cast<std::size_t>(b)];
@@ -253,9 +260,11 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
   // Contact laws. collisionTime refers to the lightest pair that can meet: two of the
   // lightest particles of the two materials, or the lightest particle against a wall.
   std::vector<double> lightest(materialCount, std::numeric_limits<double>::infinity());
+  std::vector<double> smallest(materialCount, std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < particles.size(); ++i) {
     auto m = static_cast<std::size_t>(particles.material[i]);
     lightest[m] = std::min(lightest[m], particles.mass[i]);
+    smallest[m] = std::min(smallest[m], contactRadius(static_cast<ParticleId>(i)));
   }
   laws.assign(materialCount * materialCount, ContactLaw{});
   lawDefined.assign(materialCount * materialCount, false);
@@ -263,24 +272,46 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
   for (const InteractionDef& d : scene.interactions) {
     const auto a = static_cast<std::size_t>(materialId(d.materialA, "interaction"));
     const auto b = static_cast<std::size_t>(materialId(d.materialB, "interaction"));
-    const double ma = lightest[a], mb = lightest[b];
-    double mRef;
-    if (std::isfinite(ma) && std::isfinite(mb)) mRef = ma * mb / (ma + mb);
-    else mRef = std::isfinite(ma) ? ma : (std::isfinite(mb) ? mb : 1.0);
+    // The reference pair: two of the lightest (smallest) particles, or one on a wall.
+    auto pairOf = [](double x, double y) {
+      if (std::isfinite(x) && std::isfinite(y)) return x * y / (x + y);
+      return std::isfinite(x) ? x : (std::isfinite(y) ? y : 1.0);
+    };
+    const double mRef = pairOf(lightest[a], lightest[b]);
     ContactLaw law;
-    law.beta = dampingRatioFromRestitution(d.restitution);
-    law.kn = d.stiffness > 0 ? d.stiffness
-                             : stiffnessFromCollisionTime(d.collisionTime, mRef, d.restitution);
-    law.kt = d.tangentialStiffnessRatio * law.kn;
     law.tangentialDampingRatio = d.tangentialDampingRatio;
     law.mu = d.friction;
+    law.muRolling = d.rollingFriction;
+    law.rollingDampingRatio = d.rollingDampingRatio;
+    double tc;
+    if (d.model == ContactModelDef::Linear) {
+      law.beta = dampingRatioFromRestitution(d.restitution);
+      law.kn = d.stiffness > 0 ? d.stiffness
+                               : stiffnessFromCollisionTime(d.collisionTime, mRef, d.restitution);
+      law.kt = d.tangentialStiffnessRatio * law.kn;
+      // Stiffness from t_c is defined with the undamped period when e = 0.
+      tc = d.restitution > 0 ? collisionTime(law.kn, mRef, law.beta) : M_PI * std::sqrt(mRef / law.kn);
+    } else {
+      const MaterialDef& ma = scene.materials[a];
+      const MaterialDef& mb = scene.materials[b];
+      for (const MaterialDef* m : {&ma, &mb})
+        if (!(m->youngsModulus > 0))
+          throw InputError(file, 0, 0, "material '" + m->name + "': a Hertz-Mindlin interaction "
+                                       "needs youngs_modulus (Pa, > 0)");
+      // 1/E* and 1/G*; an infinite modulus (a rigid wall) adds nothing.
+      auto compliance = [](const MaterialDef& m, double factor) { return factor / m.youngsModulus; };
+      const double nuA = ma.poissonRatio, nuB = mb.poissonRatio;
+      law.model = ContactModel::HertzMindlin;
+      law.eStar = 1.0 / (compliance(ma, 1 - nuA * nuA) + compliance(mb, 1 - nuB * nuB));
+      law.gStar = 1.0 / (compliance(ma, 2 * (2 - nuA) * (1 + nuA)) +
+                         compliance(mb, 2 * (2 - nuB) * (1 + nuB)));
+      law.alpha = hertzDampingFromRestitution(d.restitution);
+      tc = hertzCollisionTime(law.eStar, pairOf(smallest[a], smallest[b]), mRef, d.impactSpeed);
+    }
     for (auto [i, j] : {std::pair{a, b}, std::pair{b, a}}) {
       laws[i * materialCount + j] = law;
       lawDefined[i * materialCount + j] = true;
     }
-    // Stiffness from t_c is defined with the undamped period when e = 0.
-    const double tc = d.restitution > 0 ? collisionTime(law.kn, mRef, law.beta)
-                                        : M_PI * std::sqrt(mRef / law.kn);
     pairTc[a * materialCount + b] = pairTc[b * materialCount + a] = tc;
   }
   // Every pair that can meet needs a law; its t_c bounds the time step.
@@ -341,20 +372,19 @@ collision::Aabb WorldImpl::tightBox(ParticleId i) const {
   return collision::Aabb{x + lo - r, x + hi + r};
 }
 
+// The forces at the current positions: contacts, walls, then the optional local damping.
 void WorldImpl::computeForces() {
   stageBroadPhase();
   stageNarrowPhase();
   stageForces();
   stageWalls();
+  stageLocalDamping();
 }
 
 // One time step: a table of contents. Each stage is timed into `profile`.
 void WorldImpl::step() {
   stageKickDrift();
-  stageBroadPhase();
-  stageNarrowPhase();
-  stageForces();
-  stageWalls();
+  computeForces();
   stageKick();
   ++steps;
   time = static_cast<double>(steps) * dt;  // no drift from summing dt
@@ -409,6 +439,7 @@ void WorldImpl::stageNarrowPhase() {
                                 [](const ContactRecord& c, std::int64_t key) { return c.key < key; });
     if (old != contacts.end() && old->key == rec.key) {
       rec.tangentialSpring = old->tangentialSpring;
+      rec.rollingSpring = old->rollingSpring;
       rec.lastNormal = old->lastNormal;
     }
     NarrowPhaseStats s;
@@ -416,7 +447,7 @@ void WorldImpl::stageNarrowPhase() {
                                  rec.lastNormal, reach, rec.geometry, s);
     rec.touching = rec.active && rec.geometry.overlap > 0;
     if (rec.geometry.normal.squaredNorm() > 0.5) rec.lastNormal = rec.geometry.normal;
-    if (!rec.active) rec.tangentialSpring = Vec3::Zero();
+    if (!rec.active) rec.tangentialSpring = rec.rollingSpring = Vec3::Zero();
     if (rec.touching && rec.geometry.centroidFallback) ++s.centroidFallbacks;
     sum += s;
   }
@@ -437,14 +468,11 @@ void WorldImpl::stageForces() {
     if (!c.active) continue;
     const ParticleId a = c.a, b = c.b;
     const Vec3& point = c.geometry.point;
+    const double ra = contactRadius(a), rb = contactRadius(b);
     ContactKinematics kin{contactVelocity(b, point) - contactVelocity(a, point),
-                          particles.reducedMass(a, b)};
-    const ContactLaw& pairLaw = law(particles.material[a], particles.material[b]);
-    c.force = contactForce(pairLaw, c.geometry, kin, dt, c.tangentialSpring);
-    const Vec3 rocking = rockingTorque(pairLaw, c.geometry, kin.reducedMass,
-                                       particles.omegaWorld(b) - particles.omegaWorld(a));
-    c.torqueA = (point - particles.position[a]).cross(-c.force) - rocking;
-    c.torqueB = (point - particles.position[b]).cross(c.force) + rocking;
+                          particles.reducedMass(a, b), ra * rb / (ra + rb)};
+    applyLaw(law(particles.material[a], particles.material[b]), kin, particles.position[a],
+             particles.omegaWorld(a), particles.position[b], particles.omegaWorld(b), c);
   }
   const auto np = static_cast<std::int64_t>(particles.size());
 #pragma omp parallel for schedule(static) num_threads(nt) if (np > kParallelMin)
@@ -467,6 +495,20 @@ void WorldImpl::stageForces() {
       maxOverlapB = c.b;
     }
   }
+}
+
+// The contact law on one contact: its force on B, and the torques on A and B about their
+// centres (friction's lever arm, the dashpot against rocking, rolling resistance).
+void WorldImpl::applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
+                         const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB,
+                         ContactRecord& c) const {
+  const Vec3& point = c.geometry.point;
+  c.force = contactForce(pairLaw, c.geometry, kin, dt, c.tangentialSpring);
+  const Vec3 rocking = rockingTorque(pairLaw, c.geometry, kin, omegaB - omegaA);
+  const Vec3 rolling = rollingTorque(pairLaw, c.geometry, kin, omegaA - omegaB,
+                                     c.force.dot(c.geometry.normal), dt, c.rollingSpring);
+  c.torqueA = (point - xa).cross(-c.force) - rocking + rolling;
+  c.torqueB = (point - xb).cross(c.force) + rocking - rolling;
 }
 
 void WorldImpl::stageWalls() {
@@ -494,16 +536,14 @@ void WorldImpl::stageWalls() {
                                                   c.geometry, scene.contactPoint);
       c.touching = c.active && c.geometry.overlap > 0;
       if (!c.active) {
-        c.tangentialSpring = Vec3::Zero();
+        c.tangentialSpring = c.rollingSpring = Vec3::Zero();
         continue;
       }
       const Vec3& point = c.geometry.point;
-      ContactKinematics kin{-contactVelocity(p, point), particles.mass[i]};
-      const ContactLaw& wallLaw = law(particles.material[i], wall.material);
-      c.force = contactForce(wallLaw, c.geometry, kin, dt, c.tangentialSpring);
-      // The wall does not turn: the relative angular velocity is -omega.
-      c.torqueA = (point - particles.position[i]).cross(-c.force) -
-                  rockingTorque(wallLaw, c.geometry, kin.reducedMass, -particles.omegaWorld(p));
+      ContactKinematics kin{-contactVelocity(p, point), particles.mass[i], contactRadius(p)};
+      // The wall stands still; its torque is not kept.
+      applyLaw(law(particles.material[i], wall.material), kin, particles.position[i],
+               particles.omegaWorld(p), point, Vec3::Zero(), c);
       c.torqueB = Vec3::Zero();
       particles.force[i] -= c.force;
       particles.torque[i] += c.torqueA;
@@ -524,6 +564,16 @@ void WorldImpl::stageWalls() {
     maxOverlapA = wallSlots[static_cast<std::size_t>(worstSlot)].a;
     maxOverlapB = wallSlots[static_cast<std::size_t>(worstSlot)].b;
   }
+}
+
+void WorldImpl::stageLocalDamping() {
+  if (!(scene.localDamping > 0)) return;
+  ScopedStageTimer t(profile, Stage::Forces);
+  const auto n = static_cast<std::int64_t>(particles.size());
+#pragma omp parallel for schedule(static) num_threads(threadCount()) if (n > kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i)
+    localDamping(particles, scene.localDamping, static_cast<std::size_t>(i),
+                 static_cast<std::size_t>(i) + 1);
 }
 
 void WorldImpl::stageKick() {
