@@ -22,6 +22,7 @@ end_time = 2.5
 threads = 2
 skin_fraction = 0.2
 max_overlap_fraction = 0.04
+local_damping = 0.2
 
 [contact]
 point = "bullet_manifold"
@@ -44,12 +45,16 @@ density = 2500.0
 [[material]]
 name = "steel"
 density = 7800
+youngs_modulus = "rigid"
+poisson_ratio = 0.3
 
 [[interaction]]
 materials = ["glass", "glass"]
 collision_time = 3e-5
 restitution = 0.3
 friction = 0.4
+rolling_friction = 0.02
+rolling_damping_ratio = 0.2
 tangential_stiffness_ratio = 0.5
 tangential_damping_ratio = 0.1
 
@@ -255,6 +260,31 @@ TEST(SceneFile, GoodSceneFillsEveryField) {
   EXPECT_EQ(b.seed, 1u);
   EXPECT_TRUE(b.randomOrientation);
   EXPECT_EQ(b.velocity, Vec3::Zero());
+}
+
+TEST(SceneFile, ContactModelsRollingResistanceAndLocalDamping) {
+  const SceneDef s = parseScene(kGood, "good.toml");
+  EXPECT_DOUBLE_EQ(s.localDamping, 0.2);
+  EXPECT_TRUE(std::isinf(s.materials[1].youngsModulus));
+  EXPECT_DOUBLE_EQ(s.materials[1].poissonRatio, 0.3);
+  EXPECT_EQ(s.interactions[0].model, ContactModelDef::Linear);
+  EXPECT_DOUBLE_EQ(s.interactions[0].rollingFriction, 0.02);
+  EXPECT_DOUBLE_EQ(s.interactions[0].rollingDampingRatio, 0.2);
+  // Hertz-Mindlin takes its springs from the materials: a stiffness is refused, by name.
+  const std::string hertz = replaced(kGood, "stiffness = 1e5", "model = \"hertz_mindlin\"\nimpact_speed = 2.0");
+  const SceneDef h = parseScene(hertz, "hertz.toml");
+  EXPECT_EQ(h.interactions[1].model, ContactModelDef::HertzMindlin);
+  EXPECT_DOUBLE_EQ(h.interactions[1].impactSpeed, 2.0);
+  expectError(replaced(hertz, "impact_speed = 2.0", "collision_time = 1e-4"),
+              lineOf(hertz, "impact_speed = 2.0"), {"collision_time", "not used by a hertz_mindlin"});
+  expectError(replaced(kGood, "stiffness = 1e5", "model = \"hertz\""), lineOf(kGood, "stiffness = 1e5"),
+              {"model", "valid: linear, hertz_mindlin"});
+  expectError(replaced(kGood, "youngs_modulus = \"rigid\"", "youngs_modulus = -1"),
+              lineOf(kGood, "youngs_modulus = \"rigid\""), {"youngs_modulus", "> 0"});
+  expectError(replaced(kGood, "poisson_ratio = 0.3", "poisson_ratio = 0.5"),
+              lineOf(kGood, "poisson_ratio = 0.3"), {"poisson_ratio"});
+  expectError(replaced(kGood, "local_damping = 0.2", "local_damping = 1"),
+              lineOf(kGood, "local_damping = 0.2"), {"local_damping"});
 }
 
 TEST(SceneFile, ContactPointMethodIsReadAndChecked) {
