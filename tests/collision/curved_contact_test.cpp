@@ -16,7 +16,6 @@
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/collision/walls.h"
 #include "cdem/random.h"
-#include "../common/ellipsoid_reference.h"
 
 namespace cdem {
 namespace {
@@ -84,7 +83,7 @@ Vec3 closestOn(const RefCore& c, const Vec3& p) {
       break;
     }
     case CoreKind::Ellipsoid:
-      y = reference::closestOnEllipsoid(c.dims, q);
+      y = geometry::closestPointOnEllipsoid(c.dims, q);
       break;
   }
   return c.centre + c.rotation * y;

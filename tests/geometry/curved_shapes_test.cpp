@@ -18,7 +18,6 @@
 #include "cdem/geometry/curved_mass.h"
 #include "cdem/geometry/shape.h"
 #include "cdem/geometry/surface_mesh.h"
-#include "../common/ellipsoid_reference.h"
 #include "expect_error.h"
 
 namespace cdem::geometry {
@@ -28,7 +27,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Distance from q to the solid ellipsoid with semi-axes a.
 double ellipsoidDistance(const Vec3& a, const Vec3& q) {
-  return (q - reference::closestOnEllipsoid(a, q)).norm();
+  return (q - geometry::closestPointOnEllipsoid(a, q)).norm();
 }
 
 // Distance from q to the solid cylinder of radius a and half-length h about z.

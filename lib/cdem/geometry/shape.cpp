@@ -68,6 +68,83 @@ ConvexPolyhedron circumscribedCylinderPolytope(double a, double h) {
 
 }  // namespace
 
+Vec3 closestPointOnEllipsoid(const Vec3& a, const Vec3& q) {
+  double inside = 0;
+  for (int i = 0; i < 3; ++i) inside += q[i] * q[i] / (a[i] * a[i]);
+  if (inside <= 1) return q;
+  double t = 0;
+  for (int it = 0; it < 200; ++it) {
+    double v = -1, dv = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double e = a[i] * q[i] / (a[i] * a[i] + t);
+      v += e * e;
+      dv -= 2 * e * e / (a[i] * a[i] + t);
+    }
+    if (v <= 0) break;
+    const double next = t - v / dv;
+    if (!(next > t)) break;
+    t = next;
+  }
+  Vec3 y;
+  for (int i = 0; i < 3; ++i) y[i] = a[i] * a[i] * q[i] / (a[i] * a[i] + t);
+  return y;
+}
+
+namespace {
+// Distance from p to the segment [a, b].
+double segmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double t = std::clamp(d.dot(p - a) / d.squaredNorm(), 0.0, 1.0);
+  return (p - (a + t * d)).norm();
+}
+
+// Distance from p to a convex polytope: 0 inside; otherwise the nearest boundary feature.
+// A face counts when p's projection on its plane falls inside it; edges cover the rest
+// (and the vertices, as their ends).
+double polytopeDistance(const ConvexPolyhedron& hull, const Vec3& p) {
+  double best = std::numeric_limits<double>::infinity();
+  bool inside = true;
+  const auto& v = hull.vertices();
+  for (const Face& f : hull.faces()) {
+    const double d = f.normal.dot(p) - f.offset;
+    if (d <= 0) continue;
+    inside = false;
+    const Vec3 q = p - d * f.normal;
+    bool within = true;
+    for (std::size_t k = 0; k < f.vertices.size() && within; ++k) {
+      const Vec3& a = v[static_cast<std::size_t>(f.vertices[k])];
+      const Vec3& b = v[static_cast<std::size_t>(f.vertices[(k + 1) % f.vertices.size()])];
+      within = f.normal.dot((b - a).cross(q - a)) >= 0;  // counter-clockwise seen from outside
+    }
+    if (within) best = std::min(best, d);
+  }
+  if (inside) return 0.0;
+  for (const auto& e : hull.edges())
+    best = std::min(best, segmentDistance(p, v[static_cast<std::size_t>(e.a)], v[static_cast<std::size_t>(e.b)]));
+  return best;
+}
+}  // namespace
+
+double Shape::coreDistance(const Vec3& p) const {
+  switch (kind) {
+    case ShapeKind::Sphere:
+      return p.norm();
+    case ShapeKind::Ellipsoid:
+      return (p - closestPointOnEllipsoid(semiAxes, p)).norm();
+    case ShapeKind::Cylinder:
+      return std::hypot(std::max(std::hypot(p.x(), p.y()) - coreRadius, 0.0),
+                        std::max(std::abs(p.z()) - coreHalfLength, 0.0));
+    case ShapeKind::Polyhedron:
+      return polytopeDistance(core, p);
+  }
+  return 0.0;
+}
+
+bool Shape::contains(const Vec3& p) const {
+  if (p.squaredNorm() > boundingRadius * boundingRadius) return false;
+  return coreDistance(p) <= (kind == ShapeKind::Sphere ? radius : rounding);
+}
+
 Vec3 Shape::coreSupport(const Vec3& d) const {
   switch (kind) {
     case ShapeKind::Sphere:

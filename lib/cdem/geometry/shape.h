@@ -75,7 +75,18 @@ struct Shape {
   /// A = diag(semiAxes). Cylinder: coreRadius d_xy / |d_xy| (0 if d_xy = 0) plus
   /// sign(d_z) coreHalfLength along z (0 if d_z = 0): on a flat part, its centre.
   Vec3 coreSupport(const Vec3& direction) const;
+  /// Distance (m) from a point (principal frame) to the core; 0 inside it. Exact for every
+  /// kind: plane distances and the faces', edges' and vertices' distances for a polytope,
+  /// Newton on the closest-point equation for an ellipsoid, closed forms otherwise.
+  double coreDistance(const Vec3& point) const;
+  /// True when the point (principal frame) lies in the rounded body: coreDistance <= r.
+  bool contains(const Vec3& point) const;
 };
+
+/// Closest point to q on the solid ellipsoid with semi-axes a (q itself when inside):
+/// y_i = a_i^2 q_i / (a_i^2 + t), t >= 0 the root of sum (a_i q_i / (a_i^2 + t))^2 = 1, a
+/// decreasing convex function of t, so Newton from t = 0 rises monotonically to it.
+Vec3 closestPointOnEllipsoid(const Vec3& a, const Vec3& q);
 
 /// Default rounding radius as a fraction of the equivalent diameter.
 inline constexpr double kDefaultRoundingFraction = 0.01;
