@@ -13,9 +13,19 @@
 #include "cdem/io/scene_file.h"
 #include "cdem/io/vtk_output.h"
 #include "cdem/world/world.h"
+#include "cdem/io/packing_file.h"
+#include "packing_output.h"
 #include "report.h"
 
 namespace {
+
+// The state at the end of a run, as a scene that `cdem analyze` and later runs read.
+std::string savePacking(const cdem::World& world, const std::string& scenePath,
+                        const cdem::SceneDef& scene, const std::string& status) {
+  const std::string path = (std::filesystem::path(scene.outputDirectory) / "packing.toml").string();
+  cdem::io::writePacking(world, scenePath, path, cdem::io::PackingMeta{status});
+  return path;
+}
 
 int runCommand(const std::string& scenePath, const std::string& outOverride, int threads,
                bool quiet) {
@@ -31,9 +41,12 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
   for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   for (const std::string& w : world.warnings()) std::cerr << "warning: " << w << "\n";
   const double setupSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::cerr << fmt::format("{}: {} particles, {} shapes, dt = {:.3g} s (t_c,min = {:.3g} s), "
+  const std::size_t pending = world.pendingInsertions();
+  std::cerr << fmt::format("{}: {} particles{}, {} shapes, dt = {:.3g} s (t_c,min = {:.3g} s), "
                            "end at {:g} s\n",
-                           scenePath, world.particles().size(), world.shapes().size(),
+                           scenePath, world.particles().size(),
+                           pending ? fmt::format(" (and {} to insert)", pending) : "",
+                           world.shapes().size(),
                            world.timeStep(), world.minCollisionTime(), scene.endTime);
 
   cdem::io::VtkSeriesWriter writer(scene.outputDirectory, "series");
@@ -72,6 +85,7 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
   } catch (const cdem::Error& e) {
     if (!quiet) std::cerr << "\n";
     std::cerr << "error: " << e.what() << "\n";
+    savePacking(world, scenePath, scene, "stopped: " + std::string(e.what()));
     cdem::app::writeRunReport(world, scene, scenePath, "stopped: " + std::string(e.what()),
                               setupSeconds, std::chrono::duration<double>(Clock::now() - tRun).count(),
                               settledAt, extremes);
@@ -80,6 +94,7 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
   if (writer.framesWritten() == 0 || world.time() > 0) writer.writeFrame(world);
   const double runSeconds = std::chrono::duration<double>(Clock::now() - tRun).count();
   if (!quiet) std::cerr << "\n";
+  const std::string packingPath = savePacking(world, scenePath, scene, status);
   const std::string reportPath = cdem::app::writeRunReport(world, scene, scenePath, status,
                                                            setupSeconds, runSeconds, settledAt, extremes);
   const double particleSteps = static_cast<double>(world.particles().size()) *
@@ -89,11 +104,11 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
       "done: {} ({}), t = {:.4f} s, {} steps in {:.1f} s wall, {:.3g} particle-steps/s\n"
       "  narrow phase: {} GJK calls, {} EPA fallbacks ({} corrected by a separating axis), "
       "{} failures, {} face-centroid fallbacks\n"
-      "  ParaView: {}\n  report:   {}\n",
+      "  ParaView: {}\n  report:   {}\n  packing:  {} (cdem analyze {})\n",
       status, settledAt >= 0 ? fmt::format("settled at {:.3f} s", settledAt) : "not settled",
       world.time(), world.stepCount(), runSeconds, particleSteps / runSeconds, np.gjkCalls,
       np.epaFallbacks, np.epaCorrected, np.failures, np.centroidFallbacks, writer.pvdPath(),
-      reportPath);
+      reportPath, packingPath, packingPath);
   return 0;
 }
 
@@ -201,11 +216,37 @@ int main(int argc, char** argv) {
   stability->add_option("--scenes", stabilityScenes, "Folder of the suite's scenes");
   stability->add_option("--out", stabilityOut, "Output folder for the CSV");
 
+  std::string packingPath, analyzeOut;
+  cdem::app::AnalyzeOptions analyzeOptions;
+  bool noPlots = false;
+  CLI::App* analyze = app.add_subcommand(
+      "analyze", "Measure a packing: solid fraction, profiles, order, coordination");
+  analyze->add_option("packing", packingPath, "Packing file (packing.toml from a run) or scene")
+      ->required();
+  analyze->add_option("--out", analyzeOut, "Output folder (default: analysis/ beside the packing)");
+  analyze->add_option("--bottom", analyzeOptions.packing.bottomExclusion,
+                      "Core: diameters left out at the bottom")->check(CLI::NonNegativeNumber);
+  analyze->add_option("--wall", analyzeOptions.packing.wallExclusion,
+                      "Core: diameters left out at the wall")->check(CLI::NonNegativeNumber);
+  analyze->add_option("--top", analyzeOptions.packing.topExclusion,
+                      "Core: diameters left out below the bed's top")->check(CLI::NonNegativeNumber);
+  analyze->add_option("--samples", analyzeOptions.packing.samples,
+                      "Sample points per solid-fraction estimate (standard error <= 0.5/sqrt(N))")
+      ->check(CLI::Range(1000, 100000000));
+  analyze->add_option("--seed", analyzeOptions.packing.seed, "Seed of the sample points");
+  analyze->add_flag("--no-plots", noPlots, "CSV, JSON and ParaView files only");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return runCommand(scenePath, outDir, threads, quiet);
     if (*validate) return validateCommand(samples, seed, validateOut);
     if (*stability) return stabilityCommand(stabilityScenes, stabilityOut);
+    if (*analyze) {
+      analyzeOptions.plots = !noPlots;
+      if (analyzeOut.empty())
+        analyzeOut = (std::filesystem::path(packingPath).parent_path() / "analysis").string();
+      return cdem::app::analyzeCommand(packingPath, analyzeOut, analyzeOptions);
+    }
   } catch (const cdem::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

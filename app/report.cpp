@@ -9,42 +9,21 @@
 
 #include "cdem/analysis/packing.h"
 #include "cdem/io/vtk_output.h"
+#include "packing_output.h"
 
 namespace cdem::app {
 
 namespace {
-std::string jsonNumber(double x) { return std::isfinite(x) ? fmt::format("{:.5f}", x) : "null"; }
-
-std::string jsonArray(const std::array<double, 3>& v) {
-  return fmt::format("[{:.5f}, {:.5f}, {:.5f}]", v[0], v[1], v[2]);
-}
-
 // The packing's measures (analysis/packing.h) in a vessel; otherwise the contacts only.
 std::string packingJson(const World& world, const SceneDef& scene) {
-  int wallContacts = 0;
-  for (const ContactRecord& c : world.contacts()) wallContacts += isWall(c.b) ? 1 : 0;
-  const int particleContacts = static_cast<int>(world.contacts().size()) - wallContacts;
-  if (!scene.vessel.present || world.particles().size() == 0)
+  if (!scene.vessel.present || world.particles().size() == 0) {
+    int wallContacts = 0;
+    for (const ContactRecord& c : world.contacts()) wallContacts += isWall(c.b) ? 1 : 0;
     return fmt::format("{{\n    \"particle_contacts\": {},\n    \"wall_contacts\": {}\n  }}",
-                       particleContacts, wallContacts);
+                       static_cast<int>(world.contacts().size()) - wallContacts, wallContacts);
+  }
   const analysis::PackingOptions options;
-  const analysis::PackingAnalysis a = analysis::analyzePacking(world, options);
-  const analysis::ContactTypes& t = a.contactTypes;
-  return fmt::format(
-      "{{\n    \"bed_top_m\": {:.6g},\n    \"mean_diameter_m\": {:.6g},\n"
-      "    \"overall_solid_fraction\": {:.5f},\n    \"core_solid_fraction\": {},\n"
-      "    \"core_standard_error\": {},\n    \"core_excludes_diameters\": "
-      "{{ \"bottom\": {:g}, \"wall\": {:g}, \"top\": {:g} }},\n"
-      "    \"mean_coordination\": {:.4f},\n    \"wall_contacts_per_particle\": {:.4f},\n"
-      "    \"particle_contacts\": {},\n    \"wall_contacts\": {},\n"
-      "    \"contact_types\": {{ \"face_face\": {}, \"edge_face\": {}, \"edge_edge\": {}, "
-      "\"point\": {} }},\n    \"p2_vertical\": {},\n    \"p2_wall\": {},\n"
-      "    \"cubatic\": {:.5f}\n  }}",
-      a.bedTop, a.meanDiameter, a.overallSolidFraction, jsonNumber(a.coreSolidFraction),
-      jsonNumber(a.coreStandardError),
-      options.bottomExclusion, options.wallExclusion, options.topExclusion, a.meanCoordination,
-      a.wallContactsPerParticle, particleContacts, wallContacts, t.faceFace, t.edgeFace,
-      t.edgeEdge, t.point, jsonArray(a.p2Vertical), jsonArray(a.p2Wall), a.cubatic);
+  return packingSummaryJson(world, analysis::analyzePacking(world, options), options, 2);
 }
 
 std::string jsonString(const std::string& s) {

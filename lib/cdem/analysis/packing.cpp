@@ -97,8 +97,15 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
       a.p2Vertical[static_cast<std::size_t>(k)] += p2(axes(2, k));
       a.p2Wall[static_cast<std::size_t>(k)] += p2(wall.dot(axes.col(k)));
     }
-    a.orderPerParticle.push_back({p2(axes(2, 0)), p2(wall.dot(axes.col(0)))});
-    a.cubatic += (axes.array().pow(4).sum() - 1.8) / 1.2;
+    ParticleOrder order;
+    for (int k = 0; k < 3; ++k) {
+      order.vertical[static_cast<std::size_t>(k)] = p2(axes(2, k));
+      order.wall[static_cast<std::size_t>(k)] = p2(wall.dot(axes.col(k)));
+    }
+    order.cubatic = (axes.array().pow(4).sum() - 1.8) / 1.2;
+    order.wallDistance = R - rho;
+    a.cubatic += order.cubatic;
+    a.order.push_back(order);
   }
   const double n = static_cast<double>(p.size());
   a.meanDiameter /= n;
@@ -107,6 +114,29 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
     a.p2Wall[static_cast<std::size_t>(k)] /= n;
   }
   a.cubatic /= n;
+  // Order against distance from the wall, by particle centres in the core's height.
+  const double orderBin = o.orderBinWidth * a.meanDiameter;
+  const auto nOrderBins = static_cast<std::size_t>(std::ceil(R / orderBin));
+  a.orderRadial.assign(nOrderBins, OrderBin{});
+  for (std::size_t b = 0; b < nOrderBins; ++b)
+    a.orderRadial[b].x = (static_cast<double>(b) + 0.5) * o.orderBinWidth;
+  const double zLo = o.bottomExclusion * a.meanDiameter, zHi = a.bedTop - o.topExclusion * a.meanDiameter;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.position[i].z() < zLo || p.position[i].z() > zHi) continue;
+    const auto b = std::min(nOrderBins - 1,
+                            static_cast<std::size_t>(std::max(0.0, a.order[i].wallDistance) / orderBin));
+    OrderBin& ob = a.orderRadial[b];
+    for (std::size_t k = 0; k < 3; ++k) {
+      ob.vertical[k] += a.order[i].vertical[k];
+      ob.wall[k] += a.order[i].wall[k];
+    }
+    ++ob.particles;
+  }
+  for (OrderBin& ob : a.orderRadial)
+    for (std::size_t k = 0; k < 3 && ob.particles > 0; ++k) {
+      ob.vertical[k] /= ob.particles;
+      ob.wall[k] /= ob.particles;
+    }
 
   // Solid fractions by sampling, each point tested exactly.
   const double d = a.meanDiameter;
@@ -137,19 +167,20 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
 
   // Coordination, walls apart, and what touches.
   a.coordination = world.coordinationNumbers();
+  a.wallContacts.assign(p.size(), 0);
   int wallContacts = 0;
   for (const ContactRecord& c : world.contacts()) {
     if (isWall(c.b)) {
       ++wallContacts;
+      ++a.wallContacts[static_cast<std::size_t>(c.a)];
       continue;
     }
-    const FeatureKind fa = c.geometry.featureA, fb = c.geometry.featureB;
-    const int faces = (fa == FeatureKind::Face) + (fb == FeatureKind::Face);
-    const int edges = (fa == FeatureKind::Segment) + (fb == FeatureKind::Segment);
-    if (faces == 2) ++a.contactTypes.faceFace;
-    else if (faces == 1 && edges == 1) ++a.contactTypes.edgeFace;
-    else if (edges == 2) ++a.contactTypes.edgeEdge;
-    else ++a.contactTypes.point;
+    switch (contactType(c.geometry)) {
+      case ContactType::FaceFace: ++a.contactTypes.faceFace; break;
+      case ContactType::EdgeFace: ++a.contactTypes.edgeFace; break;
+      case ContactType::EdgeEdge: ++a.contactTypes.edgeEdge; break;
+      case ContactType::Point: ++a.contactTypes.point; break;
+    }
   }
   for (int k : a.coordination) {
     a.meanCoordination += k;

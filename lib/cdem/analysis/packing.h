@@ -16,7 +16,10 @@ struct PackingOptions {
   double bottomExclusion = 2.0;
   double wallExclusion = 2.0;
   double topExclusion = 2.0;
-  double binWidth = 0.1;  ///< of the profiles, in units of d
+  double binWidth = 0.1;  ///< of the solid-fraction profiles, in units of d
+  /// Of the order profiles, in units of d: they average particles (a few hundred per bin
+  /// in a bed of thousands), not sample points, so they need wider bins.
+  double orderBinWidth = 0.25;
   /// Sample points per volume estimate. The solid fraction is the fraction of random points
   /// (seeded, uniform in the region) inside a particle, each tested exactly against the
   /// rounded body: its standard error is sqrt(phi (1 - phi) / N) <= 0.5 / sqrt(N), 0.0016
@@ -34,6 +37,20 @@ struct Profile {
 /// Counts of touching particle-particle contacts by the features that touch.
 struct ContactTypes {
   int faceFace = 0, edgeFace = 0, edgeEdge = 0, point = 0;  ///< point: a vertex or curved surface
+};
+
+/// Orientational order of one particle's principal axes (smallest moment first).
+struct ParticleOrder {
+  std::array<double, 3> vertical{}, wall{};  ///< P2 with the vertical and the wall normal
+  double cubatic = 0;       ///< this particle's term of the cubatic order
+  double wallDistance = 0;  ///< of its centre from the vessel wall (m)
+};
+
+/// Mean P2 of the particles whose centres lie in one bin of distance from the wall.
+struct OrderBin {
+  double x = 0;  ///< bin centre, distance from the wall / d
+  std::array<double, 3> vertical{}, wall{};
+  int particles = 0;
 };
 
 struct PackingAnalysis {
@@ -57,7 +74,11 @@ struct PackingAnalysis {
   double wallContactsPerParticle = 0;
   ContactTypes contactTypes;
   std::vector<int> coordination;     ///< per particle (particle contacts)
-  std::vector<std::array<double, 2>> orderPerParticle;  ///< P2 of the first axis: vertical, wall
+  std::vector<int> wallContacts;     ///< per particle
+  std::vector<ParticleOrder> order;  ///< per particle
+  /// P2 profiles against distance from the wall, over the core's height (bins of
+  /// orderBinWidth); empty bins hold zeros and particles = 0.
+  std::vector<OrderBin> orderRadial;
 };
 
 /// Analyses the world's current state. Throws cdem::Error without a cylindrical vessel.

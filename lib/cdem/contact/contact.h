@@ -58,6 +58,30 @@ struct ContactGeometry {
   double springDepth = -1.0;
 };
 
+/// What touches, by the two support features: face on face, edge on face, edge across
+/// edge, or a point (a vertex, or a curved surface) on anything.
+enum class ContactType : std::uint8_t { FaceFace, EdgeFace, EdgeEdge, Point };
+
+inline ContactType contactType(const ContactGeometry& g) {
+  const int faces = (g.featureA == FeatureKind::Face) + (g.featureB == FeatureKind::Face);
+  const int edges = (g.featureA == FeatureKind::Segment) + (g.featureB == FeatureKind::Segment);
+  if (faces == 2) return ContactType::FaceFace;
+  if (faces == 1 && edges == 1) return ContactType::EdgeFace;
+  if (edges == 2) return ContactType::EdgeEdge;
+  return ContactType::Point;
+}
+
+/// "face_face", "edge_face", "edge_edge", "point": the names in reports and packing files.
+inline const char* contactTypeName(ContactType t) {
+  switch (t) {
+    case ContactType::FaceFace: return "face_face";
+    case ContactType::EdgeFace: return "edge_face";
+    case ContactType::EdgeEdge: return "edge_edge";
+    case ContactType::Point: return "point";
+  }
+  return "point";
+}
+
 /// A pair in the contact store, keyed by (a, b) with a < b. Walls use b = kWallBase + wall.
 /// The store holds touching pairs and pairs within a step's travel of touching.
 struct ContactRecord {

@@ -378,10 +378,13 @@ class TableReader {
 
 const std::vector<std::string> kRootKeys = {"simulation", "contact", "settle",  "output",
                                             "material",   "interaction", "shape", "vessel",
-                                            "plane",      "particle",    "insertion"};
+                                            "plane",      "particle",    "insertion",
+                                            "packing"};
 const std::vector<std::string> kContactPoints = {"face_centroid", "epa", "bullet_manifold"};
 const std::vector<std::string> kCentroidWeights = {"depth", "area"};
 const std::vector<std::string> kContactModels = {"linear", "hertz_mindlin"};
+const std::vector<std::string> kInsertionModes = {"all", "batches", "stream"};
+const std::vector<std::string> kContactTypes = {"face_face", "edge_face", "edge_edge", "point"};
 const std::vector<std::string> kShapeTypes = {"sphere",   "cuboid", "tetrahedron",
                                               "ellipsoid", "cylinder", "polyhedron",
                                               "mesh",     "sand",   "woodchips"};
@@ -428,6 +431,7 @@ class SceneParser {
     for (std::size_t i = 0; i < particles.size(); ++i) readParticle(*particles[i], i);
     const auto insertions = top.tableArray("insertion");
     for (std::size_t i = 0; i < insertions.size(); ++i) readInsertion(*insertions[i], i);
+    if (const auto* t = top.subTable("packing")) readPacking(*t);
     checkInteractionCoverage();
     return scene_;
   }
@@ -928,7 +932,7 @@ class SceneParser {
                          "angular_velocity", "fixed"},
                         "[[particle]]");
     ParticleDef d;
-    d.shape = shapeRef(r.required("shape"), r.path("shape"));
+    d.shape = particleShapeRef(r.required("shape"), r.path("shape"));
     const toml::node& materialNode = r.required("material");
     d.material = materialRef(materialNode, r.path("material"));
     const toml::node& positionNode = r.required("position");
@@ -956,6 +960,86 @@ class SceneParser {
     particleMaterials_.insert(d.material);
     materialUse_.emplace(d.material, MaterialUse{&materialNode, r.path("material")});
     scene_.particles.push_back(d);
+  }
+
+  /// [packing]: what a run wrote at its end, and [[packing.contacts]] between the
+  /// [[particle]] entries, whose springs the next run continues from.
+  void readPacking(const toml::table& t) {
+    const TableReader r(rep_, t, "packing",
+                        {"format", "source", "time", "steps", "status", "contacts"}, "[packing]");
+    PackingDef& p = scene_.packing;
+    p.present = true;
+    const toml::node& formatNode = r.required("format");
+    p.format = static_cast<int>(readInteger(rep_, formatNode, r.path("format"), 1, 1000));
+    if (p.format != kPackingFormat)
+      rep_.fail(formatNode.source(),
+                fmt::format("{}: this cdem reads packing format {}, the file has {}; rerun "
+                            "the scene that made it", r.path("format"), kPackingFormat, p.format));
+    p.source = r.string("source", "");
+    p.time = r.number("time", 0.0, nonNegative());
+    p.steps = r.integer("steps", 0, 0, std::numeric_limits<std::int64_t>::max());
+    p.status = r.string("status", "");
+    const auto contacts = r.tableArray("contacts");
+    const std::size_t walls = (scene_.vessel.present ? 2 : 0) + scene_.planes.size();
+    const auto particles = static_cast<std::int64_t>(scene_.particles.size());
+    for (std::size_t i = 0; i < contacts.size(); ++i) {
+      const TableReader c(rep_, *contacts[i], indexPath(r.path("contacts"), i),
+                          {"particles", "particle", "wall", "type", "normal", "point", "overlap",
+                           "force", "tangential_spring", "rolling_spring"},
+                          "[[packing.contacts]]");
+      SavedContact sc;
+      if (c.has("particles")) {
+        const toml::node& pair = c.required("particles");
+        const auto* a = pair.as_array();
+        if (!a || a->size() != 2)
+          rep_.fail(pair.source(), fmt::format("{}: expected [a, b], two particle indices",
+                                               c.path("particles")));
+        sc.a = static_cast<ParticleId>(
+            readInteger(rep_, (*a)[0], indexPath(c.path("particles"), 0), 0, particles - 1));
+        sc.b = static_cast<std::int32_t>(
+            readInteger(rep_, (*a)[1], indexPath(c.path("particles"), 1), sc.a + 1, particles - 1));
+      } else {
+        sc.a = static_cast<ParticleId>(
+            readInteger(rep_, c.required("particle"), c.path("particle"), 0, particles - 1));
+        sc.b = kWallBase + static_cast<std::int32_t>(readInteger(
+                               rep_, c.required("wall"), c.path("wall"), 0,
+                               static_cast<std::int64_t>(walls) - 1));
+      }
+      if (c.has("type")) choice(c, "type", kContactTypes, 0);
+      const Vec3 n = c.vec3("normal", sc.normal, anyFinite());
+      if (!(n.norm() > 0.0))
+        rep_.fail(c.get("normal")->source(), fmt::format("{}: must not be zero", c.path("normal")));
+      sc.normal = n.normalized();
+      sc.point = c.vec3("point", sc.point, anyFinite());
+      sc.overlap = c.number("overlap", 0.0, anyFinite());
+      sc.force = c.vec3("force", sc.force, anyFinite());
+      sc.tangentialSpring = c.vec3("tangential_spring", sc.tangentialSpring, anyFinite());
+      sc.rollingSpring = c.vec3("rolling_spring", sc.rollingSpring, anyFinite());
+      p.contacts.push_back(sc);
+    }
+  }
+
+  /// A particle's shape: a [[shape]] name, or a member "name#k" of a sand or woodchips
+  /// population (as a saved packing names them).
+  std::string particleShapeRef(const toml::node& node, const std::string& path) const {
+    const std::string name = readString(rep_, node, path);
+    const auto hash = name.rfind('#');
+    if (hash == std::string::npos || shapeNames_.count(name)) return shapeRef(node, path);
+    const auto it = shapeNames_.find(name.substr(0, hash));
+    const std::string digits = name.substr(hash + 1);
+    if (it != shapeNames_.end()) {
+      const ShapeDef& d = scene_.shapes[it->second.index];
+      const bool population = d.type == ShapeType::Sand || d.type == ShapeType::Woodchips;
+      const bool number = !digits.empty() && digits.size() < 10 &&
+                          std::all_of(digits.begin(), digits.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+      if (population && number && std::stoll(digits) < d.population.count) return name;
+      if (population)
+        rep_.fail(node.source(), fmt::format("{}: '{}' is not a member of population '{}', "
+                                             "whose members are {}#0 to {}#{}",
+                                             path, name, d.name, d.name, d.name,
+                                             d.population.count - 1));
+    }
+    return shapeRef(node, path);
   }
 
   /// A unit quaternion [w, x, y, z] (normalised on reading), or { axis, angle_deg }.
@@ -987,7 +1071,8 @@ class SceneParser {
   void readInsertion(const toml::table& t, std::size_t i) {
     const TableReader r(rep_, t, indexPath("insertion", i),
                         {"count", "shapes", "material", "region", "velocity", "seed",
-                         "random_orientation"},
+                         "random_orientation", "mode", "start_time", "batches", "interval",
+                         "rate"},
                         "[[insertion]]");
     InsertionDef d;
     const toml::node& countNode = r.required("count");
@@ -1009,6 +1094,7 @@ class SceneParser {
     const toml::node& zMaxNode = region.required("z_max");
     d.regionZMax = readNumber(rep_, zMaxNode, region.path("z_max"),
                               {d.regionZMin, kInf, false, true});
+    readInsertionTiming(r, d);
     checkRegion(r, region, d);
 
     d.velocity = r.vec3("velocity", d.velocity, anyFinite());
@@ -1022,6 +1108,32 @@ class SceneParser {
       materialUse_.emplace(d.material, MaterialUse{&materialNode, r.path("material")});
     }
     scene_.insertions.push_back(d);
+  }
+
+  /// mode = "all" (default) | "batches" (batches, interval) | "stream" (rate, interval),
+  /// and start_time. Each mode takes only its own keys, so that a forgotten mode is caught.
+  void readInsertionTiming(const TableReader& r, InsertionDef& d) {
+    d.mode = static_cast<InsertionMode>(choice(r, "mode", kInsertionModes, 0));
+    d.startTime = r.number("start_time", d.startTime, nonNegative());
+    const std::vector<std::pair<const char*, InsertionMode>> owners = {
+        {"batches", InsertionMode::Batches}, {"rate", InsertionMode::Stream}};
+    for (const auto& [key, mode] : owners)
+      if (r.has(key) && d.mode != mode)
+        rep_.fail(r.keySource(key),
+                  fmt::format("{}: only mode = \"{}\" uses {}", r.path(key),
+                              kInsertionModes[static_cast<std::size_t>(mode)], key));
+    if (r.has("interval") && d.mode == InsertionMode::All)
+      rep_.fail(r.keySource("interval"),
+                fmt::format("{}: mode = \"all\" places everything at once; interval needs "
+                            "mode = \"batches\" or \"stream\"", r.path("interval")));
+    if (d.mode == InsertionMode::Batches) {
+      d.batches = static_cast<int>(readInteger(rep_, r.required("batches"), r.path("batches"), 1, kMaxCount));
+      d.interval = r.requiredNumber("interval", positive());
+    } else if (d.mode == InsertionMode::Stream) {
+      d.rate = r.requiredNumber("rate", positive());
+      // Groups of rate * interval: small enough to rain in, few enough to place cheaply.
+      d.interval = r.number("interval", 0.01, positive());
+    }
   }
 
   /// `shapes = { ball = 0.5, cube = 0.5 }` (number fractions, normalised), or a single name.
@@ -1111,13 +1223,17 @@ class SceneParser {
           f.fraction * 4.0 / 3.0 * kPi * meanBoundCubed_[shapeNames_.at(f.shape).index];
     const double regionVolume =
         kPi * d.regionRadius * d.regionRadius * (d.regionZMax - d.regionZMin);
-    const double fill = d.count * sphereVolume / regionVolume;
+    const int perPlacement = d.largestPlacement();
+    const double fill = perPlacement * sphereVolume / regionVolume;
     if (fill > 0.4)
       rep_.fail(r.get("count")->source(),
-                fmt::format("{}: {} particles would fill {:.0f} % of the region with their "
+                fmt::format("{}: {} particles{} would fill {:.0f} % of the region with their "
                             "bounding spheres, but random placement without overlaps rarely "
-                            "exceeds 30 %; make the region larger or the count smaller",
-                            r.path("count"), d.count, 100.0 * fill));
+                            "exceeds 30 %; make the region larger or {}",
+                            r.path("count"), perPlacement,
+                            d.mode == InsertionMode::All ? "" : " per placement", 100.0 * fill,
+                            d.mode == InsertionMode::All ? "the count smaller"
+                                                         : "each placement smaller"));
   }
 
   /// Every material pair that can meet needs a contact law: particle-particle among the

@@ -102,8 +102,12 @@ int materialIndex(const SceneDef& scene, const std::string& name) {
 
 void writeParticlesVtp(const std::string& path, const Particles& particles,
                        const std::vector<geometry::Shape>& shapes,
-                       const std::vector<int>& coordination, double time) {
+                       const std::vector<int>& coordination, double time,
+                       const std::vector<ParticleField>& extra) {
   const std::size_t n = particles.size();
+  for (const ParticleField& f : extra)
+    if (f.values.size() != n)
+      throw Error(fmt::format("field '{}' has {} values for {} particles", f.name, f.values.size(), n));
   vtkIdType nPoints = 0, nCells = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const ShapeId s = particles.shape[i];
@@ -122,6 +126,8 @@ void writeParticlesVtp(const std::string& path, const Particles& particles,
   auto velocity = doubleArray("velocity", 3, nCells);
   auto omega = doubleArray("angular_velocity", 3, nCells);
   auto coord = intArray("coordination", nCells);
+  std::vector<vtkSmartPointer<vtkDoubleArray>> extraArrays;
+  for (const ParticleField& f : extra) extraArrays.push_back(doubleArray(f.name.c_str(), 1, nCells));
 
   vtkIdType pointBase = 0, cell = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -143,6 +149,7 @@ void writeParticlesVtp(const std::string& path, const Particles& particles,
       velocity->SetTuple3(cell, v.x(), v.y(), v.z());
       omega->SetTuple3(cell, w.x(), w.y(), w.z());
       coord->SetValue(cell, c);
+      for (std::size_t f = 0; f < extra.size(); ++f) extraArrays[f]->SetValue(cell, extra[f].values[i]);
       ++cell;
     }
     pointBase += static_cast<vtkIdType>(mesh.points.size());
@@ -157,6 +164,7 @@ void writeParticlesVtp(const std::string& path, const Particles& particles,
   cd->AddArray(velocity);
   cd->AddArray(omega);
   cd->AddArray(coord);
+  for (const auto& a : extraArrays) cd->AddArray(a);
   addTime(data, time);
   writePolyDataAtomic(data, path);
 }

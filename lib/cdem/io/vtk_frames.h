@@ -19,9 +19,16 @@ namespace cdem::io {
 /// cell fields id, shape, velocity (m/s), angular_velocity (rad/s, world frame) and
 /// coordination. `coordination` holds one count per particle, or is empty for zeros.
 /// `time` (s) is stored as the field TimeValue. Throws cdem::Error if writing fails.
+/// `extra` adds named per-particle cell fields (one value per particle), such as the
+/// order parameters of a packing's analysis.
+struct ParticleField {
+  std::string name;
+  std::vector<double> values;  ///< one per particle
+};
 void writeParticlesVtp(const std::string& path, const Particles& particles,
                        const std::vector<geometry::Shape>& shapes,
-                       const std::vector<int>& coordination, double time);
+                       const std::vector<int>& coordination, double time,
+                       const std::vector<ParticleField>& extra = {});
 
 /// Touching contacts as line cells: between the two centres, or for a wall (b >= kWallBase)
 /// from the particle centre to the contact point. Cell fields: force (N, on B),

@@ -70,12 +70,8 @@ class SphereGrid {
 
 }  // namespace
 
-std::vector<Placement> placeParticles(const InsertionDef& def,
-                                      const std::vector<std::vector<ShapeId>>& groups,
-                                      const std::vector<double>& radius,
-                                      const std::vector<std::string>& names,
-                                      std::vector<std::pair<Vec3, double>>& existing) {
-  Random rng(def.seed);
+std::vector<ShapeId> insertionOrder(const InsertionDef& def,
+                                    const std::vector<std::vector<ShapeId>>& groups, Random& rng) {
   std::vector<double> fractions;
   for (const ShapeFraction& f : def.shapes) fractions.push_back(f.fraction);
   const std::vector<int> counts = exactCounts(def.count, fractions);
@@ -87,6 +83,13 @@ std::vector<Placement> placeParticles(const InsertionDef& def,
                    groups[k][static_cast<std::size_t>(j)]);
   }
   for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+  return order;
+}
+
+std::vector<Placement> placeBatch(const InsertionDef& def, std::vector<ShapeId>& order,
+                                  const std::vector<double>& radius,
+                                  const std::vector<std::string>& names, Random& rng,
+                                  std::vector<std::pair<Vec3, double>>& existing, bool partial) {
   // Largest first: a large particle finds no room once many small ones are placed (its
   // excluded volume around each grows with the sum of the radii). Positions stay uniform.
   std::stable_sort(order.begin(), order.end(),
@@ -122,9 +125,10 @@ std::vector<Placement> placeParticles(const InsertionDef& def,
       out.push_back(Placement{shape, c, q});
       placed = true;
     }
+    if (!placed && partial) break;
     if (!placed)
       throw Error("insertion: placed only " + std::to_string(out.size()) + " of " +
-                  std::to_string(def.count) + " particles without overlap (the next, '" +
+                  std::to_string(order.size()) + " particles without overlap (the next, '" +
                   names[shape] + "', found no free place in " + std::to_string(kAttempts) +
                   " tries); make the region taller or wider, or the count smaller");
   }

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "cdem/common.h"
+#include "cdem/random.h"
 #include "cdem/world/scene_def.h"
 
 namespace cdem {
@@ -14,17 +15,23 @@ struct Placement {
   Quat orientation;
 };
 
-/// Exact counts per entry of def.shapes from its number fractions (largest remainder);
-/// `groups[k]` lists the shapes of entry k (one shape, or a population's members, which
-/// share the entry's count evenly). Then, largest bounding sphere first (equal sizes in
-/// seeded random order), positions uniform in the cylindrical region, rejecting any whose
-/// bounding sphere meets an earlier one or leaves the region. `radius` and `names` are
-/// indexed by ShapeId. Throws cdem::Error if the region cannot hold them. `existing`
-/// holds bounding spheres (centre, radius) already placed, and receives the new ones.
-std::vector<Placement> placeParticles(const InsertionDef& def,
-                                      const std::vector<std::vector<ShapeId>>& groups,
-                                      const std::vector<double>& radius,
-                                      const std::vector<std::string>& names,
-                                      std::vector<std::pair<Vec3, double>>& existing);
+/// The shapes of an insertion's particles, one per particle, in the seeded random order in
+/// which they are placed: exact counts per entry of def.shapes from its number fractions
+/// (largest remainder); `groups[k]` lists the shapes of entry k (one shape, or a
+/// population's members, which share the entry's count evenly).
+std::vector<ShapeId> insertionOrder(const InsertionDef& def,
+                                    const std::vector<std::vector<ShapeId>>& groups, Random& rng);
+
+/// Places `batch` (reordered largest bounding sphere first, equal sizes keeping their
+/// order) uniformly in def's cylindrical region, rejecting any position whose bounding
+/// sphere meets one in `existing` or leaves the region. `radius` and `names` are indexed by
+/// ShapeId. `existing` holds bounding spheres (centre, radius) and receives the new ones.
+/// When a particle finds no place: with `partial`, the placements so far are returned
+/// (they are the first result.size() of the reordered batch); otherwise
+/// cdem::Error says what to change.
+std::vector<Placement> placeBatch(const InsertionDef& def, std::vector<ShapeId>& batch,
+                                  const std::vector<double>& radius,
+                                  const std::vector<std::string>& names, Random& rng,
+                                  std::vector<std::pair<Vec3, double>>& existing, bool partial);
 
 }  // namespace cdem

@@ -1,6 +1,8 @@
 #pragma once
 // What a scene asks for, as plain data with SI units and defaults. The io layer fills it
 // from a TOML file; tests and benchmarks may fill it directly.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -119,8 +121,44 @@ struct ShapeFraction {
   double fraction = 1.0;
 };
 
+/// When an insertion's particles appear: all at once, in equal batches, or as a stream.
+enum class InsertionMode { All, Batches, Stream };
+
 struct InsertionDef {
   int count = 0;
+  InsertionMode mode = InsertionMode::All;
+  double startTime = 0.0;  ///< s, when the first particles appear
+  int batches = 1;         ///< Batches: number of batches (>= 1)
+  /// Batches and Stream: s between placements. A stream is placed in groups of
+  /// rate * interval, so that the region is not searched every step.
+  double interval = 0.0;
+  double rate = 0.0;  ///< Stream: particles per second (> 0)
+
+  /// How many of the count are due once placement k (0-based) has run.
+  int dueAfter(int k) const {
+    switch (mode) {
+      case InsertionMode::All: return count;
+      case InsertionMode::Batches:
+        return static_cast<int>(
+            std::min<std::int64_t>(count, (static_cast<std::int64_t>(count) * (k + 1)) / batches));
+      case InsertionMode::Stream: {
+        const double due = std::floor(rate * interval * (k + 1) + 1e-9);
+        return due >= count ? count : static_cast<int>(due);
+      }
+    }
+    return count;
+  }
+  /// The most particles one placement asks for.
+  int largestPlacement() const {
+    switch (mode) {
+      case InsertionMode::All: return count;
+      case InsertionMode::Batches: return (count + batches - 1) / batches;
+      case InsertionMode::Stream:
+        return static_cast<int>(std::min<double>(count, std::ceil(rate * interval)));
+    }
+    return count;
+  }
+
   std::vector<ShapeFraction> shapes;
   std::string material;
   /// Cylindrical region: axis z through the origin (m).
@@ -144,6 +182,34 @@ struct ParticleDef {
   bool fixed = false;  ///< held in place: a support or an obstacle of particle shape
 };
 
+/// Version of the packing file ([packing] format): raised when its meaning changes.
+inline constexpr int kPackingFormat = 1;
+
+/// A contact saved with a packing: its history (so that a later run starts with the same
+/// tangential and rolling springs) and, for the record, its force.
+struct SavedContact {
+  ParticleId a = 0;
+  std::int32_t b = 0;  ///< a particle, or kWallBase + wall index
+  Vec3 normal = Vec3::UnitZ();           ///< unit, from a towards b
+  Vec3 point = Vec3::Zero();             ///< m
+  double overlap = 0.0;                  ///< m
+  Vec3 force = Vec3::Zero();             ///< on b (N)
+  Vec3 tangentialSpring = Vec3::Zero();  ///< m
+  Vec3 rollingSpring = Vec3::Zero();     ///< N m
+};
+
+/// A scene written by a run at its end ([packing] in the file): where it came from and
+/// when, and the contacts between its [[particle]] entries.
+struct PackingDef {
+  bool present = false;
+  int format = 1;
+  std::string source;   ///< the scene file the run read
+  double time = 0.0;    ///< s, of the run that wrote it
+  std::int64_t steps = 0;
+  std::string status;   ///< "settled", "end_time", or the reason the run stopped
+  std::vector<SavedContact> contacts;
+};
+
 struct SceneDef {
   std::string sourceFile;  ///< for messages
   std::vector<std::string> warnings;  ///< from reading the scene (e.g. a non-convex mesh)
@@ -156,6 +222,7 @@ struct SceneDef {
   std::vector<PlaneDef> planes;
   std::vector<InsertionDef> insertions;
   std::vector<ParticleDef> particles;  ///< placed before the insertions
+  PackingDef packing;                  ///< when the scene is a saved packing
 
   /// Time step (s); 0 = automatic: timeStepFraction * smallest collision time.
   double timeStep = 0.0;

@@ -95,7 +95,14 @@ class WorldImpl {
   void applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
                 const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB, ContactRecord& c) const;
   void stageKick();
+  void stageInsert();
+  /// Springs of a saved packing's contacts, for the first narrow phase to continue.
+  void restoreContacts();
   void checkState() const;
+  /// Appends a particle of shape s; `placed` is true for one inserted during the run,
+  /// whose leapfrog state then starts from its weight alone (it touches nothing).
+  ParticleId addParticle(ShapeId s, MaterialId m, const Vec3& x, const Quat& q, const Vec3& v,
+                         const Vec3& omega, bool placed);
 
   Pose poseOf(ParticleId i) const {
     return collision::Pose{&shapes[static_cast<std::size_t>(particles.shape[i])],
@@ -122,6 +129,25 @@ class WorldImpl {
   std::vector<bool> lawDefined;
   std::vector<WallInfo> walls;
   Particles particles;
+
+  /// An insertion still placing particles: its shapes in placement order, how many are
+  /// placed, and its own random stream, so that each batch depends only on the scene.
+  struct Feed {
+    InsertionDef def;
+    MaterialId material = 0;
+    std::vector<std::vector<ShapeId>> groups;
+    std::vector<ShapeId> queue;
+    std::size_t placed = 0;
+    int placements = 0;  // placements run so far
+    Random rng{1};
+    double nextTime() const { return def.startTime + placements * def.interval; }
+    bool done() const { return placed == queue.size(); }
+  };
+  std::vector<Feed> feeds;
+  std::vector<double> shapeRadii;
+  std::vector<std::string> shapeNames;
+  /// Runs the placements of every feed that are due at the current time.
+  void insertDue();
 
   double lengthScale = 1.0;  // smallest equivalent diameter (m)
   double skin = 0.0;
@@ -211,46 +237,35 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
   }
 
   // Particles: first those placed by hand, then the random insertions around them.
-  std::vector<std::pair<Vec3, double>> placed;
   for (std::size_t k = 0; k < scene.particles.size(); ++k) {
     const ParticleDef& d = scene.particles[k];
     const std::string where = "particle " + std::to_string(k + 1);
     auto it = shapeIds.find(d.shape);
     if (it == shapeIds.end()) throw InputError(file, 0, 0, where + ": unknown shape '" + d.shape + "'");
-    const MaterialId m = materialId(d.material, where);
-    const geometry::Shape& s = shapes[it->second];
-    const double density = scene.materials[static_cast<std::size_t>(m)].density;
-    const ParticleId id =
-        particles.add(it->second, m, density * s.volume, density * s.principalMoments,
-                      s.boundingRadius, d.position, d.orientation,
-                      d.fixed ? Vec3(Vec3::Zero()) : d.velocity,
-                      d.fixed ? Vec3(Vec3::Zero()) : d.angularVelocity);
+    const ParticleId id = addParticle(it->second, materialId(d.material, where), d.position,
+                                      d.orientation, d.fixed ? Vec3(Vec3::Zero()) : d.velocity,
+                                      d.fixed ? Vec3(Vec3::Zero()) : d.angularVelocity, false);
     particles.fixed[static_cast<std::size_t>(id)] = d.fixed ? 1 : 0;
-    placed.emplace_back(d.position, s.boundingRadius);
   }
-  std::vector<double> radii;
-  std::vector<std::string> names;
   for (const geometry::Shape& s : shapes) {
-    radii.push_back(s.boundingRadius);
-    names.push_back(s.name);
+    shapeRadii.push_back(s.boundingRadius);
+    shapeNames.push_back(s.name);
   }
   for (std::size_t k = 0; k < scene.insertions.size(); ++k) {
-    const InsertionDef& ins = scene.insertions[k];
-    const MaterialId m = materialId(ins.material, "insertion " + std::to_string(k + 1));
-    const double density = scene.materials[static_cast<std::size_t>(m)].density;
-    std::vector<std::vector<ShapeId>> groups;
-    for (const ShapeFraction& f : ins.shapes) {
-      auto it = shapeGroups.find(f.shape);
+    Feed f;
+    f.def = scene.insertions[k];
+    f.material = materialId(f.def.material, "insertion " + std::to_string(k + 1));
+    for (const ShapeFraction& sf : f.def.shapes) {
+      auto it = shapeGroups.find(sf.shape);
       if (it == shapeGroups.end())
-        throw InputError(file, 0, 0, "insertion " + std::to_string(k + 1) + ": unknown shape '" + f.shape + "'");
-      groups.push_back(it->second);
+        throw InputError(file, 0, 0, "insertion " + std::to_string(k + 1) + ": unknown shape '" + sf.shape + "'");
+      f.groups.push_back(it->second);
     }
-    for (const Placement& pl : placeParticles(ins, groups, radii, names, placed)) {
-      const geometry::Shape& s = shapes[pl.shape];
-      particles.add(pl.shape, m, density * s.volume, density * s.principalMoments,
-                    s.boundingRadius, pl.position, pl.orientation, ins.velocity, Vec3::Zero());
-    }
+    f.rng = Random(f.def.seed);
+    f.queue = insertionOrder(f.def, f.groups, f.rng);
+    feeds.push_back(std::move(f));
   }
+  insertDue();
 
   lengthScale = std::numeric_limits<double>::infinity();
   for (const geometry::Shape& s : shapes) lengthScale = std::min(lengthScale, s.equivalentDiameter);
@@ -265,6 +280,15 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
     auto m = static_cast<std::size_t>(particles.material[i]);
     lightest[m] = std::min(lightest[m], particles.mass[i]);
     smallest[m] = std::min(smallest[m], contactRadius(static_cast<ParticleId>(i)));
+  }
+  // Particles still to come set the laws as well: the step must resolve their contacts.
+  for (const Feed& f : feeds) {
+    const auto m = static_cast<std::size_t>(f.material);
+    for (std::size_t k = f.placed; k < f.queue.size(); ++k) {
+      const geometry::Shape& sh = shapes[f.queue[k]];
+      lightest[m] = std::min(lightest[m], scene.materials[m].density * sh.volume);
+      smallest[m] = std::min(smallest[m], 0.5 * sh.equivalentDiameter);
+    }
   }
   laws.assign(materialCount * materialCount, ContactLaw{});
   lawDefined.assign(materialCount * materialCount, false);
@@ -339,8 +363,87 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
   broad = std::make_unique<collision::BroadPhase>(lengthScale);
   narrow = std::make_unique<collision::NarrowPhase>(shapes, lengthScale, scene.contactPoint);
   wallSlots.assign(particles.size() * walls.size(), ContactRecord{});
+  restoreContacts();
   computeForces();
   initialiseHalfStep(particles, dt);
+}
+
+void WorldImpl::restoreContacts() {
+  const std::size_t nw = walls.size();
+  for (const SavedContact& c : scene.packing.contacts) {
+    if (isWall(c.b)) {
+      ContactRecord& slot = wallSlots[static_cast<std::size_t>(c.a) * nw +
+                                      static_cast<std::size_t>(c.b - kWallBase)];
+      slot.tangentialSpring = c.tangentialSpring;
+      slot.rollingSpring = c.rollingSpring;
+      continue;
+    }
+    ContactRecord r;
+    r.key = contactKey(c.a, c.b);
+    r.a = c.a;
+    r.b = c.b;
+    r.tangentialSpring = c.tangentialSpring;
+    r.rollingSpring = c.rollingSpring;
+    r.lastNormal = c.normal;
+    contacts.push_back(r);
+  }
+  std::sort(contacts.begin(), contacts.end(),
+            [](const ContactRecord& x, const ContactRecord& y) { return x.key < y.key; });
+}
+
+ParticleId WorldImpl::addParticle(ShapeId id, MaterialId m, const Vec3& x, const Quat& q,
+                                 const Vec3& v, const Vec3& omega, bool placed) {
+  const geometry::Shape& s = shapes[id];
+  const double density = scene.materials[static_cast<std::size_t>(m)].density;
+  const double mass = density * s.volume;
+  const ParticleId i =
+      particles.add(id, m, mass, density * s.principalMoments, s.boundingRadius, x, q, v, omega);
+  if (placed) {
+    // Free of contacts, it feels its weight only: the half-step state the integrator
+    // would have set up, so that its first step is exact free flight.
+    particles.force[i] = mass * scene.gravity;
+    particles.velocityHalf[i] = v - 0.5 * dt * scene.gravity;
+    wallSlots.resize(particles.size() * walls.size(), ContactRecord{});
+  }
+  return i;
+}
+
+void WorldImpl::insertDue() {
+  for (Feed& f : feeds) {
+    while (!f.done() && time >= f.nextTime() - 0.5 * dt) {
+      const std::size_t due =
+          std::min(f.queue.size(), static_cast<std::size_t>(f.def.dueAfter(f.placements)));
+      ++f.placements;
+      if (due <= f.placed) continue;
+      // Only spheres that reach into the region's slab can meet a new particle.
+      std::vector<std::pair<Vec3, double>> existing;
+      for (std::size_t i = 0; i < particles.size(); ++i) {
+        const double z = particles.position[i].z(), r = particles.boundingRadius[i];
+        if (z + r > f.def.regionZMin && z - r < f.def.regionZMax)
+          existing.emplace_back(particles.position[i], r);
+      }
+      std::vector<ShapeId> batch(f.queue.begin() + static_cast<std::ptrdiff_t>(f.placed),
+                                 f.queue.begin() + static_cast<std::ptrdiff_t>(due));
+      // All at once must fit; a batch or a stream that finds its region still full places
+      // what fits and leaves the rest for the next placement.
+      const bool partial = f.def.mode != InsertionMode::All;
+      const std::vector<Placement> done =
+          placeBatch(f.def, batch, shapeRadii, shapeNames, f.rng, existing, partial);
+      std::copy(batch.begin(), batch.end(), f.queue.begin() + static_cast<std::ptrdiff_t>(f.placed));
+      for (const Placement& pl : done)
+        addParticle(pl.shape, f.material, pl.position, pl.orientation, f.def.velocity,
+                    Vec3::Zero(), steps > 0 || dt > 0);
+      f.placed += done.size();
+      // Nothing more can come for this feed until the next placement time.
+      if (done.size() < batch.size()) break;
+    }
+  }
+}
+
+void WorldImpl::stageInsert() {
+  bool due = false;
+  for (const Feed& f : feeds) due = due || (!f.done() && time >= f.nextTime() - 0.5 * dt);
+  if (due) insertDue();
 }
 
 collision::Aabb WorldImpl::tightBox(ParticleId i) const {
@@ -383,6 +486,7 @@ void WorldImpl::computeForces() {
 
 // One time step: a table of contents. Each stage is timed into `profile`.
 void WorldImpl::step() {
+  stageInsert();
   stageKickDrift();
   computeForces();
   stageKick();
@@ -672,10 +776,19 @@ double World::kineticEnergy() const {
   return e;
 }
 
+std::size_t World::pendingInsertions() const {
+  std::size_t n = 0;
+  for (const WorldImpl::Feed& f : impl_->feeds) n += f.queue.size() - f.placed;
+  return n;
+}
+
 bool World::settled() const {
   const SceneDef& s = impl_->scene;
   if (s.settleEnergyRatio <= 0 && s.settleSpeedRatio <= 0) return false;
   if (impl_->time < s.settleMinTime) return false;
+  // A bed still being filled is not at rest, however still its first particles are.
+  for (const WorldImpl::Feed& f : impl_->feeds)
+    if (!f.done()) return false;
   const Particles& p = impl_->particles;
   // Without gravity, speeds and energies are measured against a unit acceleration.
   const double g = s.gravity.norm() > 0 ? s.gravity.norm() : 1.0;

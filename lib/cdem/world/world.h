@@ -52,6 +52,8 @@ class World {
   /// Number of touching particle-particle contacts per particle.
   std::vector<int> coordinationNumbers() const;
 
+  /// Particles of the insertions that are not yet placed (batches and streams).
+  std::size_t pendingInsertions() const;
   double kineticEnergy() const;  ///< translational + rotational (J)
   /// True when the scene's settling criterion holds now.
   bool settled() const;

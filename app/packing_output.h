@@ -1,0 +1,34 @@
+#pragma once
+// A packing's analysis as files: JSON (the summary in every run report, and in full from
+// `cdem analyze`), CSV profiles, ParaView fields on the particles, and PNG plots.
+#include <string>
+
+#include "cdem/analysis/packing.h"
+
+namespace cdem::app {
+
+/// The scalar measures as a JSON object, indented for nesting at `indent` spaces.
+std::string packingSummaryJson(const World& world, const analysis::PackingAnalysis& a,
+                               const analysis::PackingOptions& o, int indent);
+
+struct AnalyzeOptions {
+  analysis::PackingOptions packing;
+  bool plots = true;  ///< run the matplotlib script on the CSV files
+};
+
+/// `cdem analyze PACKING`: reads the packing (any scene with a vessel; a run's packing.toml
+/// has the settled state), measures it and writes into `outDir`:
+///   analysis.json           everything below, and the packing's origin
+///   radial_fraction.csv     solid fraction against distance from the wall (/ d)
+///   axial_fraction.csv      solid fraction against height (/ d)
+///   radial_order.csv        P2 of each principal axis with the vertical and the wall normal
+///   coordination.csv        particles by number of particle contacts
+///   particles.vtp           particle surfaces with the fields coordination, wall_contacts,
+///                           p2_vertical_1..3, p2_wall_1..3, cubatic
+///   contacts.vtp, walls.vtp for ParaView
+///   profiles.png, order.png, coordination.png (when python3 with matplotlib is present)
+/// Returns the process exit code.
+int analyzeCommand(const std::string& packingPath, const std::string& outDir,
+                   const AnalyzeOptions& options);
+
+}  // namespace cdem::app
