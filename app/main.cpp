@@ -1,8 +1,11 @@
-// cdem: the command-line app. Exit codes: 0 success, 1 usage, 2 bad input, 3 run stopped.
+// cdem: the command-line app. Exit codes: 0 success, 1 usage, 2 bad input, 3 run stopped,
+// 4 interrupted by SIGINT or SIGTERM (the state is saved).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
+#include <csignal>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -13,58 +16,111 @@
 #include "cdem/io/scene_file.h"
 #include "cdem/io/vtk_output.h"
 #include "cdem/world/world.h"
+#include "cdem/io/checkpoint_file.h"
 #include "cdem/io/packing_file.h"
 #include "packing_output.h"
 #include "report.h"
 
 namespace {
 
-// The state at the end of a run, as a scene that `cdem analyze` and later runs read.
-std::string savePacking(const cdem::World& world, const std::string& scenePath,
-                        const cdem::SceneDef& scene, const std::string& status) {
-  const std::string path = (std::filesystem::path(scene.outputDirectory) / "packing.toml").string();
-  cdem::io::writePacking(world, scenePath, path, cdem::io::PackingMeta{status});
-  return path;
-}
+// Set by SIGINT and SIGTERM: the run loop stops after the current step and saves its state.
+volatile std::sig_atomic_t g_stopSignal = 0;
+extern "C" void onStopSignal(int sig) { g_stopSignal = sig; }
 
-int runCommand(const std::string& scenePath, const std::string& outOverride, int threads,
-               bool quiet) {
+struct RunArgs {
+  std::string scenePath;
+  std::string outOverride;
+  int threads = 0;
+  bool quiet = false;
+  std::int64_t checkpointEvery = 0;  // steps; 0: only at the end and when stopped
+  std::string restartPath;
+};
+
+// What a run keeps on disk besides its frames: the packing, the checkpoint, the report.
+struct RunFiles {
+  std::string scenePath, sceneText, directory;
+  std::string packing() const { return (std::filesystem::path(directory) / "packing.toml").string(); }
+  std::string checkpoint() const { return (std::filesystem::path(directory) / "checkpoint.bin").string(); }
+  void save(const cdem::World& world, const std::string& status) const {
+    cdem::io::writeCheckpoint(world, scenePath, sceneText, checkpoint());
+    cdem::io::writePacking(world, scenePath, sceneText, packing(), cdem::io::PackingMeta{status});
+  }
+};
+
+int runCommand(const RunArgs& args) {
   using Clock = std::chrono::steady_clock;
-  cdem::SceneDef scene = cdem::io::loadScene(scenePath);
-  if (!outOverride.empty()) scene.outputDirectory = outOverride;
-  if (threads > 0) scene.threads = threads;
+  RunFiles files;
+  cdem::io::Checkpoint restart;
+  if (!args.restartPath.empty()) {
+    restart = cdem::io::readCheckpoint(args.restartPath);
+    files.scenePath = restart.scenePath;
+    files.sceneText = restart.sceneText;
+  } else {
+    std::error_code ec;
+    if (std::filesystem::is_directory(args.scenePath, ec))
+      throw cdem::InputError(args.scenePath, 0, 0, "is a directory, not a scene file");
+    files.scenePath = args.scenePath;
+    files.sceneText = cdem::io::readTextFile(args.scenePath);
+  }
+  const std::string& scenePath = files.scenePath;
+  cdem::SceneDef scene = cdem::io::parseScene(files.sceneText, scenePath);
+  if (!args.outOverride.empty()) scene.outputDirectory = args.outOverride;
+  if (args.threads > 0) scene.threads = args.threads;
   std::filesystem::create_directories(scene.outputDirectory);
+  files.directory = scene.outputDirectory;
 
   const auto t0 = Clock::now();
   cdem::World world(scene);
   world.setThreads(scene.threads);
+  if (!args.restartPath.empty()) world.restoreState(restart.state);
   for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   for (const std::string& w : world.warnings()) std::cerr << "warning: " << w << "\n";
   const double setupSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
   const std::size_t pending = world.pendingInsertions();
   std::cerr << fmt::format("{}: {} particles{}, {} shapes, dt = {:.3g} s (t_c,min = {:.3g} s), "
-                           "end at {:g} s\n",
+                           "{}end at {:g} s\n",
                            scenePath, world.particles().size(),
                            pending ? fmt::format(" (and {} to insert)", pending) : "",
-                           world.shapes().size(),
-                           world.timeStep(), world.minCollisionTime(), scene.endTime);
+                           world.shapes().size(), world.timeStep(), world.minCollisionTime(),
+                           args.restartPath.empty() ? "" : fmt::format("restarted at t = {:.6g} s (step {}), ", world.time(), world.stepCount()),
+                           scene.endTime);
 
-  cdem::io::VtkSeriesWriter writer(scene.outputDirectory, "series");
+  // A restarted run writes its own series beside the first one's, which stays valid.
+  cdem::io::VtkSeriesWriter writer(scene.outputDirectory,
+                                   args.restartPath.empty() ? "series"
+                                                            : fmt::format("series_from_step_{}", world.stepCount()));
   writer.writeFrame(world);
-  double nextFrame = scene.outputInterval > 0 ? scene.outputInterval : scene.endTime;
+  const double interval = scene.outputInterval > 0 ? scene.outputInterval : scene.endTime;
+  double nextFrame = (std::floor(world.time() / interval + 1e-9) + 1) * interval;
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
+  // The last good state, to save if a step fails: at every checkpoint, else every 1000 steps.
+  const std::int64_t keepEvery = args.checkpointEvery > 0 ? args.checkpointEvery : 1000;
+  std::string lastGood = world.saveState();
   const auto tRun = Clock::now();
   auto tLast = tRun;
-  std::int64_t stepsLast = 0;
+  std::int64_t stepsLast = world.stepCount();
+  const std::int64_t stepsAtStart = world.stepCount();
   double settledAt = -1;
   cdem::app::RunExtremes extremes;
   std::string status = "end_time";
+  auto runSeconds = [&] { return std::chrono::duration<double>(Clock::now() - tRun).count(); };
   try {
     while (world.time() < scene.endTime - 0.5 * world.timeStep()) {
+      if (g_stopSignal) {
+        status = g_stopSignal == SIGINT ? "interrupted (SIGINT)" : "interrupted (SIGTERM)";
+        break;
+      }
       world.step();
       extremes.maxOverlap = std::max(extremes.maxOverlap, world.maxOverlapRatio());
       if (world.time() >= nextFrame - 0.5 * world.timeStep()) {
         writer.writeFrame(world);
-        nextFrame += scene.outputInterval > 0 ? scene.outputInterval : scene.endTime;
+        nextFrame += interval;
+      }
+      if (world.stepCount() % keepEvery == 0) {
+        lastGood = world.saveState();
+        if (args.checkpointEvery > 0)
+          cdem::io::writeCheckpoint(world, scenePath, files.sceneText, files.checkpoint());
       }
       if (world.stepCount() % 50 == 0 && world.settled()) {
         settledAt = world.time();
@@ -72,7 +128,7 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
         break;
       }
       const auto now = Clock::now();
-      if (!quiet && now - tLast > std::chrono::milliseconds(500)) {
+      if (!args.quiet && now - tLast > std::chrono::milliseconds(500)) {
         const double rate = static_cast<double>(world.stepCount() - stepsLast) /
                             std::chrono::duration<double>(now - tLast).count();
         std::cerr << fmt::format("\r  t = {:.4f} s  {:>8.0f} steps/s  E_kin = {:.3e} J  contacts {:>6}   ",
@@ -83,33 +139,38 @@ int runCommand(const std::string& scenePath, const std::string& outOverride, int
       }
     }
   } catch (const cdem::Error& e) {
-    if (!quiet) std::cerr << "\n";
+    if (!args.quiet) std::cerr << "\n";
     std::cerr << "error: " << e.what() << "\n";
-    savePacking(world, scenePath, scene, "stopped: " + std::string(e.what()));
-    cdem::app::writeRunReport(world, scene, scenePath, "stopped: " + std::string(e.what()),
-                              setupSeconds, std::chrono::duration<double>(Clock::now() - tRun).count(),
-                              settledAt, extremes);
+    // Back to the last good state, which is what the frame, checkpoint and packing show.
+    world.restoreState(lastGood);
+    writer.writeFrame(world);
+    const std::string why = "stopped: " + std::string(e.what());
+    files.save(world, why);
+    cdem::app::writeRunReport(world, scene, scenePath, why, setupSeconds, runSeconds(), settledAt, extremes);
+    std::cerr << fmt::format("  the last good state (t = {:.6g} s, step {}) is in {}, {} and {}\n",
+                             world.time(), world.stepCount(), writer.pvdPath(), files.checkpoint(),
+                             files.packing());
     return 3;
   }
-  if (writer.framesWritten() == 0 || world.time() > 0) writer.writeFrame(world);
-  const double runSeconds = std::chrono::duration<double>(Clock::now() - tRun).count();
-  if (!quiet) std::cerr << "\n";
-  const std::string packingPath = savePacking(world, scenePath, scene, status);
+  if (world.stepCount() > stepsAtStart) writer.writeFrame(world);
+  const double wall = runSeconds();
+  if (!args.quiet) std::cerr << "\n";
+  files.save(world, status);
   const std::string reportPath = cdem::app::writeRunReport(world, scene, scenePath, status,
-                                                           setupSeconds, runSeconds, settledAt, extremes);
+                                                           setupSeconds, wall, settledAt, extremes);
   const double particleSteps = static_cast<double>(world.particles().size()) *
-                               static_cast<double>(world.stepCount());
+                               static_cast<double>(world.stepCount() - stepsAtStart);
   const cdem::NarrowPhaseStats& np = world.narrowPhaseStats();
   std::cerr << fmt::format(
       "done: {} ({}), t = {:.4f} s, {} steps in {:.1f} s wall, {:.3g} particle-steps/s\n"
       "  narrow phase: {} GJK calls, {} EPA fallbacks ({} corrected by a separating axis), "
       "{} failures, {} face-centroid fallbacks\n"
-      "  ParaView: {}\n  report:   {}\n  packing:  {} (cdem analyze {})\n",
+      "  ParaView: {}\n  report:   {}\n  packing:  {} (cdem analyze {})\n  checkpoint: {} (cdem run --restart {})\n",
       status, settledAt >= 0 ? fmt::format("settled at {:.3f} s", settledAt) : "not settled",
-      world.time(), world.stepCount(), runSeconds, particleSteps / runSeconds, np.gjkCalls,
+      world.time(), world.stepCount() - stepsAtStart, wall, particleSteps / wall, np.gjkCalls,
       np.epaFallbacks, np.epaCorrected, np.failures, np.centroidFallbacks, writer.pvdPath(),
-      reportPath, packingPath, packingPath);
-  return 0;
+      reportPath, files.packing(), files.packing(), files.checkpoint(), files.checkpoint());
+  return g_stopSignal ? 4 : 0;
 }
 
 int validateCommand(int samples, std::uint64_t seed, const std::string& outDir) {
@@ -192,14 +253,18 @@ int main(int argc, char** argv) {
   CLI::App app{"convex-dem: granular DEM for convex particles"};
   app.require_subcommand(1);
 
-  std::string scenePath, outDir;
-  int threads = 0;
-  bool quiet = false;
-  CLI::App* run = app.add_subcommand("run", "Run a scene; write a ParaView series and a report");
-  run->add_option("scene", scenePath, "Scene file (TOML)")->required();
-  run->add_option("--out", outDir, "Output folder (overrides output.directory)");
-  run->add_option("--threads", threads, "Threads (overrides simulation.threads; 0 = all)");
-  run->add_flag("--quiet", quiet, "No progress line");
+  RunArgs runArgs;
+  CLI::App* run = app.add_subcommand("run", "Run a scene; write a ParaView series, a report, "
+                                            "the final packing and a checkpoint");
+  run->add_option("scene", runArgs.scenePath, "Scene file (TOML)");
+  run->add_option("--out", runArgs.outOverride, "Output folder (overrides output.directory)");
+  run->add_option("--threads", runArgs.threads, "Threads (overrides simulation.threads; 0 = all)");
+  run->add_flag("--quiet", runArgs.quiet, "No progress line");
+  run->add_option("--checkpoint-every", runArgs.checkpointEvery,
+                  "Write checkpoint.bin every N steps (always at the end and when stopped)")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--restart", runArgs.restartPath,
+                  "Continue from a checkpoint (the scene comes from it), bit for bit");
 
   int samples = 500;
   std::uint64_t seed = 1;
@@ -238,7 +303,11 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return runCommand(scenePath, outDir, threads, quiet);
+    if (*run) {
+      if (runArgs.scenePath.empty() == runArgs.restartPath.empty())
+        throw cdem::InputError("cdem run", 0, 0, "give a scene file or --restart CHECKPOINT (one of them)");
+      return runCommand(runArgs);
+    }
     if (*validate) return validateCommand(samples, seed, validateOut);
     if (*stability) return stabilityCommand(stabilityScenes, stabilityOut);
     if (*analyze) {

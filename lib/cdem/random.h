@@ -12,6 +12,8 @@ namespace cdem {
 class Random {
  public:
   explicit Random(std::uint64_t seed) : state_(seed) {}
+  /// The whole state: Random(state()) continues the same sequence (for checkpoints).
+  std::uint64_t state() const { return state_; }
   std::uint64_t next() {
     std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <toml++/toml.h>
 
+#include "cdem/io/checkpoint_file.h"
 #include "cdem/io/vtk_output.h"
 
 namespace cdem::io {
@@ -103,9 +104,14 @@ void emitTable(std::string& out, const toml::table& t, const std::string& path) 
 
 void writePacking(const World& world, const std::string& scenePath, const std::string& path,
                   const PackingMeta& meta) {
+  writePacking(world, scenePath, readTextFile(scenePath), path, meta);
+}
+
+void writePacking(const World& world, const std::string& scenePath, const std::string& sceneText,
+                  const std::string& path, const PackingMeta& meta) {
   toml::table scene;
   try {
-    scene = toml::parse_file(scenePath);
+    scene = toml::parse(sceneText, scenePath);
   } catch (const toml::parse_error& e) {
     throw Error("packing: cannot read the scene " + scenePath + " again: " + std::string(e.description()));
   }

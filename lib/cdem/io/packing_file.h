@@ -22,5 +22,8 @@ struct PackingMeta {
 /// Throws cdem::Error if the scene cannot be read again or the file cannot be written.
 void writePacking(const World& world, const std::string& scenePath, const std::string& path,
                   const PackingMeta& meta);
+/// The same, with the scene's text given (a restarted run has it from its checkpoint).
+void writePacking(const World& world, const std::string& scenePath, const std::string& sceneText,
+                  const std::string& path, const PackingMeta& meta);
 
 }  // namespace cdem::io

@@ -41,8 +41,10 @@ void VtkSeriesWriter::writeFrame(const World& world) {
     return (std::filesystem::path(directory_) / file).string();
   };
   const double t = world.time();
-  const std::string particlesFile = fmt::format("particles_{:06d}.vtp", frame_);
-  const std::string contactsFile = fmt::format("contacts_{:06d}.vtp", frame_);
+  // A second series in the same folder (a restarted run) gets its own frame files.
+  const std::string prefix = name_ == "series" ? "" : name_ + "_";
+  const std::string particlesFile = fmt::format("{}particles_{:06d}.vtp", prefix, frame_);
+  const std::string contactsFile = fmt::format("{}contacts_{:06d}.vtp", prefix, frame_);
   writeParticlesVtp(inDir(particlesFile), world.particles(), world.shapes(),
                     world.coordinationNumbers(), t);
   writeContactsVtp(inDir(contactsFile), world.particles(), world.contacts(), t);

@@ -14,6 +14,7 @@
 #include "cdem/contact/force_law.h"
 #include "cdem/dynamics/integrator.h"
 #include "cdem/geometry/generators.h"
+#include "cdem/world/byte_codec.h"
 #include "cdem/world/insertion.h"
 
 namespace cdem {
@@ -801,6 +802,181 @@ bool World::settled() const {
   const bool energyOk = s.settleEnergyRatio <= 0 || kineticEnergy() < s.settleEnergyRatio * scale;
   const bool speedOk = s.settleSpeedRatio <= 0 || vmax2Ratio < s.settleSpeedRatio * s.settleSpeedRatio;
   return energyOk && speedOk;
+}
+
+// ---------------------------------------------------------------------------------------
+// State for checkpoints. The broad phase is not saved: its pairs are those whose tight boxes
+// overlap, whatever its tree's history, so a fresh one finds the same pairs.
+
+namespace {
+
+void putRecord(ByteWriter& w, const ContactRecord& c) {
+  w.put(c.key);
+  w.put(c.a);
+  w.put(c.b);
+  const ContactGeometry& g = c.geometry;
+  w.put(g.normal);
+  w.put(g.overlap);
+  w.put(g.point);
+  w.put(static_cast<std::uint8_t>(g.featureA));
+  w.put(static_cast<std::uint8_t>(g.featureB));
+  w.put(static_cast<std::uint8_t>(g.centroidFallback));
+  w.put(g.rocking);
+  w.put(g.springDepth);
+  w.put(c.tangentialSpring);
+  w.put(c.rollingSpring);
+  w.put(c.lastNormal);
+  w.put(c.force);
+  w.put(c.torqueA);
+  w.put(c.torqueB);
+  w.put(static_cast<std::uint8_t>(c.active));
+  w.put(static_cast<std::uint8_t>(c.touching));
+}
+
+ContactRecord getRecord(ByteReader& r) {
+  ContactRecord c;
+  c.key = r.get<std::int64_t>();
+  c.a = r.get<ParticleId>();
+  c.b = r.get<std::int32_t>();
+  ContactGeometry& g = c.geometry;
+  g.normal = r.vec3();
+  g.overlap = r.get<double>();
+  g.point = r.vec3();
+  g.featureA = static_cast<FeatureKind>(r.get<std::uint8_t>());
+  g.featureB = static_cast<FeatureKind>(r.get<std::uint8_t>());
+  g.centroidFallback = r.get<std::uint8_t>() != 0;
+  g.rocking = r.mat3();
+  g.springDepth = r.get<double>();
+  c.tangentialSpring = r.vec3();
+  c.rollingSpring = r.vec3();
+  c.lastNormal = r.vec3();
+  c.force = r.vec3();
+  c.torqueA = r.vec3();
+  c.torqueB = r.vec3();
+  c.active = r.get<std::uint8_t>() != 0;
+  c.touching = r.get<std::uint8_t>() != 0;
+  return c;
+}
+
+constexpr std::size_t kRecordBytes = 8 + 4 + 4 + 24 + 8 + 24 + 3 + 72 + 8 + 6 * 24 + 2;
+constexpr std::size_t kParticleBytes = 8 * 24 + 32 + 4 + 4 + 8 + 24 + 8 + 1;
+
+}  // namespace
+
+std::string World::saveState() const {
+  const WorldImpl& m = *impl_;
+  std::string out;
+  ByteWriter w(out);
+  w.put(m.time);
+  w.put(m.steps);
+  w.put(static_cast<std::uint64_t>(m.walls.size()));
+  w.put(static_cast<std::uint64_t>(m.shapes.size()));
+  const Particles& p = m.particles;
+  w.put(static_cast<std::uint64_t>(p.size()));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    w.put(p.position[i]);
+    w.put(p.velocity[i]);
+    w.put(p.velocityHalf[i]);
+    w.put(p.orientation[i]);
+    w.put(p.omegaBody[i]);
+    w.put(p.omegaBodyHalf[i]);
+    w.put(p.force[i]);
+    w.put(p.torque[i]);
+    w.put(p.shape[i]);
+    w.put(p.material[i]);
+    w.put(p.mass[i]);
+    w.put(p.inertiaBody[i]);
+    w.put(p.boundingRadius[i]);
+    w.put(p.fixed[i]);
+  }
+  w.put(static_cast<std::uint64_t>(m.contacts.size()));
+  for (const ContactRecord& c : m.contacts) putRecord(w, c);
+  w.put(static_cast<std::uint64_t>(m.wallSlots.size()));
+  for (const ContactRecord& c : m.wallSlots) putRecord(w, c);
+  w.put(static_cast<std::uint64_t>(m.feeds.size()));
+  for (const WorldImpl::Feed& f : m.feeds) {
+    w.put(static_cast<std::uint64_t>(f.queue.size()));
+    for (ShapeId s : f.queue) w.put(s);
+    w.put(static_cast<std::uint64_t>(f.placed));
+    w.put(f.placements);
+    w.put(f.rng.state());
+  }
+  const NarrowPhaseStats& st = m.stats;
+  for (std::int64_t v : {st.pairsTested, st.axisRejections, st.gjkCalls, st.gjkRejected,
+                         st.epaFallbacks, st.epaCorrected, st.failures, st.centroidFallbacks})
+    w.put(v);
+  return out;
+}
+
+void World::restoreState(const std::string& state) {
+  WorldImpl& m = *impl_;
+  ByteReader r(state, "checkpoint");
+  const auto time = r.get<double>();
+  const auto steps = r.get<std::int64_t>();
+  const auto walls = r.get<std::uint64_t>();
+  const auto shapes = r.get<std::uint64_t>();
+  if (walls != m.walls.size() || shapes != m.shapes.size())
+    throw Error("checkpoint: it was written for a scene with " + std::to_string(walls) +
+                " walls and " + std::to_string(shapes) + " shapes, this one has " +
+                std::to_string(m.walls.size()) + " and " + std::to_string(m.shapes.size()));
+  Particles p;
+  const std::size_t n = r.count(kParticleBytes);
+  for (std::size_t i = 0; i < n; ++i) {
+    p.position.push_back(r.vec3());
+    p.velocity.push_back(r.vec3());
+    p.velocityHalf.push_back(r.vec3());
+    p.orientation.push_back(r.quat());
+    p.omegaBody.push_back(r.vec3());
+    p.omegaBodyHalf.push_back(r.vec3());
+    p.force.push_back(r.vec3());
+    p.torque.push_back(r.vec3());
+    p.shape.push_back(r.get<ShapeId>());
+    p.material.push_back(r.get<MaterialId>());
+    p.mass.push_back(r.get<double>());
+    p.inertiaBody.push_back(r.vec3());
+    p.boundingRadius.push_back(r.get<double>());
+    p.fixed.push_back(r.get<std::uint8_t>());
+    if (p.shape.back() < 0 || static_cast<std::size_t>(p.shape.back()) >= m.shapes.size() ||
+        p.material.back() < 0 || static_cast<std::size_t>(p.material.back()) >= m.materialCount)
+      throw Error("checkpoint: particle " + std::to_string(i) + " has a shape or material this scene lacks");
+  }
+  std::vector<ContactRecord> contacts(r.count(kRecordBytes));
+  for (ContactRecord& c : contacts) c = getRecord(r);
+  std::vector<ContactRecord> wallSlots(r.count(kRecordBytes));
+  for (ContactRecord& c : wallSlots) c = getRecord(r);
+  if (wallSlots.size() != n * m.walls.size()) throw Error("checkpoint: wall contacts do not match the particles");
+  for (const ContactRecord& c : contacts)
+    if (c.a < 0 || static_cast<std::size_t>(c.a) >= n || c.b <= c.a || static_cast<std::size_t>(c.b) >= n)
+      throw Error("checkpoint: a contact names a particle that does not exist");
+  const std::size_t feeds = r.count(8);
+  if (feeds != m.feeds.size())
+    throw Error("checkpoint: it has " + std::to_string(feeds) + " insertions, the scene " +
+                std::to_string(m.feeds.size()));
+  std::vector<WorldImpl::Feed> restored = m.feeds;
+  for (WorldImpl::Feed& f : restored) {
+    f.queue.assign(r.count(4), 0);
+    for (ShapeId& s : f.queue) s = r.get<ShapeId>();
+    f.placed = static_cast<std::size_t>(r.get<std::uint64_t>());
+    f.placements = r.get<int>();
+    f.rng = Random(r.get<std::uint64_t>());
+    if (f.placed > f.queue.size()) throw Error("checkpoint: an insertion placed more than it holds");
+  }
+  NarrowPhaseStats st;
+  for (std::int64_t* v : {&st.pairsTested, &st.axisRejections, &st.gjkCalls, &st.gjkRejected,
+                          &st.epaFallbacks, &st.epaCorrected, &st.failures, &st.centroidFallbacks})
+    *v = r.get<std::int64_t>();
+  if (!r.atEnd()) throw Error("checkpoint: unexpected bytes after the state");
+  // All read and checked: now replace.
+  m.time = time;
+  m.steps = steps;
+  m.particles = std::move(p);
+  m.contacts = std::move(contacts);
+  m.wallSlots = std::move(wallSlots);
+  m.feeds = std::move(restored);
+  m.stats = st;
+  m.allContactsStep = -1;
+  // A fresh broad phase: the old one may hold proxies of particles the state does not have.
+  m.broad = std::make_unique<collision::BroadPhase>(m.lengthScale);
 }
 
 }  // namespace cdem

@@ -70,6 +70,15 @@ class World {
   /// Threads for the parallel stages (results do not depend on it).
   void setThreads(int n);
 
+  /// The full dynamic state (particles with their leapfrog half-steps, forces, the contact
+  /// store with every spring and warm-start normal, wall contacts, insertion progress,
+  /// time, step count, counters) as bytes. A World built from the same scene and given
+  /// these bytes by restoreState continues bit for bit as this one would.
+  std::string saveState() const;
+  /// Throws cdem::Error if `state` does not belong to a world of this scene (counts of
+  /// walls, shapes or insertions differ) or is truncated; the world is then unchanged.
+  void restoreState(const std::string& state);
+
   /// For tests: direct access to the state (e.g. to set up initial conditions).
   Particles& mutableParticles();
   /// Recomputes the initial forces after the state was edited by hand.

@@ -1,0 +1,30 @@
+#pragma once
+// Checkpoints: the full state of a run, to continue it bit for bit (`cdem run --restart`).
+// The file holds a magic word, a format version, the length and FNV-1a checksum of its
+// body, and the body: the scene's path and text (so the checkpoint alone restarts the run)
+// and World::saveState(). A truncated, corrupt or foreign file is refused.
+#include <string>
+
+#include "cdem/world/world.h"
+
+namespace cdem::io {
+
+inline constexpr int kCheckpointFormat = 1;
+
+struct Checkpoint {
+  std::string scenePath;  ///< as the run was given it (mesh paths are relative to it)
+  std::string sceneText;
+  std::string state;      ///< World::saveState()
+};
+
+/// Writes atomically (temporary file, then rename). `sceneText` is the scene file's text.
+void writeCheckpoint(const World& world, const std::string& scenePath,
+                     const std::string& sceneText, const std::string& path);
+
+/// Throws cdem::InputError naming the file and what is wrong with it.
+Checkpoint readCheckpoint(const std::string& path);
+
+/// The text of a file (for the scene a checkpoint carries). Throws cdem::InputError.
+std::string readTextFile(const std::string& path);
+
+}  // namespace cdem::io

@@ -1,0 +1,156 @@
+// Checkpoints: a run continued from one is bit-identical to the uninterrupted run, with
+// batches still to come and on 1 or 2 threads; broken or foreign files are refused.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "cdem/io/checkpoint_file.h"
+#include "cdem/io/scene_file.h"
+#include "cdem/world/world.h"
+
+namespace cdem {
+namespace {
+
+// Spheres and cubes poured in three batches; the checkpoint falls between the second and
+// the third, while particles fly, collide and slide.
+const std::string kScene = R"(
+[simulation]
+time_step_fraction = 0.025
+end_time = 1.0
+[[material]]
+name = "glass"
+density = 2500.0
+[[material]]
+name = "steel"
+density = 7800.0
+[[interaction]]
+materials = ["glass", "glass"]
+collision_time = 1e-4
+restitution = 0.3
+friction = 0.4
+rolling_friction = 0.02
+[[interaction]]
+materials = ["glass", "steel"]
+collision_time = 1e-4
+restitution = 0.3
+friction = 0.4
+[[shape]]
+name = "ball"
+type = "sphere"
+radius = 0.002
+[[shape]]
+name = "cube"
+type = "cuboid"
+edges = [0.003, 0.003, 0.003]
+[vessel]
+radius = 0.012
+height = 0.1
+material = "steel"
+[[insertion]]
+count = 60
+shapes = { ball = 0.5, cube = 0.5 }
+material = "glass"
+region = { radius = 0.011, z_min = 0.003, z_max = 0.03 }
+mode = "batches"
+batches = 3
+interval = 0.05
+seed = 5
+)";
+
+std::uint64_t hashOf(const Particles& p) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const double* d, int n) {
+    const auto* b = reinterpret_cast<const unsigned char*>(d);
+    for (std::size_t k = 0; k < sizeof(double) * static_cast<std::size_t>(n); ++k) h = (h ^ b[k]) * 1099511628211ull;
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    mix(p.position[i].data(), 3);
+    mix(p.velocity[i].data(), 3);
+    mix(p.orientation[i].coeffs().data(), 4);
+    mix(p.omegaBody[i].data(), 3);
+  }
+  return h;
+}
+
+constexpr int kBefore = 36000, kAfter = 20000;  // 0.09 s, then 0.05 s more, at dt = 2.5 us
+
+TEST(Checkpoint, ContinuedRunIsBitIdenticalOnOneAndTwoThreads) {
+  const SceneDef scene = io::parseScene(kScene, "checkpoint.toml");
+  World straight(scene);
+  straight.setThreads(1);
+  for (int k = 0; k < kBefore + kAfter; ++k) straight.step();
+  ASSERT_EQ(straight.particles().size(), 60u);
+  ASSERT_GT(straight.contacts().size(), 20u) << "the test needs contacts with history";
+
+  World first(scene);
+  first.setThreads(1);
+  for (int k = 0; k < kBefore; ++k) first.step();
+  ASSERT_GT(first.pendingInsertions(), 0u) << "the checkpoint should fall before the last batch";
+  const std::string path = ::testing::TempDir() + "/cdem_checkpoint_test.bin";
+  io::writeCheckpoint(first, "checkpoint.toml", kScene, path);
+
+  for (int threads : {1, 2}) {
+    const io::Checkpoint c = io::readCheckpoint(path);
+    EXPECT_EQ(c.sceneText, kScene);
+    World continued(io::parseScene(c.sceneText, c.scenePath));
+    continued.setThreads(threads);
+    continued.restoreState(c.state);
+    EXPECT_EQ(continued.stepCount(), kBefore);
+    for (int k = 0; k < kAfter; ++k) continued.step();
+    EXPECT_EQ(continued.time(), straight.time());
+    ASSERT_EQ(continued.particles().size(), straight.particles().size());
+    EXPECT_EQ(hashOf(continued.particles()), hashOf(straight.particles())) << threads << " threads";
+    EXPECT_EQ(continued.narrowPhaseStats().gjkCalls, straight.narrowPhaseStats().gjkCalls);
+  }
+}
+
+void expectRefused(const std::string& path, const std::string& text) {
+  try {
+    io::readCheckpoint(path);
+    ADD_FAILURE() << "accepted " << path;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+TEST(Checkpoint, CorruptTruncatedForeignAndMismatchedFilesAreRefused) {
+  const SceneDef scene = io::parseScene(kScene, "checkpoint.toml");
+  World w(scene);
+  for (int k = 0; k < 100; ++k) w.step();
+  const std::string dir = ::testing::TempDir();
+  const std::string good = dir + "/cdem_ckpt_good.bin";
+  io::writeCheckpoint(w, "checkpoint.toml", kScene, good);
+  std::string bytes = io::readTextFile(good);
+
+  const std::string flipped = dir + "/cdem_ckpt_flipped.bin";
+  std::string f = bytes;
+  f[f.size() / 2] = static_cast<char>(f[f.size() / 2] ^ 0x10);
+  std::ofstream(flipped, std::ios::binary) << f;
+  expectRefused(flipped, "checksum");
+
+  const std::string cut = dir + "/cdem_ckpt_cut.bin";
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() - 7);
+  expectRefused(cut, "truncated");
+
+  const std::string foreign = dir + "/cdem_ckpt_foreign.bin";
+  std::ofstream(foreign, std::ios::binary) << kScene;
+  expectRefused(foreign, "not a cdem checkpoint");
+
+  const std::string future = dir + "/cdem_ckpt_future.bin";
+  f = bytes;
+  f[8] = 9;  // the format version's low byte
+  std::ofstream(future, std::ios::binary) << f;
+  expectRefused(future, "format 9");
+
+  // A state of this scene into a world of another (one wall more) is refused, unchanged.
+  World other(io::parseScene(kScene + "[[plane]]\nnormal = [1.0, 0.0, 0.0]\npoint = [-0.02, 0.0, 0.0]\nmaterial = \"steel\"\n",
+                             "other.toml"));
+  const std::uint64_t before = hashOf(other.particles());
+  EXPECT_THROW(other.restoreState(io::readCheckpoint(good).state), Error);
+  EXPECT_EQ(hashOf(other.particles()), before);
+}
+
+}  // namespace
+}  // namespace cdem
