@@ -38,11 +38,11 @@ struct RunArgs {
 
 // What a run keeps on disk besides its frames: the packing, the checkpoint, the report.
 struct RunFiles {
-  std::string scenePath, sceneText, directory;
+  std::string scenePath, checkpointScenePath, sceneText, directory;
   std::string packing() const { return (std::filesystem::path(directory) / "packing.toml").string(); }
   std::string checkpoint() const { return (std::filesystem::path(directory) / "checkpoint.bin").string(); }
   void save(const cdem::World& world, const std::string& status) const {
-    cdem::io::writeCheckpoint(world, scenePath, sceneText, checkpoint());
+    cdem::io::writeCheckpoint(world, checkpointScenePath, sceneText, checkpoint());
     cdem::io::writePacking(world, scenePath, sceneText, packing(), cdem::io::PackingMeta{status});
   }
 };
@@ -54,6 +54,7 @@ int runCommand(const RunArgs& args) {
   if (!args.restartPath.empty()) {
     restart = cdem::io::readCheckpoint(args.restartPath);
     files.scenePath = restart.scenePath;
+    files.checkpointScenePath = restart.scenePath;
     files.sceneText = restart.sceneText;
   } else {
     std::error_code ec;
@@ -61,6 +62,9 @@ int runCommand(const RunArgs& args) {
       throw cdem::InputError(args.scenePath, 0, 0, "is a directory, not a scene file");
     files.scenePath = args.scenePath;
     files.sceneText = cdem::io::readTextFile(args.scenePath);
+    // Meshes are found relative to the scene: a checkpoint keeps its absolute path, so that
+    // a restart works from any folder.
+    files.checkpointScenePath = std::filesystem::absolute(args.scenePath).lexically_normal().string();
   }
   const std::string& scenePath = files.scenePath;
   cdem::SceneDef scene = cdem::io::parseScene(files.sceneText, scenePath);
@@ -120,7 +124,7 @@ int runCommand(const RunArgs& args) {
       if (world.stepCount() % keepEvery == 0) {
         lastGood = world.saveState();
         if (args.checkpointEvery > 0)
-          cdem::io::writeCheckpoint(world, scenePath, files.sceneText, files.checkpoint());
+          cdem::io::writeCheckpoint(world, files.checkpointScenePath, files.sceneText, files.checkpoint());
       }
       if (world.stepCount() % 50 == 0 && world.settled()) {
         settledAt = world.time();
@@ -138,24 +142,42 @@ int runCommand(const RunArgs& args) {
         stepsLast = world.stepCount();
       }
     }
-  } catch (const cdem::Error& e) {
+  } catch (const std::exception& e) {
     if (!args.quiet) std::cerr << "\n";
     std::cerr << "error: " << e.what() << "\n";
-    // Back to the last good state, which is what the frame, checkpoint and packing show.
+    // Back to the last good state, which the checkpoint and packing then hold. Every frame
+    // already written came from a step that passed its checks; the rolled-back state gets
+    // a frame only if it is newer than the last one.
+    const double lastFrame = writer.framesWritten() > 0 ? writer.lastFrameTime() : -1.0;
     world.restoreState(lastGood);
-    writer.writeFrame(world);
     const std::string why = "stopped: " + std::string(e.what());
-    files.save(world, why);
-    cdem::app::writeRunReport(world, scene, scenePath, why, setupSeconds, runSeconds(), settledAt, extremes);
-    std::cerr << fmt::format("  the last good state (t = {:.6g} s, step {}) is in {}, {} and {}\n",
-                             world.time(), world.stepCount(), writer.pvdPath(), files.checkpoint(),
-                             files.packing());
+    // Each save on its own: one that fails (a full disk) must not stop the others.
+    auto attempt = [](const char* what, auto&& save) {
+      try {
+        save();
+      } catch (const std::exception& x) {
+        std::cerr << "error: could not write the " << what << ": " << x.what() << "\n";
+      }
+    };
+    if (world.time() > lastFrame) attempt("last frame", [&] { writer.writeFrame(world); });
+    attempt("checkpoint and packing", [&] { files.save(world, why); });
+    attempt("report", [&] {
+      cdem::app::writeRunReport(world, scene, scenePath, why, setupSeconds, runSeconds(), settledAt, extremes);
+    });
+    std::cerr << fmt::format("  the last good state (t = {:.6g} s, step {}) is in {} and {}; "
+                             "the frames up to the stop in {}\n",
+                             world.time(), world.stepCount(), files.checkpoint(), files.packing(),
+                             writer.pvdPath());
     return 3;
   }
   if (world.stepCount() > stepsAtStart) writer.writeFrame(world);
   const double wall = runSeconds();
   if (!args.quiet) std::cerr << "\n";
-  files.save(world, status);
+  try {
+    files.save(world, status);
+  } catch (const std::exception& e) {
+    std::cerr << "error: could not write the checkpoint and packing: " << e.what() << "\n";
+  }
   const std::string reportPath = cdem::app::writeRunReport(world, scene, scenePath, status,
                                                            setupSeconds, wall, settledAt, extremes);
   const double particleSteps = static_cast<double>(world.particles().size()) *

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <filesystem>
 #include <iostream>
 
@@ -12,7 +14,25 @@
 #include "cdem/io/vtk_frames.h"
 #include "cdem/io/vtk_output.h"
 
+extern char** environ;
+
 namespace cdem::app {
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", static_cast<int>(c));
+        else out += c;
+    }
+  }
+  return out + "\"";
+}
 
 namespace {
 
@@ -39,13 +59,17 @@ fs::path executableDir() {
 }
 
 /// Debian's interpreter first: python3-matplotlib installs for it, while a python3 earlier
-/// on PATH (a virtual environment, pyenv) may lack matplotlib.
+/// on PATH (a virtual environment, pyenv) may lack matplotlib. Run without a shell, so
+/// that no path needs quoting.
 int runPlots(const fs::path& script, const fs::path& dir) {
   for (const char* python : {"/usr/bin/python3", "python3"}) {
     if (python[0] == '/' && !fs::exists(python)) continue;
-    const std::string cmd = fmt::format("{} '{}' '{}'", python, script.string(), dir.string());
-    const int rc = std::system(cmd.c_str());
-    if (rc == 0) return 0;
+    std::string a0 = python, a1 = script.string(), a2 = dir.string();
+    char* argv[] = {a0.data(), a1.data(), a2.data(), nullptr};
+    pid_t pid = 0;
+    if (posix_spawnp(&pid, python, nullptr, nullptr, argv, environ) != 0) continue;
+    int status = 0;
+    if (waitpid(pid, &status, 0) == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0) return 0;
   }
   return 1;
 }
@@ -118,8 +142,8 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
       "  \"radial_profile\": {{ \"distance_from_wall_d\": {}, \"solid_fraction\": {} }},\n"
       "  \"axial_profile\": {{ \"height_d\": {}, \"solid_fraction\": {} }},\n"
       "  \"radial_order\": {},\n  \"coordination_histogram\": {}\n}}\n",
-      fmt::format("\"{}\"", packingPath), fmt::format("\"{}\"", scene.packing.source),
-      jsonNumber(scene.packing.time), fmt::format("\"{}\"", scene.packing.status),
+      jsonString(packingPath), jsonString(scene.packing.source), jsonNumber(scene.packing.time),
+      jsonString(scene.packing.status),
       options.packing.samples, packingSummaryJson(world, a, options.packing, 2),
       jsonList(a.radial.x, jsonNumber), jsonList(a.radial.solidFraction, jsonNumber),
       jsonList(a.axial.x, jsonNumber), jsonList(a.axial.solidFraction, jsonNumber),

@@ -26,18 +26,6 @@ std::string packingJson(const World& world, const SceneDef& scene) {
   return packingSummaryJson(world, analysis::analyzePacking(world, options), options, 2);
 }
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
 }  // namespace
 
 std::string writeRunReport(const World& world, const SceneDef& scene, const std::string& scenePath,

@@ -98,6 +98,22 @@ TEST(PackingFile, WritesAndReadsBackPopulationMembersAndTheSceneTables) {
   EXPECT_EQ(w2.particles().mass[1], w.particles().mass[1]);
 }
 
+TEST(PackingFile, RootInlineTablesAndTheOutputFolderAreWrittenSoTheyReadBack) {
+  // `settle = { ... }` at the root, written after a [[shape]] header, would otherwise land
+  // in that shape's table; and the packing's continued run writes beside its folder.
+  const std::string dir = ::testing::TempDir() + "/cdem_packing_inline";
+  std::filesystem::create_directories(dir + "/run");
+  const std::string scenePath = dir + "/scene.toml";
+  std::ofstream(scenePath) << "settle = { energy_ratio = 1e-3, speed_ratio = 0.05 }\n" << kBase;
+  const World w(io::loadScene(scenePath));
+  const std::string path = dir + "/run/packing.toml";
+  io::writePacking(w, scenePath, path, io::PackingMeta{"settled"});
+  const SceneDef again = io::loadScene(path);
+  EXPECT_EQ(again.settleEnergyRatio, 1e-3);
+  EXPECT_EQ(std::filesystem::path(again.outputDirectory).lexically_normal(),
+            std::filesystem::path(dir + "/run-continued").lexically_normal());
+}
+
 void expectRefused(const std::string& text, const std::vector<std::string>& parts) {
   try {
     io::parseScene(text, "bad.toml");

@@ -86,16 +86,16 @@ TEST(VtkSeriesWriter, TwoFramesOfATinyWorld) {
     triangles += static_cast<std::int64_t>(world.shapes()[p.shape[i]].surface.triangles.size());
   ASSERT_GT(triangles, 0);
 
-  const VtpContents last = readVtp((dir / "particles_000001.vtp").string());
+  const VtpContents last = readVtp((dir / "tiny_particles_000001.vtp").string());
   EXPECT_EQ(last.cells, triangles);
   for (const char* name : {"id", "shape", "velocity", "angular_velocity", "coordination"})
     EXPECT_EQ(last.cellData.count(name), 1u) << name;
   EXPECT_EQ(last.cellData.at("velocity").components, 3);
   EXPECT_DOUBLE_EQ(last.fieldData.at("TimeValue").values[0], world.time());
 
-  const VtpContents first = readVtp((dir / "particles_000000.vtp").string());
+  const VtpContents first = readVtp((dir / "tiny_particles_000000.vtp").string());
   EXPECT_EQ(first.cells, triangles);
-  const VtpContents contacts = readVtp((dir / "contacts_000001.vtp").string());
+  const VtpContents contacts = readVtp((dir / "tiny_contacts_000001.vtp").string());
   EXPECT_EQ(contacts.cellData.count("normal_force"), 1u);
   const VtpContents walls = readVtp((dir / "walls.vtp").string());
   EXPECT_GT(walls.cells, 0);
@@ -105,7 +105,7 @@ TEST(VtkSeriesWriter, TwoFramesOfATinyWorld) {
   EXPECT_EQ(countOf(pvd, "part=\"1\""), 2u);
   EXPECT_EQ(countOf(pvd, "file=\"walls.vtp\""), 2u);
   EXPECT_NE(pvd.find("timestep=\"0\""), std::string::npos);
-  EXPECT_NE(pvd.find("particles_000001.vtp"), std::string::npos);
+  EXPECT_NE(pvd.find("tiny_particles_000001.vtp"), std::string::npos);
 
   for (const auto& entry : fs::directory_iterator(dir))
     EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();

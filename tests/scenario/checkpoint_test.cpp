@@ -105,6 +105,39 @@ TEST(Checkpoint, ContinuedRunIsBitIdenticalOnOneAndTwoThreads) {
   }
 }
 
+TEST(Checkpoint, StateOfFreeParticlesWithoutWallsRestores) {
+  // No walls and no contacts: the smallest state per particle, which the reader's size
+  // check must accept.
+  const std::string text = R"(
+[simulation]
+gravity = [0.0, 0.0, 0.0]
+time_step = 1e-5
+[[material]]
+name = "m"
+density = 1000.0
+[[interaction]]
+materials = ["m", "m"]
+stiffness = 1e3
+[[shape]]
+name = "ball"
+type = "sphere"
+radius = 0.001
+)" + [] {
+    std::string p;
+    for (int i = 0; i < 8; ++i)
+      p += "[[particle]]\nshape = \"ball\"\nmaterial = \"m\"\nposition = [" + std::to_string(0.01 * i) +
+           ", 0.0, 0.0]\nvelocity = [0.0, 0.1, 0.0]\n";
+    return p;
+  }();
+  World a(io::parseScene(text, "free.toml"));
+  for (int k = 0; k < 10; ++k) a.step();
+  World b(io::parseScene(text, "free.toml"));
+  b.restoreState(a.saveState());
+  a.step();
+  b.step();
+  EXPECT_EQ(hashOf(a.particles()), hashOf(b.particles()));
+}
+
 void expectRefused(const std::string& path, const std::string& text) {
   try {
     io::readCheckpoint(path);

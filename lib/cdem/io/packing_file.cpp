@@ -82,13 +82,19 @@ std::string inlineValue(const toml::node& n) {
 bool isTableArray(const toml::node& n) { return n.is_array_of_tables() && !n.as_array()->empty(); }
 
 /// Plain keys first, then sub-tables as [path.key], then arrays of tables as [[path.key]].
+/// At the root every table gets a header, inline or not: the file is written table after
+/// table, and a plain key after a header would belong to that header's table.
 void emitTable(std::string& out, const toml::table& t, const std::string& path) {
+  const bool root = path.empty();
+  auto asHeader = [&](const toml::node& v) {
+    return v.is_table() && (root || !v.as_table()->is_inline());
+  };
   for (const auto& [k, v] : t)
-    if (!(v.is_table() && !v.as_table()->is_inline()) && !isTableArray(v))
+    if (!asHeader(v) && !isTableArray(v))
       out += fmt::format("{} = {}\n", key(std::string(k.str())), inlineValue(v));
   for (const auto& [k, v] : t) {
     const std::string sub = (path.empty() ? "" : path + ".") + key(std::string(k.str()));
-    if (v.is_table() && !v.as_table()->is_inline()) {
+    if (asHeader(v)) {
       out += fmt::format("\n[{}]\n", sub);
       emitTable(out, *v.as_table(), sub);
     } else if (isTableArray(v)) {
@@ -129,10 +135,11 @@ void writePacking(const World& world, const std::string& scenePath, const std::s
       }
     }
   }
-  if (auto* output = scene["output"].as_table()) {
-    if (const auto* dir = (*output)["directory"].as_string())
-      output->insert_or_assign("directory", dir->get() + "-continued");
-  }
+  // A run of the packing writes beside this run's folder, not over it.
+  if (!scene["output"].is_table()) scene.insert_or_assign("output", toml::table{});
+  std::string runDir = fs::path(path).parent_path().generic_string();
+  if (runDir.empty()) runDir = ".";
+  scene["output"].as_table()->insert_or_assign("directory", runDir + "-continued");
 
   std::string out = fmt::format(
       "# A packing written by cdem at the end of a run of {}.\n"
@@ -158,6 +165,9 @@ void writePacking(const World& world, const std::string& scenePath, const std::s
   out += fmt::format("\n[packing]\nformat = {}\nsource = {}\ntime = {}\nsteps = {}\nstatus = {}\n",
                      kPackingFormat, quoted(scenePath), number(world.time()), world.stepCount(),
                      quoted(meta.status));
+  // Particles an interrupted run had still to insert are not carried on: say so.
+  if (world.pendingInsertions() > 0)
+    out += fmt::format("pending_insertions = {}\n", world.pendingInsertions());
   for (std::size_t i = 0; i < p.size(); ++i) {
     const auto id = static_cast<ParticleId>(i);
     const Quat& q = p.orientation[i];

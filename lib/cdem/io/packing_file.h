@@ -16,8 +16,9 @@ struct PackingMeta {
 
 /// Writes `world`'s state to `path` (atomically). `scenePath` is the scene file the world
 /// was built from: its tables are copied, mesh paths rewritten relative to `path`'s folder
-/// and output.directory given the suffix "-continued", so that a run of the packing does
-/// not overwrite the frames of the run that made it. Numbers are written in the shortest
+/// and output.directory set to that folder with the suffix "-continued", so that a run of
+/// the packing does not overwrite the run that made it. Particles still to insert are
+/// not carried on; [packing] pending_insertions counts them. Numbers are written in the shortest
 /// form that reads back to the same double, so a packing reloads bit for bit.
 /// Throws cdem::Error if the scene cannot be read again or the file cannot be written.
 void writePacking(const World& world, const std::string& scenePath, const std::string& path,

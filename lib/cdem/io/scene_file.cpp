@@ -393,6 +393,9 @@ constexpr std::int64_t kMaxCount = 10'000'000;
 constexpr std::int64_t kMaxThreads = 4096;
 /// Unique shapes in one sand or woodchips population.
 constexpr std::int64_t kMaxPopulation = 100'000;
+/// Insertion intervals (s): placing more often than every microsecond only searches the
+/// region many times per step.
+const Range kMinInterval{1e-6, kInf, true, true};
 /// Beyond this the apex lies far outside the base and the tetrahedron is a sliver.
 constexpr double kMaxEccentricity = 1.5;
 // Polyhedral versions of curved shapes: facets around the axis (0 keeps the analytic shape;
@@ -944,14 +947,16 @@ class SceneParser {
     d.fixed = r.boolean("fixed", d.fixed);
 
     // Only the centre is checked against the walls: a particle may rest on a wall, and
-    // whether its body touches one depends on its orientation.
-    if (scene_.vessel.present &&
+    // whether its body touches one depends on its orientation. A saved packing is what a
+    // run accepted, which allows centres within its overlap tolerance of a wall.
+    const bool savedPacking = root_.contains("packing");
+    if (!savedPacking && scene_.vessel.present &&
         (std::hypot(d.position.x(), d.position.y()) >= scene_.vessel.radius ||
          d.position.z() <= 0.0))
       rep_.fail(positionNode.source(),
                 fmt::format("{}: the centre lies outside the vessel (radius {} m, bottom at "
                             "z = 0)", r.path("position"), scene_.vessel.radius));
-    for (std::size_t k = 0; k < scene_.planes.size(); ++k) {
+    for (std::size_t k = 0; k < scene_.planes.size() && !savedPacking; ++k) {
       const PlaneDef& p = scene_.planes[k];
       if (p.normal.dot(d.position - p.point) <= 0.0)
         rep_.fail(positionNode.source(),
@@ -966,7 +971,9 @@ class SceneParser {
   /// [[particle]] entries, whose springs the next run continues from.
   void readPacking(const toml::table& t) {
     const TableReader r(rep_, t, "packing",
-                        {"format", "source", "time", "steps", "status", "contacts"}, "[packing]");
+                        {"format", "source", "time", "steps", "status", "pending_insertions",
+                         "contacts"},
+                        "[packing]");
     PackingDef& p = scene_.packing;
     p.present = true;
     const toml::node& formatNode = r.required("format");
@@ -979,6 +986,12 @@ class SceneParser {
     p.time = r.number("time", 0.0, nonNegative());
     p.steps = r.integer("steps", 0, 0, std::numeric_limits<std::int64_t>::max());
     p.status = r.string("status", "");
+    const std::int64_t pending = r.integer("pending_insertions", 0, 0, kMaxCount);
+    if (pending > 0)
+      scene_.warnings.push_back(fmt::format(
+          "{}: the run that wrote this packing stopped with {} particles still to insert; "
+          "they are not part of it, and a run of the packing does not insert them",
+          r.path("pending_insertions"), pending));
     const auto contacts = r.tableArray("contacts");
     const std::size_t walls = (scene_.vessel.present ? 2 : 0) + scene_.planes.size();
     const auto particles = static_cast<std::int64_t>(scene_.particles.size());
@@ -1128,11 +1141,11 @@ class SceneParser {
                             "mode = \"batches\" or \"stream\"", r.path("interval")));
     if (d.mode == InsertionMode::Batches) {
       d.batches = static_cast<int>(readInteger(rep_, r.required("batches"), r.path("batches"), 1, kMaxCount));
-      d.interval = r.requiredNumber("interval", positive());
+      d.interval = r.requiredNumber("interval", kMinInterval);
     } else if (d.mode == InsertionMode::Stream) {
       d.rate = r.requiredNumber("rate", positive());
       // Groups of rate * interval: small enough to rain in, few enough to place cheaply.
-      d.interval = r.number("interval", 0.01, positive());
+      d.interval = r.number("interval", 0.01, kMinInterval);
     }
   }
 

@@ -9,6 +9,8 @@ namespace cdem::io {
 
 /// Writes, in `directory`:
 ///   walls.vtp                 the vessel and plane walls (once)
+/// (frame files carry the series name as a prefix, NAME_particles_NNNNNN.vtp, unless the
+/// name is "series")
 ///   particles_NNNNNN.vtp      particle surfaces in world coordinates, with cell fields
 ///                             id, shape, velocity, angular_velocity, coordination
 ///   contacts_NNNNNN.vtp       touching contacts as lines between the two centres, with
@@ -21,6 +23,8 @@ class VtkSeriesWriter {
   VtkSeriesWriter(const std::string& directory, const std::string& name = "series");
   void writeFrame(const World& world);
   int framesWritten() const { return frame_; }
+  /// Time (s) of the last frame written; -1 before the first.
+  double lastFrameTime() const { return particleFrames_.empty() ? -1.0 : particleFrames_.back().first; }
   const std::string& pvdPath() const { return pvdPath_; }
 
  private:

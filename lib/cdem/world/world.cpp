@@ -858,8 +858,11 @@ ContactRecord getRecord(ByteReader& r) {
   return c;
 }
 
+// Bytes per record as putRecord and saveState write them (the smallest a count may claim).
 constexpr std::size_t kRecordBytes = 8 + 4 + 4 + 24 + 8 + 24 + 3 + 72 + 8 + 6 * 24 + 2;
-constexpr std::size_t kParticleBytes = 8 * 24 + 32 + 4 + 4 + 8 + 24 + 8 + 1;
+// position, velocity, velocityHalf, orientation, omegaBody, omegaBodyHalf, force, torque,
+// shape, material, mass, inertiaBody, boundingRadius, fixed.
+constexpr std::size_t kParticleBytes = 24 * 3 + 32 + 24 * 4 + 4 + 4 + 8 + 24 + 8 + 1;
 
 }  // namespace
 
