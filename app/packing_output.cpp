@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "cdem/io/quoted.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/io/vtk_frames.h"
 #include "cdem/io/vtk_output.h"
@@ -18,21 +19,7 @@ extern char** environ;
 
 namespace cdem::app {
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", static_cast<int>(c));
-        else out += c;
-    }
-  }
-  return out + "\"";
-}
+std::string jsonString(const std::string& s) { return io::quoted(s); }
 
 namespace {
 

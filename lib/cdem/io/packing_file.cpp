@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include "cdem/io/checkpoint_file.h"
+#include "cdem/io/quoted.h"
 #include "cdem/io/vtk_output.h"
 
 namespace cdem::io {
@@ -25,22 +26,6 @@ std::string number(double x) {
   std::string s = fmt::format("{}", x);
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
-}
-
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04X}", static_cast<int>(c));
-        else out += c;
-    }
-  }
-  return out + "\"";
 }
 
 std::string key(const std::string& k) {
