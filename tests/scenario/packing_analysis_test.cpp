@@ -83,6 +83,17 @@ TEST(PackingAnalysis, SimpleCubicLatticeOfCubesIsSolidInItsCore) {
   EXPECT_NEAR(sum, 0.0, 1e-12);  // one axis 1, two -1/2
   EXPECT_NEAR(*std::max_element(a.p2Vertical.begin(), a.p2Vertical.end()), 1.0, 1e-12);
   EXPECT_NEAR(a.cubatic, 1.0, 1e-12);
+  // The same per particle and in every bin of the radial order profile.
+  ASSERT_EQ(a.order.size(), w.particles().size());
+  for (const analysis::ParticleOrder& o : a.order) EXPECT_NEAR(o.cubatic, 1.0, 1e-12);
+  int binsWithParticles = 0;
+  for (const analysis::OrderBin& b : a.orderRadial) {
+    if (b.particles == 0) continue;
+    ++binsWithParticles;
+    EXPECT_NEAR(*std::max_element(b.vertical.begin(), b.vertical.end()), 1.0, 1e-12);
+    EXPECT_NEAR(b.vertical[0] + b.vertical[1] + b.vertical[2], 0.0, 1e-12);
+  }
+  EXPECT_GE(binsWithParticles, 8);  // centres spread over the 6 d from the wall
   // Overall, the lattice's ragged edge and the gap to the wall leave less than 1.
   EXPECT_LT(a.overallSolidFraction, 0.95);
 }
