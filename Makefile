@@ -10,7 +10,10 @@ DEB_PACKAGES := cmake make g++ pkg-config libbullet-dev libeigen3-dev \
   libassimp-dev libvtk9-dev libgtest-dev libbenchmark-dev \
   libtomlplusplus-dev libcli11-dev libfmt-dev python3-matplotlib
 
-.PHONY: deps configure build demo test asan clean
+FUZZ_DIR     ?= build/fuzz
+FUZZ_SECONDS ?= 20
+
+.PHONY: deps configure build demo test asan fuzz clean
 
 # Installs only what dpkg does not report as installed.
 deps:
@@ -34,6 +37,23 @@ demo: build
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+	@$(MAKE) --no-print-directory fuzz
+
+# A bounded fuzz run of the scene parser and the mesh loader (libFuzzer, ASan, UBSan), from
+# the committed corpus in tests/fuzz/corpus; new inputs go to the build folder. Needs clang
+# and libomp-dev (Debian); without them it says so and passes.
+fuzz:
+	@if command -v clang++ >/dev/null 2>&1 && dpkg-query -W -f='$${Status}' libomp-dev 2>/dev/null | grep -q 'install ok installed'; then \
+	  CC=clang CXX=clang++ cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCDEM_WERROR=ON \
+	    -DCDEM_FUZZ=ON -DCDEM_BUILD_TESTS=OFF -DCDEM_BUILD_BENCH=OFF -DCDEM_BUILD_APP=OFF >/dev/null && \
+	  cmake --build $(FUZZ_DIR) -j $(JOBS) --target scene_fuzzer mesh_fuzzer && \
+	  for f in scene mesh; do \
+	    mkdir -p $(FUZZ_DIR)/found/$$f && \
+	    $(FUZZ_DIR)/tests/fuzz/$${f}_fuzzer -max_total_time=$(FUZZ_SECONDS) -timeout=25 -max_len=65536 -print_final_stats=1 \
+	      -artifact_prefix=$(FUZZ_DIR)/ $(FUZZ_DIR)/found/$$f tests/fuzz/corpus/$$f 2>$(FUZZ_DIR)/$$f.log || { tail -40 $(FUZZ_DIR)/$$f.log; exit 1; }; \
+	    echo "fuzz $$f: $$(grep -o 'stat::number_of_executed_units: *[0-9]*' $(FUZZ_DIR)/$$f.log | grep -o '[0-9]*$$') inputs in $(FUZZ_SECONDS) s, no failure"; \
+	  done; \
+	else echo "fuzz: skipped (needs clang++ and libomp-dev)"; fi
 
 # The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer.
 asan: deps

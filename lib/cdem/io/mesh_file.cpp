@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <functional>
 #include <limits>
 #include <queue>
@@ -151,6 +152,53 @@ void refuseHugeBinaryStl(const std::string& path, std::uintmax_t bytes) {
     fail(path, tooManyTriangles(count));
 }
 
+/// PLY and OFF headers declare their element counts, and assimp allocates for them before
+/// reading: a header that promises more elements than the file could hold (a corrupt or
+/// hostile file) would ask for gigabytes. Each vertex takes at least 3 bytes (binary
+/// bytes, or ASCII digits) and each face at least 1; a header that needs more is refused.
+void refuseImplausibleCounts(const std::string& path, const std::string& ext, std::uintmax_t bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(4096, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  std::istringstream lines(head);
+  std::string line;
+  long double vertices = 0, faces = 0;
+  auto number = [](const std::string& word) -> long double {
+    // The leading digits, as a reader that stops at the first non-digit takes them.
+    const std::string digits = word.substr(0, word.find_first_not_of("0123456789"));
+    if (digits.empty()) return 0;
+    return digits.size() > 30 ? 1e30L : std::stold(digits);  // more than any file holds
+  };
+  if (ext == ".ply") {
+    while (std::getline(lines, line) && line.rfind("end_header", 0) != 0) {
+      std::istringstream words(line);
+      std::string element, name, count;
+      words >> element >> name >> count;
+      if (element != "element") continue;
+      if (name == "vertex") vertices += number(count);
+      else if (name == "face") faces += number(count);
+    }
+  } else {  // OFF: "OFF" (possibly with the counts on the same line), comments with '#'
+    std::vector<std::string> words;
+    while (words.size() < 4 && std::getline(lines, line)) {
+      std::istringstream w(line.substr(0, line.find('#')));
+      for (std::string word; w >> word;) words.push_back(word);
+    }
+    if (words.size() >= 3 && words[0].find("OFF") != std::string::npos) {
+      vertices = number(words[1]);
+      faces = number(words[2]);
+    }
+  }
+  const long double needed = 3 * vertices + faces;
+  if (needed > static_cast<long double>(bytes))
+    fail(path, fmt::format("its header declares {:.0f} vertices and {:.0f} faces, more than its "
+                           "{} bytes can hold; the file is corrupt or truncated",
+                           static_cast<double>(vertices), static_cast<double>(faces), bytes));
+  if (faces > static_cast<long double>(kMaxMeshTriangles))
+    fail(path, tooManyTriangles(static_cast<std::size_t>(faces)));
+}
+
 RawMesh readRaw(const std::string& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
@@ -179,6 +227,7 @@ RawMesh readRaw(const std::string& path) {
 
   const std::string format = upper(ext.substr(1));
   if (ext == ".stl") refuseHugeBinaryStl(path, bytes);
+  if (ext == ".ply" || ext == ".off") refuseImplausibleCounts(path, ext, bytes);
 
   // Read without post-processing first, so that a file with millions of triangles is
   // refused before welding and triangulation spend time and memory on it.
@@ -187,6 +236,11 @@ RawMesh readRaw(const std::string& path) {
     fail(path, fmt::format("is not a readable {} file: {}", format, importer.GetErrorString()));
   const std::size_t estimate = triangleEstimate(*scene);
   if (estimate > kMaxMeshTriangles) fail(path, tooManyTriangles(estimate));
+  // Validation first: assimp's other steps assume a consistent scene, and a malformed file
+  // (face indices past the vertex list, say) made them abort the process (found by fuzzing).
+  scene = importer.ApplyPostProcessing(aiProcess_ValidateDataStructure);
+  if (!scene)
+    fail(path, fmt::format("is not a valid {} file: {}", format, importer.GetErrorString()));
   scene = importer.ApplyPostProcessing(aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
   if (!scene)
     fail(path, fmt::format("could not be processed: {}", importer.GetErrorString()));
