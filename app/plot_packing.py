@@ -54,7 +54,9 @@ def main(folder):
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     x = order["distance_from_wall_d"]
     keep = [i for i, n in enumerate(order["particles"]) if n > 0]
-    names = ["axis 1 (smallest moment)", "axis 2", "axis 3 (largest moment)"]
+    # Polyhedra: principal axes by ascending moment; cylinders, ellipsoids: x, y, z (z the
+    # symmetry axis).
+    names = ["axis 1", "axis 2", "axis 3"]
     for k in range(3):
         a.plot([x[i] for i in keep], [order[f"p2_vertical_{k + 1}"][i] for i in keep], "-o", ms=2.5, label=names[k])
         b.plot([x[i] for i in keep], [order[f"p2_wall_{k + 1}"][i] for i in keep], "-o", ms=2.5, label=names[k])

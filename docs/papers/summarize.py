@@ -2,11 +2,12 @@
 """Tables and charts of the paper reproductions, from docs/papers/NAME/analysis.json and
 run_report.json (written by docs/papers/run.sh). Run from the project root:
     /usr/bin/python3 docs/papers/summarize.py
-Writes docs/papers/summary.csv, and friction.png, tetra_shape.png, aspect.png and
+Writes docs/papers/summary.csv, summary.md (the table of docs/papers.md), and friction.png, tetra_shape.png, aspect.png and
 spheres_radial.png in docs/papers/."""
 import csv
 import glob
 import json
+import math
 import os
 import re
 
@@ -41,6 +42,10 @@ def load():
             "wall_s": report.get("run_wall_s"),
             "particle_steps_per_s": report.get("particle_steps_per_s"),
             "largest_overlap": report.get("largest_overlap_fraction"),
+            # Kinetic energy over sum(m g d), the settling criterion's measure (masses from
+            # the grains' density 2500 kg/m^3 and the mean equivalent diameter).
+            "ke_ratio": report.get("kinetic_energy_J", 0.0)
+            / (s["particles"] * 2500 * math.pi / 6 * s["mean_diameter_m"] ** 4 * 9.81),
             "core": s["core_solid_fraction"],
             "core_se": s["core_standard_error"],
             "overall": s["overall_solid_fraction"],
@@ -145,7 +150,7 @@ def main():
     ax.set_title("poured, mu = 0.3: packing density against aspect ratio")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.11, right=0.97, top=0.92, bottom=0.12)
     fig.savefig(os.path.join(HERE, "aspect.png"), dpi=120)
     plt.close(fig)
 
@@ -163,10 +168,34 @@ def main():
         fig.savefig(os.path.join(HERE, "spheres_radial.png"), dpi=120)
         plt.close(fig)
 
+    # The table of docs/papers.md.
+    lines = ["| scene | N | end | wall time | core φ ± SE | overall φ | Z | wall Z | face-face | "
+             "P2 vert. (axis 1 / 3) | cubatic | largest overlap |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows.values():
+        end = f"settled {r['settled_at_s']:.2f} s" if r["settled_at_s"] is not None else f"end, KE {r['ke_ratio']:.1g}"
+        lines.append(f"| {r['name']} | {r['particles']} | {end} | {r['wall_s']:.0f} s | {r['core']:.3f} ± {r['core_se']:.3f} | "
+                     f"{r['overall']:.3f} | {r['z']:.2f} | {r['wall_z']:.2f} | {100 * r['face_face']:.0f} % | "
+                     f"{r['p2_vertical_1']:+.2f} / {r['p2_vertical_3']:+.2f} | {r['cubatic']:.2f} | "
+                     f"{100 * r['largest_overlap']:.1f} % |")
+    table = "\n".join(lines) + "\n"
+    with open(os.path.join(HERE, "summary.md"), "w") as f:
+        f.write(table)
+    # And into docs/papers.md, between its markers.
+    page = os.path.join(os.path.dirname(HERE), "papers.md")
+    begin, end = "<!-- summary table: summarize.py writes it -->\n", "<!-- end of the summary table -->"
+    with open(page) as f:
+        text = f.read()
+    if begin in text and end in text:
+        head, rest = text.split(begin, 1)
+        with open(page, "w") as f:
+            f.write(head + begin + table + end + rest.split(end, 1)[1])
+
     for r in rows.values():
         print(f"{r['name']:<22} N={r['particles']:<5} {r['status']:<9} settled {r['settled_at_s']} s "
               f"wall {r['wall_s']:.0f} s  core {r['core']:.4f}±{r['core_se']:.4f} overall {r['overall']:.4f} "
-              f"Z {r['z']:.2f} wallZ {r['wall_z']:.2f} H {r['bed_height_d']:.1f} d  overlap {r['largest_overlap']}")
+              f"Z {r['z']:.2f} wallZ {r['wall_z']:.2f} H {r['bed_height_d']:.1f} d  overlap {r['largest_overlap']:.4f} "
+              f"KE/mgd {r['ke_ratio']:.2g}")
 
 
 if __name__ == "__main__":

@@ -39,7 +39,7 @@ struct ContactTypes {
   int faceFace = 0, edgeFace = 0, edgeEdge = 0, point = 0;  ///< point: a vertex or curved surface
 };
 
-/// Orientational order of one particle's principal axes (smallest moment first).
+/// Orientational order of one particle's frame axes (as PackingAnalysis::p2Vertical).
 struct ParticleOrder {
   std::array<double, 3> vertical{}, wall{};  ///< P2 with the vertical and the wall normal
   double cubatic = 0;       ///< this particle's term of the cubatic order
@@ -62,7 +62,9 @@ struct PackingAnalysis {
   double coreStandardError = 0;     ///< of the core estimate, sqrt(phi (1 - phi) / N)
   Profile radial;  ///< against distance from the wall (up to the axis), in the height of the core
   Profile axial;   ///< against height, over the whole cross-section
-  /// P2 = <(3 cos^2 - 1) / 2> of each principal axis (smallest moment first) with the
+  /// P2 = <(3 cos^2 - 1) / 2> of each axis of the shape's frame (polyhedra: principal axes,
+  /// smallest moment first; cylinders and ellipsoids: their own x, y, z, z being the
+  /// cylinder's axis or the semi-axis c) with the
   /// vertical and with the wall normal (radial direction at the particle): 1 aligned, -1/2
   /// square to it, 0 random.
   std::array<double, 3> p2Vertical{}, p2Wall{};
