@@ -238,6 +238,11 @@ RawMesh readRaw(const std::string& path) {
   if (estimate > kMaxMeshTriangles) fail(path, tooManyTriangles(estimate));
   // Validation first: assimp's other steps assume a consistent scene, and a malformed file
   // (face indices past the vertex list, say) made them abort the process (found by fuzzing).
+  // A file with no meshes (blank, or comments only) is said so plainly, before validation
+  // would call it invalid.
+  if (scene->mNumMeshes == 0)
+    fail(path, fmt::format("contains no vertices; expected a closed triangle mesh in {} "
+                           "format", format));
   scene = importer.ApplyPostProcessing(aiProcess_ValidateDataStructure);
   if (!scene)
     fail(path, fmt::format("is not a valid {} file: {}", format, importer.GetErrorString()));
