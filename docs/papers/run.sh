@@ -14,7 +14,9 @@ seelen_ellipsoid_1.8 seelen_ellipsoid_0.4 seelen_ellipsoid_3 seelen_sand zhao_te
 zhao_tetra_h0.5 zhao_tetra_e1 seelen_woodchips zhao_tetra_h2"
 for name in ${@:-$ALL}; do
   echo "== $name"
-  $CDEM run "data/scenes/papers/$name.toml" --threads "$THREADS" --quiet
+  # A run that stops (exit 3) still leaves its last good state; analyse it and go on, the
+  # report's status says what happened.
+  $CDEM run "data/scenes/papers/$name.toml" --threads "$THREADS" --quiet || echo "== $name: stopped"
   $CDEM analyze "out/papers/$name/packing.toml" --out "docs/papers/$name"
   cp "out/papers/$name/report.json" "docs/papers/$name/run_report.json"
 done
