@@ -103,6 +103,7 @@ std::vector<Placement> placeBatch(const InsertionDef& def, std::vector<ShapeId>&
 
   std::vector<Placement> out;
   out.reserve(order.size());
+  std::vector<ShapeId> waiting;  // partial: found no place this time
   constexpr int kAttempts = 2000;
   for (ShapeId shape : order) {
     const double r = radius[shape];
@@ -125,12 +126,25 @@ std::vector<Placement> placeBatch(const InsertionDef& def, std::vector<ShapeId>&
       out.push_back(Placement{shape, c, q});
       placed = true;
     }
-    if (!placed && partial) break;
+    // A particle that finds no room waits for the next placement, but the smaller ones
+    // behind it may still fit: stopping at the first would let shapes with large bounding
+    // spheres trickle in.
+    if (!placed && partial) {
+      waiting.push_back(shape);
+      continue;
+    }
     if (!placed)
       throw Error("insertion: placed only " + std::to_string(out.size()) + " of " +
                   std::to_string(order.size()) + " particles without overlap (the next, '" +
                   names[shape] + "', found no free place in " + std::to_string(kAttempts) +
                   " tries); make the region taller or wider, or the count smaller");
+  }
+  // Placed first, in placement order, then the waiting ones: the caller counts the first
+  // out.size() of `order` as placed.
+  if (partial) {
+    order.clear();
+    for (const Placement& p : out) order.push_back(p.shape);
+    order.insert(order.end(), waiting.begin(), waiting.end());
   }
   return out;
 }

@@ -26,9 +26,9 @@ std::vector<ShapeId> insertionOrder(const InsertionDef& def,
 /// order) uniformly in def's cylindrical region, rejecting any position whose bounding
 /// sphere meets one in `existing` or leaves the region. `radius` and `names` are indexed by
 /// ShapeId. `existing` holds bounding spheres (centre, radius) and receives the new ones.
-/// When a particle finds no place: with `partial`, the placements so far are returned
-/// (they are the first result.size() of the reordered batch); otherwise
-/// cdem::Error says what to change.
+/// When a particle finds no place: with `partial`, it waits and the others are still tried;
+/// `batch` is then reordered so that the placed ones come first (result.size() of them),
+/// the waiting ones after. Without `partial`, cdem::Error says what to change.
 std::vector<Placement> placeBatch(const InsertionDef& def, std::vector<ShapeId>& batch,
                                   const std::vector<double>& radius,
                                   const std::vector<std::string>& names, Random& rng,
