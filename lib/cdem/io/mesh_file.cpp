@@ -171,10 +171,21 @@ void refuseImplausibleCounts(const std::string& path, const std::string& ext, st
     return digits.size() > 30 ? 1e30L : std::stold(digits);  // more than any file holds
   };
   if (ext == ".ply") {
+    // A header line that is none of PLY's keywords sent assimp's reader into a loop of
+    // minutes (found by fuzzing): refuse it here, naming the line.
+    int lineNumber = 0;
     while (std::getline(lines, line) && line.rfind("end_header", 0) != 0) {
+      ++lineNumber;
       std::istringstream words(line);
       std::string element, name, count;
       words >> element >> name >> count;
+      static const char* kKeywords[] = {"ply", "format", "element", "property", "comment", "obj_info"};
+      const bool known = std::any_of(std::begin(kKeywords), std::end(kKeywords),
+                                     [&](const char* k) { return element == k; });
+      if (!known && !(element.empty() && lines.eof()))
+        fail(path, fmt::format("line {} of the PLY header is not a header line (format, "
+                               "element, property, comment or obj_info): the file is corrupt",
+                               lineNumber));
       if (element != "element") continue;
       if (name == "vertex") vertices += number(count);
       else if (name == "face") faces += number(count);
