@@ -19,8 +19,6 @@ extern char** environ;
 
 namespace cdem::app {
 
-std::string jsonString(const std::string& s) { return io::quoted(s); }
-
 namespace {
 
 namespace fs = std::filesystem;
@@ -129,8 +127,8 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
       "  \"radial_profile\": {{ \"distance_from_wall_d\": {}, \"solid_fraction\": {} }},\n"
       "  \"axial_profile\": {{ \"height_d\": {}, \"solid_fraction\": {} }},\n"
       "  \"radial_order\": {},\n  \"coordination_histogram\": {}\n}}\n",
-      jsonString(packingPath), jsonString(scene.packing.source), jsonNumber(scene.packing.time),
-      jsonString(scene.packing.status),
+      io::quoted(packingPath), io::quoted(scene.packing.source), jsonNumber(scene.packing.time),
+      io::quoted(scene.packing.status),
       options.packing.samples, packingSummaryJson(world, a, options.packing, 2),
       jsonList(a.radial.x, jsonNumber), jsonList(a.radial.solidFraction, jsonNumber),
       jsonList(a.axial.x, jsonNumber), jsonList(a.axial.solidFraction, jsonNumber),

@@ -7,9 +7,6 @@
 
 namespace cdem::app {
 
-/// `s` as a JSON string literal, quoted and escaped.
-std::string jsonString(const std::string& s);
-
 /// The scalar measures as a JSON object, indented for nesting at `indent` spaces.
 std::string packingSummaryJson(const World& world, const analysis::PackingAnalysis& a,
                                const analysis::PackingOptions& o, int indent);

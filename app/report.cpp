@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "cdem/analysis/packing.h"
+#include "cdem/io/quoted.h"
 #include "cdem/io/vtk_output.h"
 #include "packing_output.h"
 
@@ -53,7 +54,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       "    \"epa_fallbacks\": {},\n    \"epa_corrected\": {},\n    \"failures\": {},\n"
       "    \"centroid_fallbacks\": {}\n  }},\n"
       "  \"stage_seconds\": {{\n{}\n  }}\n}}\n",
-      jsonString(scenePath), jsonString(status), n, world.time(), world.stepCount(),
+      io::quoted(scenePath), io::quoted(status), n, world.time(), world.stepCount(),
       world.timeStep(), settledAt >= 0 ? fmt::format("{:.6g}", settledAt) : "null",
       world.kineticEnergy(), setupSeconds, runSeconds,
       runSeconds > 0 ? particleSteps / runSeconds : 0.0, extremes.maxOverlap, packing,

@@ -96,7 +96,6 @@ class WorldImpl {
   void applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
                 const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB, ContactRecord& c) const;
   void stageKick();
-  void stageInsert();
   /// Springs of a saved packing's contacts, for the first narrow phase to continue.
   void restoreContacts();
   void checkState() const;
@@ -441,12 +440,6 @@ void WorldImpl::insertDue() {
   }
 }
 
-void WorldImpl::stageInsert() {
-  bool due = false;
-  for (const Feed& f : feeds) due = due || (!f.done() && time >= f.nextTime() - 0.5 * dt);
-  if (due) insertDue();
-}
-
 collision::Aabb WorldImpl::tightBox(ParticleId i) const {
   const geometry::Shape& s = shapes[particles.shape[i]];
   const Vec3& x = particles.position[i];
@@ -487,7 +480,7 @@ void WorldImpl::computeForces() {
 
 // One time step: a table of contents. Each stage is timed into `profile`.
 void WorldImpl::step() {
-  stageInsert();
+  insertDue();
   stageKickDrift();
   computeForces();
   stageKick();
