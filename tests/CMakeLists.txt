@@ -17,7 +17,12 @@ function(cdem_test_suite name dir)
   else()
     set(timeout 600)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${timeout})
+  # ctest runs as many tests at once as there are cores, so each test gets one OpenMP thread
+  # unless it asks for more (the determinism tests do). Two tests of two spinning threads
+  # each on two cores made a 22 s pour take over 600 s. Waiting threads sleep for the same
+  # reason.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${timeout}
+    ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 cdem_test_suite(geometry_tests geometry cdem_geometry)
