@@ -18,8 +18,10 @@
 #include "cdem/world/world.h"
 #include "cdem/io/checkpoint_file.h"
 #include "cdem/io/packing_file.h"
+#include "bench_command.h"
 #include "packing_output.h"
 #include "report.h"
+#include "run_log.h"
 
 namespace {
 
@@ -33,6 +35,7 @@ struct RunArgs {
   int threads = 0;
   bool quiet = false;
   std::int64_t checkpointEvery = 0;  // steps; 0: only at the end and when stopped
+  std::int64_t logEvery = 0;         // steps between rows of log.csv; 0: no log
   std::string restartPath;
 };
 
@@ -109,6 +112,12 @@ int runCommand(const RunArgs& args) {
   cdem::app::RunExtremes extremes;
   std::string status = "end_time";
   auto runSeconds = [&] { return std::chrono::duration<double>(Clock::now() - tRun).count(); };
+  cdem::app::RunLog log((std::filesystem::path(scene.outputDirectory) /
+                         (args.restartPath.empty() ? std::string("log.csv")
+                                                   : fmt::format("log_from_step_{}.csv", world.stepCount())))
+                            .string(),
+                        args.logEvery);
+  log.write(world, 0.0);
   try {
     while (world.time() < scene.endTime - 0.5 * world.timeStep()) {
       if (g_stopSignal) {
@@ -117,6 +126,7 @@ int runCommand(const RunArgs& args) {
       }
       world.step();
       extremes.maxOverlap = std::max(extremes.maxOverlap, world.maxOverlapRatio());
+      log.maybeWrite(world, runSeconds());
       if (world.time() >= nextFrame - 0.5 * world.timeStep()) {
         writer.writeFrame(world);
         nextFrame += interval;
@@ -172,6 +182,7 @@ int runCommand(const RunArgs& args) {
   }
   if (world.stepCount() > stepsAtStart) writer.writeFrame(world);
   const double wall = runSeconds();
+  log.write(world, wall);
   if (!args.quiet) std::cerr << "\n";
   try {
     files.save(world, status);
@@ -192,6 +203,7 @@ int runCommand(const RunArgs& args) {
       world.time(), world.stepCount() - stepsAtStart, wall, particleSteps / wall, np.gjkCalls,
       np.epaFallbacks, np.epaCorrected, np.failures, np.centroidFallbacks, writer.pvdPath(),
       reportPath, files.packing(), files.packing(), files.checkpoint(), files.checkpoint());
+  if (log.enabled()) std::cerr << "  log:      " << log.path() << "\n";
   return g_stopSignal ? 4 : 0;
 }
 
@@ -282,6 +294,9 @@ int main(int argc, char** argv) {
   run->add_option("--out", runArgs.outOverride, "Output folder (overrides output.directory)");
   run->add_option("--threads", runArgs.threads, "Threads (overrides simulation.threads; 0 = all)");
   run->add_flag("--quiet", runArgs.quiet, "No progress line");
+  run->add_option("--log-every", runArgs.logEvery,
+                  "Steps between rows of log.csv (memory, contact store, energy); 0: no log")
+      ->check(CLI::NonNegativeNumber);
   run->add_option("--checkpoint-every", runArgs.checkpointEvery,
                   "Write checkpoint.bin every N steps (always at the end and when stopped)")
       ->check(CLI::NonNegativeNumber);
@@ -323,6 +338,20 @@ int main(int argc, char** argv) {
   analyze->add_option("--seed", analyzeOptions.packing.seed, "Seed of the sample points");
   analyze->add_flag("--no-plots", noPlots, "CSV, JSON and ParaView files only");
 
+  cdem::app::BenchOptions benchOptions;
+  CLI::App* bench = app.add_subcommand(
+      "bench", "Time whole scenes (data/scenes/bench by default) from start to a settled "
+               "packing on 1 and 2 threads; results as JSON in bench/results");
+  bench->add_option("scenes", benchOptions.scenes, "Scene files (default: data/scenes/bench/*.toml)");
+  bench->add_option("--threads", benchOptions.threads, "Thread counts to run each scene on")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 1024));
+  bench->add_option("--steps", benchOptions.maxSteps,
+                    "Stop each run after this many steps (0: until settled or end_time)")
+      ->check(CLI::NonNegativeNumber);
+  bench->add_option("--out", benchOptions.outDir, "Folder for the results file");
+  bench->add_flag("--quiet", benchOptions.quiet, "No progress line");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) {
@@ -332,6 +361,7 @@ int main(int argc, char** argv) {
     }
     if (*validate) return validateCommand(samples, seed, validateOut);
     if (*stability) return stabilityCommand(stabilityScenes, stabilityOut);
+    if (*bench) return cdem::app::benchCommand(benchOptions);
     if (*analyze) {
       analyzeOptions.plots = !noPlots;
       if (analyzeOut.empty())

@@ -29,17 +29,21 @@ std::string packingJson(const World& world, const SceneDef& scene) {
 
 }  // namespace
 
+std::string stageSecondsJson(const StepProfile& profile, const std::string& indent) {
+  std::string out;
+  for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
+    out += fmt::format("{}{}\"{}\": {:.6g}", s ? ",\n" : "", indent, stageName(static_cast<Stage>(s)),
+                       profile.seconds[static_cast<std::size_t>(s)]);
+  return out;
+}
+
 std::string writeRunReport(const World& world, const SceneDef& scene, const std::string& scenePath,
                            const std::string& status, double setupSeconds, double runSeconds,
                            double settledAt, const RunExtremes& extremes) {
   const Particles& p = world.particles();
   const auto n = p.size();
   const std::string packing = packingJson(world, scene);
-  const StepProfile& prof = world.profile();
-  std::string stages;
-  for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
-    stages += fmt::format("{}    \"{}\": {:.6g}", s ? ",\n" : "", stageName(static_cast<Stage>(s)),
-                          prof.seconds[static_cast<std::size_t>(s)]);
+  const std::string stages = stageSecondsJson(world.profile(), "    ");
   const NarrowPhaseStats& np = world.narrowPhaseStats();
   const double particleSteps = static_cast<double>(n) * static_cast<double>(world.stepCount());
 

@@ -11,6 +11,10 @@ struct RunExtremes {
   double maxOverlap = 0.0;  ///< largest overlap / particle size seen in any step
 };
 
+/// The wall seconds of each step stage as JSON members ("kick_drift": 1.2, ...), one per
+/// line, each line starting with `indent`.
+std::string stageSecondsJson(const StepProfile& profile, const std::string& indent);
+
 /// Writes report.json in the scene's output folder; returns its path.
 std::string writeRunReport(const World& world, const SceneDef& scene, const std::string& scenePath,
                            const std::string& status, double setupSeconds, double runSeconds,

@@ -25,3 +25,14 @@ target_link_libraries(cdem_io PUBLIC cdem
 file(GLOB CDEM_ANALYSIS_SOURCES CONFIGURE_DEPENDS cdem/analysis/*.cpp)
 add_library(cdem_analysis STATIC ${CDEM_ANALYSIS_SOURCES})
 target_link_libraries(cdem_analysis PUBLIC cdem cdem_io PRIVATE fmt::fmt cdem_warnings)
+
+# build_info.h: the commit and build type, regenerated at every build (build_info.cmake).
+set(CDEM_BUILD_INFO_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_target(cdem_build_info_header
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CDEM_BUILD_INFO_DIR}/build_info.h
+          -DBUILD_TYPE=${CMAKE_BUILD_TYPE} -P ${CMAKE_CURRENT_SOURCE_DIR}/build_info.cmake
+  BYPRODUCTS ${CDEM_BUILD_INFO_DIR}/build_info.h
+  VERBATIM)
+add_library(cdem_build_info INTERFACE)
+target_include_directories(cdem_build_info INTERFACE ${CDEM_BUILD_INFO_DIR})
+add_dependencies(cdem_build_info cdem_build_info_header)

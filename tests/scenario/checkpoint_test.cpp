@@ -58,21 +58,6 @@ interval = 0.05
 seed = 5
 )";
 
-std::uint64_t hashOf(const Particles& p) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&](const double* d, int n) {
-    const auto* b = reinterpret_cast<const unsigned char*>(d);
-    for (std::size_t k = 0; k < sizeof(double) * static_cast<std::size_t>(n); ++k) h = (h ^ b[k]) * 1099511628211ull;
-  };
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    mix(p.position[i].data(), 3);
-    mix(p.velocity[i].data(), 3);
-    mix(p.orientation[i].coeffs().data(), 4);
-    mix(p.omegaBody[i].data(), 3);
-  }
-  return h;
-}
-
 constexpr int kBefore = 36000, kAfter = 20000;  // 0.09 s, then 0.05 s more, at dt = 2.5 us
 
 TEST(Checkpoint, ContinuedRunIsBitIdenticalOnOneAndTwoThreads) {
@@ -100,7 +85,7 @@ TEST(Checkpoint, ContinuedRunIsBitIdenticalOnOneAndTwoThreads) {
     for (int k = 0; k < kAfter; ++k) continued.step();
     EXPECT_EQ(continued.time(), straight.time());
     ASSERT_EQ(continued.particles().size(), straight.particles().size());
-    EXPECT_EQ(hashOf(continued.particles()), hashOf(straight.particles())) << threads << " threads";
+    EXPECT_EQ(continued.particles().stateHash(), straight.particles().stateHash()) << threads << " threads";
     EXPECT_EQ(continued.narrowPhaseStats().gjkCalls, straight.narrowPhaseStats().gjkCalls);
   }
 }
@@ -135,7 +120,7 @@ radius = 0.001
   b.restoreState(a.saveState());
   a.step();
   b.step();
-  EXPECT_EQ(hashOf(a.particles()), hashOf(b.particles()));
+  EXPECT_EQ(a.particles().stateHash(), b.particles().stateHash());
 }
 
 void expectRefused(const std::string& path, const std::string& text) {
@@ -180,9 +165,9 @@ TEST(Checkpoint, CorruptTruncatedForeignAndMismatchedFilesAreRefused) {
   // A state of this scene into a world of another (one wall more) is refused, unchanged.
   World other(io::parseScene(kScene + "[[plane]]\nnormal = [1.0, 0.0, 0.0]\npoint = [-0.02, 0.0, 0.0]\nmaterial = \"steel\"\n",
                              "other.toml"));
-  const std::uint64_t before = hashOf(other.particles());
+  const std::uint64_t before = other.particles().stateHash();
   EXPECT_THROW(other.restoreState(io::readCheckpoint(good).state), Error);
-  EXPECT_EQ(hashOf(other.particles()), before);
+  EXPECT_EQ(other.particles().stateHash(), before);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "cdem/dynamics/particles.h"
 
+#include "cdem/hash.h"
+
 namespace cdem {
 
 ParticleId Particles::add(ShapeId s, MaterialId m, double massKg, const Vec3& moments,
@@ -22,6 +24,17 @@ ParticleId Particles::add(ShapeId s, MaterialId m, double massKg, const Vec3& mo
   boundingRadius.push_back(rBound);
   fixed.push_back(0);
   return id;
+}
+
+std::uint64_t Particles::stateHash() const {
+  Fnv1a h;
+  for (std::size_t i = 0; i < size(); ++i) {
+    h.add(position[i].data(), sizeof(double) * 3);
+    h.add(velocity[i].data(), sizeof(double) * 3);
+    h.add(orientation[i].coeffs().data(), sizeof(double) * 4);
+    h.add(omegaBody[i].data(), sizeof(double) * 3);
+  }
+  return h.value();
 }
 
 }  // namespace cdem

@@ -38,6 +38,10 @@ struct Particles {
   /// Angular velocity in the world frame at the full step (rad/s).
   Vec3 omegaWorld(ParticleId i) const { return orientation[i] * omegaBody[i]; }
 
+  /// FNV-1a of the bits of every position, velocity, orientation and angular velocity:
+  /// equal for two runs exactly when their trajectories agree to the last bit (in practice).
+  std::uint64_t stateHash() const;
+
   /// Appends a particle at rest-free state; returns its id.
   ParticleId add(ShapeId s, MaterialId m, double massKg, const Vec3& moments, double rBound,
                  const Vec3& x, const Quat& q, const Vec3& v, const Vec3& omegaWorldInit);

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cdem/hash.h"
 #include "cdem/io/vtk_output.h"
 #include "cdem/world/byte_codec.h"
 
@@ -13,9 +14,9 @@ namespace {
 constexpr char kMagic[8] = {'C', 'D', 'E', 'M', 'C', 'K', 'P', 'T'};
 
 std::uint64_t fnv1a(const std::string& bytes) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
-  return h;
+  Fnv1a h;
+  h.add(bytes.data(), bytes.size());
+  return h.value();
 }
 
 void putString(ByteWriter& w, const std::string& s) {

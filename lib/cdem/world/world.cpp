@@ -770,6 +770,16 @@ double World::kineticEnergy() const {
   return e;
 }
 
+double World::potentialEnergy() const {
+  const Particles& p = impl_->particles;
+  double e = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) e -= p.mass[i] * impl_->scene.gravity.dot(p.position[i]);
+  return e;
+}
+
+std::size_t World::storedPairs() const { return impl_->contacts.size(); }
+std::size_t World::broadPhasePairs() const { return impl_->broad->cachedPairs(); }
+
 std::size_t World::pendingInsertions() const {
   std::size_t n = 0;
   for (const WorldImpl::Feed& f : impl_->feeds) n += f.queue.size() - f.placed;

@@ -55,6 +55,14 @@ class World {
   /// Particles of the insertions that are not yet placed (batches and streams).
   std::size_t pendingInsertions() const;
   double kineticEnergy() const;  ///< translational + rotational (J)
+  /// Gravitational potential energy -sum m g . x (J), zero at the origin.
+  double potentialEnergy() const;
+  /// The contact store's size: every candidate pair of the last step, touching or not (each
+  /// keeps its warm-start normal). Bounded by the particles' neighbourhoods; growth in a bed
+  /// at rest would be a leak.
+  std::size_t storedPairs() const;
+  /// Pairs in the broad phase's cache (overlapping fat boxes); bounded the same way.
+  std::size_t broadPhasePairs() const;
   /// True when the scene's settling criterion holds now.
   bool settled() const;
   /// Largest overlap of the last step relative to the smaller equivalent diameter.

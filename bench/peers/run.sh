@@ -1,0 +1,192 @@
+#!/usr/bin/env bash
+# Runs the peer-code versions of cdem's benchmark scenes (Debian's LIGGGHTS 3.8 for
+# spheres_10k, Debian's YADE 2023.02a Polyhedra for cubes_2k and tetra_2k) and writes
+# one JSON file per run, peers-<code>-<scene>-<threads>t.json, with the particle-steps
+# per second to set beside cdem's own run reports. See README.md in this folder.
+#
+#   bench/peers/run.sh            bounded runs (the default step counts below)
+#   bench/peers/run.sh full       the scenes' whole simulated time
+#
+# Settings (environment variables; all optional):
+#   MODE             bounded | full (the first argument does the same)
+#   STEPS            steps for every run (bounded mode); else the per-code defaults:
+#   LIGGGHTS_STEPS   default 20000 (bounded), 160000 = 0.8 s (full)
+#   YADE_STEPS       default 5000 (bounded), 480000 = 1.2 s (full)
+#   PARTICLES        particle count for every run (for quick checks); else:
+#   LIGGGHTS_PARTICLES  default 10000;  YADE_PARTICLES  default 2000
+#   YADE_INSERT      once | batches; default once (bounded), batches (full)
+#   CODES            default "liggghts yade"
+#   YADE_SHAPES      default "cube tetra"
+#   THREADS          default "1 2": 2 means mpirun -np 2 for LIGGGHTS, -j2 for YADE
+#   THERMO           LIGGGHTS thermo interval and YADE progress interval (default 1000)
+#   RESULTS_DIR      default ../results next to this script (the JSON files)
+#   LOG_DIR          default logs/ next to this script (each run's full output)
+set -euo pipefail
+
+HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+MODE="${1:-${MODE:-bounded}}"
+case "$MODE" in
+  bounded|full) ;;
+  -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "${BASH_SOURCE[0]}"; exit 0 ;;
+  *) echo "run.sh: unknown mode '$MODE' (bounded or full)" >&2; exit 2 ;;
+esac
+
+if [ "$MODE" = full ]; then
+  LIGGGHTS_STEPS="${LIGGGHTS_STEPS:-160000}"
+  YADE_STEPS="${YADE_STEPS:-480000}"
+  YADE_INSERT="${YADE_INSERT:-batches}"
+else
+  LIGGGHTS_STEPS="${LIGGGHTS_STEPS:-${STEPS:-20000}}"
+  YADE_STEPS="${YADE_STEPS:-${STEPS:-5000}}"
+  YADE_INSERT="${YADE_INSERT:-once}"
+fi
+LIGGGHTS_PARTICLES="${LIGGGHTS_PARTICLES:-${PARTICLES:-10000}}"
+YADE_PARTICLES="${YADE_PARTICLES:-${PARTICLES:-2000}}"
+CODES="${CODES:-liggghts yade}"
+YADE_SHAPES="${YADE_SHAPES:-cube tetra}"
+THREADS="${THREADS:-1 2}"
+THERMO="${THERMO:-1000}"
+RESULTS_DIR="${RESULTS_DIR:-$HERE/../results}"
+LOG_DIR="${LOG_DIR:-$HERE/logs}"
+mkdir -p "$RESULTS_DIR" "$LOG_DIR"
+RESULTS_DIR="$(cd "$RESULTS_DIR" && pwd)"
+LOG_DIR="$(cd "$LOG_DIR" && pwd)"
+
+# ---- the Debian packages --------------------------------------------------------------
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
+missing=()
+for code in $CODES; do
+  case "$code" in
+    liggghts|yade) installed "$code" || missing+=("$code") ;;
+    *) echo "run.sh: unknown code '$code' (liggghts or yade)" >&2; exit 2 ;;
+  esac
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  as_root=()
+  [ "$(id -u)" -eq 0 ] || as_root=(sudo)
+  echo "installing ${missing[*]} from Debian"
+  "${as_root[@]}" apt-get update
+  "${as_root[@]}" env DEBIAN_FRONTEND=noninteractive \
+    apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+# ---- the machine ----------------------------------------------------------------------
+CPU_MODEL="$(grep -m1 '^model name' /proc/cpuinfo 2>/dev/null | sed 's/^[^:]*: *//' || true)"
+NPROC="$(nproc)"
+WORK="$(mktemp -d)"
+trap 'rm -rf "$WORK"' EXIT
+
+# write_json FILE: the fields come from the environment (R_*).
+write_json() {
+  python3 - "$1" <<'PY'
+import json, os, sys
+e = os.environ
+doc = {
+    "code": e["R_CODE"],
+    "version": e["R_VERSION"],
+    "package_version": e["R_PACKAGE"],
+    "scene": e["R_SCENE"],
+    "particles": int(e["R_PARTICLES"]),
+    "steps": int(e["R_STEPS"]),
+    "threads": int(e["R_THREADS"]),
+    "wall_s": float(e["R_WALL"]),
+    "particle_steps_per_s": float(e["R_RATE"]),
+    "time_step_s": float(e["R_DT"]),
+    "simulated_s": float(e["R_DT"]) * int(e["R_STEPS"]),
+    "mode": e["R_MODE"],
+    "machine": {"cpu": e["R_CPU"], "nproc": int(e["R_NPROC"])},
+    "date": e["R_DATE"],
+    "command": e["R_COMMAND"],
+}
+if e.get("R_EXTRA"):
+    doc.update(json.loads(e["R_EXTRA"]))
+with open(sys.argv[1], "w") as f:
+    json.dump(doc, f, indent=2)
+    f.write("\n")
+PY
+}
+
+failures=0
+
+run_liggghts() {
+  local threads="$1" scene=spheres_10k
+  local name="peers-liggghts-$scene-${threads}t"
+  local log="$LOG_DIR/$name.log"
+  local cmd=(liggghts -in "$HERE/liggghts/spheres_10k.in" -log none
+             -var N "$LIGGGHTS_PARTICLES" -var steps "$LIGGGHTS_STEPS" -var thermo "$THERMO")
+  if [ "$threads" -gt 1 ]; then
+    local mpi=(mpirun -np "$threads" --bind-to none)
+    [ "$(id -u)" -ne 0 ] || mpi+=(--allow-run-as-root)
+    cmd=("${mpi[@]}" "${cmd[@]}")
+  fi
+  echo "== LIGGGHTS $scene, $LIGGGHTS_PARTICLES spheres, $LIGGGHTS_STEPS steps, $threads rank(s)"
+  if ! (cd "$WORK" && OMP_NUM_THREADS=1 "${cmd[@]}") >"$log" 2>&1; then
+    echo "   failed; see $log"; failures=$((failures + 1)); return
+  fi
+  # The last "Loop time of T on P procs for S steps with A atoms" is the timed run.
+  local loop
+  loop="$(grep '^Loop time of' "$log" | tail -n 1)"
+  if [ -z "$loop" ]; then
+    echo "   no Loop time line; see $log"; failures=$((failures + 1)); return
+  fi
+  read -r wall steps atoms < <(echo "$loop" |
+    sed -E 's/^Loop time of ([^ ]+) on [0-9]+ procs for ([0-9]+) steps with ([0-9]+) atoms.*/\1 \2 \3/')
+  R_CODE=liggghts \
+  R_VERSION="$(sed -nE 's/^LIGGGHTS \(Version LIGGGHTS-PUBLIC ([^,]+),.*/\1/p' "$log" | head -n 1)" \
+  R_PACKAGE="$(dpkg-query -W -f='${Version}' liggghts)" \
+  R_SCENE="$scene" R_PARTICLES="$atoms" R_STEPS="$steps" R_THREADS="$threads" R_WALL="$wall" \
+  R_RATE="$(python3 -c "print($atoms * $steps / $wall if $wall > 0 else 0.0)")" \
+  R_DT=5e-6 R_MODE="$MODE" R_CPU="$CPU_MODEL" R_NPROC="$NPROC" \
+  R_DATE="$(date -u +%Y-%m-%dT%H:%M:%SZ)" R_COMMAND="${cmd[*]//"$HERE"/bench/peers}" R_EXTRA="" \
+    write_json "$RESULTS_DIR/$name.json"
+  echo "   $atoms atoms x $steps steps in $wall s -> $RESULTS_DIR/$name.json"
+}
+
+run_yade() {
+  local threads="$1" shape="$2" scene
+  case "$shape" in cube) scene=cubes_2k ;; tetra) scene=tetra_2k ;;
+    *) echo "run.sh: unknown YADE shape '$shape'" >&2; exit 2 ;; esac
+  local name="peers-yade-$scene-${threads}t"
+  local log="$LOG_DIR/$name.log"
+  local cmd=(yade -j "$threads" -n -x "$HERE/yade/polyhedra.py" "$shape" "$YADE_PARTICLES" "$YADE_STEPS")
+  echo "== YADE $scene, $YADE_PARTICLES ${shape}s, $YADE_STEPS steps, insertion $YADE_INSERT, $threads thread(s)"
+  if ! (cd "$WORK" && PEER_INSERT="$YADE_INSERT" PEER_PRINT="$THERMO" "${cmd[@]}") >"$log" 2>&1; then
+    echo "   failed; see $log"; failures=$((failures + 1)); return
+  fi
+  local line
+  line="$(grep '^PEER_RESULT ' "$log" | tail -n 1 | sed 's/^PEER_RESULT //')"
+  if [ -z "$line" ]; then
+    echo "   no PEER_RESULT line; see $log"; failures=$((failures + 1)); return
+  fi
+  local fields
+  fields="$(python3 -c '
+import json, sys
+r = json.loads(sys.argv[1])
+print(r["version"], r["particles"], r["steps"], r["threads"], r["wall_s"], r["particle_steps_per_s"], r["time_step_s"])
+extra = {k: r[k] for k in ("shape", "insertion", "particle_steps", "placement_wall_s", "lost_particles")}
+print(json.dumps(extra))' "$line")"
+  local version particles steps used wall rate dt extra
+  read -r version particles steps used wall rate dt <<<"$(echo "$fields" | head -n 1)"
+  extra="$(echo "$fields" | tail -n 1)"
+  R_CODE=yade R_VERSION="$version" R_PACKAGE="$(dpkg-query -W -f='${Version}' yade)" \
+  R_SCENE="$scene" R_PARTICLES="$particles" R_STEPS="$steps" R_THREADS="$used" R_WALL="$wall" \
+  R_RATE="$rate" R_DT="$dt" R_MODE="$MODE" R_CPU="$CPU_MODEL" R_NPROC="$NPROC" \
+  R_DATE="$(date -u +%Y-%m-%dT%H:%M:%SZ)" R_COMMAND="PEER_INSERT=$YADE_INSERT ${cmd[*]//"$HERE"/bench/peers}" \
+  R_EXTRA="$extra" \
+    write_json "$RESULTS_DIR/$name.json"
+  echo "   $particles particles, $steps steps in $wall s -> $RESULTS_DIR/$name.json"
+}
+
+for code in $CODES; do
+  for threads in $THREADS; do
+    case "$code" in
+      liggghts) run_liggghts "$threads" ;;
+      yade) for shape in $YADE_SHAPES; do run_yade "$threads" "$shape"; done ;;
+    esac
+  done
+done
+
+if [ "$failures" -gt 0 ]; then
+  echo "$failures run(s) failed" >&2
+  exit 1
+fi
