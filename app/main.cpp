@@ -111,6 +111,7 @@ int runCommand(const RunArgs& args) {
   double settledAt = -1;
   cdem::app::RunExtremes extremes;
   std::string status = "end_time";
+  std::int64_t lastGoodStep = world.stepCount();  // the state before the step under way
   auto runSeconds = [&] { return std::chrono::duration<double>(Clock::now() - tRun).count(); };
   cdem::app::RunLog log((std::filesystem::path(scene.outputDirectory) /
                          (args.restartPath.empty() ? std::string("log.csv")
@@ -124,6 +125,7 @@ int runCommand(const RunArgs& args) {
         status = g_stopSignal == SIGINT ? "interrupted (SIGINT)" : "interrupted (SIGTERM)";
         break;
       }
+      lastGoodStep = world.stepCount();
       world.step();
       extremes.maxOverlap = std::max(extremes.maxOverlap, world.maxOverlapRatio());
       log.maybeWrite(world, runSeconds());
@@ -156,10 +158,17 @@ int runCommand(const RunArgs& args) {
     if (!args.quiet) std::cerr << "\n";
     std::cerr << "error: " << e.what() << "\n";
     // Back to the last good state, which the checkpoint and packing then hold. Every frame
-    // already written came from a step that passed its checks; the rolled-back state gets
-    // a frame only if it is newer than the last one.
+    // already written came from a step that passed its checks; the last good state gets a
+    // frame only if it is newer than the last one.
     const double lastFrame = writer.framesWritten() > 0 ? writer.lastFrameTime() : -1.0;
     world.restoreState(lastGood);
+    // The saved state may be up to keepEvery steps old; replaying from it to the step before
+    // the failure is exact (the run is deterministic), so the files hold the last good step.
+    try {
+      while (world.stepCount() < lastGoodStep) world.step();
+    } catch (const std::exception&) {
+      world.restoreState(lastGood);
+    }
     const std::string why = "stopped: " + std::string(e.what());
     // Each save on its own: one that fails (a full disk) must not stop the others.
     auto attempt = [](const char* what, auto&& save) {

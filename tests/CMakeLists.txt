@@ -30,3 +30,12 @@ cdem_test_suite(collision_tests collision cdem cdem_bullet)
 cdem_test_suite(dynamics_tests dynamics cdem)
 cdem_test_suite(scenario_tests scenario cdem cdem_io cdem_analysis)
 cdem_test_suite(io_tests io cdem cdem_io)
+
+# The command line: what a stopped run leaves behind, and its restart.
+if(CDEM_BUILD_APP)
+  add_test(NAME App.StoppedRunKeepsTheLastGoodStepAndRestartsFromIt
+    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
+            -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/overlap_stop.toml
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_run_stop -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_stop_test.cmake)
+  set_tests_properties(App.StoppedRunKeepsTheLastGoodStepAndRestartsFromIt PROPERTIES TIMEOUT 120)
+endif()

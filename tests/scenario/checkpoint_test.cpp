@@ -168,6 +168,19 @@ TEST(Checkpoint, CorruptTruncatedForeignAndMismatchedFilesAreRefused) {
   const std::uint64_t before = other.particles().stateHash();
   EXPECT_THROW(other.restoreState(io::readCheckpoint(good).state), Error);
   EXPECT_EQ(other.particles().stateHash(), before);
+
+  // The same scene with a cube 0.1 % larger (as from an edited mesh file) is refused by name.
+  std::string edited = kScene;
+  const std::string edges = "edges = [0.003, 0.003, 0.003]";
+  ASSERT_NE(edited.find(edges), std::string::npos);
+  edited.replace(edited.find(edges), edges.size(), "edges = [0.003003, 0.003, 0.003]");
+  World changed(io::parseScene(edited, "edited.toml"));
+  try {
+    changed.restoreState(io::readCheckpoint(good).state);
+    ADD_FAILURE() << "a checkpoint of other shapes was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("shape 'cube'"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -9,7 +9,8 @@
 
 namespace cdem::io {
 
-inline constexpr int kCheckpointFormat = 1;
+// 2: the state holds a fingerprint of every shape.
+inline constexpr int kCheckpointFormat = 2;
 
 struct Checkpoint {
   std::string scenePath;  ///< as the run was given it (mesh paths are relative to it)

@@ -14,6 +14,7 @@
 #include "cdem/contact/force_law.h"
 #include "cdem/dynamics/integrator.h"
 #include "cdem/geometry/generators.h"
+#include "cdem/hash.h"
 #include "cdem/world/byte_codec.h"
 #include "cdem/world/insertion.h"
 
@@ -869,6 +870,21 @@ constexpr std::size_t kParticleBytes = 24 * 3 + 32 + 24 * 4 + 4 + 4 + 8 + 24 + 8
 
 }  // namespace
 
+namespace {
+// A shape's geometry as bits: a restart from a checkpoint whose shapes were built from other
+// files (a mesh edited since) would continue a different run, so it is refused.
+std::uint64_t shapeFingerprint(const geometry::Shape& s) {
+  Fnv1a h;
+  const int kind = static_cast<int>(s.kind);
+  h.add(&kind, sizeof kind);
+  const double numbers[] = {s.radius, s.semiAxes.x(), s.semiAxes.y(), s.semiAxes.z(), s.coreRadius,
+                            s.coreHalfLength, s.rounding, s.volume};
+  h.add(numbers, sizeof numbers);
+  for (const Vec3& v : s.core.vertices()) h.add(v.data(), 3 * sizeof(double));
+  return h.value();
+}
+}  // namespace
+
 std::string World::saveState() const {
   const WorldImpl& m = *impl_;
   std::string out;
@@ -877,6 +893,7 @@ std::string World::saveState() const {
   w.put(m.steps);
   w.put(static_cast<std::uint64_t>(m.walls.size()));
   w.put(static_cast<std::uint64_t>(m.shapes.size()));
+  for (const geometry::Shape& shape : m.shapes) w.put(shapeFingerprint(shape));
   const Particles& p = m.particles;
   w.put(static_cast<std::uint64_t>(p.size()));
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -925,6 +942,11 @@ void World::restoreState(const std::string& state) {
     throw Error("checkpoint: it was written for a scene with " + std::to_string(walls) +
                 " walls and " + std::to_string(shapes) + " shapes, this one has " +
                 std::to_string(m.walls.size()) + " and " + std::to_string(m.shapes.size()));
+  for (const geometry::Shape& shape : m.shapes)
+    if (r.get<std::uint64_t>() != shapeFingerprint(shape))
+      throw Error("checkpoint: shape '" + shape.name + "' is not the one the checkpoint was written "
+                  "with (was its mesh file or its table in the scene changed?); restart with the "
+                  "files of the original run, or start a new run from its packing.toml");
   Particles p;
   const std::size_t n = r.count(kParticleBytes);
   for (std::size_t i = 0; i < n; ++i) {
