@@ -213,6 +213,11 @@ int runCommand(const RunArgs& args) {
       np.epaFallbacks, np.epaCorrected, np.failures, np.centroidFallbacks, writer.pvdPath(),
       reportPath, files.packing(), files.packing(), files.checkpoint(), files.checkpoint());
   if (log.enabled()) std::cerr << "  log:      " << log.path() << "\n";
+  if (world.pendingInsertions() > 0)
+    std::cerr << fmt::format("warning: {} particles of the insertions were never placed: their region "
+                             "stayed full to the end (did the bed grow into it?); raise the region or "
+                             "the end time\n",
+                             world.pendingInsertions());
   return g_stopSignal ? 4 : 0;
 }
 

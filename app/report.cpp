@@ -49,7 +49,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
 
   const std::string json = fmt::format(
       "{{\n"
-      "  \"scene\": {},\n  \"status\": {},\n  \"particles\": {},\n  \"time_s\": {:.6g},\n"
+      "  \"scene\": {},\n  \"status\": {},\n  \"particles\": {},\n  \"pending_insertions\": {},\n  \"time_s\": {:.6g},\n"
       "  \"steps\": {},\n  \"time_step_s\": {:.6g},\n  \"settled_at_s\": {},\n"
       "  \"kinetic_energy_J\": {:.6g},\n  \"setup_wall_s\": {:.4g},\n  \"run_wall_s\": {:.4g},\n"
       "  \"particle_steps_per_s\": {:.6g},\n  \"largest_overlap_fraction\": {:.5f},\n"
@@ -58,7 +58,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       "    \"epa_fallbacks\": {},\n    \"epa_corrected\": {},\n    \"failures\": {},\n"
       "    \"centroid_fallbacks\": {}\n  }},\n"
       "  \"stage_seconds\": {{\n{}\n  }}\n}}\n",
-      io::quoted(scenePath), io::quoted(status), n, world.time(), world.stepCount(),
+      io::quoted(scenePath), io::quoted(status), n, world.pendingInsertions(), world.time(), world.stepCount(),
       world.timeStep(), settledAt >= 0 ? fmt::format("{:.6g}", settledAt) : "null",
       world.kineticEnergy(), setupSeconds, runSeconds,
       runSeconds > 0 ? particleSteps / runSeconds : 0.0, extremes.maxOverlap, packing,

@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """Checks the log of a long run (cdem run --log-every N) and plots it.
 
-Once the last particle is in:
-  memory       the resident size grows by at most 5 % (or 8 MB, whichever is more);
+Once the last particle is in, the bed still forms: particles land and contacts grow, and
+so do the arrays that hold them. So memory and pairs are judged over the last quarter of
+the time after insertion, when the bed is settling:
+  memory       the resident size changes by at most 2 % (or 8 MB, whichever is more);
   contact store  the stored pairs and the broad phase's cached pairs stay below 20 per
-               particle, and over the last quarter of the run change by at most 2 %
-               (a leak grows without bound, a settling bed only compacts);
+               particle throughout, and change by at most 2 % over that quarter (a leak
+               grows without bound, a settling bed only compacts);
   energy       kinetic plus potential energy never exceeds its value at the end of
                insertion by more than 1 % of the largest kinetic energy seen (the contacts
                only dissipate; the springs' own energy, not counted, is far smaller).
@@ -30,12 +32,11 @@ def main(path):
     failures = []
 
     rss0 = after[0]["rss_MB"]
-    rss_max = max(r["rss_MB"] for r in after)
-    allowed = max(0.05 * rss0, 8.0)
-    if rss_max - rss0 > allowed:
-        failures.append(f"memory grew by {rss_max - rss0:.1f} MB after insertion (allowed {allowed:.1f})")
-
     tail = after[len(after) * 3 // 4:]
+    tail_lo, tail_hi = min(r["rss_MB"] for r in tail), max(r["rss_MB"] for r in tail)
+    allowed = max(0.02 * tail_hi, 8.0)
+    if tail_hi - tail_lo > allowed:
+        failures.append(f"memory changed by {tail_hi - tail_lo:.1f} MB over the last quarter (allowed {allowed:.1f})")
     for key in ("stored_pairs", "broad_phase_pairs"):
         peak = max(r[key] for r in after)
         if peak > 20 * n_final:
@@ -53,7 +54,8 @@ def main(path):
     peak_rss = max(r["rss_MB"] for r in rows)
     print(f"{path}: {n_final:.0f} particles, {rows[-1]['step']:.0f} steps, t = {rows[-1]['time_s']:.3f} s, "
           f"wall {rows[-1]['wall_s']:.0f} s; insertion ended at t = {after[0]['time_s']:.3f} s")
-    print(f"  peak resident memory {peak_rss:.0f} MB ({rss0:.0f} MB at the end of insertion)")
+    print(f"  peak resident memory {peak_rss:.0f} MB ({rss0:.0f} MB at the end of insertion, "
+          f"{tail_lo:.0f} to {tail_hi:.0f} MB over the last quarter from t = {tail[0]['time_s']:.3f} s)")
     print(f"  stored pairs {after[0]['stored_pairs']:.0f} -> {rows[-1]['stored_pairs']:.0f}, "
           f"broad-phase pairs {after[0]['broad_phase_pairs']:.0f} -> {rows[-1]['broad_phase_pairs']:.0f}, "
           f"touching {rows[-1]['touching_contacts']:.0f}")
