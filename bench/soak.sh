@@ -8,5 +8,8 @@ set -e
 CDEM=${CDEM:-build/release/app/cdem}
 THREADS=${1:-2}
 OUT=out/soak/spheres_20k
-$CDEM run data/scenes/soak/spheres_20k.toml --threads "$THREADS" --log-every 500 --out "$OUT" --quiet
-/usr/bin/python3 bench/soak_check.py "$OUT/log.csv"
+# An interrupted run (Ctrl-C: exit 4) is checked too, on the rows it wrote.
+status=0
+$CDEM run data/scenes/soak/spheres_20k.toml --threads "$THREADS" --log-every 500 --out "$OUT" --quiet || status=$?
+/usr/bin/python3 bench/soak_check.py "$OUT/log.csv" || exit 1
+exit $status

@@ -4,7 +4,7 @@
 Once the last particle is in, the bed still forms: particles land and contacts grow, and
 so do the arrays that hold them. So memory and pairs are judged over the last quarter of
 the time after insertion, when the bed is settling:
-  memory       the resident size changes by at most 2 % (or 8 MB, whichever is more);
+  memory       the resident size grows by at most 2 % (or 8 MB, whichever is more);
   contact store  the stored pairs and the broad phase's cached pairs stay below 20 per
                particle throughout, and change by at most 2 % over that quarter (a leak
                grows without bound, a settling bed only compacts);
@@ -34,9 +34,11 @@ def main(path):
     rss0 = after[0]["rss_MB"]
     tail = after[len(after) * 3 // 4:]
     tail_lo, tail_hi = min(r["rss_MB"] for r in tail), max(r["rss_MB"] for r in tail)
+    # Growth, not change: memory handed back (frame buffers, shrinking arrays) is no leak.
+    growth = tail_hi - tail[0]["rss_MB"]
     allowed = max(0.02 * tail_hi, 8.0)
-    if tail_hi - tail_lo > allowed:
-        failures.append(f"memory changed by {tail_hi - tail_lo:.1f} MB over the last quarter (allowed {allowed:.1f})")
+    if growth > allowed:
+        failures.append(f"memory grew by {growth:.1f} MB over the last quarter (allowed {allowed:.1f})")
     for key in ("stored_pairs", "broad_phase_pairs"):
         peak = max(r[key] for r in after)
         if peak > 20 * n_final:
