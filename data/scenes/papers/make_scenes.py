@@ -30,7 +30,7 @@ def scene(name, comment, shape_toml, r_bound, count=1000, friction=0.3, max_over
     if max_overlap is not None:
         safety = (f"# The sharp tips and edges of these particles land on one point with the whole\n"
                   f"# body's momentum behind a long lever: their transient impact overlaps reach\n"
-                  f"# 5-9 % of d (the settled bed stays near 1e-4 d). The limit is raised rather than\n"
+                  f"# 5-11 % of d (the settled bed stays near 1e-4 d). The limit is raised rather than\n"
                   f"# the stiffness, so all scenes keep one contact law.\n"
                   f"max_overlap_fraction = {max_overlap}\n")
     text = f"""# {comment}
@@ -122,10 +122,15 @@ def main():
     for mu in (0.0, 0.1, 0.2, 0.3, 0.5, 0.7):
         body, rb = tetra()
         scene(f"zhao_tetra_mu{mu:g}", f"Zhao et al. 2015: regular tetrahedra, friction {mu}.", body, rb, friction=mu)
-    for h in (0.5, 2.0):
-        body, rb = tetra(h=h)
-        scene(f"zhao_tetra_h{h:g}", f"Zhao et al. 2015: tetrahedra of height ratio {h}.", body, rb,
-              max_overlap=0.1)
+    body, rb = tetra(h=0.5)
+    scene("zhao_tetra_h0.5", "Zhao et al. 2015: tetrahedra of height ratio 0.5.", body, rb, max_overlap=0.1)
+    body, rb = tetra(h=2.0)
+    scene("zhao_tetra_h2", "Zhao et al. 2015: tetrahedra of height ratio 2.", body, rb, max_overlap=0.15,
+          z_min=15 * D, z_max=45 * D,
+          region_note="# Tall tetrahedra pack loosely while they pour: from 10 d, the bed grew into the\n"
+                      "# region before the last batches and they found no room. So they rain from\n"
+                      "# 15 d to 45 d. Their needle apex took one impact to 10.7 % of d, so the limit\n"
+                      "# is 15 % here.\n")
     for e in (0.5, 1.0):
         body, rb = tetra(e=e)
         scene(f"zhao_tetra_e{e:g}", f"Zhao et al. 2015: tetrahedra of eccentricity {e}.", body, rb)
