@@ -448,6 +448,8 @@ void broadPhaseUpdate(benchmark::State& state) {
   state.SetItemsProcessed(items);
   if (items > 0) {
     state.counters["pairs_per_particle"] = pairs / static_cast<double>(items);
+    state.counters["fat_pairs_per_particle"] =
+        static_cast<double>(f.broad->cachedPairs()) / static_cast<double>(n);
     state.counters["tree_updates_per_particle"] =
         static_cast<double>(f.broad->proxyUpdates() - updates0) / static_cast<double>(items);
   }

@@ -23,9 +23,10 @@ using ParticlePair = std::pair<ParticleId, ParticleId>;
 
 /// A Verlet-list broad phase on btDbvtBroadphase. Each particle has a fat box (its tight box
 /// grown by a skin); the tree is told only when the tight box leaves the fat box, so a
-/// resting packing costs no tree updates. The tree's pair cache holds fat and stale pairs;
-/// `pairs` re-tests the tight boxes and returns (a < b) pairs sorted, independent of the
-/// cache's internal order.
+/// resting packing costs no tree updates. The list of fat pairs is ours, kept sorted: the
+/// tree reports the overlaps of each proxy it moves, and `pairs` merges those in and drops
+/// the pairs whose fat boxes parted, in one pass over the list, then re-tests the tight
+/// boxes. It returns (a < b) pairs sorted, so the order never depends on the tree's.
 class BroadPhase {
  public:
   /// `lengthScale` (m): Bullet sees coordinates divided by it, so that its absolute
@@ -41,6 +42,7 @@ class BroadPhase {
   void pairs(std::vector<ParticlePair>& out);
 
   std::int64_t proxyUpdates() const { return proxyUpdates_; }
+  /// Pairs whose fat boxes overlap: the list that `pairs` filters.
   std::size_t cachedPairs() const;
 
  private:
@@ -49,10 +51,12 @@ class BroadPhase {
   std::vector<Aabb> tight_;
   std::vector<Aabb> fat_;
   std::int64_t proxyUpdates_ = 0;
-  // The cache's pairs, sorted; rebuilt only after a proxy moved (the fat boxes, and so the
-  // tree's pairs, change only then).
+  // Pairs whose fat boxes overlap, sorted. They change only when a proxy moves.
   std::vector<ParticlePair> fatPairs_;
-  std::int64_t fatPairsAt_ = -1;
+  std::vector<ParticlePair> merged_;  // scratch for the merge, kept to avoid reallocation
+  // Proxies moved since the last `pairs`: a flag per particle and the list that resets it.
+  std::vector<char> moved_;
+  std::vector<ParticleId> movedIds_;
 };
 
 }  // namespace cdem::collision

@@ -13,19 +13,41 @@ static_assert(sizeof(btScalar) == 8,
 
 namespace cdem::collision {
 
+namespace {
+
+ParticleId idOf(const btBroadphaseProxy* proxy) {
+  return static_cast<ParticleId>(reinterpret_cast<std::uintptr_t>(proxy->m_clientObject));
+}
+
+// Takes the place of Bullet's hashed pair cache. The tree calls addOverlappingPair for every
+// overlap of a proxy it has just created or moved (setAabbForceUpdate); we only note them.
+// Keeping the list ourselves, sorted, replaces a hash insert per report and, after any
+// proxy moved, a walk and a sort of the whole cache.
+class PairRecorder : public btNullPairCache {
+ public:
+  btBroadphasePair* addOverlappingPair(btBroadphaseProxy* p0, btBroadphaseProxy* p1) override {
+    ParticleId a = idOf(p0), b = idOf(p1);
+    if (a > b) std::swap(a, b);
+    reported.emplace_back(a, b);
+    return nullptr;
+  }
+  std::vector<ParticlePair> reported;
+};
+
+}  // namespace
+
 struct BroadPhase::Impl {
-  explicit Impl(double lengthScale) : inverseScale(1.0 / lengthScale) {
+  explicit Impl(double lengthScale) : inverseScale(1.0 / lengthScale), tree(&recorder) {
     // We grow the boxes ourselves (the skin), so the tree must not add its own absolute
     // margin (default 0.05 of whatever unit) nor a velocity prediction.
     gDbvtMargin = 0;
     tree.m_prediction = 0;
-    // Keep the incremental clean-up of stale pairs cheap; the re-test in pairs() is exact.
-    tree.m_cupdates = 10;
   }
   btVector3 toBullet(const Vec3& v) const {
     return btVector3(v.x() * inverseScale, v.y() * inverseScale, v.z() * inverseScale);
   }
   double inverseScale;
+  PairRecorder recorder;  // before the tree, which holds a pointer to it
   btDbvtBroadphase tree;
   std::vector<btBroadphaseProxy*> proxies;
 };
@@ -42,6 +64,7 @@ void BroadPhase::update(ParticleId i, const Aabb& tight, double skin) {
     tight_.resize(n);
     fat_.resize(n);
     impl_->proxies.resize(n, nullptr);
+    moved_.resize(n, 0);
   }
   tight_[i] = tight;
   btBroadphaseProxy*& proxy = impl_->proxies[i];
@@ -55,34 +78,54 @@ void BroadPhase::update(ParticleId i, const Aabb& tight, double skin) {
     proxy = impl_->tree.createProxy(lo, hi, 0, client, btBroadphaseProxy::DefaultFilter,
                                     btBroadphaseProxy::AllFilter, nullptr);
   } else {
-    impl_->tree.setAabb(proxy, lo, hi, nullptr);
+    // Not setAabb: it skips the overlap report when the new box fits in the old leaf, and
+    // we would then miss pairs that our list had dropped. Forced, the leaf is our fat box.
+    impl_->tree.setAabbForceUpdate(proxy, lo, hi, nullptr);
   }
+  if (!moved_[i]) movedIds_.push_back(i);
+  moved_[i] = 1;
   ++proxyUpdates_;
 }
 
 void BroadPhase::pairs(std::vector<ParticlePair>& out) {
-  if (fatPairsAt_ != proxyUpdates_) {
-    impl_->tree.calculateOverlappingPairs(nullptr);
-    const btBroadphasePairArray& cache =
-        impl_->tree.getOverlappingPairCache()->getOverlappingPairArray();
-    fatPairs_.clear();
-    for (int k = 0; k < cache.size(); ++k) {
-      auto a = static_cast<ParticleId>(reinterpret_cast<std::uintptr_t>(cache[k].m_pProxy0->m_clientObject));
-      auto b = static_cast<ParticleId>(reinterpret_cast<std::uintptr_t>(cache[k].m_pProxy1->m_clientObject));
-      if (a > b) std::swap(a, b);
-      // The cache also holds stale pairs whose fat boxes no longer meet.
-      if (fat_[a].overlaps(fat_[b])) fatPairs_.emplace_back(a, b);
-    }
-    std::sort(fatPairs_.begin(), fatPairs_.end());
-    fatPairsAt_ = proxyUpdates_;
-  }
   out.clear();
-  for (const ParticlePair& p : fatPairs_)
+  const auto touch = [&](const ParticlePair& p) {
     if (tight_[p.first].overlaps(tight_[p.second])) out.push_back(p);
+  };
+  if (movedIds_.empty()) {
+    for (const ParticlePair& p : fatPairs_) touch(p);
+    return;
+  }
+  // Tree upkeep only (incremental optimisation, resting proxies to the static set): with
+  // our recorder as the cache, it neither reports nor removes pairs.
+  impl_->tree.calculateOverlappingPairs(nullptr);
+  std::vector<ParticlePair>& fresh = impl_->recorder.reported;
+  std::sort(fresh.begin(), fresh.end());
+  fresh.erase(std::unique(fresh.begin(), fresh.end()), fresh.end());
+  // One pass merges the reports into the list, drops the pairs whose fat boxes parted
+  // (only a pair with a moved end can have), and picks the tight pairs. Both inputs are
+  // sorted, so are the results.
+  const auto meet = [&](const ParticlePair& p) { return fat_[p.first].overlaps(fat_[p.second]); };
+  const auto keep = [&](const ParticlePair& p) {
+    merged_.push_back(p);
+    touch(p);
+  };
+  merged_.clear();
+  auto f = fresh.begin();
+  for (const ParticlePair& p : fatPairs_) {
+    for (; f != fresh.end() && *f < p; ++f)
+      if (meet(*f)) keep(*f);
+    if (f != fresh.end() && *f == p) ++f;
+    if (!(moved_[p.first] || moved_[p.second]) || meet(p)) keep(p);
+  }
+  for (; f != fresh.end(); ++f)
+    if (meet(*f)) keep(*f);
+  fatPairs_.swap(merged_);
+  fresh.clear();
+  for (ParticleId i : movedIds_) moved_[i] = 0;
+  movedIds_.clear();
 }
 
-std::size_t BroadPhase::cachedPairs() const {
-  return static_cast<std::size_t>(impl_->tree.getOverlappingPairCache()->getNumOverlappingPairs());
-}
+std::size_t BroadPhase::cachedPairs() const { return fatPairs_.size(); }
 
 }  // namespace cdem::collision

@@ -163,7 +163,8 @@ class WorldImpl {
   std::unique_ptr<collision::NarrowPhase> narrow;
   std::vector<collision::ParticlePair> candidates;
   std::vector<ContactRecord> scratch;   // one per candidate
-  std::vector<ContactRecord> contacts;  // touching, sorted by key
+  std::vector<std::int64_t> history;    // per candidate: its record in `contacts`, or -1
+  std::vector<ContactRecord> contacts;  // last step's candidates, sorted by key
   std::vector<ContactRecord> wallSlots; // particle * walls + wall
   mutable std::vector<ContactRecord> allContacts;
   mutable std::int64_t allContactsStep = -1;
@@ -523,6 +524,14 @@ void WorldImpl::stageNarrowPhase() {
   ScopedStageTimer t(profile, Stage::NarrowPhase);
   scratch.resize(candidates.size());
   const auto n = static_cast<std::int64_t>(candidates.size());
+  // Each pair's history from last step. Candidates and the store are both in key order, so
+  // one walk finds them all.
+  history.assign(candidates.size(), -1);
+  for (std::size_t k = 0, j = 0; k < candidates.size() && j < contacts.size(); ++k) {
+    const std::int64_t key = contactKey(candidates[k].first, candidates[k].second);
+    while (j < contacts.size() && contacts[j].key < key) ++j;
+    if (j < contacts.size() && contacts[j].key == key) history[k] = static_cast<std::int64_t>(j);
+  }
   NarrowPhaseStats sum;
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threadCount()) if (n > kParallelMinPairs) \
     reduction(+ : sum)
@@ -533,13 +542,11 @@ void WorldImpl::stageNarrowPhase() {
     rec.key = contactKey(a, b);
     rec.a = a;
     rec.b = b;
-    // History of this pair, if it touched last step (the store is sorted by key).
-    auto old = std::lower_bound(contacts.begin(), contacts.end(), rec.key,
-                                [](const ContactRecord& c, std::int64_t key) { return c.key < key; });
-    if (old != contacts.end() && old->key == rec.key) {
-      rec.tangentialSpring = old->tangentialSpring;
-      rec.rollingSpring = old->rollingSpring;
-      rec.lastNormal = old->lastNormal;
+    if (const std::int64_t h = history[static_cast<std::size_t>(k)]; h >= 0) {
+      const ContactRecord& old = contacts[static_cast<std::size_t>(h)];
+      rec.tangentialSpring = old.tangentialSpring;
+      rec.rollingSpring = old.rollingSpring;
+      rec.lastNormal = old.lastNormal;
     }
     NarrowPhaseStats s;
     rec.active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b),
@@ -973,9 +980,14 @@ void World::restoreState(const std::string& state) {
   std::vector<ContactRecord> wallSlots(r.count(kRecordBytes));
   for (ContactRecord& c : wallSlots) c = getRecord(r);
   if (wallSlots.size() != n * m.walls.size()) throw Error("checkpoint: wall contacts do not match the particles");
-  for (const ContactRecord& c : contacts)
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const ContactRecord& c = contacts[k];
     if (c.a < 0 || static_cast<std::size_t>(c.a) >= n || c.b <= c.a || static_cast<std::size_t>(c.b) >= n)
       throw Error("checkpoint: a contact names a particle that does not exist");
+    // The step finds each pair's history by walking the store in key order.
+    if (c.key != contactKey(c.a, c.b) || (k > 0 && contacts[k - 1].key >= c.key))
+      throw Error("checkpoint: the contact store is not in pair order");
+  }
   const std::size_t feeds = r.count(8);
   if (feeds != m.feeds.size())
     throw Error("checkpoint: it has " + std::to_string(feeds) + " insertions, the scene " +
