@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstdint>
 #include <sstream>
 #include <stdexcept>
@@ -49,6 +50,11 @@ inline std::string formatNumber(double x, int digits = 6) {
   s << x;
   return s.str();
 }
+
+/// sqrt(x^2 + y^2): the distance from the vessel's axis and the like. Not std::hypot, whose
+/// guard against overflow costs tens of nanoseconds a call in glibc (a tenth of a sphere
+/// scene's step, in the walls and the domain check) and is never needed for lengths in metres.
+inline double planarLength(double x, double y) { return std::sqrt(x * x + y * y); }
 
 /// Ids are indices into contiguous arrays.
 using ParticleId = std::int32_t;

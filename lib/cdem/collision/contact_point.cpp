@@ -368,7 +368,7 @@ SupportFeature supportFeature(const Pose& body, const Vec3& direction, double fe
         f.normal = body.orientation * Vec3(0, 0, side);
         return f;
       }
-      const double dxy = std::hypot(d.x(), d.y());
+      const double dxy = planarLength(d.x(), d.y());
       if (std::abs(d.z()) <= sinTol && dxy > 0) {
         // The side's line in direction d, on the rounded surface.
         const Vec3 radial(d.x() / dxy * (R + r), d.y() / dxy * (R + r), 0);

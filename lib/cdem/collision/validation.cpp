@@ -100,14 +100,14 @@ Answer exactWall(const Shape& s, const Pose& p, bool cylinder, double wallRadius
   double best = -std::numeric_limits<double>::infinity();
   Vec3 at = C.vertices[0];
   for (const Vec3& v : C.vertices) {
-    const double depth = cylinder ? std::hypot(v.x(), v.y()) - wallRadius : -v.z();
+    const double depth = cylinder ? planarLength(v.x(), v.y()) - wallRadius : -v.z();
     if (depth > best) {
       best = depth;
       at = v;
     }
   }
   out.overlap = best + marginOf(s);
-  const double rho = std::hypot(at.x(), at.y());
+  const double rho = planarLength(at.x(), at.y());
   out.normal = cylinder ? Vec3(at.x() / rho, at.y() / rho, 0) : Vec3(-Vec3::UnitZ());
   return out;
 }

@@ -28,7 +28,7 @@ namespace {
 // flat (a side segment or a cap disc) rather than a single rim point.
 constexpr double kFlatTolerance = 1e-12;
 
-double axisDistance(const Vec3& p) { return std::hypot(p.x(), p.y()); }
+double axisDistance(const Vec3& p) { return planarLength(p.x(), p.y()); }
 
 // Of the core's support set in the horizontal world direction u, the point farthest from the
 // axis. Every point of the set has the same u . p, but a flat part of a cylinder (its side
@@ -41,7 +41,7 @@ Vec3 farthestCoreSupport(const Pose& body, const Vec3& u) {
   if (shape.kind != geometry::ShapeKind::Cylinder)
     return body.position + body.orientation * shape.coreSupport(local);
   const double a = shape.coreRadius, h = shape.coreHalfLength;
-  const double dxy = std::hypot(local.x(), local.y());
+  const double dxy = planarLength(local.x(), local.y());
   const Vec3 axis = body.orientation * Vec3::UnitZ();
   auto better = [](const Vec3& p, const Vec3& q) {
     return axisDistance(q) > axisDistance(p) ? q : p;
@@ -69,7 +69,7 @@ Vec3 farthestCoreSupport(const Pose& body, const Vec3& u) {
 // step, and for a cylinder it ends at a rim point in one or two steps.
 Vec3 farthestCurvedCorePoint(const Pose& body) {
   const Vec3& x = body.position;
-  const double rhoCentre = std::hypot(x.x(), x.y());
+  const double rhoCentre = planarLength(x.x(), x.y());
   Vec3 u = rhoCentre > 0 ? Vec3(x.x() / rhoCentre, x.y() / rhoCentre, 0) : Vec3(Vec3::UnitX());
   Vec3 p = farthestCoreSupport(body, u);
   for (int it = 0; it < 200; ++it) {
@@ -91,7 +91,7 @@ bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, C
   out = ContactGeometry{};  // every field is this call's answer
   const geometry::Shape& shape = *body.shape;
   const Vec3& x = body.position;
-  const double rhoCentre = std::hypot(x.x(), x.y());
+  const double rhoCentre = planarLength(x.x(), x.y());
   if (rhoCentre + shape.boundingRadius + reach <= wall.radius) return false;
 
   // Core point farthest from the axis, and the rounding radius around it.
@@ -112,7 +112,7 @@ bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, C
       }
     }
   }
-  const double rho = std::hypot(core.x(), core.y());
+  const double rho = planarLength(core.x(), core.y());
   const double overlap = rho + margin - wall.radius;
   if (overlap <= -reach) return false;
   // On the axis itself every radial direction is deepest; pick x for determinism.

@@ -132,7 +132,7 @@ double Shape::coreDistance(const Vec3& p) const {
     case ShapeKind::Ellipsoid:
       return (p - closestPointOnEllipsoid(semiAxes, p)).norm();
     case ShapeKind::Cylinder:
-      return std::hypot(std::max(std::hypot(p.x(), p.y()) - coreRadius, 0.0),
+      return planarLength(std::max(planarLength(p.x(), p.y()) - coreRadius, 0.0),
                         std::max(std::abs(p.z()) - coreHalfLength, 0.0));
     case ShapeKind::Polyhedron:
       return polytopeDistance(core, p);
@@ -157,7 +157,7 @@ Vec3 Shape::coreSupport(const Vec3& d) const {
       return len > 0.0 ? Vec3(semiAxes.cwiseProduct(ad) / len) : Vec3::Zero();
     }
     case ShapeKind::Cylinder: {
-      const double dxy = std::hypot(d.x(), d.y());
+      const double dxy = planarLength(d.x(), d.y());
       const double z = d.z() > 0.0 ? coreHalfLength : (d.z() < 0.0 ? -coreHalfLength : 0.0);
       if (!(dxy > 0.0)) return Vec3(0.0, 0.0, z);
       return Vec3(coreRadius * d.x() / dxy, coreRadius * d.y() / dxy, z);
@@ -332,7 +332,7 @@ Shape makeCylinder(const std::string& name, double diameter, double length, doub
   s.volume = mp.volume;
   s.principalMoments = mp.inertia.diagonal();
   // The core's farthest points are on its rims.
-  s.boundingRadius = std::hypot(s.coreRadius, s.coreHalfLength) + rounding;
+  s.boundingRadius = planarLength(s.coreRadius, s.coreHalfLength) + rounding;
   s.equivalentDiameter = equivalentDiameterOf(mp.volume);
   s.core = circumscribedCylinderPolytope(s.coreRadius, s.coreHalfLength);
   s.surface = roundedCylinderMesh(s.coreRadius, s.coreHalfLength, rounding);

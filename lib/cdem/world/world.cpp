@@ -712,7 +712,7 @@ void WorldImpl::checkState() const {
     const double margin = 2 * lengthScale;
     for (std::size_t i = 0; i < particles.size(); ++i) {
       const Vec3& x = particles.position[i];
-      if (std::hypot(x.x(), x.y()) > scene.vessel.radius + margin || x.z() < -margin)
+      if (planarLength(x.x(), x.y()) > scene.vessel.radius + margin || x.z() < -margin)
         throw Error("step " + std::to_string(steps) + ": particle " + std::to_string(i) +
                     " left the vessel at (" + num(x.x()) + ", " + num(x.y()) + ", " + num(x.z()) +
                     ") m" + advice);
