@@ -126,11 +126,12 @@ def main():
     scene("zhao_tetra_h0.5", "Zhao et al. 2015: tetrahedra of height ratio 0.5.", body, rb, max_overlap=0.1)
     body, rb = tetra(h=2.0)
     scene("zhao_tetra_h2", "Zhao et al. 2015: tetrahedra of height ratio 2.", body, rb, max_overlap=0.15,
-          z_min=15 * D, z_max=45 * D,
-          region_note="# Tall tetrahedra pack loosely while they pour: from 10 d, the bed grew into the\n"
-                      "# region before the last batches and they found no room. So they rain from\n"
-                      "# 15 d to 45 d. Their needle apex took one impact to 10.7 % of d, so the limit\n"
-                      "# is 15 % here.\n")
+          z_min=15 * D, z_max=45 * D, interval=0.25,
+          region_note="# Tall tetrahedra have large bounding spheres for their volume. Every 0.1 s, each\n"
+                      "# batch met the last one still in the region and found room for only part of\n"
+                      "# itself (169 never placed, even from 15 d). So batches come every 0.25 s, as\n"
+                      "# for the woodchips, from 15 d to 45 d. Their needle apex took impacts to\n"
+                      "# 12.8 % of d, so the limit is 15 % here.\n")
     for e in (0.5, 1.0):
         body, rb = tetra(e=e)
         scene(f"zhao_tetra_e{e:g}", f"Zhao et al. 2015: tetrahedra of eccentricity {e}.", body, rb)
