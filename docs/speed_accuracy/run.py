@@ -502,8 +502,9 @@ def facet_bed_scene(kind, quick):
     scene.update(materials())
     scene["shape"] = [shape_def(kind, 0)]
     scene["vessel"] = {"radius": 0.012, "height": 0.08, "material": "steel"}
+    # The region is 6 cm tall: 3 cm held only 38 of the 40 cylinders without overlap.
     scene["insertion"] = [{"count": 20 if quick else 40, "shapes": "g", "material": "glass",
-                           "region": {"radius": 0.0105, "z_min": 0.001, "z_max": 0.03},
+                           "region": {"radius": 0.0105, "z_min": 0.001, "z_max": 0.06},
                            "seed": 5}]
     return scene
 
