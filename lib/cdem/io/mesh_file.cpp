@@ -17,6 +17,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -152,6 +153,67 @@ void refuseHugeBinaryStl(const std::string& path, std::uintmax_t bytes) {
     fail(path, tooManyTriangles(count));
 }
 
+/// Debian's assimp 5.2 reads past its buffers on a malformed OFF body (found by fuzzing: a
+/// face line with a non-number, or an index beyond the vertices). OFF is simple enough to
+/// check whole first: the header "OFF", the counts, then each vertex line's three numbers
+/// and each face line's corner count and indices. Only plain OFF is read.
+void checkOffBody(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<std::vector<std::string>> lines;  // the words of each line, comments cut
+  std::vector<int> lineNumbers;
+  int number = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++number;
+    std::istringstream w(line.substr(0, line.find('#')));
+    std::vector<std::string> words;
+    for (std::string word; w >> word;) words.push_back(word);
+    if (words.empty()) continue;
+    lines.push_back(std::move(words));
+    lineNumbers.push_back(number);
+  }
+  const auto bad = [&](std::size_t k, const std::string& what) {
+    fail(path, fmt::format("line {}: {}", k < lineNumbers.size() ? lineNumbers[k] : number, what));
+  };
+  const auto integer = [](const std::string& word, long& out) {
+    char* end = nullptr;
+    out = std::strtol(word.c_str(), &end, 10);
+    return !word.empty() && *end == '\0';
+  };
+  const auto real = [](const std::string& word) {
+    char* end = nullptr;
+    const double x = std::strtod(word.c_str(), &end);
+    return !word.empty() && *end == '\0' && std::isfinite(x);
+  };
+  if (lines.empty() || lines[0][0] != "OFF")
+    bad(0, "an OFF file starts with the word OFF (other variants, such as COFF or NOFF, are not read)");
+  // The counts may follow "OFF" on its line or stand on the next.
+  std::vector<std::string> counts(lines[0].begin() + 1, lines[0].end());
+  std::size_t k = 1;
+  if (counts.empty() && lines.size() > 1) counts = lines[k++];
+  long vertices = 0, faces = 0, edges = 0;
+  if (counts.size() < 2 || !integer(counts[0], vertices) || !integer(counts[1], faces) ||
+      (counts.size() > 2 && !integer(counts[2], edges)) || vertices < 0 || faces < 0)
+    bad(k - 1, "the counts line must hold the numbers of vertices, faces and edges");
+  for (long v = 0; v < vertices; ++v, ++k) {
+    if (k >= lines.size()) bad(k, fmt::format("the file ends after {} of its {} vertices", v, vertices));
+    if (lines[k].size() < 3 || !real(lines[k][0]) || !real(lines[k][1]) || !real(lines[k][2]))
+      bad(k, "a vertex line must start with three finite numbers, x y z");
+  }
+  for (long f = 0; f < faces; ++f, ++k) {
+    if (k >= lines.size()) bad(k, fmt::format("the file ends after {} of its {} faces", f, faces));
+    const std::vector<std::string>& face = lines[k];
+    long corners = 0;
+    if (!integer(face[0], corners) || corners < 3 || face.size() < static_cast<std::size_t>(corners) + 1)
+      bad(k, "a face line must give its number of corners (3 or more), then that many vertex indices");
+    for (long c = 1; c <= corners; ++c) {
+      long index = 0;
+      if (!integer(face[static_cast<std::size_t>(c)], index) || index < 0 || index >= vertices)
+        bad(k, fmt::format("face corner '{}' is not a vertex index from 0 to {}",
+                           face[static_cast<std::size_t>(c)], vertices - 1));
+    }
+  }
+}
+
 /// PLY and OFF headers declare their element counts, and assimp allocates for them before
 /// reading: a header that promises more elements than the file could hold (a corrupt or
 /// hostile file) would ask for gigabytes. Each vertex takes at least 3 bytes (binary
@@ -186,6 +248,26 @@ void refuseImplausibleCounts(const std::string& path, const std::string& ext, st
         fail(path, fmt::format("line {} of the PLY header is not a header line (format, "
                                "element, property, comment or obj_info): the file is corrupt",
                                lineNumber));
+      // A property of an unknown type, or with words missing or extra, held assimp's
+      // reader for more than 25 s (found by fuzzing).
+      if (element == "property") {
+        static const char* kTypes[] = {"char", "uchar", "short", "ushort", "int", "uint",
+                                       "float", "double", "int8", "uint8", "int16", "uint16",
+                                       "int32", "uint32", "float32", "float64"};
+        const auto isType = [&](const std::string& t) {
+          return std::any_of(std::begin(kTypes), std::end(kTypes), [&](const char* k) { return t == k; });
+        };
+        std::vector<std::string> all;
+        std::istringstream again(line);
+        for (std::string word; again >> word;) all.push_back(word);
+        const bool scalar = all.size() == 3 && isType(all[1]);
+        const bool list = all.size() == 5 && all[1] == "list" && isType(all[2]) && isType(all[3]);
+        if (!scalar && !list)
+          fail(path, fmt::format("line {} of the PLY header is not 'property TYPE NAME' or "
+                                 "'property list TYPE TYPE NAME' with a PLY type (char, uchar, "
+                                 "short, ushort, int, uint, float, double): the file is corrupt",
+                                 lineNumber));
+      }
       if (element != "element") continue;
       if (name == "vertex") vertices += number(count);
       else if (name == "face") faces += number(count);
@@ -239,6 +321,7 @@ RawMesh readRaw(const std::string& path) {
   const std::string format = upper(ext.substr(1));
   if (ext == ".stl") refuseHugeBinaryStl(path, bytes);
   if (ext == ".ply" || ext == ".off") refuseImplausibleCounts(path, ext, bytes);
+  if (ext == ".off") checkOffBody(path);
 
   // Read without post-processing first, so that a file with millions of triangles is
   // refused before welding and triangulation spend time and memory on it.
