@@ -78,8 +78,10 @@ void BroadPhase::update(ParticleId i, const Aabb& tight, double skin) {
     proxy = impl_->tree.createProxy(lo, hi, 0, client, btBroadphaseProxy::DefaultFilter,
                                     btBroadphaseProxy::AllFilter, nullptr);
   } else {
-    // Not setAabb: it skips the overlap report when the new box fits in the old leaf, and
-    // we would then miss pairs that our list had dropped. Forced, the leaf is our fat box.
+    // Forced, so the leaf is exactly our fat box and every overlap of it is reported.
+    // setAabb skips the report when the new box fits in the old leaf. That cannot happen
+    // here, since the box moves only when the tight box has left the old one, but the
+    // merge in pairs() would then miss pairs that it had dropped.
     impl_->tree.setAabbForceUpdate(proxy, lo, hi, nullptr);
   }
   if (!moved_[i]) movedIds_.push_back(i);
