@@ -91,7 +91,9 @@ TEST_P(MeshFormats, ScaleGivesMetres) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, MeshFormats,
-                         ::testing::Values(Format::Obj, Format::AsciiStl, Format::BinaryStl),
+                         ::testing::Values(Format::Obj, Format::AsciiStl, Format::BinaryStl,
+                                           Format::Off, Format::AsciiPly, Format::BinaryPly,
+                                           Format::BigEndianPly),
                          [](const auto& p) { return std::string(formatName(p.param)); });
 
 /// loadMesh(path) must throw cdem::Error whose text contains the path and every part.
@@ -158,11 +160,109 @@ TEST(MeshFile, FaceWithMissingVertex) {
   }
 }
 
+// OFF and PLY are read by our own readers (assimp's failed under fuzzing): every fault
+// names the line, or for binary PLY the element, and what would be valid.
+std::string offTetra(const std::string& faces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n") {
+  return "OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" + faces;
+}
+
+TEST(MeshFile, MalformedOffNamesTheLine) {
+  TempDir dir;
+  const auto refused = [&](const std::string& text, std::initializer_list<std::string> parts) {
+    writeText(text, dir.file("bad.off"));
+    expectRefused(dir.file("bad.off"), parts);
+  };
+  writeText(offTetra(), dir.file("good.off"));
+  EXPECT_NEAR(loadMesh(dir.file("good.off")).volume, 1.0 / 6.0, 1e-15);
+  refused("COFF\n4 4 6\n", {"line 1", "starts with the word OFF", "COFF"});
+  refused("OFF\n4 four\n", {"line 2", "counts line"});
+  refused("OFF\n4 4 6\n0 0 0\n1 0 0\n0 x 0\n0 0 1\n3 0 2 1\n", {"line 5", "three numbers, x y z"});
+  refused(offTetra("3 0 2 1\n3 0 1 9\n3 0 3 2\n3 1 2 3\n"),
+          {"line 8", "face corner '9' is not a vertex index from 0 to 3"});
+  // The input on which assimp read out of bounds: a corner that is not a number.
+  refused(offTetra("3 0 2 1\n3 0 1 z\n3 0 3 2\n3 1 2 3\n"), {"line 8", "face corner 'z'"});
+  refused(offTetra("3 0 2 1\n2 0 1\n3 0 3 2\n3 1 2 3\n"), {"line 8", "3 or more"});
+  refused(offTetra("3 0 2 1\n3 0 1 3\n"), {"ends after 2 of its 4 faces"});
+  // A count far beyond the file is not trusted for memory: reading ends at the last line.
+  refused("OFF\n1000000000 1 0\n0 0 0\n", {"line 3", "ends after 1 of its 1000000000 vertices"});
+}
+
+std::string plyTetra(const std::string& header, const std::string& body) {
+  return "ply\nformat ascii 1.0\n" + header + "end_header\n" + body;
+}
+const std::string kPlyTetraHeader =
+    "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 4\nproperty list uchar int vertex_indices\n";
+const std::string kPlyTetraVertices = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+const std::string kPlyTetraFaces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+
+TEST(MeshFile, MalformedPlyNamesTheLineOrElement) {
+  TempDir dir;
+  const auto refused = [&](const std::string& text, std::initializer_list<std::string> parts) {
+    writeBytes(text, dir.file("bad.ply"));
+    expectRefused(dir.file("bad.ply"), parts);
+  };
+  writeText(plyTetra(kPlyTetraHeader, kPlyTetraVertices + kPlyTetraFaces), dir.file("good.ply"));
+  EXPECT_NEAR(loadMesh(dir.file("good.ply")).volume, 1.0 / 6.0, 1e-15);
+
+  refused("plx\n", {"line 1", "starts with the line 'ply'"});
+  // The input that held assimp for 25 s: a property of no PLY type.
+  refused(plyTetra("element vertex 4\nproperty flot x\n", ""),
+          {"line 4 of the PLY header", "PLY types", "uchar"});
+  refused(plyTetra("element vertex 4\nproperty list float int vertex_indices\n", ""),
+          {"line 4 of the PLY header", "integer type"});
+  refused(plyTetra("elemnt vertex 4\n", ""), {"line 3 of the PLY header", "not a header line"});
+  refused(plyTetra("property float x\n", ""), {"line 3", "before any element"});
+  refused("ply\nformat binary 1.0\nend_header\n", {"line 2", "format 'binary'"});
+  refused("ply\nelement vertex 4\nend_header\n", {"line 2", "before the format line"});
+  refused("ply\nformat ascii 1.0\nelement vertex 4\n", {"no end_header line", "truncated"});
+  refused(plyTetra("element vertex 999999999\nproperty float x\nproperty float y\n"
+                   "property float z\n", kPlyTetraVertices),
+          {"declares 999999999 'vertex' elements (line 3)", "corrupt or truncated"});
+  refused(plyTetra("element vertex 4\nproperty float x\nproperty float z\n", ""),
+          {"vertex element (line 3", "x, y and z"});
+  refused(plyTetra("element vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                   "element face 4\nproperty list uchar int corners\n",
+                   kPlyTetraVertices + kPlyTetraFaces),
+          {"face element (line 7", "vertex_indices"});
+  refused(plyTetra(kPlyTetraHeader, "0 0 0\n1 abc 0\n0 1 0\n0 0 1\n" + kPlyTetraFaces),
+          {"line 11: 'abc' is not a number (vertex 1 of 4, property y)"});
+  refused(plyTetra(kPlyTetraHeader, kPlyTetraVertices + "3 0 2 1\n3 0 1 7\n3 0 3 2\n3 1 2 3\n"),
+          {"line 15: face 1 has the corner 7, which is not a vertex index from 0 to 3"});
+  refused(plyTetra(kPlyTetraHeader, kPlyTetraVertices + "3 0 2 1\n3 0 1"),
+          {"the file ends inside face 1 of 4", "truncated"});
+  // Binary: the same faults are named by element.
+  TestMesh tetra = regularTetrahedron(1.0);
+  std::string bytes = binaryPly(tetra, false);
+  refused(bytes.substr(0, bytes.size() - 3), {"the file ends inside face 3 of 4", "truncated"});
+  bytes[bytes.size() - 4] = 9;  // the last corner of the last face (little-endian)
+  refused(bytes, {"face 3 has the corner 9", "from 0 to 3"});
+}
+
+TEST(MeshFile, PlyPointsAndLinesAreNoSurface) {
+  TempDir dir;
+  writeText(plyTetra(kPlyTetraHeader, kPlyTetraVertices + "1 0\n2 0 1\n2 1 2\n1 3\n"),
+            dir.file("lines.ply"));
+  expectRefused(dir.file("lines.ply"), {"contains no triangles (4 points or lines only)"});
+  // Polygons become fans: a cube of quads loads as 12 triangles.
+  std::string cube = "ply\nformat ascii 1.0\nelement vertex 8\nproperty int x\nproperty int y\n"
+                     "property int z\nelement face 6\nproperty list uchar int vertex_indices\n"
+                     "end_header\n";
+  for (int k = 0; k < 8; ++k)
+    cube += std::to_string(k & 1) + " " + std::to_string((k >> 1) & 1) + " " + std::to_string((k >> 2) & 1) + "\n";
+  cube += "4 0 2 3 1\n4 4 5 7 6\n4 0 1 5 4\n4 2 6 7 3\n4 0 4 6 2\n4 1 3 7 5\n";
+  writeText(cube, dir.file("quads.ply"));
+  const MeshData m = loadMesh(dir.file("quads.ply"));
+  EXPECT_EQ(m.triangleCount(), 12u);
+  EXPECT_NEAR(m.volume, 1.0, 1e-15);
+}
+
 TEST(MeshFile, OpenMeshNamesBoundaryEdges) {
   TempDir dir;
   TestMesh m = unitCube();
   m.triangles.resize(10);  // drop the x = 1 face: a square hole of 4 edges
-  for (Format f : {Format::Obj, Format::AsciiStl, Format::BinaryStl}) {
+  for (Format f : {Format::Obj, Format::AsciiStl, Format::BinaryStl, Format::Off,
+                   Format::AsciiPly, Format::BinaryPly}) {
     const std::string path = dir.file(std::string("open_") + formatName(f) + extension(f));
     writeMesh(m, f, path);
     expectRefused(path, {"not closed", "4 edges belong to only one triangle", "watertight"});

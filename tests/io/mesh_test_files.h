@@ -93,11 +93,26 @@ inline TestMesh merged(const TestMesh& a, const TestMesh& b) {
   return m;
 }
 
-enum class Format { Obj, AsciiStl, BinaryStl };
+enum class Format { Obj, AsciiStl, BinaryStl, Off, AsciiPly, BinaryPly, BigEndianPly };
 
-inline const char* extension(Format f) { return f == Format::Obj ? ".obj" : ".stl"; }
+inline const char* extension(Format f) {
+  switch (f) {
+    case Format::Obj: return ".obj";
+    case Format::AsciiStl: case Format::BinaryStl: return ".stl";
+    case Format::Off: return ".off";
+    default: return ".ply";
+  }
+}
 inline const char* formatName(Format f) {
-  return f == Format::Obj ? "obj" : f == Format::AsciiStl ? "ascii_stl" : "binary_stl";
+  switch (f) {
+    case Format::Obj: return "obj";
+    case Format::AsciiStl: return "ascii_stl";
+    case Format::BinaryStl: return "binary_stl";
+    case Format::Off: return "off";
+    case Format::AsciiPly: return "ascii_ply";
+    case Format::BinaryPly: return "binary_ply";
+    default: return "big_endian_ply";
+  }
 }
 
 inline Vec3 normalOf(const TestMesh& m, const std::array<int, 3>& t) {
@@ -160,6 +175,66 @@ inline std::string binaryStl(const TestMesh& m) {
   return s;
 }
 
+inline void writeOff(const TestMesh& m, const std::filesystem::path& path) {
+  std::ofstream out(path);
+  out.precision(17);
+  out << "OFF\n# test mesh\n" << m.points.size() << ' ' << m.triangles.size() << " 0\n";
+  for (const Vec3& p : m.points) out << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+  for (const auto& t : m.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+}
+
+/// ASCII PLY with an extra vertex property and an extra element, which readers must skip.
+inline void writeAsciiPly(const TestMesh& m, const std::filesystem::path& path) {
+  std::ofstream out(path);
+  out.precision(17);
+  out << "ply\nformat ascii 1.0\ncomment test mesh\nelement vertex " << m.points.size()
+      << "\nproperty double x\nproperty double y\nproperty double z\nproperty uchar red\n"
+      << "element face " << m.triangles.size() << "\nproperty list uchar int vertex_indices\n"
+      << "element note 1\nproperty list uchar float values\nend_header\n";
+  for (const Vec3& p : m.points) out << p.x() << ' ' << p.y() << ' ' << p.z() << " 255\n";
+  for (const auto& t : m.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+  out << "2 0.5 -1e3\n";
+}
+
+/// Binary PLY: float coordinates in little-endian order, or doubles in big-endian order
+/// (with an extra property before x, which readers must skip).
+inline std::string binaryPly(const TestMesh& m, bool bigEndian) {
+  std::string s = std::string("ply\nformat ") +
+                  (bigEndian ? "binary_big_endian" : "binary_little_endian") +
+                  " 1.0\nelement vertex " + std::to_string(m.points.size()) + "\n" +
+                  (bigEndian ? "property short id\nproperty double x\nproperty double y\n"
+                               "property double z\n"
+                             : "property float x\nproperty float y\nproperty float z\n") +
+                  "element face " + std::to_string(m.triangles.size()) +
+                  "\nproperty list uchar uint vertex_indices\nend_header\n";
+  const auto put = [&](std::uint64_t v, int bytes) {
+    for (int k = 0; k < bytes; ++k) {
+      const int shift = 8 * (bigEndian ? bytes - 1 - k : k);
+      s.push_back(static_cast<char>((v >> shift) & 0xffu));
+    }
+  };
+  for (const Vec3& p : m.points) {
+    if (bigEndian) put(0x1234, 2);
+    for (int k = 0; k < 3; ++k) {
+      if (bigEndian) {
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, &p[k], sizeof bits);
+        put(bits, 8);
+      } else {
+        const float f = static_cast<float>(p[k]);
+        std::uint32_t bits = 0;
+        std::memcpy(&bits, &f, sizeof bits);
+        put(bits, 4);
+      }
+    }
+  }
+  for (const auto& t : m.triangles) {
+    put(3, 1);
+    for (int v : t) put(static_cast<std::uint64_t>(v), 4);
+  }
+  return s;
+}
+
 inline void writeBytes(const std::string& bytes, const std::filesystem::path& path) {
   std::ofstream out(path, std::ios::binary);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
@@ -170,6 +245,10 @@ inline void writeMesh(const TestMesh& m, Format f, const std::filesystem::path& 
     case Format::Obj: writeObj(m, path); break;
     case Format::AsciiStl: writeAsciiStl(m, path); break;
     case Format::BinaryStl: writeBytes(binaryStl(m), path); break;
+    case Format::Off: writeOff(m, path); break;
+    case Format::AsciiPly: writeAsciiPly(m, path); break;
+    case Format::BinaryPly: writeBytes(binaryPly(m, false), path); break;
+    case Format::BigEndianPly: writeBytes(binaryPly(m, true), path); break;
   }
 }
 

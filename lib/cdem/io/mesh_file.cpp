@@ -1,9 +1,9 @@
 // Mesh files -> welded triangles -> the convex hull that a particle uses.
 //
-// assimp reads the file; everything after that is done here, because what assimp calls
-// one vertex depends on the format (STL repeats each corner for every facet, OBJ may not)
-// and because a particle needs checks that assimp does not make: a closed, oriented
-// surface that encloses a volume.
+// assimp reads the file (our own readers take OFF and PLY, see mesh_readers.h); everything
+// after that is done here, because what a reader calls one vertex depends on the format
+// (STL repeats each corner for every facet, OBJ may not) and because a particle needs
+// checks that no reader makes: a closed, oriented surface that encloses a volume.
 #include "cdem/io/mesh_file.h"
 
 #include <assimp/Importer.hpp>
@@ -20,7 +20,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <functional>
 #include <limits>
 #include <queue>
@@ -32,6 +31,7 @@
 
 #include "cdem/geometry/convex_polyhedron.h"
 #include "cdem/geometry/mass_properties.h"
+#include "cdem/io/mesh_readers.h"
 
 namespace cdem::io {
 namespace {
@@ -49,9 +49,8 @@ constexpr double kConvexRel = 1e-6;
 /// Past this many hull vertices, contact detection (linear support scans) gets slow.
 constexpr std::size_t kManyHullVertices = 1000;
 
-[[noreturn]] void fail(const std::string& path, const std::string& message) {
-  throw Error(fmt::format("{}: {}", path, message));
-}
+using detail::fail;
+using detail::tooManyTriangles;
 
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -131,12 +130,6 @@ std::size_t triangleEstimate(const aiScene& scene) {
   return n;
 }
 
-std::string tooManyTriangles(std::size_t n) {
-  return fmt::format("has {} triangles, more than the {} allowed for a particle mesh; "
-                     "simplify it (a particle needs a few hundred to a few thousand) and try "
-                     "again", n, kMaxMeshTriangles);
-}
-
 /// A binary STL says in its header how many triangles follow, so an oversized one can be
 /// refused before it is read. (ASCII STL and other formats are counted after reading; the
 /// file-size limit bounds that work.)
@@ -153,143 +146,52 @@ void refuseHugeBinaryStl(const std::string& path, std::uintmax_t bytes) {
     fail(path, tooManyTriangles(count));
 }
 
-/// Debian's assimp 5.2 reads past its buffers on a malformed OFF body (found by fuzzing: a
-/// face line with a non-number, or an index beyond the vertices). OFF is simple enough to
-/// check whole first: the header "OFF", the counts, then each vertex line's three numbers
-/// and each face line's corner count and indices. Only plain OFF is read.
-void checkOffBody(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::vector<std::vector<std::string>> lines;  // the words of each line, comments cut
-  std::vector<int> lineNumbers;
-  int number = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++number;
-    std::istringstream w(line.substr(0, line.find('#')));
-    std::vector<std::string> words;
-    for (std::string word; w >> word;) words.push_back(word);
-    if (words.empty()) continue;
-    lines.push_back(std::move(words));
-    lineNumbers.push_back(number);
-  }
-  const auto bad = [&](std::size_t k, const std::string& what) {
-    fail(path, fmt::format("line {}: {}", k < lineNumbers.size() ? lineNumbers[k] : number, what));
-  };
-  const auto integer = [](const std::string& word, long& out) {
-    char* end = nullptr;
-    out = std::strtol(word.c_str(), &end, 10);
-    return !word.empty() && *end == '\0';
-  };
-  const auto real = [](const std::string& word) {
-    char* end = nullptr;
-    const double x = std::strtod(word.c_str(), &end);
-    return !word.empty() && *end == '\0' && std::isfinite(x);
-  };
-  if (lines.empty() || lines[0][0] != "OFF")
-    bad(0, "an OFF file starts with the word OFF (other variants, such as COFF or NOFF, are not read)");
-  // The counts may follow "OFF" on its line or stand on the next.
-  std::vector<std::string> counts(lines[0].begin() + 1, lines[0].end());
-  std::size_t k = 1;
-  if (counts.empty() && lines.size() > 1) counts = lines[k++];
-  long vertices = 0, faces = 0, edges = 0;
-  if (counts.size() < 2 || !integer(counts[0], vertices) || !integer(counts[1], faces) ||
-      (counts.size() > 2 && !integer(counts[2], edges)) || vertices < 0 || faces < 0)
-    bad(k - 1, "the counts line must hold the numbers of vertices, faces and edges");
-  for (long v = 0; v < vertices; ++v, ++k) {
-    if (k >= lines.size()) bad(k, fmt::format("the file ends after {} of its {} vertices", v, vertices));
-    if (lines[k].size() < 3 || !real(lines[k][0]) || !real(lines[k][1]) || !real(lines[k][2]))
-      bad(k, "a vertex line must start with three finite numbers, x y z");
-  }
-  for (long f = 0; f < faces; ++f, ++k) {
-    if (k >= lines.size()) bad(k, fmt::format("the file ends after {} of its {} faces", f, faces));
-    const std::vector<std::string>& face = lines[k];
-    long corners = 0;
-    if (!integer(face[0], corners) || corners < 3 || face.size() < static_cast<std::size_t>(corners) + 1)
-      bad(k, "a face line must give its number of corners (3 or more), then that many vertex indices");
-    for (long c = 1; c <= corners; ++c) {
-      long index = 0;
-      if (!integer(face[static_cast<std::size_t>(c)], index) || index < 0 || index >= vertices)
-        bad(k, fmt::format("face corner '{}' is not a vertex index from 0 to {}",
-                           face[static_cast<std::size_t>(c)], vertices - 1));
+/// OFF and PLY polygons from our own readers, split into fans (as aiProcess_Triangulate
+/// does; a particle's faces are convex, where a fan is exact).
+RawMesh fromPolygons(detail::PolygonMesh&& polygons) {
+  RawMesh raw;
+  raw.points = std::move(polygons.points);
+  std::size_t first = 0;
+  for (const std::uint32_t n : polygons.sizes) {
+    if (n < 3) {
+      ++raw.skippedPrimitives;
+    } else {
+      const int* c = polygons.corners.data() + first;
+      for (std::uint32_t k = 1; k + 1 < n; ++k) raw.triangles.push_back({c[0], c[k], c[k + 1]});
     }
+    first += n;
   }
+  return raw;
 }
 
-/// PLY and OFF headers declare their element counts, and assimp allocates for them before
-/// reading: a header that promises more elements than the file could hold (a corrupt or
-/// hostile file) would ask for gigabytes. Each vertex takes at least 3 bytes (binary
-/// bytes, or ASCII digits) and each face at least 1; a header that needs more is refused.
-void refuseImplausibleCounts(const std::string& path, const std::string& ext, std::uintmax_t bytes) {
-  std::ifstream in(path, std::ios::binary);
-  std::string head(4096, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
-  std::istringstream lines(head);
-  std::string line;
-  long double vertices = 0, faces = 0;
-  auto number = [](const std::string& word) -> long double {
-    // The leading digits, as a reader that stops at the first non-digit takes them.
-    const std::string digits = word.substr(0, word.find_first_not_of("0123456789"));
-    if (digits.empty()) return 0;
-    return digits.size() > 30 ? 1e30L : std::stold(digits);  // more than any file holds
-  };
-  if (ext == ".ply") {
-    // A header line that is none of PLY's keywords sent assimp's reader into a loop of
-    // minutes (found by fuzzing): refuse it here, naming the line.
-    int lineNumber = 0;
-    while (std::getline(lines, line) && line.rfind("end_header", 0) != 0) {
-      ++lineNumber;
-      std::istringstream words(line);
-      std::string element, name, count;
-      words >> element >> name >> count;
-      static const char* kKeywords[] = {"ply", "format", "element", "property", "comment", "obj_info"};
-      const bool known = std::any_of(std::begin(kKeywords), std::end(kKeywords),
-                                     [&](const char* k) { return element == k; });
-      if (!known && !(element.empty() && lines.eof()))
-        fail(path, fmt::format("line {} of the PLY header is not a header line (format, "
-                               "element, property, comment or obj_info): the file is corrupt",
-                               lineNumber));
-      // A property of an unknown type, or with words missing or extra, held assimp's
-      // reader for more than 25 s (found by fuzzing).
-      if (element == "property") {
-        static const char* kTypes[] = {"char", "uchar", "short", "ushort", "int", "uint",
-                                       "float", "double", "int8", "uint8", "int16", "uint16",
-                                       "int32", "uint32", "float32", "float64"};
-        const auto isType = [&](const std::string& t) {
-          return std::any_of(std::begin(kTypes), std::end(kTypes), [&](const char* k) { return t == k; });
-        };
-        std::vector<std::string> all;
-        std::istringstream again(line);
-        for (std::string word; again >> word;) all.push_back(word);
-        const bool scalar = all.size() == 3 && isType(all[1]);
-        const bool list = all.size() == 5 && all[1] == "list" && isType(all[2]) && isType(all[3]);
-        if (!scalar && !list)
-          fail(path, fmt::format("line {} of the PLY header is not 'property TYPE NAME' or "
-                                 "'property list TYPE TYPE NAME' with a PLY type (char, uchar, "
-                                 "short, ushort, int, uint, float, double): the file is corrupt",
-                                 lineNumber));
-      }
-      if (element != "element") continue;
-      if (name == "vertex") vertices += number(count);
-      else if (name == "face") faces += number(count);
-    }
-  } else {  // OFF: "OFF" (possibly with the counts on the same line), comments with '#'
-    std::vector<std::string> words;
-    while (words.size() < 4 && std::getline(lines, line)) {
-      std::istringstream w(line.substr(0, line.find('#')));
-      for (std::string word; w >> word;) words.push_back(word);
-    }
-    if (words.size() >= 3 && words[0].find("OFF") != std::string::npos) {
-      vertices = number(words[1]);
-      faces = number(words[2]);
-    }
-  }
-  const long double needed = 3 * vertices + faces;
-  if (needed > static_cast<long double>(bytes))
-    fail(path, fmt::format("its header declares {:.0f} vertices and {:.0f} faces, more than its "
-                           "{} bytes can hold; the file is corrupt or truncated",
-                           static_cast<double>(vertices), static_cast<double>(faces), bytes));
-  if (faces > static_cast<long double>(kMaxMeshTriangles))
-    fail(path, tooManyTriangles(static_cast<std::size_t>(faces)));
+/// Every other format, through assimp.
+RawMesh readWithAssimp(const std::string& path, const std::string& ext, const std::string& format,
+                       std::uintmax_t bytes, Assimp::Importer& importer) {
+  if (ext == ".stl") refuseHugeBinaryStl(path, bytes);
+  // Read without post-processing first, so that a file with millions of triangles is
+  // refused before welding and triangulation spend time and memory on it.
+  const aiScene* scene = importer.ReadFile(path, 0);
+  if (!scene)
+    fail(path, fmt::format("is not a readable {} file: {}", format, importer.GetErrorString()));
+  const std::size_t estimate = triangleEstimate(*scene);
+  if (estimate > kMaxMeshTriangles) fail(path, tooManyTriangles(estimate));
+  // Validation first: assimp's other steps assume a consistent scene, and a malformed file
+  // (face indices past the vertex list, say) made them abort the process (found by fuzzing).
+  // A file with no meshes (blank, or comments only) is said so plainly, before validation
+  // would call it invalid.
+  if (scene->mNumMeshes == 0)
+    fail(path, fmt::format("contains no vertices; expected a closed triangle mesh in {} "
+                           "format", format));
+  scene = importer.ApplyPostProcessing(aiProcess_ValidateDataStructure);
+  if (!scene)
+    fail(path, fmt::format("is not a valid {} file: {}", format, importer.GetErrorString()));
+  scene = importer.ApplyPostProcessing(aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
+  if (!scene)
+    fail(path, fmt::format("could not be processed: {}", importer.GetErrorString()));
+  RawMesh raw;
+  if (scene->mRootNode)
+    collect(path, *scene, *scene->mRootNode, Eigen::Matrix4d::Identity(), raw);
+  return raw;
 }
 
 RawMesh readRaw(const std::string& path) {
@@ -319,34 +221,9 @@ RawMesh readRaw(const std::string& path) {
                            formatHint(importer)));
 
   const std::string format = upper(ext.substr(1));
-  if (ext == ".stl") refuseHugeBinaryStl(path, bytes);
-  if (ext == ".ply" || ext == ".off") refuseImplausibleCounts(path, ext, bytes);
-  if (ext == ".off") checkOffBody(path);
-
-  // Read without post-processing first, so that a file with millions of triangles is
-  // refused before welding and triangulation spend time and memory on it.
-  const aiScene* scene = importer.ReadFile(path, 0);
-  if (!scene)
-    fail(path, fmt::format("is not a readable {} file: {}", format, importer.GetErrorString()));
-  const std::size_t estimate = triangleEstimate(*scene);
-  if (estimate > kMaxMeshTriangles) fail(path, tooManyTriangles(estimate));
-  // Validation first: assimp's other steps assume a consistent scene, and a malformed file
-  // (face indices past the vertex list, say) made them abort the process (found by fuzzing).
-  // A file with no meshes (blank, or comments only) is said so plainly, before validation
-  // would call it invalid.
-  if (scene->mNumMeshes == 0)
-    fail(path, fmt::format("contains no vertices; expected a closed triangle mesh in {} "
-                           "format", format));
-  scene = importer.ApplyPostProcessing(aiProcess_ValidateDataStructure);
-  if (!scene)
-    fail(path, fmt::format("is not a valid {} file: {}", format, importer.GetErrorString()));
-  scene = importer.ApplyPostProcessing(aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
-  if (!scene)
-    fail(path, fmt::format("could not be processed: {}", importer.GetErrorString()));
-
-  RawMesh raw;
-  if (scene->mRootNode)
-    collect(path, *scene, *scene->mRootNode, Eigen::Matrix4d::Identity(), raw);
+  RawMesh raw = ext == ".ply"   ? fromPolygons(detail::readPly(path))
+                : ext == ".off" ? fromPolygons(detail::readOff(path))
+                                : readWithAssimp(path, ext, format, bytes, importer);
   if (raw.points.empty())
     fail(path, fmt::format("contains no vertices; expected a closed triangle mesh in {} "
                            "format", format));
