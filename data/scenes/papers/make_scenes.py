@@ -23,7 +23,9 @@ def batches(count, r_bound, z_min=Z_MIN, z_max=Z_MAX):
 
 
 def scene(name, comment, shape_toml, r_bound, count=1000, friction=0.3, max_overlap=None,
-          z_min=Z_MIN, z_max=Z_MAX, vessel_height=0.3, region_note="", interval=INTERVAL):
+          z_min=Z_MIN, z_max=Z_MAX, vessel_height=0.3, region_note="", interval=INTERVAL,
+          settle=0.8):
+    """settle: s the bed gets after the last batch before the run ends unsettled."""
     n = batches(count, r_bound, z_min, z_max)
     insert_time = (n - 1) * interval
     safety = ""
@@ -41,11 +43,11 @@ def scene(name, comment, shape_toml, r_bound, count=1000, friction=0.3, max_over
 gravity = [0.0, 0.0, -9.81]
 time_step = "auto"
 time_step_fraction = 0.025
-end_time = {insert_time + 0.8:.2f}
+end_time = {insert_time + settle:.2f}
 skin_fraction = 0.1
 {safety}
 # At rest once the kinetic energy is below 1e-3 of sum(m g d) and no particle moves faster
-# than 0.05 sqrt(g d) (16 mm/s); or at end_time, 0.8 s after the last batch, whichever comes
+# than 0.05 sqrt(g d) (16 mm/s); or at end_time, {settle:g} s after the last batch, whichever comes
 # first (the report says which).
 [settle]
 energy_ratio = 1e-3
@@ -126,12 +128,14 @@ def main():
     scene("zhao_tetra_h0.5", "Zhao et al. 2015: tetrahedra of height ratio 0.5.", body, rb, max_overlap=0.1)
     body, rb = tetra(h=2.0)
     scene("zhao_tetra_h2", "Zhao et al. 2015: tetrahedra of height ratio 2.", body, rb, max_overlap=0.15,
-          z_min=15 * D, z_max=45 * D, interval=0.25,
+          z_min=15 * D, z_max=45 * D, interval=0.25, settle=1.8,
           region_note="# Tall tetrahedra have large bounding spheres for their volume. Every 0.1 s, each\n"
                       "# batch met the last one still in the region and found room for only part of\n"
                       "# itself (169 never placed, even from 15 d). So batches come every 0.25 s, as\n"
                       "# for the woodchips, from 15 d to 45 d. Their needle apex took impacts to\n"
-                      "# 12.8 % of d, so the limit is 15 % here.\n")
+                      "# 12.8 % of d, so the limit is 15 % here. With 0.8 s after the last batch the\n"
+                      "# bed was still compacting at the end (kinetic energy 2.2e-2 of sum(m g d)),\n"
+                      "# so it gets 1.8 s.\n")
     for e in (0.5, 1.0):
         body, rb = tetra(e=e)
         scene(f"zhao_tetra_e{e:g}", f"Zhao et al. 2015: tetrahedra of eccentricity {e}.", body, rb)
