@@ -34,6 +34,12 @@ class NarrowPhase {
   bool collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
                double reach, ContactGeometry& out, NarrowPhaseStats& stats) const;
 
+  /// Whether a pair that is apart gains from keeping its last normal as next step's guess:
+  /// every pair but two spheres, whose test needs none.
+  static bool usesGuess(const Pose& a, const Pose& b) {
+    return a.shape->kind != geometry::ShapeKind::Sphere || b.shape->kind != geometry::ShapeKind::Sphere;
+  }
+
  private:
   bool collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
                     const Vec3& guess, double reach, ContactGeometry& out,

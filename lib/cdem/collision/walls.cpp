@@ -11,7 +11,7 @@ bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, Contact
   out = ContactGeometry{};  // every field is this call's answer
   const Vec3& n = wall.normal;
   // Quick rejection: the body lies entirely on the free side.
-  if (n.dot(body.position) - wall.offset >= body.shape->boundingRadius + reach) return false;
+  if (outOfReach(body.position, body.shape->boundingRadius, wall, reach)) return false;
   const Vec3 deepest = supportWorld(body, -n);
   const double overlap = wall.offset - n.dot(deepest);
   if (overlap <= -reach) return false;
@@ -91,8 +91,7 @@ bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, C
   out = ContactGeometry{};  // every field is this call's answer
   const geometry::Shape& shape = *body.shape;
   const Vec3& x = body.position;
-  const double rhoCentre = planarLength(x.x(), x.y());
-  if (rhoCentre + shape.boundingRadius + reach <= wall.radius) return false;
+  if (outOfReach(x, shape.boundingRadius, wall, reach)) return false;
 
   // Core point farthest from the axis, and the rounding radius around it.
   Vec3 core = x;

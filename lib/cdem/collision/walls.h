@@ -16,6 +16,16 @@ struct CylinderWall {
   double radius = 0.0;
 };
 
+/// The cheap test that comes first in collidePlane and collideCylinder: a body whose
+/// bounding sphere (radius `rBound`, m, about `x`) is more than `reach` (m) from the wall
+/// cannot touch it. The world uses it to leave a far particle's wall record untouched.
+inline bool outOfReach(const Vec3& x, double rBound, const PlaneWall& wall, double reach) {
+  return wall.normal.dot(x) - wall.offset >= rBound + reach;
+}
+inline bool outOfReach(const Vec3& x, double rBound, const CylinderWall& wall, double reach) {
+  return planarLength(x.x(), x.y()) + rBound + reach <= wall.radius;
+}
+
 /// Contact of a body (A) with a plane (B): the deepest point is the support point
 /// against the plane normal. Normal points from the body into the wall.
 /// False beyond a gap of `reach` (m); the overlap may be negative down to -reach. A touching

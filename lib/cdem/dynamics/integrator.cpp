@@ -4,7 +4,19 @@
 
 namespace cdem {
 
+namespace {
+
+// Equal principal moments (spheres, cubes, regular tetrahedra): L = I w is parallel to w,
+// so the gyroscopic term w x L is exactly zero and the implicit half step is explicit.
+// Skipping it is exact, where evaluating it leaves rounding noise of order |w|^2 eps.
+bool isotropic(const Vec3& moments) {
+  return moments.x() == moments.y() && moments.y() == moments.z();
+}
+
+}  // namespace
+
 Vec3 eulerAcceleration(const Vec3& w, const Vec3& torqueBody, const Vec3& moments) {
+  if (isotropic(moments)) return torqueBody / moments.x();
   const Vec3 L = moments.cwiseProduct(w);
   return (torqueBody - w.cross(L)).cwiseQuotient(moments);
 }
@@ -13,6 +25,7 @@ Vec3 fullStepOmega(const Vec3& omegaHalf, const Vec3& torqueBody, const Vec3& mo
                    double dt) {
   // Fixed point of w = wh + dt/2 f(w). The map contracts by about |w| dt max(I)/min(I),
   // so a handful of passes reach rounding for the steps a DEM takes (|w| dt << 1).
+  if (isotropic(moments)) return omegaHalf + (0.5 * dt / moments.x()) * torqueBody;
   Vec3 w = omegaHalf + 0.5 * dt * eulerAcceleration(omegaHalf, torqueBody, moments);
   for (int pass = 0; pass < 8; ++pass) {
     const Vec3 next = omegaHalf + 0.5 * dt * eulerAcceleration(w, torqueBody, moments);
@@ -24,10 +37,18 @@ Vec3 fullStepOmega(const Vec3& omegaHalf, const Vec3& torqueBody, const Vec3& mo
 }
 
 Quat rotationVectorToQuat(const Vec3& phi) {
-  const double angle = phi.norm();
-  // sin(a/2)/a by its series below 1e-4 rad, where the quotient loses digits.
+  const double a2 = phi.squaredNorm();
+  // A step turns a particle by far less than 0.02 rad: there the series of cos(a/2) and
+  // sin(a/2)/a to a^6 are exact to rounding (the next terms are below 1e-19), cheaper than
+  // two library calls, and free of the quotient's cancellation at small a.
+  if (a2 < 4e-4) {
+    const double c = 1.0 - a2 / 8.0 * (1.0 - a2 / 48.0 * (1.0 - a2 / 120.0));
+    const double s = 0.5 * (1.0 - a2 / 24.0 * (1.0 - a2 / 80.0 * (1.0 - a2 / 168.0)));
+    return Quat(c, s * phi.x(), s * phi.y(), s * phi.z());
+  }
+  const double angle = std::sqrt(a2);
   const double half = 0.5 * angle;
-  const double s = angle > 1e-4 ? std::sin(half) / angle : 0.5 - angle * angle / 48.0;
+  const double s = std::sin(half) / angle;
   return Quat(std::cos(half), s * phi.x(), s * phi.y(), s * phi.z());
 }
 

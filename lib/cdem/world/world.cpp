@@ -121,6 +121,17 @@ class WorldImpl {
     return laws[static_cast<std::size_t>(a) * materialCount + static_cast<std::size_t>(b)];
   }
   int threadCount() const { return threads > 0 ? threads : omp_get_max_threads(); }
+  /// Runs f(begin, end) over the particles in one contiguous block per thread: the
+  /// integrator's loops then run inside one call, with its arrays' addresses held.
+  template <class F>
+  void forParticleBlocks(F&& f) const {
+    const auto n = static_cast<std::int64_t>(particles.size());
+#pragma omp parallel num_threads(threadCount()) if (n > kParallelMin)
+    {
+      const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+      f(static_cast<std::size_t>(n * t / nt), static_cast<std::size_t>(n * (t + 1) / nt));
+    }
+  }
   double size(ParticleId i) const { return shapes[particles.shape[i]].equivalentDiameter; }
 
   SceneDef scene;
@@ -162,10 +173,14 @@ class WorldImpl {
   std::unique_ptr<collision::BroadPhase> broad;
   std::unique_ptr<collision::NarrowPhase> narrow;
   std::vector<collision::ParticlePair> candidates;
-  std::vector<ContactRecord> scratch;   // one per candidate
+  std::vector<ContactRecord> scratch;   // one per candidate, written only where kept
+  std::vector<std::uint8_t> kept;       // per candidate: 1 if it has a record in scratch
   std::vector<std::int64_t> history;    // per candidate: its record in `contacts`, or -1
   std::vector<ContactRecord> contacts;  // last step's candidates, sorted by key
   std::vector<ContactRecord> wallSlots; // particle * walls + wall
+  std::vector<double> wallWorst;        // per particle: its deepest wall overlap / size
+  std::vector<std::int64_t> wallWorstSlot;
+  std::vector<std::uint8_t> wallLive;   // per wall slot: 0 once reset and out of reach
   mutable std::vector<ContactRecord> allContacts;
   mutable std::int64_t allContactsStep = -1;
   double maxOverlapRatio = 0.0;
@@ -494,10 +509,7 @@ void WorldImpl::step() {
 
 void WorldImpl::stageKickDrift() {
   ScopedStageTimer t(profile, Stage::KickDrift);
-  const auto n = static_cast<std::int64_t>(particles.size());
-#pragma omp parallel for schedule(static) num_threads(threadCount()) if (n > kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i)
-    kickDrift(particles, dt, static_cast<std::size_t>(i), static_cast<std::size_t>(i) + 1);
+  forParticleBlocks([&](std::size_t begin, std::size_t end) { kickDrift(particles, dt, begin, end); });
 }
 
 void WorldImpl::stageBroadPhase() {
@@ -532,36 +544,52 @@ void WorldImpl::stageNarrowPhase() {
     while (j < contacts.size() && contacts[j].key < key) ++j;
     if (j < contacts.size() && contacts[j].key == key) history[k] = static_cast<std::int64_t>(j);
   }
+  // Each candidate's answer goes to its own slot; only the pairs worth a record are
+  // written (within reach, or apart with a separating axis to try first next step), then
+  // gathered in key order. Most candidates of a loose bed are apart, and writing a whole
+  // record for each of them cost more than testing it.
+  kept.assign(candidates.size(), 0);
   NarrowPhaseStats sum;
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threadCount()) if (n > kParallelMinPairs) \
     reduction(+ : sum)
   for (std::int64_t k = 0; k < n; ++k) {
     const auto [a, b] = candidates[static_cast<std::size_t>(k)];
-    ContactRecord& rec = scratch[static_cast<std::size_t>(k)];
-    rec = ContactRecord{};
-    rec.key = contactKey(a, b);
-    rec.a = a;
-    rec.b = b;
-    if (const std::int64_t h = history[static_cast<std::size_t>(k)]; h >= 0) {
-      const ContactRecord& old = contacts[static_cast<std::size_t>(h)];
-      rec.tangentialSpring = old.tangentialSpring;
-      rec.rollingSpring = old.rollingSpring;
-      rec.lastNormal = old.lastNormal;
-    }
+    const std::int64_t h = history[static_cast<std::size_t>(k)];
+    const ContactRecord* old = h >= 0 ? &contacts[static_cast<std::size_t>(h)] : nullptr;
+    const Pose pa = poseOf(a), pb = poseOf(b);
+    const Vec3 guess = old ? old->lastNormal : Vec3::Zero();
+    ContactGeometry geometry;
     NarrowPhaseStats s;
-    rec.active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b),
-                                 rec.lastNormal, reach, rec.geometry, s);
-    rec.touching = rec.active && rec.geometry.overlap > 0;
-    if (rec.geometry.normal.squaredNorm() > 0.5) rec.lastNormal = rec.geometry.normal;
-    if (!rec.active) rec.tangentialSpring = rec.rollingSpring = Vec3::Zero();
-    if (rec.touching && rec.geometry.centroidFallback) ++s.centroidFallbacks;
+    const bool active = narrow->collide(particles.shape[a], pa, particles.shape[b], pb, guess,
+                                        reach, geometry, s);
+    const Vec3 axis = geometry.normal.squaredNorm() > 0.5 ? geometry.normal : guess;
+    if (active || (axis.squaredNorm() > 0.5 && collision::NarrowPhase::usesGuess(pa, pb))) {
+      ContactRecord& rec = scratch[static_cast<std::size_t>(k)];
+      rec = ContactRecord{};
+      rec.key = contactKey(a, b);
+      rec.a = a;
+      rec.b = b;
+      rec.geometry = geometry;
+      rec.active = active;
+      rec.touching = active && geometry.overlap > 0;
+      rec.lastNormal = axis;
+      // Springs live while the pair is within reach.
+      if (active && old) {
+        rec.tangentialSpring = old->tangentialSpring;
+        rec.rollingSpring = old->rollingSpring;
+      }
+      if (rec.touching && geometry.centroidFallback) ++s.centroidFallbacks;
+      kept[static_cast<std::size_t>(k)] = 1;
+    }
     sum += s;
   }
   stats += sum;
-  // The contact store, in key order: every candidate pair. Touching ones carry their
+  // The contact store, in key order: the kept candidates. Touching ones carry their
   // tangential spring, and all keep their last normal as next step's separating axis.
-  // A pair that leaves the broad phase's list loses both.
-  contacts.swap(scratch);
+  // A pair that leaves the broad phase's list, or parts with no axis to keep, loses both.
+  contacts.clear();
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    if (kept[k]) contacts.push_back(scratch[k]);
 }
 
 void WorldImpl::stageForces() {
@@ -622,27 +650,43 @@ void WorldImpl::stageWalls() {
   const std::size_t nw = walls.size();
   if (nw == 0) return;
   const auto np = static_cast<std::int64_t>(particles.size());
-  double worst = 0;
-  std::int64_t worstSlot = -1;
+  wallWorst.assign(particles.size(), 0.0);
+  wallWorstSlot.assign(particles.size(), -1);
+  // After an insertion or a restore, every record is looked at once.
+  if (wallLive.size() != wallSlots.size()) wallLive.assign(wallSlots.size(), 1);
+  std::int64_t fallbacks = 0;
   // Each particle adds its own wall forces, in wall order: deterministic for any thread count.
-#pragma omp parallel for schedule(static) num_threads(threadCount()) if (np > kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(threadCount()) if (np > kParallelMin) \
+    reduction(+ : fallbacks)
   for (std::int64_t i = 0; i < np; ++i) {
     const auto p = static_cast<ParticleId>(i);
     const Pose pose = poseOf(p);
     for (std::size_t w = 0; w < nw; ++w) {
-      ContactRecord& c = wallSlots[static_cast<std::size_t>(i) * nw + w];
+      const std::size_t slot = static_cast<std::size_t>(i) * nw + w;
+      ContactRecord& c = wallSlots[slot];
       const WallInfo& wall = walls[w];
+      const collision::PlaneWall plane{wall.normal, wall.offset};
+      const collision::CylinderWall cylinder{wall.radius};
+      // Most particles are far from most walls: their records, reset when they last left,
+      // are not touched, which spares writing a whole record per wall per step.
+      const double rBound = particles.boundingRadius[i];
+      const bool far = wall.kind == WallInfo::Kind::Plane
+                           ? collision::outOfReach(pose.position, rBound, plane, reach)
+                           : collision::outOfReach(pose.position, rBound, cylinder, reach);
+      if (far && !wallLive[slot]) continue;
+      wallLive[slot] = 1;
       c.a = p;
       c.b = kWallBase + static_cast<std::int32_t>(w);
       c.key = contactKey(c.a, c.b);
       c.active = wall.kind == WallInfo::Kind::Plane
-                     ? collision::collidePlane(pose, collision::PlaneWall{wall.normal, wall.offset},
-                                               reach, c.geometry, scene.contactPoint)
-                     : collision::collideCylinder(pose, collision::CylinderWall{wall.radius}, reach,
-                                                  c.geometry, scene.contactPoint);
+                     ? collision::collidePlane(pose, plane, reach, c.geometry, scene.contactPoint)
+                     : collision::collideCylinder(pose, cylinder, reach, c.geometry,
+                                                  scene.contactPoint);
       c.touching = c.active && c.geometry.overlap > 0;
       if (!c.active) {
         c.tangentialSpring = c.rollingSpring = Vec3::Zero();
+        c.force = c.torqueA = c.torqueB = Vec3::Zero();
+        wallLive[slot] = 0;
         continue;
       }
       const Vec3& point = c.geometry.point;
@@ -653,18 +697,24 @@ void WorldImpl::stageWalls() {
       c.torqueB = Vec3::Zero();
       particles.force[i] -= c.force;
       particles.torque[i] += c.torqueA;
+      if (!c.touching) continue;
+      if (c.geometry.centroidFallback) ++fallbacks;
+      const double ratio = c.geometry.overlap / size(c.a);
+      if (ratio > wallWorst[static_cast<std::size_t>(i)]) {
+        wallWorst[static_cast<std::size_t>(i)] = ratio;
+        wallWorstSlot[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(slot);
+      }
     }
   }
-  for (std::size_t s = 0; s < wallSlots.size(); ++s) {
-    const ContactRecord& c = wallSlots[s];
-    if (!c.touching) continue;
-    if (c.geometry.centroidFallback) ++stats.centroidFallbacks;
-    const double ratio = c.geometry.overlap / size(c.a);
-    if (ratio > worst) {
-      worst = ratio;
-      worstSlot = static_cast<std::int64_t>(s);
+  stats.centroidFallbacks += static_cast<decltype(stats.centroidFallbacks)>(fallbacks);
+  // The deepest wall contact, found in particle order: the same on any thread count.
+  double worst = 0;
+  std::int64_t worstSlot = -1;
+  for (std::size_t i = 0; i < wallWorst.size(); ++i)
+    if (wallWorst[i] > worst) {
+      worst = wallWorst[i];
+      worstSlot = wallWorstSlot[i];
     }
-  }
   if (worst > maxOverlapRatio) {
     maxOverlapRatio = worst;
     maxOverlapA = wallSlots[static_cast<std::size_t>(worstSlot)].a;
@@ -675,19 +725,14 @@ void WorldImpl::stageWalls() {
 void WorldImpl::stageLocalDamping() {
   if (!(scene.localDamping > 0)) return;
   ScopedStageTimer t(profile, Stage::Forces);
-  const auto n = static_cast<std::int64_t>(particles.size());
-#pragma omp parallel for schedule(static) num_threads(threadCount()) if (n > kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i)
-    localDamping(particles, scene.localDamping, static_cast<std::size_t>(i),
-                 static_cast<std::size_t>(i) + 1);
+  forParticleBlocks([&](std::size_t begin, std::size_t end) {
+    localDamping(particles, scene.localDamping, begin, end);
+  });
 }
 
 void WorldImpl::stageKick() {
   ScopedStageTimer t(profile, Stage::Kick);
-  const auto n = static_cast<std::int64_t>(particles.size());
-#pragma omp parallel for schedule(static) num_threads(threadCount()) if (n > kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i)
-    kick(particles, dt, static_cast<std::size_t>(i), static_cast<std::size_t>(i) + 1);
+  forParticleBlocks([&](std::size_t begin, std::size_t end) { kick(particles, dt, begin, end); });
 }
 
 void WorldImpl::checkState() const {
@@ -1012,6 +1057,7 @@ void World::restoreState(const std::string& state) {
   m.particles = std::move(p);
   m.contacts = std::move(contacts);
   m.wallSlots = std::move(wallSlots);
+  m.wallLive.clear();  // every wall record is looked at again
   m.feeds = std::move(restored);
   m.stats = st;
   m.allContactsStep = -1;
