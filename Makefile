@@ -15,14 +15,11 @@ FUZZ_SECONDS ?= 60
 # A fixed seed: the smoke run in `make test` mutates the corpus the same way on every
 # machine, so it cannot fail by chance. Give another seed (or FUZZ_SEED=0, random) to explore.
 FUZZ_SEED    ?= 1
-# and a fixed number of inputs per fuzzer (the scene parser's take about 20 s here);
-# FUZZ_SECONDS only caps a slow machine, which then runs a prefix of the same sequence.
-# The mesh loader replays its committed corpus only (0 new inputs): mutating it finds
-# faults inside Debian's assimp 5.2 itself (a PLY header that hangs its reader for more
-# than 25 s is the open one), which a smoke run must not trip over.
-# `make fuzz FUZZ_RUNS_MESH=3000 FUZZ_SEED=0` explores.
+# and a fixed number of inputs per fuzzer (about 20 s each here); FUZZ_SECONDS only caps
+# a slow machine, which then runs a prefix of the same sequence.
+# `make fuzz FUZZ_RUNS_MESH=40000 FUZZ_SEED=0` explores.
 FUZZ_RUNS_SCENE ?= 200000
-FUZZ_RUNS_MESH  ?= 0
+FUZZ_RUNS_MESH  ?= 2000
 
 .PHONY: deps configure build demo test asan fuzz clean
 

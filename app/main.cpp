@@ -37,6 +37,7 @@ struct RunArgs {
   std::int64_t checkpointEvery = 0;  // steps; 0: only at the end and when stopped
   std::int64_t logEvery = 0;         // steps between rows of log.csv; 0: no log
   std::string restartPath;
+  double endTime = 0;  // s; 0: the scene's simulation.end_time
 };
 
 // What a run keeps on disk besides its frames: the packing, the checkpoint, the report.
@@ -73,6 +74,7 @@ int runCommand(const RunArgs& args) {
   cdem::SceneDef scene = cdem::io::parseScene(files.sceneText, scenePath);
   if (!args.outOverride.empty()) scene.outputDirectory = args.outOverride;
   if (args.threads > 0) scene.threads = args.threads;
+  if (args.endTime > 0) scene.endTime = args.endTime;
   std::filesystem::create_directories(scene.outputDirectory);
   files.directory = scene.outputDirectory;
 
@@ -80,6 +82,12 @@ int runCommand(const RunArgs& args) {
   cdem::World world(scene);
   world.setThreads(scene.threads);
   if (!args.restartPath.empty()) world.restoreState(restart.state);
+  // A restart keeps the end time its scene had; --end-time continues past it.
+  if (world.time() >= scene.endTime - 0.5 * world.timeStep())
+    throw cdem::InputError(args.restartPath.empty() ? scenePath : args.restartPath, 0, 0,
+                           fmt::format("the run is at t = {:.6g} s, not before its end time {:g} s; "
+                                       "give a later one with --end-time",
+                                       world.time(), scene.endTime));
   for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   for (const std::string& w : world.warnings()) std::cerr << "warning: " << w << "\n";
   const double setupSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -316,6 +324,10 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   run->add_option("--restart", runArgs.restartPath,
                   "Continue from a checkpoint (the scene comes from it), bit for bit");
+  run->add_option("--end-time", runArgs.endTime,
+                  "Simulated time to stop at (s; overrides simulation.end_time, e.g. to run a "
+                  "restart on past the end it had)")
+      ->check(CLI::PositiveNumber);
 
   int samples = 500;
   std::uint64_t seed = 1;

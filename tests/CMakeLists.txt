@@ -38,4 +38,9 @@ if(CDEM_BUILD_APP)
             -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/overlap_stop.toml
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_run_stop -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_stop_test.cmake)
   set_tests_properties(App.StoppedRunKeepsTheLastGoodStepAndRestartsFromIt PROPERTIES TIMEOUT 120)
+  add_test(NAME App.RestartRunsOnToAGivenEndTimeAsOneRunWould
+    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
+            -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/small_pour.toml
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_restart_end_time -P ${CMAKE_CURRENT_SOURCE_DIR}/app/restart_end_time_test.cmake)
+  set_tests_properties(App.RestartRunsOnToAGivenEndTimeAsOneRunWould PROPERTIES TIMEOUT 120)
 endif()
