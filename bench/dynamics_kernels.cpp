@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <omp.h>
 #include <string>
 #include <vector>
 
@@ -247,9 +248,42 @@ void worldStep(benchmark::State& state, const SceneSpec& spec) {
   state.counters["sim_time_ms"] = 1e3 * t0;
 }
 
+// Handing particle arrays from thread to thread. A World step runs parallel loops over the
+// particles, each thread on its block, and serial stages that read every particle (the
+// broad phase's boxes, the force sum in key order). Reading what another core just wrote
+// moves its cache lines across; this prices that on the machine at hand: 10 000 particles'
+// positions and velocities updated in parallel, alone or followed by a serial read of
+// every position.
+void threadHandoff(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const bool serialRead = state.range(1) != 0;
+  constexpr std::int64_t n = 10000;
+  std::vector<Vec3> x(n, Vec3::Zero()), v(n, Vec3::Ones());
+  double sum = 0;
+  for (auto _ : state) {
+#pragma omp parallel num_threads(threads)
+    {
+      const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+      for (std::int64_t i = n * t / nt; i < n * (t + 1) / nt; ++i) {
+        v[static_cast<std::size_t>(i)] *= 0.999999;
+        x[static_cast<std::size_t>(i)] += 1e-6 * v[static_cast<std::size_t>(i)];
+      }
+    }
+    if (serialRead)
+      for (const Vec3& p : x) sum += p.x();
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+
 }  // namespace
 
 void registerDynamicsBenchmarks() {
+  benchmark::RegisterBenchmark("Threads/handoff", threadHandoff)
+      ->ArgNames({"threads", "serial_read"})
+      ->ArgsProduct({{1, 2}, {0, 1}})
+      ->UseRealTime();
+
   benchmark::RegisterBenchmark("Force/linear/contactForce",
                                [](benchmark::State& s) { forceOnly(s, linearLaw(0.0)); });
   benchmark::RegisterBenchmark("Force/hertz-mindlin/contactForce",
