@@ -135,7 +135,8 @@ def main():
                       "# for the woodchips, from 15 d to 45 d. Their needle apex took impacts to\n"
                       "# 12.8 % of d, so the limit is 15 % here. With 0.8 s after the last batch the\n"
                       "# bed was still compacting at the end (kinetic energy 2.2e-2 of sum(m g d)),\n"
-                      "# so it gets 1.8 s.\n")
+                      "# so it gets 1.8 s. It then stops at 5.56 s on a contact chatter, not yet\n"
+                      "# fixed (docs/papers.md).\n")
     for e in (0.5, 1.0):
         body, rb = tetra(e=e)
         scene(f"zhao_tetra_e{e:g}", f"Zhao et al. 2015: tetrahedra of eccentricity {e}.", body, rb)
