@@ -170,6 +170,33 @@ TEST_P(NarrowPhaseAtScale, AlignedCubesGetTheFaceNormal) {
   EXPECT_LT(angleBetween(g.normal, Vec3::UnitZ()), 1e-12);
 }
 
+// A pair apart leaves in out.normal the axis for next step (the world keeps a record for
+// it only then): the separating direction GJK found, else the guess carried on, and none
+// for two spheres.
+TEST_P(NarrowPhaseAtScale, PairsApartLeaveTheAxisForNextStep) {
+  const double L = GetParam();
+  std::vector<geometry::Shape> shapes{geometry::makeCuboid("cube", L * Vec3(1, 1, 1), 0.0),
+                                      geometry::makeSphere("ball", 0.5 * L)};
+  collision::NarrowPhase np(shapes, L);
+  NarrowPhaseStats stats;
+  const Vec3 guess = Vec3(1, 2, 2) / 3.0;
+  const Pose cube{&shapes[0], Vec3::Zero(), Quat::Identity()};
+  ContactGeometry g;
+  // Bounding spheres apart: no test at all, the guess is carried.
+  EXPECT_FALSE(np.collide(0, cube, 0, Pose{&shapes[0], L * Vec3(5, 0, 0), Quat::Identity()}, guess,
+                          0.0, g, stats));
+  EXPECT_EQ(g.normal, guess);
+  // Near, no guess: GJK's separating direction, here the face normal +x.
+  EXPECT_FALSE(np.collide(0, cube, 0, Pose{&shapes[0], L * Vec3(1.2, 0, 0), Quat::Identity()},
+                          Vec3::Zero(), 0.0, g, stats));
+  EXPECT_LT(angleBetween(g.normal, Vec3::UnitX()), 1e-9);
+  // Two spheres: nothing to keep, whatever the guess.
+  const Pose ball{&shapes[1], Vec3::Zero(), Quat::Identity()};
+  EXPECT_FALSE(np.collide(1, ball, 1, Pose{&shapes[1], L * Vec3(0, 0, 1.5), Quat::Identity()},
+                          guess, 0.0, g, stats));
+  EXPECT_EQ(g.normal, Vec3::Zero());
+}
+
 TEST_P(NarrowPhaseAtScale, RoundedBodiesOnWallsMatchDenseSampling) {
   // The deepest point against a plane and inside a cylinder, against the maximum over a
   // dense sample of the rounded surface (support points in 20 000 directions).

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "cdem/dynamics/integrator.h"
+#include "cdem/random.h"
 
 namespace cdem {
 namespace {
@@ -133,6 +134,45 @@ TEST(Integrator, IntermediateAxisFlipsWithTheEllipticPeriod) {
   const double measured = (crossings.back() - crossings.front()) / 4.0;
   // The flip period depends only logarithmically on the energy error, which is ~1e-8 here.
   EXPECT_NEAR(measured / flip, 1.0, 1e-3);
+}
+
+// The two fast paths of the rotation update against their brute-force twins.
+
+// The small-angle series against Eigen's angle-axis (sin and cos from the library), on
+// both sides of the series' limit of 0.02 rad. Both are within a few rounding steps of the
+// exact quaternion, so they agree to 1e-15.
+TEST(Integrator, RotationSeriesMatchesAngleAxis) {
+  EXPECT_EQ(rotationVectorToQuat(Vec3::Zero()).coeffs(), Quat::Identity().coeffs());
+  Random rng(3);
+  for (double angle : {1e-9, 1e-5, 1e-3, 0.0199, 0.02, 0.0201, 0.3, 2.5}) {
+    for (int k = 0; k < 20; ++k) {
+      const Vec3 axis = rng.rotation() * Vec3::UnitX();
+      const Quat exact(Eigen::AngleAxisd(angle, axis));
+      const Quat q = rotationVectorToQuat(angle * axis);
+      EXPECT_LT((q.coeffs() - exact.coeffs()).cwiseAbs().maxCoeff(), 1e-15) << "angle " << angle;
+    }
+  }
+}
+
+// Equal moments skip the gyroscopic term and the fixed point. The general path with the
+// moments 1e-12 apart (relative) must give the same answer up to the gyroscopic term that
+// the spread leaves, |w x (dI w)| / I <= 2e-12 |w|^2, and the quotient's 1e-12 |tau / I|;
+// a wrong factor in the shortcut would show at order 1.
+TEST(Integrator, EqualMomentsGiveTheGeneralPathsAnswer) {
+  Random rng(5);
+  for (int k = 0; k < 50; ++k) {
+    const double I = 1e-9 * (1.0 + k);
+    const Vec3 w = 50.0 * (rng.rotation() * Vec3::UnitX());
+    const Vec3 torque = 1e-7 * (rng.rotation() * Vec3::UnitX());
+    const Vec3 equal = Vec3::Constant(I), near(I, I * (1 + 1e-12), I * (1 - 1e-12));
+    const double dt = 1e-5;
+    const Vec3 fast = fullStepOmega(w, torque, equal, dt);
+    const Vec3 general = fullStepOmega(w, torque, near, dt);
+    const Vec3 a = eulerAcceleration(w, torque, equal);
+    const double bound = 2e-12 * w.squaredNorm() + 2e-12 * a.norm();
+    EXPECT_LT((a - eulerAcceleration(w, torque, near)).norm(), 2 * bound);
+    EXPECT_LT((fast - general).norm(), dt * bound + 1e-15 * fast.norm());
+  }
 }
 
 }  // namespace

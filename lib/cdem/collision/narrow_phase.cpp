@@ -41,13 +41,16 @@ bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const P
   // axis (any direction along which the bodies are apart by `reach` proves the pair is out
   // of reach; between steps most near pairs stay apart along the same axis).
   const double far = a.shape->boundingRadius + b.shape->boundingRadius + reach;
-  if ((b.position - a.position).squaredNorm() >= far * far) return false;
-  if (guess.squaredNorm() > 0.5 && overlapAlongAxis(a, b, guess) <= -reach) {
-    ++stats.axisRejections;
-    out.normal = guess;
-    return false;
+  bool hit = false;
+  if ((b.position - a.position).squaredNorm() < far * far) {
+    if (guess.squaredNorm() > 0.5 && overlapAlongAxis(a, b, guess) <= -reach)
+      ++stats.axisRejections;
+    else
+      hit = collideCores(shapeA, a, shapeB, b, guess, reach, out, stats);
   }
-  return collideCores(shapeA, a, shapeB, b, guess, reach, out, stats);
+  // Apart with no separating direction found this step: the guess is still the best start.
+  if (!hit && !(out.normal.squaredNorm() > 0.5)) out.normal = guess;
+  return hit;
 }
 
 }  // namespace cdem::collision

@@ -28,17 +28,12 @@ class NarrowPhase {
   /// Overlap of the rounded bodies A and B. Returns false when they are farther apart than
   /// `reach` (m); a returned overlap may be negative down to -reach (a gap), so that the
   /// force stage sees pairs about to touch. `guess` is last step's normal A->B (or zero):
-  /// it is tried first as a separating axis, then warm-starts GJK. When the pair is apart
-  /// and a separating direction is known, out.normal holds it (for the next step's guess).
+  /// it is tried first as a separating axis, then warm-starts GJK. When the pair is apart,
+  /// out.normal holds the axis to try first next step: the separating direction found, else
+  /// `guess` carried on; zero for two spheres, whose test needs none.
   /// Thread-safe: the counters go to the caller's `stats`.
   bool collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
                double reach, ContactGeometry& out, NarrowPhaseStats& stats) const;
-
-  /// Whether a pair that is apart gains from keeping its last normal as next step's guess:
-  /// every pair but two spheres, whose test needs none.
-  static bool usesGuess(const Pose& a, const Pose& b) {
-    return a.shape->kind != geometry::ShapeKind::Sphere || b.shape->kind != geometry::ShapeKind::Sphere;
-  }
 
  private:
   bool collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,

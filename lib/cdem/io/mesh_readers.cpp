@@ -98,16 +98,11 @@ class Words {
   int line_;
 };
 
-/// The whole word as an integer (a leading '+' allowed).
-bool toInteger(std::string_view w, long long& out) {
-  if (!w.empty() && w[0] == '+') w.remove_prefix(1);
-  const auto r = std::from_chars(w.data(), w.data() + w.size(), out);
-  return !w.empty() && r.ec == std::errc() && r.ptr == w.data() + w.size();
-}
-
-/// The whole word as a number. "nan" and "inf" are read, so that readMesh can refuse them
-/// with the message it gives for every format.
-bool toReal(std::string_view w, double& out) {
+/// The whole word as a number of type T (a leading '+' allowed). For doubles, "nan" and
+/// "inf" are read, so that readMesh can refuse them with the message it gives for every
+/// format.
+template <class T>
+bool parseWhole(std::string_view w, T& out) {
   if (!w.empty() && w[0] == '+') w.remove_prefix(1);
   const auto r = std::from_chars(w.data(), w.data() + w.size(), out);
   return !w.empty() && r.ec == std::errc() && r.ptr == w.data() + w.size();
@@ -283,7 +278,7 @@ std::vector<PlyElement> readPlyHeader(const std::string& path, const std::string
       haveFormat = true;
     } else if (key == "element") {
       long long count = -1;
-      if (words.size() != 3 || !toInteger(words[2], count) || count < 0)
+      if (words.size() != 3 || !parseWhole(words[2], count) || count < 0)
         bad("must read 'element NAME COUNT', with a count of 0 or more");
       elements.push_back({std::string(words[1]), static_cast<std::uint64_t>(count),
                           lines.number(), {}});
@@ -351,7 +346,7 @@ PolygonMesh readPly(const std::string& path) {
     if (ascii) {
       if (!words.next(word)) fail(path, fmt::format("the file ends inside {}: it is truncated", where()));
       double v = 0.0;
-      if (!toReal(word, v))
+      if (!parseWhole(word, v))
         fail(path, fmt::format("line {}: '{}' is not a number ({})", words.line(), word, where()));
       return v;
     }
@@ -426,8 +421,8 @@ PolygonMesh readOff(const std::string& path) {
   words.erase(words.begin());  // the counts may follow "OFF" on its line or stand on the next
   if (words.empty() && !nextLine()) bad("the file ends before the counts line");
   long long vertices = 0, faces = 0, edges = 0;
-  if (words.size() < 2 || !toInteger(words[0], vertices) || !toInteger(words[1], faces) ||
-      (words.size() > 2 && !toInteger(words[2], edges)) || vertices < 0 || faces < 0)
+  if (words.size() < 2 || !parseWhole(words[0], vertices) || !parseWhole(words[1], faces) ||
+      (words.size() > 2 && !parseWhole(words[2], edges)) || vertices < 0 || faces < 0)
     bad("the counts line must hold the numbers of vertices, faces and edges");
   if (static_cast<std::size_t>(faces) > kMaxMeshTriangles)
     fail(path, tooManyTriangles(static_cast<std::size_t>(faces)));
@@ -441,8 +436,8 @@ PolygonMesh readOff(const std::string& path) {
   for (long long v = 0; v < vertices; ++v) {
     if (!nextLine()) bad(fmt::format("the file ends after {} of its {} vertices", v, vertices));
     Vec3 p;
-    if (words.size() < 3 || !toReal(words[0], p.x()) || !toReal(words[1], p.y()) ||
-        !toReal(words[2], p.z()))
+    if (words.size() < 3 || !parseWhole(words[0], p.x()) || !parseWhole(words[1], p.y()) ||
+        !parseWhole(words[2], p.z()))
       bad("a vertex line must start with three numbers, x y z");
     mesh.points.push_back(p);
   }
@@ -450,13 +445,13 @@ PolygonMesh readOff(const std::string& path) {
   for (long long f = 0; f < faces; ++f) {
     if (!nextLine()) bad(fmt::format("the file ends after {} of its {} faces", f, faces));
     long long n = 0;
-    if (!toInteger(words[0], n) || n < 3 || words.size() < static_cast<std::size_t>(n) + 1)
+    if (!parseWhole(words[0], n) || n < 3 || words.size() < static_cast<std::size_t>(n) + 1)
       bad("a face line must give its number of corners (3 or more), then that many vertex "
           "indices");
     for (long long c = 1; c <= n; ++c) {
       const std::string_view w = words[static_cast<std::size_t>(c)];
       long long index = 0;
-      if (!toInteger(w, index) || index < 0 || index >= vertices)
+      if (!parseWhole(w, index) || index < 0 || index >= vertices)
         bad(fmt::format("face corner '{}' is not a vertex index from 0 to {}", w, vertices - 1));
       mesh.corners.push_back(static_cast<int>(index));
     }

@@ -178,9 +178,10 @@ class WorldImpl {
   std::vector<std::int64_t> history;    // per candidate: its record in `contacts`, or -1
   std::vector<ContactRecord> contacts;  // last step's candidates, sorted by key
   std::vector<ContactRecord> wallSlots; // particle * walls + wall
-  std::vector<double> wallWorst;        // per particle: its deepest wall overlap / size
-  std::vector<std::int64_t> wallWorstSlot;
-  std::vector<std::uint8_t> wallLive;   // per wall slot: 0 once reset and out of reach
+  std::vector<std::int64_t> wallDeepest; // per particle: its deepest wall slot, or -1
+  // Per wall slot: 0 once reset and out of reach. Apart from the records, so that a far
+  // particle's check reads a byte, not a record's cache lines.
+  std::vector<std::uint8_t> wallLive;
   mutable std::vector<ContactRecord> allContacts;
   mutable std::int64_t allContactsStep = -1;
   double maxOverlapRatio = 0.0;
@@ -545,9 +546,9 @@ void WorldImpl::stageNarrowPhase() {
     if (j < contacts.size() && contacts[j].key == key) history[k] = static_cast<std::int64_t>(j);
   }
   // Each candidate's answer goes to its own slot; only the pairs worth a record are
-  // written (within reach, or apart with a separating axis to try first next step), then
-  // gathered in key order. Most candidates of a loose bed are apart, and writing a whole
-  // record for each of them cost more than testing it.
+  // written (within reach, or apart with an axis to try first next step, which the narrow
+  // phase leaves in the normal), then gathered in key order. Most candidates of a loose bed
+  // are apart, and writing a whole record for each of them cost more than testing it.
   kept.assign(candidates.size(), 0);
   NarrowPhaseStats sum;
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threadCount()) if (n > kParallelMinPairs) \
@@ -556,14 +557,12 @@ void WorldImpl::stageNarrowPhase() {
     const auto [a, b] = candidates[static_cast<std::size_t>(k)];
     const std::int64_t h = history[static_cast<std::size_t>(k)];
     const ContactRecord* old = h >= 0 ? &contacts[static_cast<std::size_t>(h)] : nullptr;
-    const Pose pa = poseOf(a), pb = poseOf(b);
     const Vec3 guess = old ? old->lastNormal : Vec3::Zero();
     ContactGeometry geometry;
     NarrowPhaseStats s;
-    const bool active = narrow->collide(particles.shape[a], pa, particles.shape[b], pb, guess,
-                                        reach, geometry, s);
-    const Vec3 axis = geometry.normal.squaredNorm() > 0.5 ? geometry.normal : guess;
-    if (active || (axis.squaredNorm() > 0.5 && collision::NarrowPhase::usesGuess(pa, pb))) {
+    const bool active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b],
+                                        poseOf(b), guess, reach, geometry, s);
+    if (active || geometry.normal.squaredNorm() > 0.5) {
       ContactRecord& rec = scratch[static_cast<std::size_t>(k)];
       rec = ContactRecord{};
       rec.key = contactKey(a, b);
@@ -572,7 +571,7 @@ void WorldImpl::stageNarrowPhase() {
       rec.geometry = geometry;
       rec.active = active;
       rec.touching = active && geometry.overlap > 0;
-      rec.lastNormal = axis;
+      rec.lastNormal = geometry.normal;
       // Springs live while the pair is within reach.
       if (active && old) {
         rec.tangentialSpring = old->tangentialSpring;
@@ -650,8 +649,7 @@ void WorldImpl::stageWalls() {
   const std::size_t nw = walls.size();
   if (nw == 0) return;
   const auto np = static_cast<std::int64_t>(particles.size());
-  wallWorst.assign(particles.size(), 0.0);
-  wallWorstSlot.assign(particles.size(), -1);
+  wallDeepest.assign(particles.size(), -1);
   // After an insertion or a restore, every record is looked at once.
   if (wallLive.size() != wallSlots.size()) wallLive.assign(wallSlots.size(), 1);
   std::int64_t fallbacks = 0;
@@ -661,6 +659,7 @@ void WorldImpl::stageWalls() {
   for (std::int64_t i = 0; i < np; ++i) {
     const auto p = static_cast<ParticleId>(i);
     const Pose pose = poseOf(p);
+    double deepest = 0;
     for (std::size_t w = 0; w < nw; ++w) {
       const std::size_t slot = static_cast<std::size_t>(i) * nw + w;
       ContactRecord& c = wallSlots[slot];
@@ -699,22 +698,26 @@ void WorldImpl::stageWalls() {
       particles.torque[i] += c.torqueA;
       if (!c.touching) continue;
       if (c.geometry.centroidFallback) ++fallbacks;
-      const double ratio = c.geometry.overlap / size(c.a);
-      if (ratio > wallWorst[static_cast<std::size_t>(i)]) {
-        wallWorst[static_cast<std::size_t>(i)] = ratio;
-        wallWorstSlot[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(slot);
+      if (c.geometry.overlap > deepest) {
+        deepest = c.geometry.overlap;
+        wallDeepest[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(slot);
       }
     }
   }
   stats.centroidFallbacks += static_cast<decltype(stats.centroidFallbacks)>(fallbacks);
-  // The deepest wall contact, found in particle order: the same on any thread count.
+  // The deepest wall contact relative to its particle's size, found in particle order: the
+  // same on any thread count.
   double worst = 0;
   std::int64_t worstSlot = -1;
-  for (std::size_t i = 0; i < wallWorst.size(); ++i)
-    if (wallWorst[i] > worst) {
-      worst = wallWorst[i];
-      worstSlot = wallWorstSlot[i];
+  for (std::size_t i = 0; i < wallDeepest.size(); ++i) {
+    if (wallDeepest[i] < 0) continue;
+    const double ratio = wallSlots[static_cast<std::size_t>(wallDeepest[i])].geometry.overlap /
+                         size(static_cast<ParticleId>(i));
+    if (ratio > worst) {
+      worst = ratio;
+      worstSlot = wallDeepest[i];
     }
+  }
   if (worst > maxOverlapRatio) {
     maxOverlapRatio = worst;
     maxOverlapA = wallSlots[static_cast<std::size_t>(worstSlot)].a;
