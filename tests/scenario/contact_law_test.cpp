@@ -1,6 +1,7 @@
 // Whole-world scenarios with analytic answers: binary impact, rolling, free fall.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cdem/contact/force_law.h"
@@ -75,13 +76,17 @@ ImpactResult binaryImpact(double e, double tc, double stepsPerTc, double phase) 
 
 TEST(Scenario, BinaryImpactRestitutionAndDuration) {
   // dt = t_c/50, and contacts starting anywhere within a step (the phase), including
-  // exactly on a step: restitution within 1% and duration within 2% for every e.
+  // exactly on a step: restitution within 1% and duration within 2% for every e. The force
+  // lasts t_c; the bodies then coast out of the overlap it leaves, 2 beta / omega0 more
+  // (linearContactDuration), so the overlap lasts t_c (1 + 2 beta / tau).
   const double tc = 1e-4;
   for (double e : {0.1, 0.3, 0.5, 0.7, 0.9, 1.0})
     for (double phase : {0.0, 0.25, 0.5, 0.75}) {
       const ImpactResult r = binaryImpact(e, tc, 50, phase);
+      const double beta = dampingRatioFromRestitution(e);
+      const double overlapTime = tc * (1 + 2 * beta / linearContactDuration(beta));
       EXPECT_NEAR(r.restitution, e, 0.01 * e) << "e = " << e << ", phase " << phase;
-      EXPECT_NEAR(r.duration, tc, 0.02 * tc) << "e = " << e << ", phase " << phase;
+      EXPECT_NEAR(r.duration, overlapTime, 0.02 * tc) << "e = " << e << ", phase " << phase;
     }
 }
 
@@ -147,9 +152,64 @@ TEST(ForceLaw, StiffnessAndDampingFromCollisionTime) {
   for (double e : {0.01, 0.3, 0.9, 1.0}) {
     const double m = 1e-3, tc = 1e-4;
     const double k = stiffnessFromCollisionTime(tc, m, e);
-    EXPECT_NEAR(collisionTime(k, m, dampingRatioFromRestitution(e)), tc, 1e-12 * tc);
     const double beta = dampingRatioFromRestitution(e);
-    EXPECT_NEAR(std::exp(-M_PI * beta / std::sqrt(1 - beta * beta)), e, 1e-12);
+    EXPECT_NEAR(collisionTime(k, m, beta), tc, 1e-12 * tc);
+    EXPECT_NEAR(restitutionFromDampingRatio(beta), e, 1e-12);
+  }
+  // Without a clamp e = 0.3 would need beta = 0.358; the clamp lets the bodies part sooner
+  // and faster, so it takes more damping.
+  EXPECT_NEAR(dampingRatioFromRestitution(0.3), 0.4972, 1e-4);
+  EXPECT_EQ(dampingRatioFromRestitution(1.0), 0.0);
+  EXPECT_NEAR(restitutionFromDampingRatio(1.0), std::exp(-2.0), 1e-12);
+  // e = 0 is out of reach of a clamped dashpot; it is taken as the smallest e.
+  EXPECT_EQ(dampingRatioFromRestitution(0.0), dampingRatioFromRestitution(kMinimumRestitution));
+}
+
+// The closed forms of the clamped linear law against its brute-force twin: the dimensionless
+// impact x'' = min(-x - 2 beta x', 0) integrated with small RK4 steps, under-, critically
+// and over-damped. tau is where the force ends, e the speed after it.
+TEST(ForceLaw, ClampedLinearImpactMatchesItsIntegration) {
+  for (double beta : {0.05, 0.3, 0.7, 1.0, 1.6, 6.0}) {
+    auto acc = [beta](double x, double v) { return std::min(-x - 2 * beta * v, 0.0); };
+    const double h = 1e-5;
+    double x = 0, v = 1, t = 0;
+    while (t < 1e-3 || acc(x, v) < 0) {  // until the force has ended
+      const double k1x = v, k1v = acc(x, v);
+      const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+      const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+      const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+      x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+      v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+      t += h;
+    }
+    // The end is found to within a step h; the speed no longer changes after it.
+    EXPECT_NEAR(t, linearContactDuration(beta), 1.5 * h) << "beta " << beta;
+    EXPECT_NEAR(-v, restitutionFromDampingRatio(beta), 1e-6) << "beta " << beta;
+    EXPECT_NEAR(x, -2 * beta * v, 1e-4) << "beta " << beta;  // the overlap left to coast out of
+  }
+}
+
+// The normal force never pulls: a contact parting faster than its spring can push has
+// no normal force, and so no friction either.
+TEST(ForceLaw, NormalForceIsClampedAtZero) {
+  for (const ContactModel model : {ContactModel::Linear, ContactModel::HertzMindlin}) {
+    ContactLaw law;
+    law.model = model;
+    law.kn = 1e4;
+    law.kt = 2e3;
+    law.beta = dampingRatioFromRestitution(0.3);
+    law.eStar = 1e8;
+    law.gStar = 4e7;
+    law.alpha = hertzDampingFromRestitution(0.3);
+    law.mu = 0.5;
+    ContactGeometry g;
+    g.normal = Vec3::UnitZ();
+    g.overlap = 1e-7;
+    Vec3 xi = Vec3::Zero();
+    const ContactKinematics parting{Vec3(0.01, 0, 1.0), 1e-3, 0.002};
+    EXPECT_EQ(contactForce(law, g, parting, 1e-6, xi), Vec3::Zero());
+    const ContactKinematics closing{Vec3(0.01, 0, -1.0), 1e-3, 0.002};
+    EXPECT_GT(contactForce(law, g, closing, 1e-6, xi).z(), 0.0);
   }
 }
 

@@ -16,6 +16,22 @@ INTERVAL = 0.1  # s between batches
 FILL = 0.3  # of the region by the bounding spheres of one batch
 
 
+def clamped_collision_time(period_tc, e):
+    """The force's duration under cdem's clamped linear law for the stiffness that gives an
+    unclamped damped half-period of period_tc: the packings keep the stiffness they had
+    before the normal force was clamped (lib/cdem/contact/force_law.h has the formulas)."""
+    def tau(beta):
+        return 2 * math.acos(beta) / math.sqrt(1 - beta * beta)
+    lo, hi = 0.0, 0.999  # e(beta) = exp(-beta tau(beta)) falls monotonically; e >= e^-2 here
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if math.exp(-mid * tau(mid)) > e else (lo, mid)
+    return period_tc * tau(lo) / math.sqrt(math.pi**2 + math.log(e) ** 2)
+
+
+TC = clamped_collision_time(3e-4, 0.3)
+
+
 def batches(count, r_bound, z_min=Z_MIN, z_max=Z_MAX):
     region = math.pi * R_REGION**2 * (z_max - z_min)
     per_batch = max(1, int(FILL * region / (4 / 3 * math.pi * r_bound**3)))
@@ -41,8 +57,7 @@ def scene(name, comment, shape_toml, r_bound, count=1000, friction=0.3, max_over
 {region_note}
 [simulation]
 gravity = [0.0, 0.0, -9.81]
-time_step = "auto"
-time_step_fraction = 0.025
+time_step = 7.5e-6
 end_time = {insert_time + settle:.2f}
 skin_fraction = 0.1
 {safety}
@@ -66,17 +81,19 @@ density = 2500.0
 name = "wall"
 density = 7800.0
 
-# t_c = 3e-4 s is 1 % of sqrt(d / g): impacts at up to 2.8 m/s overlap by ~3 % of d, and
-# the settled bed, pressed by its own weight only, by ~1e-4 d.
+# t_c = {TC:.4g} s, the duration of the clamped normal force, keeps the stiffness that
+# gave the unclamped law of the first packings (e = 0.3) a 3e-4 s contact, 1 % of
+# sqrt(d / g): impacts at up to 2.8 m/s overlap by ~3 % of d, and the settled bed, pressed
+# by its own weight only, by ~1e-4 d. The step, 7.5e-6 s, is 1/40 of 3e-4 s, 1/{TC / 7.5e-6:.1f} of t_c.
 [[interaction]]
 materials = ["grain", "grain"]
-collision_time = 3e-4
+collision_time = {TC:.4g}
 restitution = 0.3
 friction = {friction}
 
 [[interaction]]
 materials = ["grain", "wall"]
-collision_time = 3e-4
+collision_time = {TC:.4g}
 restitution = 0.3
 friction = {friction}
 

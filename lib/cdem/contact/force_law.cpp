@@ -6,32 +6,54 @@
 
 namespace cdem {
 
+double linearContactDuration(double beta) {
+  // The clamped force, kn x + gamma_n x', ends when x = -2 beta x' / omega0; in units of
+  // 1/omega0 that happens at the time below (x(0) = 0, x'(0) = 1).
+  if (beta <= 0) return M_PI;
+  // acos and atanh rather than pi - 2 asin and a log of a ratio: they keep their digits near
+  // critical damping, where tau -> 2 from both sides (tau = 2 - 2/3 (beta - 1) + ...).
+  if (std::abs(beta - 1) < 1e-12) return 2.0;
+  if (beta < 1) return 2 * std::acos(beta) / std::sqrt((1 - beta) * (1 + beta));
+  const double q = std::sqrt((beta - 1) * (beta + 1));
+  return 2 * std::atanh(q / beta) / q;
+}
+
+double restitutionFromDampingRatio(double beta) {
+  // The speed at the end of the force is exp(-beta tau) for either regime (see the header).
+  return std::exp(-beta * linearContactDuration(beta));
+}
+
 double dampingRatioFromRestitution(double e) {
-  if (e <= 0) return 1.0;  // the limit of the formula: critical damping
-  if (e >= 1) return 0.0;
-  const double l = std::log(e);
-  return -l / std::sqrt(M_PI * M_PI + l * l);
+  const double target = std::clamp(e, kMinimumRestitution, 1.0);
+  if (target >= 1) return 0.0;
+  // restitutionFromDampingRatio falls monotonically from 1 at beta = 0 to 0 as beta grows.
+  double lo = 0, hi = 1;
+  while (restitutionFromDampingRatio(hi) > target) hi *= 2;
+  while (hi - lo > 1e-15 * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (restitutionFromDampingRatio(mid) > target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
 }
 
 double stiffnessFromCollisionTime(double tc, double mEff, double e) {
-  const double l = e > 0 ? std::log(e) : 0.0;
-  // For e = 0 (beta = 1) there is no finite damped period; use the undamped one.
-  return mEff * (M_PI * M_PI + (e > 0 ? l * l : 0.0)) / (tc * tc);
+  const double tau = linearContactDuration(dampingRatioFromRestitution(e));
+  return mEff * tau * tau / (tc * tc);
 }
 
 double collisionTime(double kn, double mEff, double beta) {
-  if (beta >= 1) return std::numeric_limits<double>::infinity();
-  return M_PI / (std::sqrt(kn / mEff) * std::sqrt(1 - beta * beta));
+  return linearContactDuration(beta) * std::sqrt(mEff / kn);
 }
 
 namespace {
-// Restitution of the dimensionless Hertz-Tsuji impact x'' = -x^1.5 - alpha x^0.25 x',
-// x(0) = 0, x'(0) = 1: the speed when x returns to 0. Classical RK4; the step is small against
+// Restitution of the dimensionless Hertz-Tsuji impact x'' = min(-x^1.5 - alpha x^0.25 x', 0),
+// x(0) = 0, x'(0) = 1, the force clamped at zero as contactForce clamps it: the speed when x
+// returns to 0 (the body coasts from where the force ends). Classical RK4; the step is small against
 // the impact's duration (about 3.2), and the end is located by linear interpolation.
 double tsujiRestitution(double alpha) {
   auto acc = [alpha](double x, double v) {
     const double xp = std::max(x, 0.0);
-    return -xp * std::sqrt(xp) - alpha * std::sqrt(std::sqrt(xp)) * v;
+    return std::min(-xp * std::sqrt(xp) - alpha * std::sqrt(std::sqrt(xp)) * v, 0.0);
   };
   const double h = 2e-4;
   double x = 0, v = 1;
@@ -55,7 +77,7 @@ double tsujiRestitution(double alpha) {
 }  // namespace
 
 double hertzDampingFromRestitution(double e) {
-  const double target = std::clamp(e, 1e-3, 1.0);
+  const double target = std::clamp(e, kMinimumRestitution, 1.0);
   if (target >= 1) return 0.0;
   double lo = 0, hi = 1;
   while (tsujiRestitution(hi) > target) hi *= 2;
@@ -110,6 +132,10 @@ Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const Contact
     fn = g.overlap > 0 ? hertzCoefficient(law, k) * d * std::sqrt(d) - gammaN * vn : 0.0;
     kt = 8.0 * law.gStar * std::sqrt(k.effectiveRadius * d);
   }
+  // No attraction: the dashpot may not pull the bodies together while they part. Unclamped,
+  // a contact that switches between an edge's mean depth and a corner's full depth from one
+  // step to the next pumps energy in through the pull (docs/papers.md, tall tetrahedra).
+  fn = std::max(fn, 0.0);
   if (g.overlap <= 0) {
     xi = Vec3::Zero();
     return fn * n;
@@ -125,7 +151,7 @@ Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const Contact
   xi += vt * dt;
   const double gammaT = law.tangentialDampingRatio * gammaN;
   Vec3 ft = -kt * xi - gammaT * vt;
-  const double limit = law.mu * std::max(fn, 0.0);
+  const double limit = law.mu * fn;
   const double ftNorm = ft.norm();
   if (ftNorm > limit) {
     ft *= ftNorm > 0 ? limit / ftNorm : 0.0;

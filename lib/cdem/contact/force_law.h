@@ -11,7 +11,7 @@ enum class ContactModel { Linear, HertzMindlin };
 struct ContactLaw {
   ContactModel model = ContactModel::Linear;
   double kn = 0.0;    ///< linear: normal stiffness (N/m)
-  double beta = 0.0;  ///< linear: damping ratio from restitution: gamma_n = 2 beta sqrt(m_eff kn)
+  double beta = 0.0;  ///< linear: damping ratio, gamma_n = 2 beta sqrt(m_eff kn), from the restitution
   double kt = 0.0;    ///< linear: tangential stiffness (N/m)
   /// Hertz-Mindlin: effective moduli E* = 1 / sum (1 - nu_i^2) / E_i and
   /// G* = 1 / sum 2 (2 - nu_i)(1 + nu_i) / E_i (Pa), and Tsuji's damping coefficient alpha,
@@ -25,26 +25,46 @@ struct ContactLaw {
   double rollingDampingRatio = 0.3;  ///< eta_r of the rolling spring's dashpot (Ai et al.)
 };
 
+/// The normal force is clamped at zero (no attraction), and both laws' damping is
+/// calibrated for that: a restitution below this one is taken as this one, since a clamped
+/// dashpot reaches e = 0 only with infinite damping.
+constexpr double kMinimumRestitution = 1e-3;
+
 /// Tsuji et al. (1992) damping for Hertz contacts: F_d = -alpha sqrt(m* k_h) delta^(1/4) v_n,
 /// k_h = 4/3 E* sqrt(R*). The restitution then does not depend on the impact speed; alpha
 /// is found for e in [0, 1] by bisection on the dimensionless impact
-/// x'' = -x^(3/2) - alpha x^(1/4) x' (to 1e-6 in e; e = 0 is taken as 1e-3).
+/// x'' = min(-x^(3/2) - alpha x^(1/4) x', 0) (to 1e-6 in e).
 double hertzDampingFromRestitution(double e);
 
 /// Duration of an undamped Hertz impact at normal speed v (s): 2.9432 delta_max / v with
 /// delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5).
 double hertzCollisionTime(double eStar, double rStar, double mEff, double v);
 
-/// Damping ratio beta of a linear spring-dashpot with restitution e in [0, 1]:
-/// e = exp(-pi beta / sqrt(1 - beta^2))  <=>  beta = -ln e / sqrt(pi^2 + ln^2 e).
+/// The linear spring-dashpot with its force clamped at zero, m x'' = -max(kn x + gamma_n x', 0),
+/// gamma_n = 2 beta sqrt(m kn), omega0 = sqrt(kn / m). Its force ends before the overlap does,
+/// at the dimensionless time tau = omega0 t_c returned here:
+///   beta < 1: tau = (pi - 2 asin beta) / sqrt(1 - beta^2);
+///   beta = 1: tau = 2;
+///   beta > 1: tau = ln((beta + q) / (beta - q)) / q, q = sqrt(beta^2 - 1).
+/// The bodies then part at exp(-beta tau) times the impact speed, and coast apart from the
+/// overlap 2 beta e v / omega0 for a further 2 beta / omega0. (Schwager and Poeschel,
+/// Granular Matter 9, 2007, discuss this clamped law.)
+double linearContactDuration(double beta);
+
+/// Restitution of the clamped linear law: e = exp(-beta linearContactDuration(beta)), from 1 at
+/// beta = 0 falling monotonically to 0 (e^-2 at critical damping).
+double restitutionFromDampingRatio(double beta);
+
+/// Damping ratio beta that gives restitution e in [0, 1] under the clamped law: the inverse of
+/// restitutionFromDampingRatio, by bisection to 1e-15 (e = 0.3 needs beta = 0.497; the
+/// unclamped law's beta = -ln e / sqrt(pi^2 + ln^2 e) = 0.358 would give e = 0.40).
 double dampingRatioFromRestitution(double e);
 
-/// Stiffness that gives collision time tc (s) for reduced mass mEff (kg) and restitution e:
-/// kn = mEff (pi^2 + ln^2 e) / tc^2 (the damped half-period equals tc).
+/// Stiffness that gives collision time tc (s), the duration of the force, for reduced mass
+/// mEff (kg) and restitution e: kn = mEff (tau / tc)^2, tau = linearContactDuration(beta(e)).
 double stiffnessFromCollisionTime(double tc, double mEff, double e);
 
-/// Collision time of the damped oscillator: pi / (omega0 sqrt(1 - beta^2)). Infinite for
-/// beta >= 1 (critically damped: the contact ends when the overlap's rate changes sign).
+/// Collision time of the clamped law, the duration of its force: tau(beta) sqrt(mEff / kn).
 double collisionTime(double kn, double mEff, double beta);
 
 /// Relative motion at the contact point, as the force stage needs it.
@@ -66,13 +86,14 @@ double dashpotFraction(double overlap, double vn, double dt);
 
 /// Computes the force on B (A gets the opposite) and updates the tangential spring, which
 /// is first rotated into the current tangent plane (the contact frame turns with the pair).
-/// Normal: F_n = kn max(delta, 0) - phi gamma_n v_n (phi from dashpotFraction; delta is
-/// g.springDepth for face contacts, else the overlap), not
-/// clamped at zero, so that restitution is e. At delta <= 0 only the dashpot's share of the
-/// step acts, and there is no tangential force and no tangential history.
+/// Normal: F_n = max(kn max(delta, 0) - phi gamma_n v_n, 0) (phi from dashpotFraction; delta
+/// is g.springDepth for face contacts, else the overlap): clamped at zero, so the dashpot
+/// never pulls, and beta is calibrated for the clamp (dampingRatioFromRestitution). At
+/// delta <= 0 only the dashpot's share of the step acts, and there is no tangential force
+/// and no tangential history.
 /// Tangential: xi += v_t dt; F_t = -kt xi - gamma_t v_t, limited to mu max(F_n, 0); on
 /// sliding the spring is reset to the value consistent with the limit.
-/// Hertz-Mindlin: F_n = k_h delta^(3/2) - alpha sqrt(m* k_h) delta^(1/4) v_n (Tsuji), and the
+/// Hertz-Mindlin: F_n = max(k_h delta^(3/2) - alpha sqrt(m* k_h) delta^(1/4) v_n, 0) (Tsuji), and the
 /// tangential spring stiffens with the contact radius, kt = 8 G* sqrt(R* delta) (Mindlin's
 /// no-slip stiffness), its damping tangentialDampingRatio times the normal coefficient.
 Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,

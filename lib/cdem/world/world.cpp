@@ -331,8 +331,7 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
       law.kn = d.stiffness > 0 ? d.stiffness
                                : stiffnessFromCollisionTime(d.collisionTime, mRef, d.restitution);
       law.kt = d.tangentialStiffnessRatio * law.kn;
-      // Stiffness from t_c is defined with the undamped period when e = 0.
-      tc = d.restitution > 0 ? collisionTime(law.kn, mRef, law.beta) : M_PI * std::sqrt(mRef / law.kn);
+      tc = collisionTime(law.kn, mRef, law.beta);
     } else {
       const MaterialDef& ma = scene.materials[a];
       const MaterialDef& mb = scene.materials[b];
