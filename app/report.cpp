@@ -45,12 +45,14 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
   const std::string packing = packingJson(world, scene);
   const std::string stages = stageSecondsJson(world.profile(), "    ");
   const NarrowPhaseStats& np = world.narrowPhaseStats();
-  const double particleSteps = static_cast<double>(n) * static_cast<double>(world.stepCount());
+  // The steps this run took (a restart's world count also holds the steps before it).
+  const std::int64_t runSteps = world.profile().steps;
+  const double particleSteps = static_cast<double>(n) * static_cast<double>(runSteps);
 
   const std::string json = fmt::format(
       "{{\n"
       "  \"scene\": {},\n  \"status\": {},\n  \"particles\": {},\n  \"pending_insertions\": {},\n  \"time_s\": {:.6g},\n"
-      "  \"steps\": {},\n  \"time_step_s\": {:.6g},\n  \"settled_at_s\": {},\n"
+      "  \"steps\": {},\n  \"run_steps\": {},\n  \"time_step_s\": {:.6g},\n  \"settled_at_s\": {},\n"
       "  \"kinetic_energy_J\": {:.6g},\n  \"setup_wall_s\": {:.4g},\n  \"run_wall_s\": {:.4g},\n"
       "  \"particle_steps_per_s\": {:.6g},\n  \"largest_overlap_fraction\": {:.5f},\n"
       "  \"packing\": {},\n"
@@ -59,7 +61,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       "    \"centroid_fallbacks\": {}\n  }},\n"
       "  \"stage_seconds\": {{\n{}\n  }}\n}}\n",
       io::quoted(scenePath), io::quoted(status), n, world.pendingInsertions(), world.time(), world.stepCount(),
-      world.timeStep(), settledAt >= 0 ? fmt::format("{:.6g}", settledAt) : "null",
+      runSteps, world.timeStep(), settledAt >= 0 ? fmt::format("{:.6g}", settledAt) : "null",
       world.kineticEnergy(), setupSeconds, runSeconds,
       runSeconds > 0 ? particleSteps / runSeconds : 0.0, extremes.maxOverlap, packing,
       np.pairsTested, np.axisRejections, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures,

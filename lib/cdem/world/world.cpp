@@ -26,6 +26,10 @@ namespace {
 // per-particle updates cost ~0.05 us, a narrow-phase pair ~1 us.
 constexpr std::int64_t kParallelMin = 4096;
 constexpr std::int64_t kParallelMinPairs = 128;
+// Candidates per block of the narrow phase: each block's kept records go to its own array,
+// in order, so the store is packed without a copy. Small enough to share out pairs of very
+// different cost; fixed, so the blocks do not depend on the thread count.
+constexpr std::size_t kPairBlock = 256;
 
 std::string num(double x) { return formatNumber(x, 4); }
 
@@ -110,8 +114,9 @@ class WorldImpl {
                            particles.position[i], particles.orientation[i]};
   }
   collision::Aabb tightBox(ParticleId i) const;
+  /// Valid from the start of the force stage to the end of the step's forces.
   Vec3 contactVelocity(ParticleId i, const Vec3& point) const {
-    return particles.velocity[i] + particles.omegaWorld(i).cross(point - particles.position[i]);
+    return particles.velocity[i] + omegaWorld[i].cross(point - particles.position[i]);
   }
   /// The radius Hertz's law sees: a sphere's, or that of the sphere of equal volume (m).
   double contactRadius(ParticleId i) const {
@@ -133,6 +138,26 @@ class WorldImpl {
     }
   }
   double size(ParticleId i) const { return shapes[particles.shape[i]].equivalentDiameter; }
+  /// Calls f on every record of the contact store, in key order.
+  template <class F>
+  void forEachStored(F&& f) const {
+    for (const ContactRecord* c : liveRecords) f(*c);
+  }
+  /// Lists the store's blocks flat, in order.
+  void indexStore() {
+    liveRecords.clear();
+    liveKeys.clear();
+    for (std::vector<ContactRecord>& block : blocks)
+      for (ContactRecord& c : block) {
+        liveRecords.push_back(&c);
+        liveKeys.push_back(c.key);
+      }
+  }
+  /// Makes a packed store in key order (a restore) the contact store.
+  void setPackedStore(std::vector<ContactRecord> packed) {
+    blocks.assign(1, std::move(packed));
+    indexStore();
+  }
 
   SceneDef scene;
   std::vector<geometry::Shape> shapes;
@@ -173,10 +198,18 @@ class WorldImpl {
   std::unique_ptr<collision::BroadPhase> broad;
   std::unique_ptr<collision::NarrowPhase> narrow;
   std::vector<collision::ParticlePair> candidates;
-  std::vector<ContactRecord> scratch;   // one per candidate, written only where kept
-  std::vector<std::uint8_t> kept;       // per candidate: 1 if it has a record in scratch
-  std::vector<std::int64_t> history;    // per candidate: its record in `contacts`, or -1
-  std::vector<ContactRecord> contacts;  // last step's candidates, sorted by key
+  // Each particle's angular velocity in the world frame, rotated once per step for all its
+  // contacts (a contact used it four times, a quaternion rotation each).
+  std::vector<Vec3> omegaWorld;
+  // The contact store: last step's kept candidates, in key order, as consecutive blocks
+  // (one per kPairBlock candidates; a restored store is one block). `liveRecords` and
+  // `liveKeys` list them flat. The narrow phase writes the next store into `nextBlocks`
+  // while it reads this one, then the two swap: copying the kept records into one array
+  // cost a quarter of a sphere bed's step.
+  std::vector<std::vector<ContactRecord>> blocks, nextBlocks;
+  std::vector<ContactRecord*> liveRecords;
+  std::vector<std::int64_t> liveKeys;
+  std::vector<std::int64_t> history;    // per candidate: its index in liveRecords, or -1
   std::vector<ContactRecord> wallSlots; // particle * walls + wall
   std::vector<std::int64_t> wallDeepest; // per particle: its deepest wall slot, or -1
   // Per wall slot: 0 once reset and out of reach. Apart from the records, so that a far
@@ -387,6 +420,7 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
 
 void WorldImpl::restoreContacts() {
   const std::size_t nw = walls.size();
+  std::vector<ContactRecord> packed;
   for (const SavedContact& c : scene.packing.contacts) {
     if (isWall(c.b)) {
       ContactRecord& slot = wallSlots[static_cast<std::size_t>(c.a) * nw +
@@ -402,10 +436,11 @@ void WorldImpl::restoreContacts() {
     r.tangentialSpring = c.tangentialSpring;
     r.rollingSpring = c.rollingSpring;
     r.lastNormal = c.normal;
-    contacts.push_back(r);
+    packed.push_back(r);
   }
-  std::sort(contacts.begin(), contacts.end(),
+  std::sort(packed.begin(), packed.end(),
             [](const ContactRecord& x, const ContactRecord& y) { return x.key < y.key; });
+  setPackedStore(std::move(packed));
 }
 
 ParticleId WorldImpl::addParticle(ShapeId id, MaterialId m, const Vec3& x, const Quat& q,
@@ -534,36 +569,40 @@ void WorldImpl::stageBroadPhase() {
 
 void WorldImpl::stageNarrowPhase() {
   ScopedStageTimer t(profile, Stage::NarrowPhase);
-  scratch.resize(candidates.size());
-  const auto n = static_cast<std::int64_t>(candidates.size());
+  const std::size_t n = candidates.size();
   // Each pair's history from last step. Candidates and the store are both in key order, so
   // one walk finds them all.
-  history.assign(candidates.size(), -1);
-  for (std::size_t k = 0, j = 0; k < candidates.size() && j < contacts.size(); ++k) {
+  history.assign(n, -1);
+  for (std::size_t k = 0, j = 0; k < n && j < liveKeys.size(); ++k) {
     const std::int64_t key = contactKey(candidates[k].first, candidates[k].second);
-    while (j < contacts.size() && contacts[j].key < key) ++j;
-    if (j < contacts.size() && contacts[j].key == key) history[k] = static_cast<std::int64_t>(j);
+    while (j < liveKeys.size() && liveKeys[j] < key) ++j;
+    if (j < liveKeys.size() && liveKeys[j] == key) history[k] = static_cast<std::int64_t>(j);
   }
-  // Each candidate's answer goes to its own slot; only the pairs worth a record are
-  // written (within reach, or apart with an axis to try first next step, which the narrow
-  // phase leaves in the normal), then gathered in key order. Most candidates of a loose bed
-  // are apart, and writing a whole record for each of them cost more than testing it.
-  kept.assign(candidates.size(), 0);
+  // Only the pairs worth a record get one (within reach, or apart with an axis to try
+  // first next step, which the narrow phase leaves in the normal): most candidates of a
+  // loose bed are apart, and writing a whole record for each of them cost more than
+  // testing it. Each block of candidates appends its records to its own array, in order.
+  const std::size_t blockCount = (n + kPairBlock - 1) / kPairBlock;
+  nextBlocks.resize(blockCount);
   NarrowPhaseStats sum;
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threadCount()) if (n > kParallelMinPairs) \
-    reduction(+ : sum)
-  for (std::int64_t k = 0; k < n; ++k) {
-    const auto [a, b] = candidates[static_cast<std::size_t>(k)];
-    const std::int64_t h = history[static_cast<std::size_t>(k)];
-    const ContactRecord* old = h >= 0 ? &contacts[static_cast<std::size_t>(h)] : nullptr;
-    const Vec3 guess = old ? old->lastNormal : Vec3::Zero();
-    ContactGeometry geometry;
-    NarrowPhaseStats s;
-    const bool active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b],
-                                        poseOf(b), guess, reach, geometry, s);
-    if (active || geometry.normal.squaredNorm() > 0.5) {
-      ContactRecord& rec = scratch[static_cast<std::size_t>(k)];
-      rec = ContactRecord{};
+  const auto nb = static_cast<std::int64_t>(blockCount);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threadCount()) \
+    if (static_cast<std::int64_t>(n) > kParallelMinPairs) reduction(+ : sum)
+  for (std::int64_t blockIndex = 0; blockIndex < nb; ++blockIndex) {
+    std::vector<ContactRecord>& out = nextBlocks[static_cast<std::size_t>(blockIndex)];
+    out.clear();
+    const std::size_t begin = static_cast<std::size_t>(blockIndex) * kPairBlock;
+    const std::size_t end = std::min(n, begin + kPairBlock);
+    for (std::size_t k = begin; k < end; ++k) {
+      const auto [a, b] = candidates[k];
+      const std::int64_t h = history[k];
+      const ContactRecord* old = h >= 0 ? liveRecords[static_cast<std::size_t>(h)] : nullptr;
+      const Vec3 guess = old ? old->lastNormal : Vec3::Zero();
+      ContactGeometry geometry;
+      const bool active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b],
+                                          poseOf(b), guess, reach, geometry, sum);
+      if (!active && !(geometry.normal.squaredNorm() > 0.5)) continue;
+      ContactRecord& rec = out.emplace_back();
       rec.key = contactKey(a, b);
       rec.a = a;
       rec.b = b;
@@ -576,27 +615,28 @@ void WorldImpl::stageNarrowPhase() {
         rec.tangentialSpring = old->tangentialSpring;
         rec.rollingSpring = old->rollingSpring;
       }
-      if (rec.touching && geometry.centroidFallback) ++s.centroidFallbacks;
-      kept[static_cast<std::size_t>(k)] = 1;
+      if (rec.touching && geometry.centroidFallback) ++sum.centroidFallbacks;
     }
-    sum += s;
   }
   stats += sum;
-  // The contact store, in key order: the kept candidates. Touching ones carry their
-  // tangential spring, and all keep their last normal as next step's separating axis.
-  // A pair that leaves the broad phase's list, or parts with no axis to keep, loses both.
-  contacts.clear();
-  for (std::size_t k = 0; k < candidates.size(); ++k)
-    if (kept[k]) contacts.push_back(scratch[k]);
+  // The new store. Touching pairs carry their tangential spring, and all keep their last
+  // normal as next step's separating axis. A pair that leaves the broad phase's list, or
+  // parts with no axis to keep, loses both.
+  blocks.swap(nextBlocks);
+  indexStore();
 }
 
 void WorldImpl::stageForces() {
   ScopedStageTimer t(profile, Stage::Forces);
   const int nt = threadCount();
-  const auto nc = static_cast<std::int64_t>(contacts.size());
+  omegaWorld.resize(particles.size());
+  forParticleBlocks([&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) omegaWorld[i] = particles.omegaWorld(static_cast<ParticleId>(i));
+  });
+  const auto nc = static_cast<std::int64_t>(liveRecords.size());
 #pragma omp parallel for schedule(static) num_threads(nt) if (nc > kParallelMinPairs)
   for (std::int64_t k = 0; k < nc; ++k) {
-    ContactRecord& c = contacts[static_cast<std::size_t>(k)];
+    ContactRecord& c = *liveRecords[static_cast<std::size_t>(k)];
     if (!c.active) continue;
     const ParticleId a = c.a, b = c.b;
     const Vec3& point = c.geometry.point;
@@ -604,7 +644,7 @@ void WorldImpl::stageForces() {
     ContactKinematics kin{contactVelocity(b, point) - contactVelocity(a, point),
                           particles.reducedMass(a, b), ra * rb / (ra + rb)};
     applyLaw(law(particles.material[a], particles.material[b]), kin, particles.position[a],
-             particles.omegaWorld(a), particles.position[b], particles.omegaWorld(b), c);
+             omegaWorld[a], particles.position[b], omegaWorld[b], c);
   }
   const auto np = static_cast<std::int64_t>(particles.size());
 #pragma omp parallel for schedule(static) num_threads(nt) if (np > kParallelMin)
@@ -614,8 +654,8 @@ void WorldImpl::stageForces() {
   }
   // Reduction in key order on one thread: the sums do not depend on the thread count.
   maxOverlapRatio = 0;
-  for (const ContactRecord& c : contacts) {
-    if (!c.active) continue;
+  forEachStored([&](const ContactRecord& c) {
+    if (!c.active) return;
     particles.force[c.a] -= c.force;
     particles.force[c.b] += c.force;
     particles.torque[c.a] += c.torqueA;
@@ -626,7 +666,7 @@ void WorldImpl::stageForces() {
       maxOverlapA = c.a;
       maxOverlapB = c.b;
     }
-  }
+  });
 }
 
 // The contact law on one contact: its force on B, and the torques on A and B about their
@@ -691,7 +731,7 @@ void WorldImpl::stageWalls() {
       ContactKinematics kin{-contactVelocity(p, point), particles.mass[i], contactRadius(p)};
       // The wall stands still; its torque is not kept.
       applyLaw(law(particles.material[i], wall.material), kin, particles.position[i],
-               particles.omegaWorld(p), point, Vec3::Zero(), c);
+               omegaWorld[p], point, Vec3::Zero(), c);
       c.torqueB = Vec3::Zero();
       particles.force[i] -= c.force;
       particles.torque[i] += c.torqueA;
@@ -795,8 +835,9 @@ void World::reinitialise() {
 const std::vector<ContactRecord>& World::contacts() const {
   if (impl_->allContactsStep != impl_->steps) {
     impl_->allContacts.clear();
-    for (const ContactRecord& c : impl_->contacts)
+    impl_->forEachStored([&](const ContactRecord& c) {
       if (c.touching) impl_->allContacts.push_back(c);
+    });
     for (const ContactRecord& c : impl_->wallSlots)
       if (c.touching) impl_->allContacts.push_back(c);
     std::sort(impl_->allContacts.begin(), impl_->allContacts.end(),
@@ -808,11 +849,11 @@ const std::vector<ContactRecord>& World::contacts() const {
 
 std::vector<int> World::coordinationNumbers() const {
   std::vector<int> z(impl_->particles.size(), 0);
-  for (const ContactRecord& c : impl_->contacts) {
-    if (!c.touching) continue;
+  impl_->forEachStored([&](const ContactRecord& c) {
+    if (!c.touching) return;
     ++z[static_cast<std::size_t>(c.a)];
     ++z[static_cast<std::size_t>(c.b)];
-  }
+  });
   return z;
 }
 
@@ -832,7 +873,7 @@ double World::potentialEnergy() const {
   return e;
 }
 
-std::size_t World::storedPairs() const { return impl_->contacts.size(); }
+std::size_t World::storedPairs() const { return impl_->liveRecords.size(); }
 std::size_t World::broadPhasePairs() const { return impl_->broad->cachedPairs(); }
 
 std::size_t World::pendingInsertions() const {
@@ -966,8 +1007,8 @@ std::string World::saveState() const {
     w.put(p.boundingRadius[i]);
     w.put(p.fixed[i]);
   }
-  w.put(static_cast<std::uint64_t>(m.contacts.size()));
-  for (const ContactRecord& c : m.contacts) putRecord(w, c);
+  w.put(static_cast<std::uint64_t>(m.liveRecords.size()));
+  m.forEachStored([&](const ContactRecord& c) { putRecord(w, c); });
   w.put(static_cast<std::uint64_t>(m.wallSlots.size()));
   for (const ContactRecord& c : m.wallSlots) putRecord(w, c);
   w.put(static_cast<std::uint64_t>(m.feeds.size()));
@@ -1057,7 +1098,7 @@ void World::restoreState(const std::string& state) {
   m.time = time;
   m.steps = steps;
   m.particles = std::move(p);
-  m.contacts = std::move(contacts);
+  m.setPackedStore(std::move(contacts));
   m.wallSlots = std::move(wallSlots);
   m.wallLive.clear();  // every wall record is looked at again
   m.feeds = std::move(restored);
