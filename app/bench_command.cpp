@@ -51,7 +51,10 @@ double peakRssMegabytes() {
 BenchRun runOne(const std::string& path, int threads, std::int64_t maxSteps, bool quiet) {
   using Clock = std::chrono::steady_clock;
   BenchRun r;
-  r.scene = path;
+  // Named as given, or relative to the working folder when it lies below it, so that the
+  // results file does not hold this machine's paths.
+  const std::filesystem::path below = std::filesystem::path(path).lexically_proximate(std::filesystem::current_path());
+  r.scene = below.empty() || *below.begin() == ".." ? path : below.generic_string();
   r.threads = threads;
   SceneDef scene = io::loadScene(path);
   scene.threads = threads;

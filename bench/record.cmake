@@ -19,4 +19,9 @@ execute_process(COMMAND ${EXE} --benchmark_out=${out} --benchmark_out_format=jso
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cdem_kernels failed (${rc}); ${out} may be incomplete")
 endif()
+# Paths of this machine do not belong in a committed file: name the executable (and any
+# path under the checkout) relative to the project root.
+file(READ ${out} json)
+string(REPLACE "${SOURCE_DIR}/" "" json "${json}")
+file(WRITE ${out} "${json}")
 message(STATUS "wrote ${out}")

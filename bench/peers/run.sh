@@ -6,9 +6,13 @@
 #
 #   bench/peers/run.sh            bounded runs (the default step counts below)
 #   bench/peers/run.sh full       the scenes' whole simulated time
+#   bench/peers/run.sh bed        YADE and cdem from one and the same poured bed: cdem
+#                                 pours the scene to BED_TIME, then YADE runs
+#                                 YADE_STEPS from its last frame and cdem CDEM_STEPS
+#                                 from its packing; writes bed-<code>-<scene>-<threads>t.json
 #
 # Settings (environment variables; all optional):
-#   MODE             bounded | full (the first argument does the same)
+#   MODE             bounded | full | bed (the first argument does the same)
 #   STEPS            steps for every run (bounded mode); else the per-code defaults:
 #   LIGGGHTS_STEPS   default 20000 (bounded), 160000 = 0.8 s (full)
 #   YADE_STEPS       default 5000 (bounded), 480000 = 1.2 s (full)
@@ -19,6 +23,14 @@
 #   YADE_SHAPES      default "cube tetra"
 #   THREADS          default "1 2": 2 means mpirun -np 2 for LIGGGHTS, -j2 for YADE
 #   THERMO           LIGGGHTS thermo interval and YADE progress interval (default 1000)
+#   BED_TIME         bed mode: simulated s of cdem's pour (default 0.8: all five batches
+#                    have landed)
+#   YADE_STEPS       in bed mode: default 40 (a YADE step of the bed takes seconds)
+#   CDEM_STEPS       bed mode: cdem's steps from the bed (default 4000, 10 ms); the bed
+#                    is at rest, so a step costs the same early and late
+#   BED_DIR          bed mode: where the pours are kept (default out/peers-bed); a pour
+#                    already there is reused
+#   CDEM             bed mode: the cdem executable (default build/release/app/cdem)
 #   RESULTS_DIR      default ../results next to this script (the JSON files)
 #   LOG_DIR          default logs/ next to this script (each run's full output)
 set -euo pipefail
@@ -26,12 +38,17 @@ set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 MODE="${1:-${MODE:-bounded}}"
 case "$MODE" in
-  bounded|full) ;;
+  bounded|full|bed) ;;
   -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "${BASH_SOURCE[0]}"; exit 0 ;;
-  *) echo "run.sh: unknown mode '$MODE' (bounded or full)" >&2; exit 2 ;;
+  *) echo "run.sh: unknown mode '$MODE' (bounded, full or bed)" >&2; exit 2 ;;
 esac
 
-if [ "$MODE" = full ]; then
+if [ "$MODE" = bed ]; then
+  YADE_STEPS="${YADE_STEPS:-40}"
+  CDEM_STEPS="${CDEM_STEPS:-4000}"
+  YADE_INSERT=frame
+  CODES="${CODES:-yade}"
+elif [ "$MODE" = full ]; then
   LIGGGHTS_STEPS="${LIGGGHTS_STEPS:-160000}"
   YADE_STEPS="${YADE_STEPS:-480000}"
   YADE_INSERT="${YADE_INSERT:-batches}"
@@ -46,6 +63,10 @@ CODES="${CODES:-liggghts yade}"
 YADE_SHAPES="${YADE_SHAPES:-cube tetra}"
 THREADS="${THREADS:-1 2}"
 THERMO="${THERMO:-1000}"
+ROOT="$(cd "$HERE/../.." && pwd)"
+CDEM="${CDEM:-$ROOT/build/release/app/cdem}"
+BED_TIME="${BED_TIME:-0.8}"
+BED_DIR="${BED_DIR:-$ROOT/out/peers-bed}"
 RESULTS_DIR="${RESULTS_DIR:-$HERE/../results}"
 LOG_DIR="${LOG_DIR:-$HERE/logs}"
 mkdir -p "$RESULTS_DIR" "$LOG_DIR"
@@ -146,11 +167,12 @@ run_yade() {
   local threads="$1" shape="$2" scene
   case "$shape" in cube) scene=cubes_2k ;; tetra) scene=tetra_2k ;;
     *) echo "run.sh: unknown YADE shape '$shape'" >&2; exit 2 ;; esac
-  local name="peers-yade-$scene-${threads}t"
+  local name="peers-yade-$scene-${threads}t" frame=""
+  [ "$MODE" != bed ] || { name="bed-yade-$scene-${threads}t"; frame="$(bed_frame "$scene")"; }
   local log="$LOG_DIR/$name.log"
   local cmd=(yade -j "$threads" -n -x "$HERE/yade/polyhedra.py" "$shape" "$YADE_PARTICLES" "$YADE_STEPS")
   echo "== YADE $scene, $YADE_PARTICLES ${shape}s, $YADE_STEPS steps, insertion $YADE_INSERT, $threads thread(s)"
-  if ! (cd "$WORK" && PEER_INSERT="$YADE_INSERT" PEER_PRINT="$THERMO" "${cmd[@]}") >"$log" 2>&1; then
+  if ! (cd "$WORK" && PEER_INSERT="$YADE_INSERT" PEER_FRAME="$frame" PEER_PRINT="$THERMO" "${cmd[@]}") >"$log" 2>&1; then
     echo "   failed; see $log"; failures=$((failures + 1)); return
   fi
   local line
@@ -173,6 +195,58 @@ print(json.dumps(extra))' "$line")"
   R_RATE="$rate" R_DT="$dt" R_MODE="$MODE" R_CPU="$CPU_MODEL" R_NPROC="$NPROC" \
   R_DATE="$(date -u +%Y-%m-%dT%H:%M:%SZ)" R_COMMAND="PEER_INSERT=$YADE_INSERT ${cmd[*]//"$HERE"/bench/peers}" \
   R_EXTRA="$extra" \
+    write_json "$RESULTS_DIR/$name.json"
+  echo "   $particles particles, $steps steps in $wall s -> $RESULTS_DIR/$name.json"
+  [ "$MODE" != bed ] || run_cdem_bed "$threads" "$scene"
+}
+
+# bed_pour SCENE: cdem pours data/scenes/bench/SCENE.toml to BED_TIME into BED_DIR/SCENE
+# (once; a finished pour is reused), on one thread.
+bed_pour() {
+  local scene="$1" dir="$BED_DIR/$1"
+  if [ ! -f "$dir/packing.toml" ]; then
+    echo "== cdem pours $scene to $BED_TIME s for the bed (once; kept in $dir)"
+    "$CDEM" run "$ROOT/data/scenes/bench/$scene.toml" --threads 1 --quiet \
+      --end-time "$BED_TIME" --out "$dir" >"$LOG_DIR/bed-pour-$scene.log" 2>&1 ||
+      { echo "   the pour failed; see $LOG_DIR/bed-pour-$scene.log" >&2; exit 1; }
+  fi
+}
+
+# bed_frame SCENE: the pour's last particles frame.
+bed_frame() {
+  bed_pour "$1"
+  ls "$BED_DIR/$1"/particles_*.vtp | sort | tail -n 1
+}
+
+# run_cdem_bed THREADS SCENE: cdem runs CDEM_STEPS steps on from the pour's packing.
+run_cdem_bed() {
+  local threads="$1" scene="$2" name="bed-cdem-$2-${1}t"
+  local out="$WORK/$name" log="$LOG_DIR/$name.log"
+  # A run from a packing starts its clock at 0 (the packing keeps the springs, not the time).
+  local end
+  end="$(python3 -c "
+import json
+r = json.load(open('$BED_DIR/$scene/report.json'))
+print(repr($CDEM_STEPS * r['time_step_s']))")"
+  local cmd=("$CDEM" run "$BED_DIR/$scene/packing.toml" --threads "$threads" --quiet --end-time "$end" --out "$out")
+  echo "== cdem $scene from the same bed, $CDEM_STEPS steps, $threads thread(s)"
+  if ! "${cmd[@]}" >"$log" 2>&1; then
+    echo "   failed; see $log"; failures=$((failures + 1)); return
+  fi
+  local fields
+  fields="$(python3 -c '
+import json, sys
+r = json.load(open(sys.argv[1]))
+print(r["particles"], r["run_steps"], r["run_wall_s"], r["time_step_s"])
+print(json.dumps({"stage_seconds": r["stage_seconds"], "status": r["status"]}))' "$out/report.json")"
+  local particles steps wall dt extra
+  read -r particles steps wall dt <<<"$(echo "$fields" | head -n 1)"
+  extra="$(echo "$fields" | tail -n 1)"
+  R_CODE=cdem R_VERSION="$(git -C "$ROOT" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)" \
+  R_PACKAGE="" R_SCENE="$scene" R_PARTICLES="$particles" R_STEPS="$steps" R_THREADS="$threads" \
+  R_WALL="$wall" R_RATE="$(python3 -c "print($particles * $steps / $wall if $wall > 0 else 0.0)")" \
+  R_DT="$dt" R_MODE="$MODE" R_CPU="$CPU_MODEL" R_NPROC="$NPROC" \
+  R_DATE="$(date -u +%Y-%m-%dT%H:%M:%SZ)" R_COMMAND="${cmd[*]//"$ROOT/"/}" R_EXTRA="$extra" \
     write_json "$RESULTS_DIR/$name.json"
   echo "   $particles particles, $steps steps in $wall s -> $RESULTS_DIR/$name.json"
 }

@@ -19,4 +19,6 @@ for name in ${@:-$ALL}; do
   $CDEM run "data/scenes/papers/$name.toml" --threads "$THREADS" --quiet || echo "== $name: stopped"
   $CDEM analyze "out/papers/$name/packing.toml" --out "docs/papers/$name"
   cp "out/papers/$name/report.json" "docs/papers/$name/run_report.json"
+  # The commit of the sources the run was made from (its contact law), for the table.
+  git describe --always --dirty --abbrev=7 > "docs/papers/$name/made_with.txt" 2>/dev/null || true
 done

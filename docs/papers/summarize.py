@@ -30,6 +30,8 @@ def load():
         if os.path.exists(report_path):
             with open(report_path) as f:
                 report = json.load(f)
+        made_with = os.path.join(os.path.dirname(path), "made_with.txt")
+        commit = open(made_with).read().strip() if os.path.exists(made_with) else ""
         s = a["summary"]
         t = s["contact_types"]
         total = max(1, sum(t.values()))
@@ -37,6 +39,9 @@ def load():
             "name": name,
             "particles": s["particles"],
             "status": report.get("status", ""),
+            # Packings made before the normal force was clamped at zero (db776b9) have no
+            # made_with.txt.
+            "commit": commit or "unclamped law",
             "settled_at_s": report.get("settled_at_s"),
             "steps": report.get("steps"),
             "wall_s": report.get("run_wall_s"),
@@ -170,14 +175,14 @@ def main():
 
     # The table of docs/papers.md.
     lines = ["| scene | N | end | wall time | core φ ± SE | overall φ | Z | wall Z | face-face | "
-             "P2 vert. (axis 1 / 3) | cubatic | largest overlap |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "P2 vert. (axis 1 / 3) | cubatic | largest overlap | made with |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows.values():
         end = f"settled {r['settled_at_s']:.2f} s" if r["settled_at_s"] is not None else f"end, KE {r['ke_ratio']:.1g}"
         lines.append(f"| {r['name']} | {r['particles']} | {end} | {r['wall_s']:.0f} s | {r['core']:.3f} ± {r['core_se']:.3f} | "
                      f"{r['overall']:.3f} | {r['z']:.2f} | {r['wall_z']:.2f} | {100 * r['face_face']:.0f} % | "
                      f"{r['p2_vertical_1']:+.2f} / {r['p2_vertical_3']:+.2f} | {r['cubatic']:.2f} | "
-                     f"{100 * r['largest_overlap']:.1f} % |")
+                     f"{100 * r['largest_overlap']:.1f} % | {r['commit']} |")
     table = "\n".join(lines) + "\n"
     with open(os.path.join(HERE, "summary.md"), "w") as f:
         f.write(table)

@@ -13,7 +13,11 @@
 #   PEER_INSERT     batches: PARTICLES/5 at t = 0, 0.1, 0.2, 0.3, 0.4 s into the
 #                   scene's region (as cdem does); once: all at t = 0 into a region
 #                   made taller so that it holds them at the density of one batch
-#                   (default once, so that a short run times all the particles)
+#                   (default once, so that a short run times all the particles);
+#                   frame: the particles of a cdem ParaView frame (PEER_FRAME), placed
+#                   exactly as cdem has them, with their velocities: both codes then
+#                   run the same bed from the same state (run.sh's bed mode)
+#   PEER_FRAME      a cdem particles_NNNNNN.vtp, for PEER_INSERT=frame
 #   PEER_DT         time step in s                          (default 2.5e-6)
 #   PEER_SEED       placement seed                          (default 1)
 #   PEER_PRINT      steps between progress lines            (default 1000)
@@ -28,7 +32,10 @@
 #   is a ratio of stiffnesses with units m^2, not Poisson's ratio) with a Coulomb cap
 #   tan(frictionAngle) |F_n|.
 # * Stiffness: cdem sets its linear spring from the collision time t_c = 1e-4 s of two
-#   particles with e = 0.3: k = m* (pi^2 + ln^2 e) / t_c^2, m* = m/2. When two faces
+#   particles with e = 0.3: k = m* (tau / t_c)^2, m* = m/2, with tau = omega_0 t_c the
+#   duration of its normal force, which is clamped at zero: tau = 2 acos(beta) /
+#   sqrt(1 - beta^2) for the damping ratio beta that gives e (0.4972 for e = 0.3; cdem's
+#   lib/cdem/contact/force_law.h). When two faces
 #   meet flat, YADE's overlap volume is V = A delta (A the area in contact), so the
 #   spring is k_v A. With A = one full face of the shape, k_v = k / A_face makes a flat
 #   face-to-face contact exactly as stiff as cdem's (the damping below then stretches
@@ -100,8 +107,11 @@ STEPS = setting("PEER_STEPS", int(round(END_TIME / DT)), int, 3)
 INSERT = setting("PEER_INSERT", "once", str).lower()
 SEED = setting("PEER_SEED", 1, int)
 PRINT_EVERY = setting("PEER_PRINT", 1000, int)
-if INSERT not in ("once", "batches"):
-    sys.exit("PEER_INSERT must be once or batches")
+FRAME = setting("PEER_FRAME", "", str)
+if INSERT not in ("once", "batches", "frame"):
+    sys.exit("PEER_INSERT must be once, batches or frame")
+if INSERT == "frame" and not os.path.isfile(FRAME):
+    sys.exit("PEER_INSERT=frame needs PEER_FRAME, a cdem particles_NNNNNN.vtp (got '%s')" % FRAME)
 if PARTICLES < 1 or STEPS < 1 or DT <= 0:
     sys.exit("PARTICLES and STEPS must be positive, PEER_DT > 0")
 
@@ -138,8 +148,21 @@ BOUNDING_RADIUS = max(math.sqrt(x * x + y * y + z * z) for x, y, z in VERTICES)
 SKIN = 0.1 * (6.0 * VOLUME / math.pi) ** (1.0 / 3.0)
 
 MASS = DENSITY * VOLUME
-LN_E = math.log(RESTITUTION)
-K_PAIR = 0.5 * MASS * (math.pi ** 2 + LN_E ** 2) / T_C ** 2  # cdem's k_n (N/m)
+
+
+def clamped_tau(e):
+    """omega_0 times the duration of cdem's clamped linear normal force at restitution e
+    (0.135 < e <= 1, the underdamped branch): bisection on e = exp(-beta tau(beta))."""
+    def tau(beta):
+        return 2.0 * math.acos(beta) / math.sqrt(1.0 - beta * beta)
+    lo, hi = 0.0, 0.999
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if math.exp(-mid * tau(mid)) > e else (lo, mid)
+    return tau(lo)
+
+
+K_PAIR = 0.5 * MASS * (clamped_tau(RESTITUTION) / T_C) ** 2  # cdem's k_n (N/m)
 K_VOLUME = K_PAIR / FACE_AREA                                # YADE's k_v, pair (N/m^3)
 YOUNG = 2.0 * K_VOLUME            # two equal materials in series give K_VOLUME
 WALL_YOUNG = 1e6 * YOUNG          # nearly rigid
@@ -273,6 +296,40 @@ def place(count, zmin, zmax):
     return made
 
 
+def frame_bodies(path):
+    """The particles of a cdem ParaView frame: each one's surface triangles in world
+    coordinates (cell field `id`), its velocity and angular velocity (cell fields). YADE
+    builds each polyhedron from the hull of those points, at its centroid."""
+    import vtk
+    reader = vtk.vtkXMLPolyDataReader()
+    reader.SetFileName(path)
+    reader.Update()
+    data = reader.GetOutput()
+    cells = data.GetCellData()
+    ids, vel, omega = cells.GetArray("id"), cells.GetArray("velocity"), cells.GetArray("angular_velocity")
+    if ids is None or vel is None or omega is None:
+        sys.exit("%s: not a cdem particles frame (cell fields id, velocity, angular_velocity)" % path)
+    points = {}
+    motion = {}
+    corner_ids = vtk.vtkIdList()
+    for c in range(data.GetNumberOfCells()):
+        pid = int(ids.GetValue(c))
+        data.GetCellPoints(c, corner_ids)
+        mine = points.setdefault(pid, {})
+        for k in range(corner_ids.GetNumberOfIds()):
+            x = data.GetPoint(corner_ids.GetId(k))
+            mine[tuple(round(v, 12) for v in x)] = x
+        motion.setdefault(pid, (vel.GetTuple3(c), omega.GetTuple3(c)))
+    made = []
+    for pid in sorted(points):
+        b = polyhedra_utils.polyhedra(glass, v=list(points[pid].values()), color=(0.2, 0.4, 0.8),
+                                      mask=PARTICLE_MASK)
+        b.state.vel = Vector3(*motion[pid][0])
+        b.state.angVel = Vector3(*motion[pid][1])
+        made.append(b)
+    return made
+
+
 def progress():
     ps = particle_bodies()
     vmax = max((b.state.vel.norm() for b in ps), default=0.0)
@@ -290,7 +347,9 @@ print("peer-scene: m = %.4e kg, k_pair = %.4e N/m, k_v = %.4e N/m^3, young = %.4
       "poisson = %.4e, k_s = %.4e N/m, local damping %.4f"
       % (MASS, K_PAIR, K_VOLUME, YOUNG, POISSON, YOUNG * POISSON / 2, ALPHA))
 
-if INSERT == "once":
+if INSERT == "frame":
+    schedule = []   # the frame's particles go in before the first step (below)
+elif INSERT == "once":
     schedule = [(0, PARTICLES)]
 else:
     every = int(round(BATCH_INTERVAL / DT))
@@ -300,6 +359,11 @@ schedule = [(step, n) for step, n in schedule if step < STEPS and n > 0]
 
 wall_s = 0.0
 insert_s = 0.0
+if INSERT == "frame":
+    t0 = time.perf_counter()
+    O.bodies.append(frame_bodies(FRAME))
+    insert_s = time.perf_counter() - t0
+    print("peer-scene: %d particles from %s" % (len(particle_bodies()), FRAME))
 particle_steps = 0
 done = 0
 for idx, (step, n) in enumerate(schedule):
