@@ -246,7 +246,8 @@ print(json.dumps({"stage_seconds": r["stage_seconds"], "status": r["status"]}))'
   R_PACKAGE="" R_SCENE="$scene" R_PARTICLES="$particles" R_STEPS="$steps" R_THREADS="$threads" \
   R_WALL="$wall" R_RATE="$(python3 -c "print($particles * $steps / $wall if $wall > 0 else 0.0)")" \
   R_DT="$dt" R_MODE="$MODE" R_CPU="$CPU_MODEL" R_NPROC="$NPROC" \
-  R_DATE="$(date -u +%Y-%m-%dT%H:%M:%SZ)" R_COMMAND="${cmd[*]//"$ROOT/"/}" R_EXTRA="$extra" \
+  local shown="${cmd[*]//"$WORK"/TMP}"
+  R_DATE="$(date -u +%Y-%m-%dT%H:%M:%SZ)" R_COMMAND="${shown//"$ROOT/"/}" R_EXTRA="$extra" \
     write_json "$RESULTS_DIR/$name.json"
   echo "   $particles particles, $steps steps in $wall s -> $RESULTS_DIR/$name.json"
 }

@@ -296,10 +296,38 @@ def place(count, zmin, zmax):
     return made
 
 
+def sharp_corners(pid, pts):
+    """The sharp shape's corners in the pose of one of cdem's rounded particles. cdem draws
+    the rounded body, whose surface points gather around the core's corners, a rounding
+    radius (1 % of d) away; YADE should get the plain cube or tetrahedron of the scene,
+    as in the other modes, not a hull of hundreds of points. So the points are grouped by
+    corner (the groups lie an edge apart, the points of one within a few rounding radii),
+    and each group's mean, pushed out from the centre to the shape's circumradius, is a
+    corner."""
+    centre = [sum(p[k] for p in pts) / len(pts) for k in range(3)]
+    groups = []
+    for p in pts:
+        for g in groups:
+            if sum((p[k] - g[0][k]) ** 2 for k in range(3)) < (0.3 * EDGE) ** 2:
+                g.append(p)
+                break
+        else:
+            groups.append([p])
+    if len(groups) != len(VERTICES):
+        sys.exit("particle %d of the frame has %d corners, a %s has %d: is the frame of this "
+                 "scene?" % (pid, len(groups), SHAPE, len(VERTICES)))
+    corners = []
+    for g in groups:
+        m = [sum(p[k] for p in g) / len(g) - centre[k] for k in range(3)]
+        norm = math.sqrt(sum(x * x for x in m))
+        corners.append(tuple(centre[k] + m[k] * BOUNDING_RADIUS / norm for k in range(3)))
+    return corners
+
+
 def frame_bodies(path):
     """The particles of a cdem ParaView frame: each one's surface triangles in world
     coordinates (cell field `id`), its velocity and angular velocity (cell fields). YADE
-    builds each polyhedron from the hull of those points, at its centroid."""
+    builds each sharp polyhedron at its centroid (sharp_corners)."""
     import vtk
     reader = vtk.vtkXMLPolyDataReader()
     reader.SetFileName(path)
@@ -322,8 +350,8 @@ def frame_bodies(path):
         motion.setdefault(pid, (vel.GetTuple3(c), omega.GetTuple3(c)))
     made = []
     for pid in sorted(points):
-        b = polyhedra_utils.polyhedra(glass, v=list(points[pid].values()), color=(0.2, 0.4, 0.8),
-                                      mask=PARTICLE_MASK)
+        b = polyhedra_utils.polyhedra(glass, v=sharp_corners(pid, list(points[pid].values())),
+                                      color=(0.2, 0.4, 0.8), mask=PARTICLE_MASK)
         b.state.vel = Vector3(*motion[pid][0])
         b.state.angVel = Vector3(*motion[pid][1])
         made.append(b)
