@@ -23,17 +23,25 @@ double restitutionFromDampingRatio(double beta) {
   return std::exp(-beta * linearContactDuration(beta));
 }
 
-double dampingRatioFromRestitution(double e) {
+namespace {
+// The damping parameter that gives restitution e, for a law whose restitution falls
+// monotonically from 1 at zero damping (restitutionOf): bisection to relTol of it.
+template <class F>
+double dampingForRestitution(F restitutionOf, double e, double relTol) {
   const double target = std::clamp(e, kMinimumRestitution, 1.0);
   if (target >= 1) return 0.0;
-  // restitutionFromDampingRatio falls monotonically from 1 at beta = 0 to 0 as beta grows.
   double lo = 0, hi = 1;
-  while (restitutionFromDampingRatio(hi) > target) hi *= 2;
-  while (hi - lo > 1e-15 * hi) {
+  while (restitutionOf(hi) > target) hi *= 2;
+  while (hi - lo > relTol * hi) {
     const double mid = 0.5 * (lo + hi);
-    (restitutionFromDampingRatio(mid) > target ? lo : hi) = mid;
+    (restitutionOf(mid) > target ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
+}
+}  // namespace
+
+double dampingRatioFromRestitution(double e) {
+  return dampingForRestitution(restitutionFromDampingRatio, e, 1e-15);
 }
 
 double stiffnessFromCollisionTime(double tc, double mEff, double e) {
@@ -76,17 +84,7 @@ double tsujiRestitution(double alpha) {
 }
 }  // namespace
 
-double hertzDampingFromRestitution(double e) {
-  const double target = std::clamp(e, kMinimumRestitution, 1.0);
-  if (target >= 1) return 0.0;
-  double lo = 0, hi = 1;
-  while (tsujiRestitution(hi) > target) hi *= 2;
-  while (hi - lo > 1e-9 * hi) {
-    const double mid = 0.5 * (lo + hi);
-    (tsujiRestitution(mid) > target ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+double hertzDampingFromRestitution(double e) { return dampingForRestitution(tsujiRestitution, e, 1e-9); }
 
 double hertzCollisionTime(double eStar, double rStar, double mEff, double v) {
   const double deltaMax = std::pow(15 * mEff * v * v / (16 * eStar * std::sqrt(rStar)), 0.4);
