@@ -554,7 +554,7 @@ TEST(SceneFile, LoadMissingFile) {
 TEST(SceneFile, ShippedScenesLoad) {
   const SceneDef demo = loadScene(CDEM_SOURCE_DIR "/data/scenes/demo.toml");
   EXPECT_TRUE(demo.vessel.present);
-  EXPECT_DOUBLE_EQ(demo.vessel.radius, 0.04);
+  EXPECT_DOUBLE_EQ(demo.vessel.radius, 0.03);
   ASSERT_EQ(demo.insertions.size(), 1u);
   // The README promises a few hundred to a thousand grains.
   EXPECT_GE(demo.insertions[0].count, 300);
