@@ -11,6 +11,7 @@
 #include "cdem/collision/bullet_cores.h"
 #include "cdem/collision/contact_point.h"
 #include "cdem/collision/core_probe.h"
+#include "cdem/collision/edge_axes.h"
 #include "cdem/collision/narrow_phase.h"
 
 static_assert(sizeof(btScalar) == 8, "Bullet must be used in double precision (bullet-float64)");
@@ -20,6 +21,11 @@ namespace cdem::collision {
 namespace {
 // Relative to the length scale; see the GJK check in collideCores.
 constexpr double kGjkCheckTolerance = 1e-3;
+// Up to this many pairs of distinct edge directions, the depth check tries every cross
+// product: cubes (3 x 3) and tetrahedra (6 x 6) keep that plain scan. Beyond it the Gauss-map
+// test of every edge pair (edge_axes.h) is cheaper: for the default sand grain it cut a deep
+// pair's check from milliseconds to tens of microseconds.
+constexpr std::size_t kScannedEdgePairs = 64;
 
 btVector3 bt(const Vec3& v) { return btVector3(v.x(), v.y(), v.z()); }
 Vec3 eig(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
@@ -36,7 +42,8 @@ bool curved(const Pose& p) {
 
 }  // namespace
 
-// The least overlap over candidate axes, each turned to point from A towards B.
+// The least overlap over candidate axes, each pointing the way B would move to come free of
+// A: turned towards B's side of A (tryAxis), or so already (tryOrientedAxis).
 struct AxisSearch {
   const Pose& a;
   const Pose& b;
@@ -44,6 +51,10 @@ struct AxisSearch {
   Vec3 axis;    ///< its axis
   void tryAxis(Vec3 candidate) {
     if (candidate.dot(b.position - a.position) < 0) candidate = -candidate;
+    tryOrientedAxis(candidate);
+  }
+  /// An axis already pointing the way B would move to come free of A.
+  void tryOrientedAxis(const Vec3& candidate) {
     const double d = overlapAlongAxis(a, b, candidate);
     if (d < best) {
       best = d;
@@ -174,7 +185,11 @@ NarrowPhase::NarrowPhase(const std::vector<geometry::Shape>& shapes, double leng
           shapes, lengthScale, options.method == ContactPointMethod::BulletManifold)),
       options_(options),
       lengthScale_(lengthScale) {
-  for (const geometry::Shape& shape : shapes) edgeDirections_.push_back(distinctEdgeDirections(shape));
+  for (const geometry::Shape& shape : shapes) {
+    edgeDirections_.push_back(distinctEdgeDirections(shape));
+    edgeArcs_.push_back(shape.kind == geometry::ShapeKind::Polyhedron ? edgeArcs(shape.core)
+                                                                       : std::vector<EdgeArc>{});
+  }
 }
 NarrowPhase::~NarrowPhase() = default;
 
@@ -324,6 +339,12 @@ void NarrowPhase::checkPolytopeAxes(ShapeId shapeA, ShapeId shapeB, AxisSearch& 
   const auto& ea = edgeDirections_[static_cast<std::size_t>(shapeA)];
   const auto& eb = edgeDirections_[static_cast<std::size_t>(shapeB)];
   if (ea.empty() || eb.empty()) return;
+  if (ea.size() * eb.size() > kScannedEdgePairs) {
+    forMinkowskiEdgeAxes(edgeArcs_[static_cast<std::size_t>(shapeA)], a.orientation,
+                         edgeArcs_[static_cast<std::size_t>(shapeB)], b.orientation,
+                         [&](const Vec3& axis) { search.tryOrientedAxis(axis); });
+    return;
+  }
   for (const Vec3& da : ea) {
     const Vec3 wa = a.orientation * da;
     for (const Vec3& db : eb) {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cdem/common.h"
+#include "cdem/collision/edge_axes.h"
 #include "cdem/collision/pose.h"
 #include "cdem/contact/contact.h"
 #include "cdem/geometry/shape.h"
@@ -40,7 +41,8 @@ class NarrowPhase {
                     const Vec3& guess, double reach, ContactGeometry& out,
                     NarrowPhaseStats& stats) const;
   /// The candidate separating axes of two polytopes that EPA's answer is checked against:
-  /// face normals, and cross products of edge directions.
+  /// face normals, and cross products of edge directions (of the edge pairs that make a
+  /// face of the Minkowski difference, when there are many: edge_axes.h).
   void checkPolytopeAxes(ShapeId shapeA, ShapeId shapeB, AxisSearch& search) const;
   void placePoint(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
                   ContactGeometry& out) const;
@@ -48,6 +50,8 @@ class NarrowPhase {
   ContactPointOptions options_;
   /// Per shape, its core's distinct edge directions (body frame, unit); empty unless a polytope.
   std::vector<std::vector<Vec3>> edgeDirections_;
+  /// Per shape, its core's edges with their faces' normals; empty unless a polytope.
+  std::vector<std::vector<EdgeArc>> edgeArcs_;
   double lengthScale_;
 };
 
