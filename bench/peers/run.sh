@@ -205,7 +205,8 @@ print(json.dumps(extra))' "$line")"
 bed_pour() {
   local scene="$1" dir="$BED_DIR/$1"
   if [ ! -f "$dir/packing.toml" ]; then
-    echo "== cdem pours $scene to $BED_TIME s for the bed (once; kept in $dir)"
+    # To stderr: bed_frame is called for its output, the frame's path.
+    echo "== cdem pours $scene to $BED_TIME s for the bed (once; kept in $dir)" >&2
     "$CDEM" run "$ROOT/data/scenes/bench/$scene.toml" --threads 1 --quiet \
       --end-time "$BED_TIME" --out "$dir" >"$LOG_DIR/bed-pour-$scene.log" 2>&1 ||
       { echo "   the pour failed; see $LOG_DIR/bed-pour-$scene.log" >&2; exit 1; }
@@ -242,11 +243,11 @@ print(json.dumps({"stage_seconds": r["stage_seconds"], "status": r["status"]}))'
   local particles steps wall dt extra
   read -r particles steps wall dt <<<"$(echo "$fields" | head -n 1)"
   extra="$(echo "$fields" | tail -n 1)"
+  local shown="${cmd[*]//"$WORK"/TMP}"
   R_CODE=cdem R_VERSION="$(git -C "$ROOT" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)" \
   R_PACKAGE="" R_SCENE="$scene" R_PARTICLES="$particles" R_STEPS="$steps" R_THREADS="$threads" \
   R_WALL="$wall" R_RATE="$(python3 -c "print($particles * $steps / $wall if $wall > 0 else 0.0)")" \
   R_DT="$dt" R_MODE="$MODE" R_CPU="$CPU_MODEL" R_NPROC="$NPROC" \
-  local shown="${cmd[*]//"$WORK"/TMP}"
   R_DATE="$(date -u +%Y-%m-%dT%H:%M:%SZ)" R_COMMAND="${shown//"$ROOT/"/}" R_EXTRA="$extra" \
     write_json "$RESULTS_DIR/$name.json"
   echo "   $particles particles, $steps steps in $wall s -> $RESULTS_DIR/$name.json"
