@@ -11,6 +11,7 @@ std::vector<EdgeArc> edgeArcs(const geometry::ConvexPolyhedron& hull) {
     arc.direction = (v[static_cast<std::size_t>(e.b)] - v[static_cast<std::size_t>(e.a)]).normalized();
     arc.left = faces[static_cast<std::size_t>(e.faceLeft)].normal;
     arc.right = faces[static_cast<std::size_t>(e.faceRight)].normal;
+    arc.arcNormal = arc.right.cross(arc.left);
   }
   return arcs;
 }

@@ -22,6 +22,7 @@ struct EdgeArc {
   Vec3 direction;  ///< unit, from vertex a to vertex b
   Vec3 left;       ///< outward normal of faceLeft
   Vec3 right;      ///< outward normal of faceRight
+  Vec3 arcNormal;  ///< right x left: square to the great circle of the arc
 };
 
 /// Every edge of `hull` with its two faces' normals.
@@ -45,24 +46,20 @@ void forMinkowskiEdgeAxes(const std::vector<EdgeArc>& edgesA, const Quat& orient
   // In A's frame, so that only B's edges turn. B's normals are negated for the difference.
   const Quat bInA = orientationA.conjugate() * orientationB;
   thread_local std::vector<EdgeArc> turned;  // B's arcs in A's frame, negated
-  thread_local std::vector<Vec3> arcNormalsB;
   turned.clear();
-  arcNormalsB.clear();
   for (const EdgeArc& e : edgesB) {
     EdgeArc& t = turned.emplace_back();
     t.direction = bInA * e.direction;
     t.left = -(bInA * e.left);
     t.right = -(bInA * e.right);
-    arcNormalsB.push_back(t.right.cross(t.left));
+    t.arcNormal = t.right.cross(t.left);
   }
   for (const EdgeArc& ea : edgesA) {
-    const Vec3 arcNormalA = ea.right.cross(ea.left);  // square to the plane of A's arc
-    for (std::size_t j = 0; j < turned.size(); ++j) {
-      const EdgeArc& eb = turned[j];
+    for (const EdgeArc& eb : turned) {
       // B's arc ends on both sides of A's great circle, A's on both sides of B's, and the
       // two arcs in the same hemisphere (not opposite each other).
-      const double cba = eb.left.dot(arcNormalA), dba = eb.right.dot(arcNormalA);
-      const double adc = ea.left.dot(arcNormalsB[j]), bdc = ea.right.dot(arcNormalsB[j]);
+      const double cba = eb.left.dot(ea.arcNormal), dba = eb.right.dot(ea.arcNormal);
+      const double adc = ea.left.dot(eb.arcNormal), bdc = ea.right.dot(eb.arcNormal);
       if (!(cba * dba < 0 && adc * bdc < 0 && cba * bdc > 0)) continue;
       Vec3 c = ea.direction.cross(eb.direction);
       if (!(c.squaredNorm() > 1e-12)) continue;
