@@ -168,7 +168,8 @@ run_yade() {
   case "$shape" in cube) scene=cubes_2k ;; tetra) scene=tetra_2k ;;
     *) echo "run.sh: unknown YADE shape '$shape'" >&2; exit 2 ;; esac
   local name="peers-yade-$scene-${threads}t" frame=""
-  [ "$MODE" != bed ] || { name="bed-yade-$scene-${threads}t"; frame="$(bed_frame "$scene")"; }
+  # The pour runs here, not inside $(...), so that its failure stops the script.
+  [ "$MODE" != bed ] || { name="bed-yade-$scene-${threads}t"; bed_pour "$scene"; frame="$(bed_frame "$scene")"; }
   local log="$LOG_DIR/$name.log"
   local cmd=(yade -j "$threads" -n -x "$HERE/yade/polyhedra.py" "$shape" "$YADE_PARTICLES" "$YADE_STEPS")
   echo "== YADE $scene, $YADE_PARTICLES ${shape}s, $YADE_STEPS steps, insertion $YADE_INSERT, $threads thread(s)"
@@ -205,17 +206,15 @@ print(json.dumps(extra))' "$line")"
 bed_pour() {
   local scene="$1" dir="$BED_DIR/$1"
   if [ ! -f "$dir/packing.toml" ]; then
-    # To stderr: bed_frame is called for its output, the frame's path.
-    echo "== cdem pours $scene to $BED_TIME s for the bed (once; kept in $dir)" >&2
+    echo "== cdem pours $scene to $BED_TIME s for the bed (once; kept in $dir)"
     "$CDEM" run "$ROOT/data/scenes/bench/$scene.toml" --threads 1 --quiet \
       --end-time "$BED_TIME" --out "$dir" >"$LOG_DIR/bed-pour-$scene.log" 2>&1 ||
       { echo "   the pour failed; see $LOG_DIR/bed-pour-$scene.log" >&2; exit 1; }
   fi
 }
 
-# bed_frame SCENE: the pour's last particles frame.
+# bed_frame SCENE: the last particles frame of the pour.
 bed_frame() {
-  bed_pour "$1"
   ls "$BED_DIR/$1"/particles_*.vtp | sort | tail -n 1
 }
 
