@@ -343,18 +343,23 @@ const CapPolygon& capPolygon() {
 SupportFeature supportFeature(const Pose& body, const Vec3& direction, double featureAngle) {
   SupportFeature f;
   const geometry::Shape& s = *body.shape;
-  const Vec3 d = body.orientation.conjugate() * direction;
-  const double cosTol = std::cos(featureAngle), sinTol = std::sin(featureAngle);
   auto point = [&] {
     f.kind = FeatureKind::Point;
     f.count = 1;
     f.points[0] = supportWorld(body, direction);
   };
+  // Smooth bodies first: a sphere touching a wall comes here every step, and needs neither
+  // the body-frame direction nor the tolerances' cosine and sine.
+  if (s.kind == geometry::ShapeKind::Sphere || s.kind == geometry::ShapeKind::Ellipsoid) {
+    point();
+    return f;
+  }
+  const Vec3 d = body.orientation.conjugate() * direction;
+  const double cosTol = std::cos(featureAngle), sinTol = std::sin(featureAngle);
   switch (s.kind) {
     case geometry::ShapeKind::Sphere:
     case geometry::ShapeKind::Ellipsoid:
-      point();
-      return f;
+      break;  // above
     case geometry::ShapeKind::Cylinder: {
       const double H = s.coreHalfLength, R = s.coreRadius, r = s.rounding;
       if (std::abs(d.z()) >= cosTol) {

@@ -92,8 +92,8 @@ double hertzCollisionTime(double eStar, double rStar, double mEff, double v) {
 
 namespace {
 // The depth the normal spring sees (see ContactGeometry::springDepth), >= 0.
-double springDepthOf(const ContactGeometry& g) {
-  return std::max(g.springDepth >= 0 ? g.springDepth : g.overlap, 0.0);
+double springDepthOf(double overlap, double springDepth) {
+  return std::max(springDepth >= 0 ? springDepth : overlap, 0.0);
 }
 // Hertz's normal stiffness coefficient: F = k_h delta^(3/2).
 double hertzCoefficient(const ContactLaw& law, const ContactKinematics& k) {
@@ -112,28 +112,27 @@ double dashpotFraction(double overlap, double vn, double dt) {
   return std::clamp(0.5 + overlap / speed, 0.0, 1.0);
 }
 
-Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
-                  double dt, Vec3& xi) {
-  const Vec3& n = g.normal;
+Vec3 contactForce(const ContactLaw& law, const Vec3& n, double overlap, double springDepth,
+                  const ContactKinematics& k, double dt, Vec3& xi) {
   const Vec3& v = k.relativeVelocity;
   const double vn = n.dot(v);  // > 0 when separating
   const Vec3 vt = v - vn * n;
-  const double d = springDepthOf(g);
+  const double d = springDepthOf(overlap, springDepth);
   const double gammaN = normalDamping(law, k, d);
   double fn, kt;
   if (law.model == ContactModel::Linear) {
-    fn = law.kn * d - dashpotFraction(g.overlap, vn, dt) * gammaN * vn;
+    fn = law.kn * d - dashpotFraction(overlap, vn, dt) * gammaN * vn;
     kt = law.kt;
   } else {
     // Tsuji's damping vanishes with the overlap, so it needs no share of a step.
-    fn = g.overlap > 0 ? hertzCoefficient(law, k) * d * std::sqrt(d) - gammaN * vn : 0.0;
+    fn = overlap > 0 ? hertzCoefficient(law, k) * d * std::sqrt(d) - gammaN * vn : 0.0;
     kt = 8.0 * law.gStar * std::sqrt(k.effectiveRadius * d);
   }
   // No attraction: the dashpot may not pull the bodies together while they part. Unclamped,
   // a contact that switches between an edge's mean depth and a corner's full depth from one
   // step to the next pumps energy in through the pull (docs/papers.md, tall tetrahedra).
   fn = std::max(fn, 0.0);
-  if (g.overlap <= 0) {
+  if (overlap <= 0) {
     xi = Vec3::Zero();
     return fn * n;
   }
@@ -157,26 +156,26 @@ Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const Contact
   return fn * n + ft;
 }
 
-Vec3 rockingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
-                   const Vec3& relativeOmega) {
-  if (g.overlap <= 0) return Vec3::Zero();
-  return -normalDamping(law, k, springDepthOf(g)) * (g.rocking * relativeOmega);
+Vec3 rockingTorque(const ContactLaw& law, const Mat3& rocking, double overlap, double springDepth,
+                   const ContactKinematics& k, const Vec3& relativeOmega) {
+  if (overlap <= 0) return Vec3::Zero();
+  return -normalDamping(law, k, springDepthOf(overlap, springDepth)) * (rocking * relativeOmega);
 }
 
-Vec3 rollingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
-                   const Vec3& omegaAMinusB, double normalForce, double dt, Vec3& spring) {
-  if (!(law.muRolling > 0) || g.overlap <= 0) {
+Vec3 rollingTorque(const ContactLaw& law, const Vec3& n, double overlap, double springDepth,
+                   const ContactKinematics& k, const Vec3& omegaAMinusB, double normalForce,
+                   double dt, Vec3& spring) {
+  if (!(law.muRolling > 0) || overlap <= 0) {
     spring = Vec3::Zero();
     return spring;
   }
-  const Vec3& n = g.normal;
   const double len = spring.norm();
   if (len > 0) {  // into the current tangent plane, keeping its size
     spring -= n.dot(spring) * n;
     const double projected = spring.norm();
     spring = projected > 0 ? Vec3(spring * (len / projected)) : Vec3(Vec3::Zero());
   }
-  const double d = springDepthOf(g);
+  const double d = springDepthOf(overlap, springDepth);
   const double kn = law.model == ContactModel::Linear ? law.kn
                                                       : 1.5 * hertzCoefficient(law, k) * std::sqrt(d);
   const double r = k.effectiveRadius;

@@ -96,8 +96,14 @@ double dashpotFraction(double overlap, double vn, double dt);
 /// Hertz-Mindlin: F_n = max(k_h delta^(3/2) - alpha sqrt(m* k_h) delta^(1/4) v_n, 0) (Tsuji), and the
 /// tangential spring stiffens with the contact radius, kt = 8 G* sqrt(R* delta) (Mindlin's
 /// no-slip stiffness), its damping tangentialDampingRatio times the normal coefficient.
-Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
-                  double dt, Vec3& tangentialSpring);
+/// The geometry enters by its normal (unit, A to B), overlap (m) and spring depth (m;
+/// negative: the overlap), the fields of ContactGeometry of the same names.
+Vec3 contactForce(const ContactLaw& law, const Vec3& normal, double overlap, double springDepth,
+                  const ContactKinematics& k, double dt, Vec3& tangentialSpring);
+inline Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
+                         double dt, Vec3& tangentialSpring) {
+  return contactForce(law, g.normal, g.overlap, g.springDepth, k, dt, tangentialSpring);
+}
 
 /// Rolling resistance, the elastic-plastic spring of Ai et al. (Powder Technol. 206, 2011,
 /// "model C"), on A (B gets the opposite): the spring torque M is
@@ -107,12 +113,22 @@ Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const Contact
 /// mu_r R* F_n. Below the cap a dashpot, eta_r 2 sqrt(I_r k_r) with I_r = 7/5 m* R*^2,
 /// damps the spring. R* is the Hertz radius (kinematics), the equal-volume radius for
 /// non-spheres. Zero, with the spring reset, when mu_r = 0 or the bodies do not overlap.
-Vec3 rollingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
-                   const Vec3& omegaAMinusB, double normalForce, double dt, Vec3& spring);
+Vec3 rollingTorque(const ContactLaw& law, const Vec3& normal, double overlap, double springDepth,
+                   const ContactKinematics& k, const Vec3& omegaAMinusB, double normalForce,
+                   double dt, Vec3& spring);
+inline Vec3 rollingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
+                          const Vec3& omegaAMinusB, double normalForce, double dt, Vec3& spring) {
+  return rollingTorque(law, g.normal, g.overlap, g.springDepth, k, omegaAMinusB, normalForce, dt,
+                       spring);
+}
 
 /// The dashpot's torque on B against rocking, -gamma_n K (omega_B - omega_A), for a touching
 /// face or edge contact (K = g.rocking); zero otherwise.
-Vec3 rockingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
-                   const Vec3& relativeOmega);
+Vec3 rockingTorque(const ContactLaw& law, const Mat3& rocking, double overlap, double springDepth,
+                   const ContactKinematics& k, const Vec3& relativeOmega);
+inline Vec3 rockingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
+                          const Vec3& relativeOmega) {
+  return rockingTorque(law, g.rocking, g.overlap, g.springDepth, k, relativeOmega);
+}
 
 }  // namespace cdem

@@ -16,6 +16,7 @@
 #include "cdem/geometry/generators.h"
 #include "cdem/hash.h"
 #include "cdem/world/byte_codec.h"
+#include "cdem/world/contact_store.h"
 #include "cdem/world/insertion.h"
 
 namespace cdem {
@@ -99,7 +100,8 @@ class WorldImpl {
   void stageWalls();
   void stageLocalDamping();
   void applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
-                const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB, ContactRecord& c) const;
+                const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB, StoredContact& c,
+                ContactExtras* x) const;
   void stageKick();
   /// Springs of a saved packing's contacts, for the first narrow phase to continue.
   void restoreContacts();
@@ -138,25 +140,37 @@ class WorldImpl {
     }
   }
   double size(ParticleId i) const { return shapes[particles.shape[i]].equivalentDiameter; }
-  /// Calls f on every record of the contact store, in key order.
+  /// Calls f(contact, extras or null) on every pair of the contact store, in key order.
   template <class F>
   void forEachStored(F&& f) const {
-    for (const ContactRecord* c : liveRecords) f(*c);
+    for (const LiveContact& l : liveRecords) f(*l.contact, static_cast<const ContactExtras*>(l.extras));
+  }
+  /// Whether the law of particles a and b has rolling resistance, whose spring the pair
+  /// then keeps in its extras.
+  bool rollingLaw(ParticleId a, ParticleId b) const {
+    return law(particles.material[a], particles.material[b]).muRolling > 0;
   }
   /// Lists the store's blocks flat, in order.
   void indexStore() {
     liveRecords.clear();
     liveKeys.clear();
-    for (std::vector<ContactRecord>& block : blocks)
-      for (ContactRecord& c : block) {
-        liveRecords.push_back(&c);
-        liveKeys.push_back(c.key);
+    for (StoreBlock& block : blocks)
+      for (StoredContact& c : block.contacts) {
+        liveRecords.push_back(
+            LiveContact{&c, c.extras >= 0 ? &block.extras[static_cast<std::size_t>(c.extras)] : nullptr});
+        liveKeys.push_back(c.key());
       }
   }
   /// Makes a packed store in key order (a restore) the contact store.
-  void setPackedStore(std::vector<ContactRecord> packed) {
+  void setPackedStore(StoreBlock packed) {
     blocks.assign(1, std::move(packed));
     indexStore();
+  }
+  /// The record of a wall slot, as the world hands it out.
+  ContactRecord wallRecord(std::size_t slot) const { return toRecord(wallSlots[slot], &wallExtras[slot]); }
+  void resizeWallSlots() {
+    wallSlots.resize(particles.size() * walls.size(), StoredContact{});
+    wallExtras.resize(wallSlots.size(), ContactExtras{});
   }
 
   SceneDef scene;
@@ -206,11 +220,14 @@ class WorldImpl {
   // `liveKeys` list them flat. The narrow phase writes the next store into `nextBlocks`
   // while it reads this one, then the two swap: copying the kept records into one array
   // cost a quarter of a sphere bed's step.
-  std::vector<std::vector<ContactRecord>> blocks, nextBlocks;
-  std::vector<ContactRecord*> liveRecords;
+  std::vector<StoreBlock> blocks, nextBlocks;
+  std::vector<LiveContact> liveRecords;
   std::vector<std::int64_t> liveKeys;
   std::vector<std::int64_t> history;    // per candidate: its index in liveRecords, or -1
-  std::vector<ContactRecord> wallSlots; // particle * walls + wall
+  // Per particle * walls + wall: its record, and its extras (every slot has them: a wall
+  // contact is a face contact for any flat-faced particle).
+  std::vector<StoredContact> wallSlots;
+  std::vector<ContactExtras> wallExtras;
   std::vector<std::int64_t> wallDeepest; // per particle: its deepest wall slot, or -1
   // Per wall slot: 0 once reset and out of reach. Apart from the records, so that a far
   // particle's check reads a byte, not a record's cache lines.
@@ -412,7 +429,7 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
 
   broad = std::make_unique<collision::BroadPhase>(lengthScale);
   narrow = std::make_unique<collision::NarrowPhase>(shapes, lengthScale, scene.contactPoint);
-  wallSlots.assign(particles.size() * walls.size(), ContactRecord{});
+  resizeWallSlots();
   restoreContacts();
   computeForces();
   initialiseHalfStep(particles, dt);
@@ -423,10 +440,10 @@ void WorldImpl::restoreContacts() {
   std::vector<ContactRecord> packed;
   for (const SavedContact& c : scene.packing.contacts) {
     if (isWall(c.b)) {
-      ContactRecord& slot = wallSlots[static_cast<std::size_t>(c.a) * nw +
-                                      static_cast<std::size_t>(c.b - kWallBase)];
-      slot.tangentialSpring = c.tangentialSpring;
-      slot.rollingSpring = c.rollingSpring;
+      const std::size_t slot =
+          static_cast<std::size_t>(c.a) * nw + static_cast<std::size_t>(c.b - kWallBase);
+      wallSlots[slot].tangentialSpring = c.tangentialSpring;
+      wallExtras[slot].rollingSpring = c.rollingSpring;
       continue;
     }
     ContactRecord r;
@@ -440,7 +457,9 @@ void WorldImpl::restoreContacts() {
   }
   std::sort(packed.begin(), packed.end(),
             [](const ContactRecord& x, const ContactRecord& y) { return x.key < y.key; });
-  setPackedStore(std::move(packed));
+  StoreBlock store;
+  for (const ContactRecord& r : packed) store.append(r);
+  setPackedStore(std::move(store));
 }
 
 ParticleId WorldImpl::addParticle(ShapeId id, MaterialId m, const Vec3& x, const Quat& q,
@@ -455,7 +474,7 @@ ParticleId WorldImpl::addParticle(ShapeId id, MaterialId m, const Vec3& x, const
     // would have set up, so that its first step is exact free flight.
     particles.force[i] = mass * scene.gravity;
     particles.velocityHalf[i] = v - 0.5 * dt * scene.gravity;
-    wallSlots.resize(particles.size() * walls.size(), ContactRecord{});
+    resizeWallSlots();
   }
   return i;
 }
@@ -589,31 +608,34 @@ void WorldImpl::stageNarrowPhase() {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threadCount()) \
     if (static_cast<std::int64_t>(n) > kParallelMinPairs) reduction(+ : sum)
   for (std::int64_t blockIndex = 0; blockIndex < nb; ++blockIndex) {
-    std::vector<ContactRecord>& out = nextBlocks[static_cast<std::size_t>(blockIndex)];
+    StoreBlock& out = nextBlocks[static_cast<std::size_t>(blockIndex)];
     out.clear();
     const std::size_t begin = static_cast<std::size_t>(blockIndex) * kPairBlock;
     const std::size_t end = std::min(n, begin + kPairBlock);
     for (std::size_t k = begin; k < end; ++k) {
       const auto [a, b] = candidates[k];
       const std::int64_t h = history[k];
-      const ContactRecord* old = h >= 0 ? liveRecords[static_cast<std::size_t>(h)] : nullptr;
-      const Vec3 guess = old ? old->lastNormal : Vec3::Zero();
+      const LiveContact* old = h >= 0 ? &liveRecords[static_cast<std::size_t>(h)] : nullptr;
+      const Vec3 guess = old ? old->contact->normal : Vec3::Zero();
       ContactGeometry geometry;
       const bool active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b],
                                           poseOf(b), guess, reach, geometry, sum);
       if (!active && !(geometry.normal.squaredNorm() > 0.5)) continue;
-      ContactRecord& rec = out.emplace_back();
-      rec.key = contactKey(a, b);
+      StoredContact& rec = out.contacts.emplace_back();
       rec.a = a;
       rec.b = b;
-      rec.geometry = geometry;
       rec.active = active;
       rec.touching = active && geometry.overlap > 0;
-      rec.lastNormal = geometry.normal;
+      ContactExtras* x = nullptr;
+      if (needsExtras(geometry, active && rollingLaw(a, b))) {
+        rec.extras = static_cast<std::int32_t>(out.extras.size());
+        x = &out.extras.emplace_back();
+      }
+      setGeometry(geometry, rec, x);
       // Springs live while the pair is within reach.
       if (active && old) {
-        rec.tangentialSpring = old->tangentialSpring;
-        rec.rollingSpring = old->rollingSpring;
+        rec.tangentialSpring = old->contact->tangentialSpring;
+        if (x && old->extras) x->rollingSpring = old->extras->rollingSpring;
       }
       if (rec.touching && geometry.centroidFallback) ++sum.centroidFallbacks;
     }
@@ -636,15 +658,16 @@ void WorldImpl::stageForces() {
   const auto nc = static_cast<std::int64_t>(liveRecords.size());
 #pragma omp parallel for schedule(static) num_threads(nt) if (nc > kParallelMinPairs)
   for (std::int64_t k = 0; k < nc; ++k) {
-    ContactRecord& c = *liveRecords[static_cast<std::size_t>(k)];
+    const LiveContact& l = liveRecords[static_cast<std::size_t>(k)];
+    StoredContact& c = *l.contact;
     if (!c.active) continue;
     const ParticleId a = c.a, b = c.b;
-    const Vec3& point = c.geometry.point;
+    const Vec3& point = c.point;
     const double ra = contactRadius(a), rb = contactRadius(b);
     ContactKinematics kin{contactVelocity(b, point) - contactVelocity(a, point),
                           particles.reducedMass(a, b), ra * rb / (ra + rb)};
     applyLaw(law(particles.material[a], particles.material[b]), kin, particles.position[a],
-             omegaWorld[a], particles.position[b], omegaWorld[b], c);
+             omegaWorld[a], particles.position[b], omegaWorld[b], c, l.extras);
   }
   const auto np = static_cast<std::int64_t>(particles.size());
 #pragma omp parallel for schedule(static) num_threads(nt) if (np > kParallelMin)
@@ -654,13 +677,13 @@ void WorldImpl::stageForces() {
   }
   // Reduction in key order on one thread: the sums do not depend on the thread count.
   maxOverlapRatio = 0;
-  forEachStored([&](const ContactRecord& c) {
+  forEachStored([&](const StoredContact& c, const ContactExtras*) {
     if (!c.active) return;
     particles.force[c.a] -= c.force;
     particles.force[c.b] += c.force;
     particles.torque[c.a] += c.torqueA;
     particles.torque[c.b] += c.torqueB;
-    const double ratio = c.geometry.overlap / std::min(size(c.a), size(c.b));
+    const double ratio = c.overlap / std::min(size(c.a), size(c.b));
     if (ratio > maxOverlapRatio) {
       maxOverlapRatio = ratio;
       maxOverlapA = c.a;
@@ -670,17 +693,23 @@ void WorldImpl::stageForces() {
 }
 
 // The contact law on one contact: its force on B, and the torques on A and B about their
-// centres (friction's lever arm, the dashpot against rocking, rolling resistance).
+// centres (friction's lever arm, the dashpot against rocking, rolling resistance). A contact
+// without extras is a point contact under a law without rolling resistance: both of those
+// torques are zero for it.
 void WorldImpl::applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
-                         const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB,
-                         ContactRecord& c) const {
-  const Vec3& point = c.geometry.point;
-  c.force = contactForce(pairLaw, c.geometry, kin, dt, c.tangentialSpring);
-  const Vec3 rocking = rockingTorque(pairLaw, c.geometry, kin, omegaB - omegaA);
-  const Vec3 rolling = rollingTorque(pairLaw, c.geometry, kin, omegaA - omegaB,
-                                     c.force.dot(c.geometry.normal), dt, c.rollingSpring);
-  c.torqueA = (point - xa).cross(-c.force) - rocking + rolling;
-  c.torqueB = (point - xb).cross(c.force) + rocking - rolling;
+                         const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB, StoredContact& c,
+                         ContactExtras* x) const {
+  const Vec3& point = c.point;
+  const double springDepth = x ? x->springDepth : -1.0;
+  c.force = contactForce(pairLaw, c.normal, c.overlap, springDepth, kin, dt, c.tangentialSpring);
+  c.torqueA = (point - xa).cross(-c.force);
+  c.torqueB = (point - xb).cross(c.force);
+  if (!x) return;
+  const Vec3 rocking = rockingTorque(pairLaw, x->rocking, c.overlap, springDepth, kin, omegaB - omegaA);
+  const Vec3 rolling = rollingTorque(pairLaw, c.normal, c.overlap, springDepth, kin, omegaA - omegaB,
+                                     c.force.dot(c.normal), dt, x->rollingSpring);
+  c.torqueA = c.torqueA - rocking + rolling;  // in the order of the terms above: the same bits
+  c.torqueB = c.torqueB + rocking - rolling;
 }
 
 void WorldImpl::stageWalls() {
@@ -701,7 +730,8 @@ void WorldImpl::stageWalls() {
     double deepest = 0;
     for (std::size_t w = 0; w < nw; ++w) {
       const std::size_t slot = static_cast<std::size_t>(i) * nw + w;
-      ContactRecord& c = wallSlots[slot];
+      StoredContact& c = wallSlots[slot];
+      ContactExtras& x = wallExtras[slot];
       const WallInfo& wall = walls[w];
       const collision::PlaneWall plane{wall.normal, wall.offset};
       const collision::CylinderWall cylinder{wall.radius};
@@ -715,30 +745,30 @@ void WorldImpl::stageWalls() {
       wallLive[slot] = 1;
       c.a = p;
       c.b = kWallBase + static_cast<std::int32_t>(w);
-      c.key = contactKey(c.a, c.b);
+      ContactGeometry geometry;
       c.active = wall.kind == WallInfo::Kind::Plane
-                     ? collision::collidePlane(pose, plane, reach, c.geometry, scene.contactPoint)
-                     : collision::collideCylinder(pose, cylinder, reach, c.geometry,
-                                                  scene.contactPoint);
-      c.touching = c.active && c.geometry.overlap > 0;
+                     ? collision::collidePlane(pose, plane, reach, geometry, scene.contactPoint)
+                     : collision::collideCylinder(pose, cylinder, reach, geometry, scene.contactPoint);
+      setGeometry(geometry, c, &x);
+      c.touching = c.active && c.overlap > 0;
       if (!c.active) {
-        c.tangentialSpring = c.rollingSpring = Vec3::Zero();
+        c.tangentialSpring = x.rollingSpring = Vec3::Zero();
         c.force = c.torqueA = c.torqueB = Vec3::Zero();
         wallLive[slot] = 0;
         continue;
       }
-      const Vec3& point = c.geometry.point;
+      const Vec3& point = c.point;
       ContactKinematics kin{-contactVelocity(p, point), particles.mass[i], contactRadius(p)};
       // The wall stands still; its torque is not kept.
       applyLaw(law(particles.material[i], wall.material), kin, particles.position[i],
-               omegaWorld[p], point, Vec3::Zero(), c);
+               omegaWorld[p], point, Vec3::Zero(), c, &x);
       c.torqueB = Vec3::Zero();
       particles.force[i] -= c.force;
       particles.torque[i] += c.torqueA;
       if (!c.touching) continue;
-      if (c.geometry.centroidFallback) ++fallbacks;
-      if (c.geometry.overlap > deepest) {
-        deepest = c.geometry.overlap;
+      if (x.centroidFallback) ++fallbacks;
+      if (c.overlap > deepest) {
+        deepest = c.overlap;
         wallDeepest[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(slot);
       }
     }
@@ -750,7 +780,7 @@ void WorldImpl::stageWalls() {
   std::int64_t worstSlot = -1;
   for (std::size_t i = 0; i < wallDeepest.size(); ++i) {
     if (wallDeepest[i] < 0) continue;
-    const double ratio = wallSlots[static_cast<std::size_t>(wallDeepest[i])].geometry.overlap /
+    const double ratio = wallSlots[static_cast<std::size_t>(wallDeepest[i])].overlap /
                          size(static_cast<ParticleId>(i));
     if (ratio > worst) {
       worst = ratio;
@@ -835,11 +865,11 @@ void World::reinitialise() {
 const std::vector<ContactRecord>& World::contacts() const {
   if (impl_->allContactsStep != impl_->steps) {
     impl_->allContacts.clear();
-    impl_->forEachStored([&](const ContactRecord& c) {
-      if (c.touching) impl_->allContacts.push_back(c);
+    impl_->forEachStored([&](const StoredContact& c, const ContactExtras* x) {
+      if (c.touching) impl_->allContacts.push_back(toRecord(c, x));
     });
-    for (const ContactRecord& c : impl_->wallSlots)
-      if (c.touching) impl_->allContacts.push_back(c);
+    for (std::size_t slot = 0; slot < impl_->wallSlots.size(); ++slot)
+      if (impl_->wallSlots[slot].touching) impl_->allContacts.push_back(impl_->wallRecord(slot));
     std::sort(impl_->allContacts.begin(), impl_->allContacts.end(),
               [](const ContactRecord& x, const ContactRecord& y) { return x.key < y.key; });
     impl_->allContactsStep = impl_->steps;
@@ -849,7 +879,7 @@ const std::vector<ContactRecord>& World::contacts() const {
 
 std::vector<int> World::coordinationNumbers() const {
   std::vector<int> z(impl_->particles.size(), 0);
-  impl_->forEachStored([&](const ContactRecord& c) {
+  impl_->forEachStored([&](const StoredContact& c, const ContactExtras*) {
     if (!c.touching) return;
     ++z[static_cast<std::size_t>(c.a)];
     ++z[static_cast<std::size_t>(c.b)];
@@ -1008,9 +1038,9 @@ std::string World::saveState() const {
     w.put(p.fixed[i]);
   }
   w.put(static_cast<std::uint64_t>(m.liveRecords.size()));
-  m.forEachStored([&](const ContactRecord& c) { putRecord(w, c); });
+  m.forEachStored([&](const StoredContact& c, const ContactExtras* x) { putRecord(w, toRecord(c, x)); });
   w.put(static_cast<std::uint64_t>(m.wallSlots.size()));
-  for (const ContactRecord& c : m.wallSlots) putRecord(w, c);
+  for (std::size_t slot = 0; slot < m.wallSlots.size(); ++slot) putRecord(w, m.wallRecord(slot));
   w.put(static_cast<std::uint64_t>(m.feeds.size()));
   for (const WorldImpl::Feed& f : m.feeds) {
     w.put(static_cast<std::uint64_t>(f.queue.size()));
@@ -1098,8 +1128,13 @@ void World::restoreState(const std::string& state) {
   m.time = time;
   m.steps = steps;
   m.particles = std::move(p);
-  m.setPackedStore(std::move(contacts));
-  m.wallSlots = std::move(wallSlots);
+  StoreBlock store;
+  for (const ContactRecord& c : contacts) store.append(c);
+  m.setPackedStore(std::move(store));
+  m.wallSlots.assign(wallSlots.size(), StoredContact{});
+  m.wallExtras.assign(wallSlots.size(), ContactExtras{});
+  for (std::size_t slot = 0; slot < wallSlots.size(); ++slot)
+    fromRecord(wallSlots[slot], m.wallSlots[slot], m.wallExtras[slot]);
   m.wallLive.clear();  // every wall record is looked at again
   m.feeds = std::move(restored);
   m.stats = st;

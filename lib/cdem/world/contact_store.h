@@ -1,0 +1,132 @@
+#pragma once
+// The contact store as the step keeps it: a slim record that every contact has, and, apart
+// from it, the state that only face, edge and rolling contacts need. Internal to the world;
+// ContactRecord (contact/contact.h) is what the world hands out.
+#include <cstdint>
+#include <vector>
+
+#include "cdem/contact/contact.h"
+
+namespace cdem {
+
+/// What a contact needs beyond a point contact's state: the face contact's rocking tensor,
+/// spring depth and features, and the rolling spring. A sphere bed's contacts have none, so
+/// that its step reads and writes a 168-byte record per contact instead of ContactRecord's
+/// 312: the narrow phase and the force stage of a sphere bed were bound by the record's size.
+struct ContactExtras {
+  Mat3 rocking = Mat3::Zero();        ///< ContactGeometry::rocking (m^2)
+  double springDepth = -1.0;          ///< ContactGeometry::springDepth (m)
+  Vec3 rollingSpring = Vec3::Zero();  ///< ContactRecord::rollingSpring (N m)
+  FeatureKind featureA = FeatureKind::Point;
+  FeatureKind featureB = FeatureKind::Point;
+  bool centroidFallback = false;
+};
+
+/// One pair of the store: the fields of ContactRecord that every contact uses each step.
+/// `normal` is also the next narrow phase's first axis (ContactRecord::lastNormal).
+struct StoredContact {
+  ParticleId a = 0;
+  std::int32_t b = 0;
+  Vec3 normal = Vec3::Zero();
+  Vec3 point = Vec3::Zero();
+  double overlap = 0.0;
+  Vec3 tangentialSpring = Vec3::Zero();
+  Vec3 force = Vec3::Zero();
+  Vec3 torqueA = Vec3::Zero();
+  Vec3 torqueB = Vec3::Zero();
+  std::int32_t extras = -1;  ///< index of its ContactExtras in its block, or -1: none
+  bool active = false;
+  bool touching = false;
+  std::int64_t key() const { return contactKey(a, b); }
+};
+
+/// A contact with extras to keep: a face or edge contact, one whose centroid fell back, or
+/// (`rolling`) one whose law has rolling resistance.
+inline bool needsExtras(const ContactGeometry& g, bool rolling) {
+  return rolling || g.featureA != FeatureKind::Point || g.featureB != FeatureKind::Point ||
+         g.springDepth >= 0 || g.centroidFallback;
+}
+
+/// Sets c's geometry and, when it has some, x's part of it.
+inline void setGeometry(const ContactGeometry& g, StoredContact& c, ContactExtras* x) {
+  c.normal = g.normal;
+  c.point = g.point;
+  c.overlap = g.overlap;
+  if (!x) return;
+  x->rocking = g.rocking;
+  x->springDepth = g.springDepth;
+  x->featureA = g.featureA;
+  x->featureB = g.featureB;
+  x->centroidFallback = g.centroidFallback;
+}
+
+/// The record the world hands out; `x` may be null.
+inline ContactRecord toRecord(const StoredContact& c, const ContactExtras* x) {
+  ContactRecord r;
+  r.key = c.key();
+  r.a = c.a;
+  r.b = c.b;
+  r.geometry.normal = c.normal;
+  r.geometry.point = c.point;
+  r.geometry.overlap = c.overlap;
+  if (x) {
+    r.geometry.rocking = x->rocking;
+    r.geometry.springDepth = x->springDepth;
+    r.geometry.featureA = x->featureA;
+    r.geometry.featureB = x->featureB;
+    r.geometry.centroidFallback = x->centroidFallback;
+    r.rollingSpring = x->rollingSpring;
+  }
+  r.tangentialSpring = c.tangentialSpring;
+  r.lastNormal = c.normal;
+  r.force = c.force;
+  r.torqueA = c.torqueA;
+  r.torqueB = c.torqueB;
+  r.active = c.active;
+  r.touching = c.touching;
+  return r;
+}
+
+/// The inverse of toRecord. A record's lastNormal is the stored normal: the two are equal
+/// for every record the narrow phase writes, and a restored spring has only the former.
+inline void fromRecord(const ContactRecord& r, StoredContact& c, ContactExtras& x) {
+  c.a = r.a;
+  c.b = r.b;
+  setGeometry(r.geometry, c, &x);
+  c.normal = r.lastNormal;
+  c.tangentialSpring = r.tangentialSpring;
+  x.rollingSpring = r.rollingSpring;
+  c.force = r.force;
+  c.torqueA = r.torqueA;
+  c.torqueB = r.torqueB;
+  c.active = r.active;
+  c.touching = r.touching;
+}
+
+/// One block of the store: its contacts in key order, and the extras they point to.
+struct StoreBlock {
+  std::vector<StoredContact> contacts;
+  std::vector<ContactExtras> extras;
+  void clear() {
+    contacts.clear();
+    extras.clear();
+  }
+  /// Appends a copy of record r, with extras only when it needs them.
+  void append(const ContactRecord& r) {
+    StoredContact& c = contacts.emplace_back();
+    ContactExtras x;
+    fromRecord(r, c, x);
+    if (needsExtras(r.geometry, r.rollingSpring.squaredNorm() > 0)) {
+      c.extras = static_cast<std::int32_t>(extras.size());
+      extras.push_back(x);
+    }
+  }
+};
+
+/// A stored contact and its extras (null when it has none), as the flat index lists them.
+struct LiveContact {
+  StoredContact* contact;
+  ContactExtras* extras;
+};
+
+}  // namespace cdem
