@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
+#include "cdem/collision/narrow_phase.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/world/world.h"
 
@@ -44,6 +46,57 @@ TEST(AllShapes, EveryTypeIsInsertedInItsFractionAndTakesPartInContacts) {
       EXPECT_EQ(s.kind, geometry::ShapeKind::Cylinder);
     }
   }
+}
+
+// The world's store keeps a slim record per contact, with the face contacts' extras apart,
+// and answers sphere pairs itself. Its brute-force twin: every touching pair of a mixed pile,
+// tested again by the narrow phase alone at the same poses. Sphere pairs must agree to the
+// bit. Other pairs were found from last step's normal and are tested here from this step's:
+// GJK stops within about 1e-6 of the normal's direction, so normals and depths are compared
+// to that, and the features and the rocking tensor by what they are (which features touch,
+// and whether the tensor is there).
+TEST(AllShapes, StoredContactsAreTheNarrowPhasesAnswers) {
+  const SceneDef scene = io::loadScene(std::string(CDEM_SOURCE_DIR) + "/data/scenes/tests/all_shapes.toml");
+  World w(scene);
+  while (w.time() < 0.2) w.step();
+  double length = std::numeric_limits<double>::infinity();
+  for (const auto& s : w.shapes()) length = std::min(length, s.equivalentDiameter);
+  const collision::NarrowPhase narrow(w.shapes(), length, scene.contactPoint);
+  const Particles& p = w.particles();
+  auto shapeOf = [&](ParticleId i) -> const geometry::Shape& {
+    return w.shapes()[static_cast<std::size_t>(p.shape[i])];
+  };
+  int spherePairs = 0, faceOrEdge = 0;
+  for (const ContactRecord& c : w.contacts()) {
+    if (isWall(c.b)) continue;
+    ContactGeometry g;
+    NarrowPhaseStats stats;
+    ASSERT_TRUE(narrow.collide(p.shape[c.a], collision::Pose{&shapeOf(c.a), p.position[c.a], p.orientation[c.a]},
+                               p.shape[c.b], collision::Pose{&shapeOf(c.b), p.position[c.b], p.orientation[c.b]},
+                               c.lastNormal, 0.0, g, stats));
+    const ContactGeometry& s = c.geometry;
+    EXPECT_EQ(c.lastNormal, s.normal);
+    if (shapeOf(c.a).kind == geometry::ShapeKind::Sphere && shapeOf(c.b).kind == geometry::ShapeKind::Sphere) {
+      ++spherePairs;
+      EXPECT_EQ(s.normal, g.normal);
+      EXPECT_EQ(s.overlap, g.overlap);
+      EXPECT_EQ(s.point, g.point);
+      EXPECT_EQ(contactType(s), ContactType::Point);
+      EXPECT_EQ(s.springDepth, -1.0);
+      EXPECT_TRUE(s.rocking.isZero(0.0));
+      continue;
+    }
+    EXPECT_LT((s.normal - g.normal).norm(), 1e-5) << c.a << "-" << c.b;
+    EXPECT_NEAR(s.overlap, g.overlap, 1e-6 * length) << c.a << "-" << c.b;
+    EXPECT_EQ(s.featureA, g.featureA) << c.a << "-" << c.b;
+    EXPECT_EQ(s.featureB, g.featureB) << c.a << "-" << c.b;
+    EXPECT_EQ(s.springDepth >= 0, g.springDepth >= 0);
+    EXPECT_EQ(s.rocking.isZero(0.0), g.rocking.isZero(0.0));
+    if (contactType(s) != ContactType::Point) ++faceOrEdge;
+  }
+  // The pile must hold both kinds of record for the comparison to mean anything.
+  EXPECT_GT(spherePairs, 0);
+  EXPECT_GT(faceOrEdge, 0);
 }
 
 TEST(AllShapes, ThePapersShapeCatalogueBuilds) {

@@ -612,14 +612,29 @@ void WorldImpl::stageNarrowPhase() {
     out.clear();
     const std::size_t begin = static_cast<std::size_t>(blockIndex) * kPairBlock;
     const std::size_t end = std::min(n, begin + kPairBlock);
+    ContactGeometry sphere, general;  // collide sets every field of `general`
     for (std::size_t k = begin; k < end; ++k) {
       const auto [a, b] = candidates[k];
       const std::int64_t h = history[k];
       const LiveContact* old = h >= 0 ? &liveRecords[static_cast<std::size_t>(h)] : nullptr;
       const Vec3 guess = old ? old->contact->normal : Vec3::Zero();
-      ContactGeometry geometry;
-      const bool active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b],
-                                          poseOf(b), guess, reach, geometry, sum);
+      const geometry::Shape& sa = shapes[static_cast<std::size_t>(particles.shape[a])];
+      const geometry::Shape& sb = shapes[static_cast<std::size_t>(particles.shape[b])];
+      // Two spheres are one distance test, answered here: through collide, the call, the two
+      // poses and the reset of a whole geometry cost a sphere bed a quarter of its narrow
+      // phase. Only this test writes `sphere`, and only its normal, overlap and point.
+      const bool spheres =
+          sa.kind == geometry::ShapeKind::Sphere && sb.kind == geometry::ShapeKind::Sphere;
+      if (spheres) {
+        ++sum.pairsTested;
+        sphere.normal.setZero();  // apart: no axis to keep
+      }
+      const bool active =
+          spheres ? collision::collideSpheres(particles.position[a], sa.radius, particles.position[b],
+                                              sb.radius, reach, sphere)
+                  : narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b),
+                                    guess, reach, general, sum);
+      const ContactGeometry& geometry = spheres ? sphere : general;
       if (!active && !(geometry.normal.squaredNorm() > 0.5)) continue;
       StoredContact& rec = out.contacts.emplace_back();
       rec.a = a;
