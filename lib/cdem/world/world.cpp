@@ -670,8 +670,32 @@ void WorldImpl::stageForces() {
   forParticleBlocks([&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) omegaWorld[i] = particles.omegaWorld(static_cast<ParticleId>(i));
   });
+  const auto np = static_cast<std::int64_t>(particles.size());
+#pragma omp parallel for schedule(static) num_threads(nt) if (np > kParallelMin)
+  for (std::int64_t i = 0; i < np; ++i) {
+    particles.force[i] = particles.mass[i] * scene.gravity;
+    particles.torque[i] = Vec3::Zero();
+  }
+  maxOverlapRatio = 0;
+  // The sums are taken in key order on one thread, so that they do not depend on the
+  // thread count.
+  auto add = [&](const StoredContact& c) {
+    particles.force[c.a] -= c.force;
+    particles.force[c.b] += c.force;
+    particles.torque[c.a] += c.torqueA;
+    particles.torque[c.b] += c.torqueB;
+    const double ratio = c.overlap / std::min(size(c.a), size(c.b));
+    if (ratio > maxOverlapRatio) {
+      maxOverlapRatio = ratio;
+      maxOverlapA = c.a;
+      maxOverlapB = c.b;
+    }
+  };
   const auto nc = static_cast<std::int64_t>(liveRecords.size());
-#pragma omp parallel for schedule(static) num_threads(nt) if (nc > kParallelMinPairs)
+  // On one thread each contact is summed as soon as its law is applied, in the same order
+  // as the second pass below: the same bits, without reading every record twice.
+  const bool serial = nt == 1 || nc <= kParallelMinPairs;
+#pragma omp parallel for schedule(static) num_threads(nt) if (!serial)
   for (std::int64_t k = 0; k < nc; ++k) {
     const LiveContact& l = liveRecords[static_cast<std::size_t>(k)];
     StoredContact& c = *l.contact;
@@ -683,27 +707,11 @@ void WorldImpl::stageForces() {
                           particles.reducedMass(a, b), ra * rb / (ra + rb)};
     applyLaw(law(particles.material[a], particles.material[b]), kin, particles.position[a],
              omegaWorld[a], particles.position[b], omegaWorld[b], c, l.extras);
+    if (serial) add(c);
   }
-  const auto np = static_cast<std::int64_t>(particles.size());
-#pragma omp parallel for schedule(static) num_threads(nt) if (np > kParallelMin)
-  for (std::int64_t i = 0; i < np; ++i) {
-    particles.force[i] = particles.mass[i] * scene.gravity;
-    particles.torque[i] = Vec3::Zero();
-  }
-  // Reduction in key order on one thread: the sums do not depend on the thread count.
-  maxOverlapRatio = 0;
+  if (serial) return;
   forEachStored([&](const StoredContact& c, const ContactExtras*) {
-    if (!c.active) return;
-    particles.force[c.a] -= c.force;
-    particles.force[c.b] += c.force;
-    particles.torque[c.a] += c.torqueA;
-    particles.torque[c.b] += c.torqueB;
-    const double ratio = c.overlap / std::min(size(c.a), size(c.b));
-    if (ratio > maxOverlapRatio) {
-      maxOverlapRatio = ratio;
-      maxOverlapA = c.a;
-      maxOverlapB = c.b;
-    }
+    if (c.active) add(c);
   });
 }
 
@@ -741,7 +749,7 @@ void WorldImpl::stageWalls() {
     reduction(+ : fallbacks)
   for (std::int64_t i = 0; i < np; ++i) {
     const auto p = static_cast<ParticleId>(i);
-    const Pose pose = poseOf(p);
+    const Vec3& position = particles.position[i];
     double deepest = 0;
     for (std::size_t w = 0; w < nw; ++w) {
       const std::size_t slot = static_cast<std::size_t>(i) * nw + w;
@@ -754,10 +762,11 @@ void WorldImpl::stageWalls() {
       // are not touched, which spares writing a whole record per wall per step.
       const double rBound = particles.boundingRadius[i];
       const bool far = wall.kind == WallInfo::Kind::Plane
-                           ? collision::outOfReach(pose.position, rBound, plane, reach)
-                           : collision::outOfReach(pose.position, rBound, cylinder, reach);
+                           ? collision::outOfReach(position, rBound, plane, reach)
+                           : collision::outOfReach(position, rBound, cylinder, reach);
       if (far && !wallLive[slot]) continue;
       wallLive[slot] = 1;
+      const Pose pose = poseOf(p);
       c.a = p;
       c.b = kWallBase + static_cast<std::int32_t>(w);
       ContactGeometry geometry;
@@ -842,9 +851,10 @@ void WorldImpl::checkState() const {
   }
   if (scene.vessel.present) {
     const double margin = 2 * lengthScale;
+    const double outside = (scene.vessel.radius + margin) * (scene.vessel.radius + margin);
     for (std::size_t i = 0; i < particles.size(); ++i) {
       const Vec3& x = particles.position[i];
-      if (planarLength(x.x(), x.y()) > scene.vessel.radius + margin || x.z() < -margin)
+      if (x.x() * x.x() + x.y() * x.y() > outside || x.z() < -margin)
         throw Error("step " + std::to_string(steps) + ": particle " + std::to_string(i) +
                     " left the vessel at (" + num(x.x()) + ", " + num(x.y()) + ", " + num(x.z()) +
                     ") m" + advice);
