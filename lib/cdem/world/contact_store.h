@@ -2,7 +2,10 @@
 // The contact store as the step keeps it: a slim record that every contact has, and, apart
 // from it, the state that only face, edge and rolling contacts need. Internal to the world;
 // ContactRecord (contact/contact.h) is what the world hands out.
+#include <algorithm>
 #include <cstdint>
+#include <iterator>
+#include <utility>
 #include <vector>
 
 #include "cdem/contact/contact.h"
@@ -123,10 +126,101 @@ struct StoreBlock {
   }
 };
 
-/// A stored contact and its extras (null when it has none), as the flat index lists them.
-struct LiveContact {
-  StoredContact* contact;
-  ContactExtras* extras;
+/// A stored contact and its extras (null when it has none, or when the contact is absent).
+struct StoredRef {
+  const StoredContact* contact = nullptr;
+  const ContactExtras* extras = nullptr;
+};
+
+/// The store: consecutive blocks whose contacts, one block after the other, are in key order.
+/// The narrow phase fills one block per block of candidates, in parallel, and reads last
+/// step's store through a Finder; nothing lists the contacts flat, which cost a sphere bed a
+/// pass and 24 bytes per contact and step.
+class ContactStore {
+ public:
+  std::vector<StoreBlock>& blocks() { return blocks_; }
+  const std::vector<StoreBlock>& blocks() const { return blocks_; }
+  /// After the blocks are written: counts the contacts and notes each block's first key.
+  void index() {
+    size_ = 0;
+    starts_.clear();
+    for (std::size_t k = 0; k < blocks_.size(); ++k) {
+      const std::vector<StoredContact>& c = blocks_[k].contacts;
+      if (!c.empty()) starts_.emplace_back(c.front().key(), k);
+      size_ += c.size();
+    }
+  }
+  /// A store of one block, already in key order (a restore).
+  void assign(StoreBlock packed) {
+    blocks_.assign(1, std::move(packed));
+    index();
+  }
+  std::size_t size() const { return size_; }
+  /// Calls f(contact, extras or null) on every contact, in key order.
+  template <class F>
+  void forEach(F&& f) const {
+    for (const StoreBlock& b : blocks_)
+      for (const StoredContact& c : b.contacts) f(c, extrasOf(b, c));
+  }
+  static const ContactExtras* extrasOf(const StoreBlock& b, const StoredContact& c) {
+    return c.extras >= 0 ? &b.extras[static_cast<std::size_t>(c.extras)] : nullptr;
+  }
+  static ContactExtras* extrasOf(StoreBlock& b, const StoredContact& c) {
+    return c.extras >= 0 ? &b.extras[static_cast<std::size_t>(c.extras)] : nullptr;
+  }
+
+  /// Looks pairs up in key order: one walk from the first key asked for, so that a block of
+  /// candidates, sorted as the store is, finds all its histories in one pass.
+  class Finder {
+   public:
+    Finder(const ContactStore& store, std::int64_t firstKey) : blocks_(store.blocks_) {
+      // The last block that starts at or before the key, then the first contact not below it.
+      const auto& starts = store.starts_;
+      auto it = std::upper_bound(starts.begin(), starts.end(), firstKey,
+                                 [](std::int64_t key, const auto& s) { return key < s.first; });
+      if (it == starts.begin()) {
+        block_ = starts.empty() ? blocks_.size() : starts.front().second;
+        return;
+      }
+      block_ = std::prev(it)->second;
+      const std::vector<StoredContact>& c = blocks_[block_].contacts;
+      index_ = static_cast<std::size_t>(
+          std::lower_bound(c.begin(), c.end(), firstKey,
+                           [](const StoredContact& x, std::int64_t key) { return x.key() < key; }) -
+          c.begin());
+      settle();
+    }
+    /// The stored pair with this key, or none; keys must not decrease from call to call.
+    StoredRef find(std::int64_t key) {
+      while (block_ < blocks_.size()) {
+        const StoreBlock& b = blocks_[block_];
+        const StoredContact& c = b.contacts[index_];
+        const std::int64_t k = c.key();
+        if (k == key) return StoredRef{&c, extrasOf(b, c)};
+        if (k > key) break;
+        ++index_;
+        settle();
+      }
+      return StoredRef{};
+    }
+
+   private:
+    // Past a block's end: on to the next block that has contacts.
+    void settle() {
+      while (block_ < blocks_.size() && index_ >= blocks_[block_].contacts.size()) {
+        ++block_;
+        index_ = 0;
+      }
+    }
+    const std::vector<StoreBlock>& blocks_;
+    std::size_t block_ = 0;
+    std::size_t index_ = 0;
+  };
+
+ private:
+  std::vector<StoreBlock> blocks_;
+  std::vector<std::pair<std::int64_t, std::size_t>> starts_;  // first key, block
+  std::size_t size_ = 0;
 };
 
 }  // namespace cdem

@@ -143,28 +143,12 @@ class WorldImpl {
   /// Calls f(contact, extras or null) on every pair of the contact store, in key order.
   template <class F>
   void forEachStored(F&& f) const {
-    for (const LiveContact& l : liveRecords) f(*l.contact, static_cast<const ContactExtras*>(l.extras));
+    store.forEach(f);
   }
   /// Whether the law of particles a and b has rolling resistance, whose spring the pair
   /// then keeps in its extras.
   bool rollingLaw(ParticleId a, ParticleId b) const {
     return law(particles.material[a], particles.material[b]).muRolling > 0;
-  }
-  /// Lists the store's blocks flat, in order.
-  void indexStore() {
-    liveRecords.clear();
-    liveKeys.clear();
-    for (StoreBlock& block : blocks)
-      for (StoredContact& c : block.contacts) {
-        liveRecords.push_back(
-            LiveContact{&c, c.extras >= 0 ? &block.extras[static_cast<std::size_t>(c.extras)] : nullptr});
-        liveKeys.push_back(c.key());
-      }
-  }
-  /// Makes a packed store in key order (a restore) the contact store.
-  void setPackedStore(StoreBlock packed) {
-    blocks.assign(1, std::move(packed));
-    indexStore();
   }
   /// The record of a wall slot, as the world hands it out.
   ContactRecord wallRecord(std::size_t slot) const { return toRecord(wallSlots[slot], &wallExtras[slot]); }
@@ -216,14 +200,10 @@ class WorldImpl {
   // contacts (a contact used it four times, a quaternion rotation each).
   std::vector<Vec3> omegaWorld;
   // The contact store: last step's kept candidates, in key order, as consecutive blocks
-  // (one per kPairBlock candidates; a restored store is one block). `liveRecords` and
-  // `liveKeys` list them flat. The narrow phase writes the next store into `nextBlocks`
-  // while it reads this one, then the two swap: copying the kept records into one array
-  // cost a quarter of a sphere bed's step.
-  std::vector<StoreBlock> blocks, nextBlocks;
-  std::vector<LiveContact> liveRecords;
-  std::vector<std::int64_t> liveKeys;
-  std::vector<std::int64_t> history;    // per candidate: its index in liveRecords, or -1
+  // (one per kPairBlock candidates; a restored store is one block). The narrow phase writes
+  // the next store into `nextStore` while it reads this one, then the two swap: copying the
+  // kept records into one array cost a quarter of a sphere bed's step.
+  ContactStore store, nextStore;
   // Per particle * walls + wall: its record, and its extras (every slot has them: a wall
   // contact is a face contact for any flat-faced particle).
   std::vector<StoredContact> wallSlots;
@@ -457,9 +437,9 @@ void WorldImpl::restoreContacts() {
   }
   std::sort(packed.begin(), packed.end(),
             [](const ContactRecord& x, const ContactRecord& y) { return x.key < y.key; });
-  StoreBlock store;
-  for (const ContactRecord& r : packed) store.append(r);
-  setPackedStore(std::move(store));
+  StoreBlock restored;
+  for (const ContactRecord& r : packed) restored.append(r);
+  store.assign(std::move(restored));
 }
 
 ParticleId WorldImpl::addParticle(ShapeId id, MaterialId m, const Vec3& x, const Quat& q,
@@ -589,19 +569,13 @@ void WorldImpl::stageBroadPhase() {
 void WorldImpl::stageNarrowPhase() {
   ScopedStageTimer t(profile, Stage::NarrowPhase);
   const std::size_t n = candidates.size();
-  // Each pair's history from last step. Candidates and the store are both in key order, so
-  // one walk finds them all.
-  history.assign(n, -1);
-  for (std::size_t k = 0, j = 0; k < n && j < liveKeys.size(); ++k) {
-    const std::int64_t key = contactKey(candidates[k].first, candidates[k].second);
-    while (j < liveKeys.size() && liveKeys[j] < key) ++j;
-    if (j < liveKeys.size() && liveKeys[j] == key) history[k] = static_cast<std::int64_t>(j);
-  }
   // Only the pairs worth a record get one (within reach, or apart with an axis to try
   // first next step, which the narrow phase leaves in the normal): most candidates of a
   // loose bed are apart, and writing a whole record for each of them cost more than
-  // testing it. Each block of candidates appends its records to its own array, in order.
+  // testing it. Each block of candidates appends its records to its own array, in order, and
+  // finds its pairs' history from last step in one walk of the store: both are in key order.
   const std::size_t blockCount = (n + kPairBlock - 1) / kPairBlock;
+  std::vector<StoreBlock>& nextBlocks = nextStore.blocks();
   nextBlocks.resize(blockCount);
   NarrowPhaseStats sum;
   const auto nb = static_cast<std::int64_t>(blockCount);
@@ -613,11 +587,11 @@ void WorldImpl::stageNarrowPhase() {
     const std::size_t begin = static_cast<std::size_t>(blockIndex) * kPairBlock;
     const std::size_t end = std::min(n, begin + kPairBlock);
     ContactGeometry sphere, general;  // collide sets every field of `general`
+    ContactStore::Finder history(store, contactKey(candidates[begin].first, candidates[begin].second));
     for (std::size_t k = begin; k < end; ++k) {
       const auto [a, b] = candidates[k];
-      const std::int64_t h = history[k];
-      const LiveContact* old = h >= 0 ? &liveRecords[static_cast<std::size_t>(h)] : nullptr;
-      const Vec3 guess = old ? old->contact->normal : Vec3::Zero();
+      const StoredRef old = history.find(contactKey(a, b));
+      const Vec3 guess = old.contact ? old.contact->normal : Vec3::Zero();
       const geometry::Shape& sa = shapes[static_cast<std::size_t>(particles.shape[a])];
       const geometry::Shape& sb = shapes[static_cast<std::size_t>(particles.shape[b])];
       // Two spheres are one distance test, answered here: through collide, the call, the two
@@ -648,9 +622,9 @@ void WorldImpl::stageNarrowPhase() {
       }
       setGeometry(geometry, rec, x);
       // Springs live while the pair is within reach.
-      if (active && old) {
-        rec.tangentialSpring = old->contact->tangentialSpring;
-        if (x && old->extras) x->rollingSpring = old->extras->rollingSpring;
+      if (active && old.contact) {
+        rec.tangentialSpring = old.contact->tangentialSpring;
+        if (x && old.extras) x->rollingSpring = old.extras->rollingSpring;
       }
       if (rec.touching && geometry.centroidFallback) ++sum.centroidFallbacks;
     }
@@ -659,8 +633,8 @@ void WorldImpl::stageNarrowPhase() {
   // The new store. Touching pairs carry their tangential spring, and all keep their last
   // normal as next step's separating axis. A pair that leaves the broad phase's list, or
   // parts with no axis to keep, loses both.
-  blocks.swap(nextBlocks);
-  indexStore();
+  nextStore.index();
+  std::swap(store, nextStore);
 }
 
 void WorldImpl::stageForces() {
@@ -691,23 +665,25 @@ void WorldImpl::stageForces() {
       maxOverlapB = c.b;
     }
   };
-  const auto nc = static_cast<std::int64_t>(liveRecords.size());
   // On one thread each contact is summed as soon as its law is applied, in the same order
   // as the second pass below: the same bits, without reading every record twice.
-  const bool serial = nt == 1 || nc <= kParallelMinPairs;
+  const bool serial = nt == 1 || store.size() <= static_cast<std::size_t>(kParallelMinPairs);
+  std::vector<StoreBlock>& blocks = store.blocks();
+  const auto nb = static_cast<std::int64_t>(blocks.size());
 #pragma omp parallel for schedule(static) num_threads(nt) if (!serial)
-  for (std::int64_t k = 0; k < nc; ++k) {
-    const LiveContact& l = liveRecords[static_cast<std::size_t>(k)];
-    StoredContact& c = *l.contact;
-    if (!c.active) continue;
-    const ParticleId a = c.a, b = c.b;
-    const Vec3& point = c.point;
-    const double ra = contactRadius(a), rb = contactRadius(b);
-    ContactKinematics kin{contactVelocity(b, point) - contactVelocity(a, point),
-                          particles.reducedMass(a, b), ra * rb / (ra + rb)};
-    applyLaw(law(particles.material[a], particles.material[b]), kin, particles.position[a],
-             omegaWorld[a], particles.position[b], omegaWorld[b], c, l.extras);
-    if (serial) add(c);
+  for (std::int64_t blockIndex = 0; blockIndex < nb; ++blockIndex) {
+    StoreBlock& block = blocks[static_cast<std::size_t>(blockIndex)];
+    for (StoredContact& c : block.contacts) {
+      if (!c.active) continue;
+      const ParticleId a = c.a, b = c.b;
+      const Vec3& point = c.point;
+      const double ra = contactRadius(a), rb = contactRadius(b);
+      ContactKinematics kin{contactVelocity(b, point) - contactVelocity(a, point),
+                            particles.reducedMass(a, b), ra * rb / (ra + rb)};
+      applyLaw(law(particles.material[a], particles.material[b]), kin, particles.position[a],
+               omegaWorld[a], particles.position[b], omegaWorld[b], c, ContactStore::extrasOf(block, c));
+      if (serial) add(c);
+    }
   }
   if (serial) return;
   forEachStored([&](const StoredContact& c, const ContactExtras*) {
@@ -928,7 +904,7 @@ double World::potentialEnergy() const {
   return e;
 }
 
-std::size_t World::storedPairs() const { return impl_->liveRecords.size(); }
+std::size_t World::storedPairs() const { return impl_->store.size(); }
 std::size_t World::broadPhasePairs() const { return impl_->broad->cachedPairs(); }
 
 std::size_t World::pendingInsertions() const {
@@ -1062,7 +1038,7 @@ std::string World::saveState() const {
     w.put(p.boundingRadius[i]);
     w.put(p.fixed[i]);
   }
-  w.put(static_cast<std::uint64_t>(m.liveRecords.size()));
+  w.put(static_cast<std::uint64_t>(m.store.size()));
   m.forEachStored([&](const StoredContact& c, const ContactExtras* x) { putRecord(w, toRecord(c, x)); });
   w.put(static_cast<std::uint64_t>(m.wallSlots.size()));
   for (std::size_t slot = 0; slot < m.wallSlots.size(); ++slot) putRecord(w, m.wallRecord(slot));
@@ -1155,7 +1131,7 @@ void World::restoreState(const std::string& state) {
   m.particles = std::move(p);
   StoreBlock store;
   for (const ContactRecord& c : contacts) store.append(c);
-  m.setPackedStore(std::move(store));
+  m.store.assign(std::move(store));
   m.wallSlots.assign(wallSlots.size(), StoredContact{});
   m.wallExtras.assign(wallSlots.size(), ContactExtras{});
   for (std::size_t slot = 0; slot < wallSlots.size(); ++slot)
