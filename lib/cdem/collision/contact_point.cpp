@@ -459,9 +459,16 @@ bool faceCentroidPoint(const Pose& a, const Pose& b, const ContactPointOptions& 
 bool faceCentroidPointOnWall(const Pose& body, const Vec3& wallPoint,
                              const ContactPointOptions& options, ContactGeometry& g) {
   const Vec3 n = g.normal;
+  g.featureB = FeatureKind::Face;
+  // A smooth body touches at a point: the witness point stands, and no feature is needed
+  // (for the spheres along a vessel's wall this was most of the wall stage).
+  const geometry::ShapeKind kind = body.shape->kind;
+  if (kind == geometry::ShapeKind::Sphere || kind == geometry::ShapeKind::Ellipsoid) {
+    g.featureA = FeatureKind::Point;
+    return true;
+  }
   const SupportFeature fa = supportFeature(body, n, options.featureAngle);
   g.featureA = fa.kind;
-  g.featureB = FeatureKind::Face;
   if (fa.kind == FeatureKind::Point) return true;
   const Frame fr(g.point, n);
   const Feature2 a = projectFeature(fr, fa);

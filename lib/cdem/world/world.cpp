@@ -677,11 +677,17 @@ void WorldImpl::stageForces() {
       if (!c.active) continue;
       const ParticleId a = c.a, b = c.b;
       const Vec3& point = c.point;
-      const double ra = contactRadius(a), rb = contactRadius(b);
+      const ContactLaw& pairLaw = law(particles.material[a], particles.material[b]);
       ContactKinematics kin{contactVelocity(b, point) - contactVelocity(a, point),
-                            particles.reducedMass(a, b), ra * rb / (ra + rb)};
-      applyLaw(law(particles.material[a], particles.material[b]), kin, particles.position[a],
-               omegaWorld[a], particles.position[b], omegaWorld[b], c, ContactStore::extrasOf(block, c));
+                            particles.reducedMass(a, b)};
+      // Only Hertz and rolling resistance use the Hertz radius: a linear sphere bed skips
+      // its quotient.
+      if (pairLaw.model == ContactModel::HertzMindlin || pairLaw.muRolling > 0) {
+        const double ra = contactRadius(a), rb = contactRadius(b);
+        kin.effectiveRadius = ra * rb / (ra + rb);
+      }
+      applyLaw(pairLaw, kin, particles.position[a], omegaWorld[a], particles.position[b],
+               omegaWorld[b], c, ContactStore::extrasOf(block, c));
       if (serial) add(c);
     }
   }
