@@ -148,7 +148,7 @@ class WorldImpl {
   /// Whether the law of particles a and b has rolling resistance, whose spring the pair
   /// then keeps in its extras.
   bool rollingLaw(ParticleId a, ParticleId b) const {
-    return law(particles.material[a], particles.material[b]).muRolling > 0;
+    return anyRollingLaw && law(particles.material[a], particles.material[b]).muRolling > 0;
   }
   /// The record of a wall slot, as the world hands it out.
   ContactRecord wallRecord(std::size_t slot) const { return toRecord(wallSlots[slot], &wallExtras[slot]); }
@@ -162,6 +162,8 @@ class WorldImpl {
   std::size_t materialCount = 0;
   std::vector<ContactLaw> laws;
   std::vector<bool> lawDefined;
+  // Some law has rolling resistance: without one, no candidate looks its law up for it.
+  bool anyRollingLaw = false;
   std::vector<WallInfo> walls;
   Particles particles;
 
@@ -384,6 +386,7 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
       lawDefined[i * materialCount + j] = true;
     }
     pairTc[a * materialCount + b] = pairTc[b * materialCount + a] = tc;
+    anyRollingLaw = anyRollingLaw || law.muRolling > 0;
   }
   // Every pair that can meet needs a law; its t_c bounds the time step.
   tcMin = std::numeric_limits<double>::infinity();
