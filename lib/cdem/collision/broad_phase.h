@@ -11,8 +11,11 @@ namespace cdem::collision {
 struct Aabb {
   Vec3 lo = Vec3::Zero();
   Vec3 hi = Vec3::Zero();
+  /// Six comparisons joined without a branch: in a bed about half of the fat pairs overlap,
+  /// so a branch per axis is mispredicted half the time.
   bool overlaps(const Aabb& o) const {
-    return (lo.array() <= o.hi.array()).all() && (o.lo.array() <= hi.array()).all();
+    return (lo.x() <= o.hi.x()) & (lo.y() <= o.hi.y()) & (lo.z() <= o.hi.z()) &
+           (o.lo.x() <= hi.x()) & (o.lo.y() <= hi.y()) & (o.lo.z() <= hi.z());
   }
   bool contains(const Aabb& o) const {
     return (lo.array() <= o.lo.array()).all() && (o.hi.array() <= hi.array()).all();

@@ -90,12 +90,17 @@ void BroadPhase::update(ParticleId i, const Aabb& tight, double skin) {
 }
 
 void BroadPhase::pairs(std::vector<ParticlePair>& out) {
-  out.clear();
+  // Every pair looked at is written, and the count advanced only for those that touch: no
+  // branch to mispredict. The fat list and the tree's reports bound the output.
+  std::size_t touching = 0;
   const auto touch = [&](const ParticlePair& p) {
-    if (tight_[p.first].overlaps(tight_[p.second])) out.push_back(p);
+    out[touching] = p;
+    touching += tight_[p.first].overlaps(tight_[p.second]) ? 1 : 0;
   };
   if (movedIds_.empty()) {
+    out.resize(fatPairs_.size());
     for (const ParticlePair& p : fatPairs_) touch(p);
+    out.resize(touching);
     return;
   }
   // Tree upkeep only (incremental optimisation, resting proxies to the static set): with
@@ -104,24 +109,30 @@ void BroadPhase::pairs(std::vector<ParticlePair>& out) {
   std::vector<ParticlePair>& fresh = impl_->recorder.reported;
   std::sort(fresh.begin(), fresh.end());
   fresh.erase(std::unique(fresh.begin(), fresh.end()), fresh.end());
+  out.resize(fatPairs_.size() + fresh.size());
   // One pass merges the reports into the list, drops the pairs whose fat boxes parted
   // (only a pair with a moved end can have), and picks the tight pairs. Both inputs are
   // sorted, so are the results.
+  // The kept pairs are written the same way as the touching ones: each one looked at is
+  // written, and the counts advance only for those kept, and of those, for those that touch.
   const auto meet = [&](const ParticlePair& p) { return fat_[p.first].overlaps(fat_[p.second]); };
-  const auto keep = [&](const ParticlePair& p) {
-    merged_.push_back(p);
-    touch(p);
+  merged_.resize(out.size());
+  std::size_t kept = 0;
+  const auto keepIf = [&](const ParticlePair& p, bool keep) {
+    merged_[kept] = p;
+    out[touching] = p;
+    kept += keep ? 1 : 0;
+    touching += (keep & tight_[p.first].overlaps(tight_[p.second])) ? 1 : 0;
   };
-  merged_.clear();
   auto f = fresh.begin();
   for (const ParticlePair& p : fatPairs_) {
-    for (; f != fresh.end() && *f < p; ++f)
-      if (meet(*f)) keep(*f);
+    for (; f != fresh.end() && *f < p; ++f) keepIf(*f, meet(*f));
     if (f != fresh.end() && *f == p) ++f;
-    if (!(moved_[p.first] || moved_[p.second]) || meet(p)) keep(p);
+    keepIf(p, !(moved_[p.first] | moved_[p.second]) || meet(p));
   }
-  for (; f != fresh.end(); ++f)
-    if (meet(*f)) keep(*f);
+  for (; f != fresh.end(); ++f) keepIf(*f, meet(*f));
+  merged_.resize(kept);
+  out.resize(touching);
   fatPairs_.swap(merged_);
   fresh.clear();
   for (ParticleId i : movedIds_) moved_[i] = 0;
