@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cdem/collision/narrow_phase.h"
+#include "cdem/collision/walls.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/world/world.h"
 
@@ -97,6 +98,43 @@ TEST(AllShapes, StoredContactsAreTheNarrowPhasesAnswers) {
   // The pile must hold both kinds of record for the comparison to mean anything.
   EXPECT_GT(spherePairs, 0);
   EXPECT_GT(faceOrEdge, 0);
+}
+
+// The brute-force twin of the wall stage, whose sphere-on-the-side path skips collideCylinder:
+// every touching wall contact of the pile must be what collidePlane or collideCylinder answer
+// alone at the same pose, to the bit, features included.
+TEST(AllShapes, StoredWallContactsAreTheWallTestsAnswers) {
+  const SceneDef scene = io::loadScene(std::string(CDEM_SOURCE_DIR) + "/data/scenes/tests/all_shapes.toml");
+  World w(scene);
+  while (w.time() < 0.2) w.step();
+  const Particles& p = w.particles();
+  std::map<geometry::ShapeKind, int> onTheSide;
+  for (const ContactRecord& c : w.contacts()) {
+    if (!isWall(c.b)) continue;
+    const WallInfo& wall = w.walls()[static_cast<std::size_t>(c.b - kWallBase)];
+    const geometry::Shape& shape = w.shapes()[static_cast<std::size_t>(p.shape[c.a])];
+    const collision::Pose pose{&shape, p.position[c.a], p.orientation[c.a]};
+    ContactGeometry g;
+    const bool cylinder = wall.kind == WallInfo::Kind::CylinderInside;
+    ASSERT_TRUE(cylinder ? collision::collideCylinder(pose, collision::CylinderWall{wall.radius}, 0.0, g,
+                                                      scene.contactPoint)
+                         : collision::collidePlane(pose, collision::PlaneWall{wall.normal, wall.offset}, 0.0,
+                                                   g, scene.contactPoint));
+    const ContactGeometry& s = c.geometry;
+    EXPECT_EQ(s.normal, g.normal) << c.a;
+    EXPECT_EQ(s.overlap, g.overlap) << c.a;
+    EXPECT_EQ(s.point, g.point) << c.a;
+    EXPECT_EQ(s.featureA, g.featureA) << c.a;
+    EXPECT_EQ(s.featureB, g.featureB) << c.a;
+    EXPECT_EQ(s.springDepth, g.springDepth) << c.a;
+    EXPECT_EQ(s.rocking, g.rocking) << c.a;
+    EXPECT_EQ(s.centroidFallback, g.centroidFallback) << c.a;
+    if (cylinder) ++onTheSide[shape.kind];
+  }
+  // Spheres on the side take the stage's own path, the others collideCylinder: both must be
+  // there for the comparison to mean anything.
+  EXPECT_GT(onTheSide[geometry::ShapeKind::Sphere], 0);
+  EXPECT_GT(onTheSide[geometry::ShapeKind::Polyhedron], 0);
 }
 
 TEST(AllShapes, ThePapersShapeCatalogueBuilds) {

@@ -111,16 +111,13 @@ bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, C
       }
     }
   }
-  const double rho = planarLength(core.x(), core.y());
-  const double overlap = rho + margin - wall.radius;
-  if (overlap <= -reach) return false;
-  // On the axis itself every radial direction is deepest; pick x for determinism.
-  const Vec3 radial = rho > 0 ? Vec3(core.x() / rho, core.y() / rho, 0) : Vec3(Vec3::UnitX());
-  out.normal = radial;
-  out.overlap = overlap;
-  out.point = core + (margin - 0.5 * overlap) * radial;
-  if (overlap > 0)
-    placeWallContactPoint(body, Vec3(wall.radius * radial.x(), wall.radius * radial.y(), core.z()),
+  WallTouch t;
+  if (!roundedPointOnCylinder(core, margin, wall, reach, t)) return false;
+  out.normal = t.normal;
+  out.overlap = t.overlap;
+  out.point = t.point;
+  if (t.overlap > 0)
+    placeWallContactPoint(body, Vec3(wall.radius * t.normal.x(), wall.radius * t.normal.y(), core.z()),
                           options, out);
   return true;
 }

@@ -751,14 +751,37 @@ void WorldImpl::stageWalls() {
                            : collision::outOfReach(position, rBound, cylinder, reach);
       if (far && !wallLive[slot]) continue;
       wallLive[slot] = 1;
-      const Pose pose = poseOf(p);
       c.a = p;
       c.b = kWallBase + static_cast<std::int32_t>(w);
-      ContactGeometry geometry;
-      c.active = wall.kind == WallInfo::Kind::Plane
-                     ? collision::collidePlane(pose, plane, reach, geometry, scene.contactPoint)
-                     : collision::collideCylinder(pose, cylinder, reach, geometry, scene.contactPoint);
-      setGeometry(geometry, c, &x);
+      const ContactLaw& wallLaw = law(particles.material[i], wall.material);
+      // A sphere against the vessel's side is answered here, as collideCylinder would answer
+      // it (its core point is its centre; a smooth body's face-centroid point is the witness
+      // point, on the wall's face), and with no rocking tensor or rolling spring to carry:
+      // the pose, the geometry and those torques were most of this stage for a sphere bed.
+      const geometry::Shape& shape = shapes[particles.shape[i]];
+      ContactExtras* extras = &x;
+      if (shape.kind == geometry::ShapeKind::Sphere && wall.kind == WallInfo::Kind::CylinderInside &&
+          scene.contactPoint.method != ContactPointMethod::BulletManifold &&
+          !(anyRollingLaw && wallLaw.muRolling > 0)) {
+        collision::WallTouch touch;
+        c.active = collision::roundedPointOnCylinder(position, shape.radius, cylinder, reach, touch);
+        if (!c.active) touch = collision::WallTouch{};
+        c.normal = touch.normal;
+        c.overlap = touch.overlap;
+        c.point = touch.point;
+        x.featureB = c.active && touch.overlap > 0 &&
+                             scene.contactPoint.method == ContactPointMethod::FaceCentroid
+                         ? FeatureKind::Face
+                         : FeatureKind::Point;
+        extras = nullptr;
+      } else {
+        ContactGeometry geometry;
+        const Pose pose = poseOf(p);
+        c.active = wall.kind == WallInfo::Kind::Plane
+                       ? collision::collidePlane(pose, plane, reach, geometry, scene.contactPoint)
+                       : collision::collideCylinder(pose, cylinder, reach, geometry, scene.contactPoint);
+        setGeometry(geometry, c, &x);
+      }
       c.touching = c.active && c.overlap > 0;
       if (!c.active) {
         c.tangentialSpring = x.rollingSpring = Vec3::Zero();
@@ -769,8 +792,7 @@ void WorldImpl::stageWalls() {
       const Vec3& point = c.point;
       ContactKinematics kin{-contactVelocity(p, point), particles.mass[i], contactRadius(p)};
       // The wall stands still; its torque is not kept.
-      applyLaw(law(particles.material[i], wall.material), kin, particles.position[i],
-               omegaWorld[p], point, Vec3::Zero(), c, &x);
+      applyLaw(wallLaw, kin, particles.position[i], omegaWorld[p], point, Vec3::Zero(), c, extras);
       c.torqueB = Vec3::Zero();
       particles.force[i] -= c.force;
       particles.torque[i] += c.torqueA;
