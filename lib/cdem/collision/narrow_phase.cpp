@@ -15,16 +15,11 @@ double overlapAlongAxis(const Pose& a, const Pose& b, const Vec3& n) {
 
 bool collideSpheres(const Vec3& xa, double ra, const Vec3& xb, double rb, double reach,
                     ContactGeometry& out) {
-  const Vec3 d = xb - xa;
-  const double dist2 = d.squaredNorm();
-  const double far = ra + rb + reach;
-  if (dist2 >= far * far) return false;
-  const double dist = std::sqrt(dist2);
-  // Concentric spheres have no defined normal; any axis is as good as another.
-  out.normal = dist > 0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
-  out.overlap = ra + rb - dist;
-  // Midway between the two surface points along the line of centres.
-  out.point = xa + out.normal * (ra - 0.5 * out.overlap);
+  PointTouch t;
+  if (!collideSpheres(xa, ra, xb, rb, reach, t)) return false;
+  out.normal = t.normal;
+  out.overlap = t.overlap;
+  out.point = t.point;
   return true;
 }
 

@@ -55,7 +55,23 @@ class NarrowPhase {
   double lengthScale_;
 };
 
-/// Sphere-sphere, exact; false beyond a gap of `reach` (m).
+/// Sphere-sphere, exact; false beyond a gap of `reach` (m). Inline, as the world's sphere
+/// pairs call it directly: through a call, its answer went by the stack, and reading it back
+/// missed store forwarding.
+inline bool collideSpheres(const Vec3& xa, double ra, const Vec3& xb, double rb, double reach,
+                           PointTouch& t) {
+  const Vec3 d = xb - xa;
+  const double dist2 = d.squaredNorm();
+  const double far = ra + rb + reach;
+  if (dist2 >= far * far) return false;
+  const double dist = std::sqrt(dist2);
+  // Concentric spheres have no defined normal; any axis is as good as another.
+  t.normal = dist > 0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
+  t.overlap = ra + rb - dist;
+  // Midway between the two surface points along the line of centres.
+  t.point = xa + t.normal * (ra - 0.5 * t.overlap);
+  return true;
+}
 bool collideSpheres(const Vec3& xa, double ra, const Vec3& xb, double rb, double reach,
                     ContactGeometry& out);
 

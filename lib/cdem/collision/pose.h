@@ -12,6 +12,14 @@ struct Pose {
   Quat orientation;
 };
 
+/// A point contact's geometry alone, without the rest of ContactGeometry: what the sphere
+/// tests answer. The normal points from A into B; the overlap (m) is negative for a gap.
+struct PointTouch {
+  Vec3 normal = Vec3::Zero();
+  double overlap = 0.0;
+  Vec3 point = Vec3::Zero();
+};
+
 /// Support point of a placed rounded body in world direction `direction` (unit).
 Vec3 supportWorld(const Pose& p, const Vec3& direction);
 

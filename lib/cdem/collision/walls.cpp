@@ -111,7 +111,7 @@ bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, C
       }
     }
   }
-  WallTouch t;
+  PointTouch t;
   if (!roundedPointOnCylinder(core, margin, wall, reach, t)) return false;
   out.normal = t.normal;
   out.overlap = t.overlap;

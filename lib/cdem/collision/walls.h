@@ -26,19 +26,12 @@ inline bool outOfReach(const Vec3& x, double rBound, const CylinderWall& wall, d
   return planarLength(x.x(), x.y()) + rBound + reach <= wall.radius;
 }
 
-/// A wall contact's geometry without the rest of ContactGeometry.
-struct WallTouch {
-  Vec3 normal = Vec3::Zero();
-  double overlap = 0.0;
-  Vec3 point = Vec3::Zero();
-};
-
 /// The contact with the cylinder wall of the point `core` (m) rounded by `margin` (m): the
 /// normal is radial, the point midway through the overlap. False beyond a gap of `reach`.
 /// collideCylinder answers with it once it has the body's core point farthest from the
 /// axis; for a sphere that is the centre, so the world calls it directly (see stageWalls).
 inline bool roundedPointOnCylinder(const Vec3& core, double margin, const CylinderWall& wall,
-                                   double reach, WallTouch& t) {
+                                   double reach, PointTouch& t) {
   const double rho = planarLength(core.x(), core.y());
   t.overlap = rho + margin - wall.radius;
   if (t.overlap <= -reach) return false;

@@ -40,6 +40,26 @@ struct StoredContact {
   std::int32_t extras = -1;  ///< index of its ContactExtras in its block, or -1: none
   bool active = false;
   bool touching = false;
+
+  StoredContact() = default;
+  /// A pair as the narrow phase finds it, with no spring, force or extras yet. Every member
+  /// is named, so that the record is written once: from the defaults, GCC zeroed the whole
+  /// record with `rep stos` before the fields were set, an eighth of a sphere bed's narrow
+  /// phase.
+  StoredContact(ParticleId first, std::int32_t second, const Vec3& n, const Vec3& at, double depth,
+                bool isActive)
+      : a(first),
+        b(second),
+        normal(n),
+        point(at),
+        overlap(depth),
+        tangentialSpring(Vec3::Zero()),
+        force(Vec3::Zero()),
+        torqueA(Vec3::Zero()),
+        torqueB(Vec3::Zero()),
+        extras(-1),
+        active(isActive),
+        touching(isActive && depth > 0) {}
   std::int64_t key() const { return contactKey(a, b); }
 };
 

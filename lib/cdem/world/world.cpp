@@ -589,47 +589,48 @@ void WorldImpl::stageNarrowPhase() {
     out.clear();
     const std::size_t begin = static_cast<std::size_t>(blockIndex) * kPairBlock;
     const std::size_t end = std::min(n, begin + kPairBlock);
-    ContactGeometry sphere, general;  // collide sets every field of `general`
+    ContactGeometry general;  // collide sets every field
     ContactStore::Finder history(store, contactKey(candidates[begin].first, candidates[begin].second));
     for (std::size_t k = begin; k < end; ++k) {
       const auto [a, b] = candidates[k];
       const StoredRef old = history.find(contactKey(a, b));
-      const Vec3 guess = old.contact ? old.contact->normal : Vec3::Zero();
       const geometry::Shape& sa = shapes[static_cast<std::size_t>(particles.shape[a])];
       const geometry::Shape& sb = shapes[static_cast<std::size_t>(particles.shape[b])];
-      // Two spheres are one distance test, answered here: through collide, the call, the two
-      // poses and the reset of a whole geometry cost a sphere bed a quarter of its narrow
-      // phase. Only this test writes `sphere`, and only its normal, overlap and point.
-      const bool spheres =
-          sa.kind == geometry::ShapeKind::Sphere && sb.kind == geometry::ShapeKind::Sphere;
-      if (spheres) {
+      bool active = true;
+      const ContactGeometry* g = nullptr;  // the general answer; null for two spheres
+      StoredContact* rec = nullptr;
+      if (sa.kind == geometry::ShapeKind::Sphere && sb.kind == geometry::ShapeKind::Sphere) {
+        // Two spheres are one distance test, answered here: through collide, the call, the
+        // two poses and the reset of a whole geometry cost a sphere bed a quarter of its
+        // narrow phase. Apart, they keep no axis and get no record.
         ++sum.pairsTested;
-        sphere.normal.setZero();  // apart: no axis to keep
+        collision::PointTouch touch;
+        if (!collision::collideSpheres(particles.position[a], sa.radius, particles.position[b], sb.radius,
+                                       reach, touch))
+          continue;
+        rec = &out.contacts.emplace_back(a, b, touch.normal, touch.point, touch.overlap, true);
+      } else {
+        const Vec3 guess = old.contact ? old.contact->normal : Vec3::Zero();
+        active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b), guess,
+                                 reach, general, sum);
+        if (!active && !(general.normal.squaredNorm() > 0.5)) continue;
+        rec = &out.contacts.emplace_back(a, b, general.normal, general.point, general.overlap, active);
+        g = &general;
       }
-      const bool active =
-          spheres ? collision::collideSpheres(particles.position[a], sa.radius, particles.position[b],
-                                              sb.radius, reach, sphere)
-                  : narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b),
-                                    guess, reach, general, sum);
-      const ContactGeometry& geometry = spheres ? sphere : general;
-      if (!active && !(geometry.normal.squaredNorm() > 0.5)) continue;
-      StoredContact& rec = out.contacts.emplace_back();
-      rec.a = a;
-      rec.b = b;
-      rec.active = active;
-      rec.touching = active && geometry.overlap > 0;
+      // A sphere pair's geometry has no extras of its own: it needs them only for rolling.
+      const bool rolling = active && rollingLaw(a, b);
       ContactExtras* x = nullptr;
-      if (needsExtras(geometry, active && rollingLaw(a, b))) {
-        rec.extras = static_cast<std::int32_t>(out.extras.size());
+      if (g ? needsExtras(*g, rolling) : rolling) {
+        rec->extras = static_cast<std::int32_t>(out.extras.size());
         x = &out.extras.emplace_back();
+        if (g) setGeometry(*g, *rec, x);
       }
-      setGeometry(geometry, rec, x);
       // Springs live while the pair is within reach.
       if (active && old.contact) {
-        rec.tangentialSpring = old.contact->tangentialSpring;
+        rec->tangentialSpring = old.contact->tangentialSpring;
         if (x && old.extras) x->rollingSpring = old.extras->rollingSpring;
       }
-      if (rec.touching && geometry.centroidFallback) ++sum.centroidFallbacks;
+      if (rec->touching && g && g->centroidFallback) ++sum.centroidFallbacks;
     }
   }
   stats += sum;
@@ -763,9 +764,9 @@ void WorldImpl::stageWalls() {
       if (shape.kind == geometry::ShapeKind::Sphere && wall.kind == WallInfo::Kind::CylinderInside &&
           scene.contactPoint.method != ContactPointMethod::BulletManifold &&
           !(anyRollingLaw && wallLaw.muRolling > 0)) {
-        collision::WallTouch touch;
+        collision::PointTouch touch;
         c.active = collision::roundedPointOnCylinder(position, shape.radius, cylinder, reach, touch);
-        if (!c.active) touch = collision::WallTouch{};
+        if (!c.active) touch = collision::PointTouch{};
         c.normal = touch.normal;
         c.overlap = touch.overlap;
         c.point = touch.point;
