@@ -148,8 +148,12 @@ Vec3 contactForce(const ContactLaw& law, const Vec3& n, double overlap, double s
   const double gammaT = law.tangentialDampingRatio * gammaN;
   Vec3 ft = -kt * xi - gammaT * vt;
   const double limit = law.mu * fn;
-  const double ftNorm = ft.norm();
-  if (ftNorm > limit) {
+  // Squares compared, so that a sticking contact (most of a bed's) does not wait for the
+  // square root: `perf` put a quarter of this function's time on that wait. limit >= 0, so
+  // the test is the same but where the two roundings part, within an ulp of the limit.
+  const double ft2 = ft.squaredNorm();
+  if (ft2 > limit * limit) {
+    const double ftNorm = std::sqrt(ft2);
     ft *= ftNorm > 0 ? limit / ftNorm : 0.0;
     xi = kt > 0 ? Vec3(-(ft + gammaT * vt) / kt) : Vec3(Vec3::Zero());
   }
