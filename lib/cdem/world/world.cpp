@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cdem/collision/broad_phase.h"
+#include "cdem/collision/sphere_list.h"
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/collision/walls.h"
 #include "cdem/contact/force_law.h"
@@ -196,6 +197,8 @@ class WorldImpl {
   int threads = 0;
 
   std::unique_ptr<collision::BroadPhase> broad;
+  // A scene of spheres only takes its candidates from a neighbour list instead.
+  std::unique_ptr<collision::SphereList> sphereList;
   std::unique_ptr<collision::NarrowPhase> narrow;
   std::vector<collision::ParticlePair> candidates;
   // Each particle's angular velocity in the world frame, rotated once per step for all its
@@ -411,6 +414,9 @@ WorldImpl::WorldImpl(const SceneDef& sceneDef) : scene(sceneDef) {
                        " s: contacts are resolved in fewer than 10 steps and restitution will be wrong");
 
   broad = std::make_unique<collision::BroadPhase>(lengthScale);
+  if (std::all_of(shapes.begin(), shapes.end(),
+                  [](const geometry::Shape& s) { return s.kind == geometry::ShapeKind::Sphere; }))
+    sphereList = std::make_unique<collision::SphereList>();
   narrow = std::make_unique<collision::NarrowPhase>(shapes, lengthScale, scene.contactPoint);
   resizeWallSlots();
   restoreContacts();
@@ -558,6 +564,13 @@ void WorldImpl::stageBroadPhase() {
     fastest = std::max(fastest, particles.velocity[i].norm() +
                                     particles.omegaBody[i].norm() * particles.boundingRadius[i]);
   reach = fastest * dt;
+  // Spheres only: the boxes and the tree are not needed. The list holds every pair within
+  // the skin and is rebuilt when a sphere has moved half of it, so a bed at rest costs a
+  // pass over the positions; its candidates lead the narrow phase to the same contacts.
+  if (sphereList) {
+    sphereList->pairs(particles.position, particles.boundingRadius, skin, reach, candidates);
+    return;
+  }
   // Tree updates stay serial: Debian's Bullet is not thread-safe.
   const Vec3 grow = Vec3::Constant(0.5 * reach);
   for (std::size_t i = 0; i < particles.size(); ++i) {
@@ -937,7 +950,9 @@ double World::potentialEnergy() const {
 }
 
 std::size_t World::storedPairs() const { return impl_->store.size(); }
-std::size_t World::broadPhasePairs() const { return impl_->broad->cachedPairs(); }
+std::size_t World::broadPhasePairs() const {
+  return impl_->sphereList ? impl_->sphereList->size() : impl_->broad->cachedPairs();
+}
 
 std::size_t World::pendingInsertions() const {
   std::size_t n = 0;
@@ -1174,6 +1189,7 @@ void World::restoreState(const std::string& state) {
   m.allContactsStep = -1;
   // A fresh broad phase: the old one may hold proxies of particles the state does not have.
   m.broad = std::make_unique<collision::BroadPhase>(m.lengthScale);
+  if (m.sphereList) m.sphereList = std::make_unique<collision::SphereList>();
 }
 
 }  // namespace cdem
