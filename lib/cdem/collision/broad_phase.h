@@ -11,11 +11,12 @@ namespace cdem::collision {
 struct Aabb {
   Vec3 lo = Vec3::Zero();
   Vec3 hi = Vec3::Zero();
-  /// Six comparisons joined without a branch: in a bed about half of the fat pairs overlap,
-  /// so a branch per axis is mispredicted half the time.
+  /// Six comparisons counted, not chained with &&, so that there is no branch: in a bed
+  /// about half of the fat pairs overlap, and a branch per axis was mispredicted half the time.
   bool overlaps(const Aabb& o) const {
-    return (lo.x() <= o.hi.x()) & (lo.y() <= o.hi.y()) & (lo.z() <= o.hi.z()) &
-           (o.lo.x() <= hi.x()) & (o.lo.y() <= hi.y()) & (o.lo.z() <= hi.z());
+    const int holds = int{lo.x() <= o.hi.x()} + int{lo.y() <= o.hi.y()} + int{lo.z() <= o.hi.z()} +
+                      int{o.lo.x() <= hi.x()} + int{o.lo.y() <= hi.y()} + int{o.lo.z() <= hi.z()};
+    return holds == 6;
   }
   bool contains(const Aabb& o) const {
     return (lo.array() <= o.lo.array()).all() && (o.hi.array() <= hi.array()).all();

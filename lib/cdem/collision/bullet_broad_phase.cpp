@@ -122,7 +122,7 @@ void BroadPhase::pairs(std::vector<ParticlePair>& out) {
     merged_[kept] = p;
     out[touching] = p;
     kept += keep ? 1 : 0;
-    touching += (keep & tight_[p.first].overlaps(tight_[p.second])) ? 1 : 0;
+    touching += static_cast<std::size_t>(int{keep} & int{tight_[p.first].overlaps(tight_[p.second])});
   };
   auto f = fresh.begin();
   for (const ParticlePair& p : fatPairs_) {
