@@ -35,7 +35,6 @@ TEST(SphereList, HoldsEveryPairWithinReachWhileSpheresMove) {
     }
     const double skin = 0.1 * L, dt = 0.0005;
     collision::SphereList list;
-    std::vector<collision::ParticlePair> pairs;
     std::int64_t within = 0;
     const int steps = 300;
     for (int step = 0; step < steps; ++step) {
@@ -44,7 +43,8 @@ TEST(SphereList, HoldsEveryPairWithinReachWhileSpheresMove) {
       const double reach = fastest * dt;
       for (int i = 0; i < n; ++i) x[i] += dt * v[i];
       if (step == 150) x[3] = x[4] + Vec3(r[3] + r[4], 0, 0);  // a jump into contact
-      list.pairs(x, r, skin, reach, pairs);
+      list.update(x, r, skin, reach);
+      const std::vector<collision::ParticlePair>& pairs = list.pairs();
       ASSERT_TRUE(std::is_sorted(pairs.begin(), pairs.end()));
       ASSERT_TRUE(std::adjacent_find(pairs.begin(), pairs.end()) == pairs.end());
       for (const auto& p : pairs) ASSERT_LT(p.first, p.second);
@@ -69,12 +69,11 @@ TEST(SphereList, SparseAndNonFinitePositionsAreHandled) {
   std::vector<Vec3> x{Vec3(0, 0, 0), Vec3(0.9, 0, 0), Vec3(1e9, 0, 0), Vec3(5, 5, 5)};
   std::vector<double> r{0.5, 0.5, 0.5, 0.5};
   collision::SphereList list;
-  std::vector<collision::ParticlePair> pairs;
-  list.pairs(x, r, 0.1, 0.0, pairs);
-  EXPECT_EQ(pairs, (std::vector<collision::ParticlePair>{{0, 1}}));
+  list.update(x, r, 0.1, 0.0);
+  EXPECT_EQ(list.pairs(), (std::vector<collision::ParticlePair>{{0, 1}}));
   x[3] = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
-  list.pairs(x, r, 0.1, 0.0, pairs);
-  EXPECT_EQ(pairs, (std::vector<collision::ParticlePair>{{0, 1}}));
+  list.update(x, r, 0.1, 0.0);
+  EXPECT_EQ(list.pairs(), (std::vector<collision::ParticlePair>{{0, 1}}));
 }
 
 }  // namespace

@@ -6,10 +6,9 @@
 
 namespace cdem::collision {
 
-void SphereList::pairs(const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
-                       double reach, std::vector<ParticlePair>& out) {
+void SphereList::update(const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
+                        double reach) {
   if (stale(x, skin, reach)) rebuild(x, r, skin);
-  out = list_;
 }
 
 bool SphereList::stale(const std::vector<Vec3>& x, double skin, double reach) const {

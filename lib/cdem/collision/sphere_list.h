@@ -16,10 +16,11 @@ namespace cdem::collision {
 /// but a bed at rest costs one pass over the positions a step, not a test per fat pair.
 class SphereList {
  public:
-  /// Sorted (a < b) candidates for spheres at `x` with radii `r` (m). `skin` and `reach`
-  /// in m, reach < skin.
-  void pairs(const std::vector<Vec3>& x, const std::vector<double>& r, double skin, double reach,
-             std::vector<ParticlePair>& out);
+  /// Brings the list up to date for spheres at `x` with radii `r` (m): rebuilt only when it
+  /// is stale. `skin` and `reach` in m, reach < skin.
+  void update(const std::vector<Vec3>& x, const std::vector<double>& r, double skin, double reach);
+  /// Sorted (a < b) candidates as of the last update; read in place, not copied each step.
+  const std::vector<ParticlePair>& pairs() const { return list_; }
 
   std::size_t size() const { return list_.size(); }
   std::int64_t rebuilds() const { return rebuilds_; }

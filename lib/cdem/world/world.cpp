@@ -200,7 +200,7 @@ class WorldImpl {
   // A scene of spheres only takes its candidates from a neighbour list instead.
   std::unique_ptr<collision::SphereList> sphereList;
   std::unique_ptr<collision::NarrowPhase> narrow;
-  std::vector<collision::ParticlePair> candidates;
+  std::vector<collision::ParticlePair> boxPairs;  // the tree's candidates, when it has them
   // Each particle's angular velocity in the world frame, rotated once per step for all its
   // contacts (a contact used it four times, a quaternion rotation each).
   std::vector<Vec3> omegaWorld;
@@ -568,7 +568,7 @@ void WorldImpl::stageBroadPhase() {
   // the skin and is rebuilt when a sphere has moved half of it, so a bed at rest costs a
   // pass over the positions; its candidates lead the narrow phase to the same contacts.
   if (sphereList) {
-    sphereList->pairs(particles.position, particles.boundingRadius, skin, reach, candidates);
+    sphereList->update(particles.position, particles.boundingRadius, skin, reach);
     return;
   }
   // Tree updates stay serial: Debian's Bullet is not thread-safe.
@@ -579,11 +579,12 @@ void WorldImpl::stageBroadPhase() {
     box.hi += grow;
     broad->update(static_cast<ParticleId>(i), box, skin);
   }
-  broad->pairs(candidates);
+  broad->pairs(boxPairs);
 }
 
 void WorldImpl::stageNarrowPhase() {
   ScopedStageTimer t(profile, Stage::NarrowPhase);
+  const std::vector<collision::ParticlePair>& candidates = sphereList ? sphereList->pairs() : boxPairs;
   const std::size_t n = candidates.size();
   // Only the pairs worth a record get one (within reach, or apart with an axis to try
   // first next step, which the narrow phase leaves in the normal): most candidates of a
