@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <iostream>
 
-#include "cdem/analysis/stability.h"
 #include "cdem/collision/validation.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/io/vtk_output.h"
@@ -21,6 +20,7 @@
 #include "bench_command.h"
 #include "packing_output.h"
 #include "report.h"
+#include "stability_command.h"
 #include "run_log.h"
 
 namespace {
@@ -256,53 +256,6 @@ int validateCommand(int samples, std::uint64_t seed, const std::string& outDir) 
   return 0;
 }
 
-const char* expectationName(cdem::analysis::Expectation e) {
-  switch (e) {
-    case cdem::analysis::Expectation::Rest: return "rest";
-    case cdem::analysis::Expectation::Slide: return "slide";
-    case cdem::analysis::Expectation::Stop: return "stop";
-    case cdem::analysis::Expectation::Tip: return "tip";
-  }
-  return "?";
-}
-
-// Every case of the stability suite with every contact-point method: a table on stdout and
-// a CSV that docs/plot_stability.py charts.
-int stabilityCommand(const std::string& sceneDir, const std::string& outDir) {
-  using namespace cdem::analysis;
-  std::string csv =
-      "case,method,expectation,passed,drift,tilt_deg,motion_error,force_error,line_offset,"
-      "largest_overlap,us_per_contact,wall_s,centroid_fallbacks,failure\n";
-  std::cout << fmt::format("{:<16} {:<19} {:>4} {:>9} {:>8} {:>8} {:>8} {:>7}  {}\n", "case",
-                           "method", "ok", "drift", "tilt°", "motion", "line", "us/c", "why");
-  int passedAll = 0, total = 0;
-  for (const StabilityCase& c : stabilitySuite())
-    for (const cdem::ContactPointOptions& o : comparedMethods()) {
-      const StabilityResult r = runStabilityCase(c, sceneDir, o);
-      std::cout << fmt::format("{:<16} {:<19} {:>4} {:>9.2e} {:>8.3f} {:>8.2e} {:>8.2e} {:>7.2f}  {}\n",
-                               c.name, methodName(o), r.passed ? "yes" : "NO", r.drift,
-                               r.tiltDegrees, r.motionError, r.lineOffset, r.microsPerContact,
-                               r.failure)
-                << std::flush;
-      std::string why = r.failure;
-      std::replace(why.begin(), why.end(), ',', ';');
-      std::replace(why.begin(), why.end(), '\n', ' ');
-      csv += fmt::format("{},{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g},{},\"{}\"\n",
-                         c.name, methodName(o), expectationName(c.expectation), r.passed ? 1 : 0,
-                         r.drift, r.tiltDegrees, r.motionError, r.forceError, r.lineOffset,
-                         r.largestOverlap, r.microsPerContact, r.wallSeconds, r.centroidFallbacks, why);
-      passedAll += r.passed ? 1 : 0;
-      ++total;
-    }
-  std::filesystem::create_directories(outDir);
-  const std::string path = (std::filesystem::path(outDir) / "stability.csv").string();
-  cdem::io::writeFileAtomic(path, csv);
-  std::cerr << fmt::format("{} of {} runs passed\n  CSV: {}\n  chart: /usr/bin/python3 "
-                           "docs/plot_stability.py {}\n",
-                           passedAll, total, path, path);
-  return 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -338,11 +291,24 @@ int main(int argc, char** argv) {
   validate->add_option("--seed", seed, "Random seed");
   validate->add_option("--out", validateOut, "Output folder for the CSV");
 
-  std::string stabilityScenes = "data/scenes/stability", stabilityOut = "docs/stability";
+  cdem::app::StabilityOptions stabilityOptions;
   CLI::App* stability = app.add_subcommand(
-      "stability", "Run the stability suite with every contact-point method; write a CSV");
-  stability->add_option("--scenes", stabilityScenes, "Folder of the suite's scenes");
-  stability->add_option("--out", stabilityOut, "Output folder for the CSV");
+      "stability", "Run the stability suites with every contact-point method; write CSVs");
+  stability->add_option("--scenes", stabilityOptions.sceneDir, "Folder of the comfortable suite's scenes");
+  stability->add_option("--out", stabilityOptions.outDir, "Output folder for the CSVs");
+  stability->add_option("--suite", stabilityOptions.suite,
+                        "comfortable (data/scenes/stability), limits (near the thresholds of "
+                        "statics), or all")
+      ->check(CLI::IsMember({"comfortable", "limits", "all"}));
+  stability->add_option("--collision-times", stabilityOptions.collisionTimes,
+                        "The near-limit suite's collision times (s)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  stability->add_option("--methods", stabilityOptions.methods,
+                        "Contact-point methods to run (default: all)")
+      ->delimiter(',');
+  stability->add_option("--jobs", stabilityOptions.jobs, "Cases run at once, one thread each")
+      ->check(CLI::Range(1, 64));
 
   std::string packingPath, analyzeOut;
   cdem::app::AnalyzeOptions analyzeOptions;
@@ -386,7 +352,7 @@ int main(int argc, char** argv) {
       return runCommand(runArgs);
     }
     if (*validate) return validateCommand(samples, seed, validateOut);
-    if (*stability) return stabilityCommand(stabilityScenes, stabilityOut);
+    if (*stability) return cdem::app::stabilityCommand(stabilityOptions);
     if (*bench) return cdem::app::benchCommand(benchOptions);
     if (*analyze) {
       analyzeOptions.plots = !noPlots;

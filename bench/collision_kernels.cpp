@@ -339,6 +339,23 @@ void centroidPoint(benchmark::State& state, const std::string& name, CentroidWei
       benchmark::Counter(static_cast<double>(fallbacks), benchmark::Counter::kAvgIterations);
 }
 
+// crownedPoint alone, on the narrow phase's witness answer.
+void crownedPointOnly(benchmark::State& state, const std::string& name) {
+  const FeatureCase* c = featureCase(state, name);
+  if (!c) return;
+  const ContactPointOptions options = withMethod(ContactPointMethod::Crowned);
+  std::int64_t fallbacks = 0;
+  for (auto _ : state) {
+    ContactGeometry g = c->witness;  // it replaces the point and depth, records the features
+    const bool ok = collision::crownedPoint(c->a, c->b, options, g);
+    benchmark::DoNotOptimize(g);
+    fallbacks += !ok;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["fallback"] =
+      benchmark::Counter(static_cast<double>(fallbacks), benchmark::Counter::kAvgIterations);
+}
+
 // The whole narrow phase of a lasting contact (last step's normal as the guess), with each
 // contact-point method: the difference to the witness method is the contact point's cost.
 void collideWithMethod(benchmark::State& state, const std::string& name, ContactPointMethod m) {
@@ -367,8 +384,12 @@ void registerContactPoint() {
     add("faceCentroidPoint-area", [](benchmark::State& s, const std::string& n) {
       centroidPoint(s, n, CentroidWeight::Area);
     });
+    add("crownedPoint", [](benchmark::State& s, const std::string& n) { crownedPointOnly(s, n); });
     add("collide+face-centroid", [](benchmark::State& s, const std::string& n) {
       collideWithMethod(s, n, ContactPointMethod::FaceCentroid);
+    });
+    add("collide+crowned", [](benchmark::State& s, const std::string& n) {
+      collideWithMethod(s, n, ContactPointMethod::Crowned);
     });
     add("collide+epa-witness", [](benchmark::State& s, const std::string& n) {
       collideWithMethod(s, n, ContactPointMethod::Epa);

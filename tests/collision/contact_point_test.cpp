@@ -270,7 +270,8 @@ TEST(FaceCentroid, CylinderOnItsSideTouchesUnderItsCentre) {
   const Quat q(Eigen::AngleAxisd(kPi / 2, Vec3(1, 1, 0).normalized()));
   const Pose p{&shapes[0], Vec3(0.001, 0.002, 0.005 - 1e-6), q};
   ContactGeometry g;
-  ASSERT_TRUE(collision::collidePlane(p, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g));
+  ASSERT_TRUE(collision::collidePlane(p, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g,
+                                        method(ContactPointMethod::FaceCentroid)));
   EXPECT_EQ(g.featureA, FeatureKind::Segment);
   EXPECT_NEAR(g.point.x(), 0.001, 1e-12);
   EXPECT_NEAR(g.point.y(), 0.002, 1e-12);
@@ -292,7 +293,8 @@ TEST(FaceCentroid, TiltedFaceOnPlaneShiftsTowardsTheDeeperSide) {
     const Vec3 faceCentre = q * Vec3(0, 0, -0.5 * L);
     p.position.z() = -faceCentre.z() - c;
     ContactGeometry g;
-    ASSERT_TRUE(collision::collidePlane(p, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g));
+    ASSERT_TRUE(collision::collidePlane(p, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g,
+                                        method(ContactPointMethod::FaceCentroid)));
     EXPECT_EQ(g.featureA, FeatureKind::Face);
     // The face's lower side is +x (rotation about +y lowers it): d(X) = c + slope X.
     const double A = a * std::cos(tilt), slope = std::tan(tilt);
@@ -317,7 +319,8 @@ TEST(FaceCentroid, EpaMethodKeepsTheWitnessPoint) {
   ContactGeometry witness, fc;
   ASSERT_TRUE(collision::collidePlane(p, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, witness,
                                       method(ContactPointMethod::Epa)));
-  ASSERT_TRUE(collision::collidePlane(p, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, fc));
+  ASSERT_TRUE(collision::collidePlane(p, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, fc,
+                                      method(ContactPointMethod::FaceCentroid)));
   EXPECT_EQ(witness.featureA, FeatureKind::Point);
   EXPECT_GT(std::hypot(witness.point.x(), witness.point.y()), 0.3 * L);  // a corner
   EXPECT_LT(std::hypot(fc.point.x(), fc.point.y()), 1e-12);

@@ -20,6 +20,10 @@
 namespace cdem {
 namespace {
 
+// The narrow phase's own answer, the geometric overlap of the rounded bodies, with no
+// contact-point method on top (the crowned default lowers the depth by the crowns).
+const ContactPointOptions kDetection{ContactPointMethod::Epa};
+
 using collision::Pose;
 
 double angleBetween(const Vec3& a, const Vec3& b) {
@@ -245,7 +249,7 @@ TEST_P(CurvedAtScale, CoreDistanceMatchesBruteForce) {
       geometry::makeCylinder("cylinder", 0.8 * L, 1.0 * L, r),
       geometry::makeCuboid("cube", L * Vec3(0.8, 0.8, 0.8), r),
       geometry::makeSphere("sphere", 0.3 * L)};
-  collision::NarrowPhase np(shapes, L);
+  collision::NarrowPhase np(shapes, L, kDetection);
   const PairCase pairs[] = {{"ellipsoid-ellipsoid", 0, 0}, {"ellipsoid-cube", 0, 2},
                             {"ellipsoid-sphere", 0, 3},    {"cylinder-cylinder", 1, 1},
                             {"cylinder-sphere", 1, 3},     {"cylinder-cube", 1, 2},
@@ -331,7 +335,7 @@ TEST_P(CurvedAtScale, DeepOverlapIsTheLeastOverlapOverAxes) {
       geometry::makeEllipsoid("ellipsoid", L * Vec3(0.5, 0.35, 0.25), r),
       geometry::makeCylinder("cylinder", 0.8 * L, 1.0 * L, r),
       geometry::makeCuboid("cube", L * Vec3(0.8, 0.8, 0.8), r)};
-  collision::NarrowPhase np(shapes, L);
+  collision::NarrowPhase np(shapes, L, kDetection);
   Random rng(21);
   std::vector<Vec3> dirs;
   for (int k = 0; k < 4000; ++k) dirs.push_back(rng.rotation() * Vec3::UnitX());
@@ -461,7 +465,7 @@ TEST_P(CurvedAtScale, WallsMatchDenseSamplingOfTheCore) {
       ContactGeometry g;
       const Pose onPlane{&s, Vec3(L * rng.uniform(-1, 1), L * rng.uniform(-1, 1), 0.15 * L), q};
       ASSERT_TRUE(
-          collision::collidePlane(onPlane, collision::PlaneWall{Vec3::UnitZ(), 0.0}, reach, g));
+          collision::collidePlane(onPlane, collision::PlaneWall{Vec3::UnitZ(), 0.0}, reach, g, kDetection));
       const double planeRef =
           maxOverCore(s, onPlane, [](const Vec3& x) { return -x.z(); }) + s.rounding;
       // Sampling can only miss the deepest point, never find a deeper one.
@@ -474,7 +478,7 @@ TEST_P(CurvedAtScale, WallsMatchDenseSamplingOfTheCore) {
       for (const auto& [R, rhoCentre] : {std::pair{3.0 * L, 3.0 * L - 0.15 * L},
                                          std::pair{0.9 * L, L * rng.uniform(0.0, 0.4)}}) {
         const Pose inside{&s, Vec3(rhoCentre * std::cos(phi), rhoCentre * std::sin(phi), L), q};
-        ASSERT_TRUE(collision::collideCylinder(inside, collision::CylinderWall{R}, reach, g));
+        ASSERT_TRUE(collision::collideCylinder(inside, collision::CylinderWall{R}, reach, g, kDetection));
         const double wallRef = maxOverCore(s, inside, rho) + s.rounding - R;
         EXPECT_GE(g.overlap, wallRef - 1e-12 * L) << s.name;
         worst = std::max(worst, (g.overlap - wallRef) / L);
@@ -507,13 +511,13 @@ TEST_P(CurvedAtScale, CylinderOnWallsInSpecialPosesIsExact) {
                         Case{axisRadial, std::hypot(x0 + h, a)}}) {
     ContactGeometry g;
     ASSERT_TRUE(collision::collideCylinder(Pose{&s, Vec3(x0, 0, L), c.q},
-                                           collision::CylinderWall{R}, 10 * L, g));
+                                           collision::CylinderWall{R}, 10 * L, g, kDetection));
     EXPECT_NEAR(g.overlap, c.rhoMax + r - R, 1e-14 * L);
   }
   // Flat on the floor: the cap's whole face is deepest.
   ContactGeometry g;
   ASSERT_TRUE(collision::collidePlane(Pose{&s, Vec3(0, 0, 0.49 * L), Quat::Identity()},
-                                      collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g));
+                                      collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g, kDetection));
   EXPECT_NEAR(g.overlap, 0.01 * L, 1e-14 * L);
   EXPECT_LT((g.normal + Vec3::UnitZ()).norm(), 1e-15);
 }

@@ -11,6 +11,10 @@
 namespace cdem {
 namespace {
 
+// The narrow phase's own answer, the geometric overlap of the rounded bodies, with no
+// contact-point method on top (the crowned default lowers the depth by the crowns).
+const ContactPointOptions kDetection{ContactPointMethod::Epa};
+
 using collision::Pose;
 
 double angleBetween(const Vec3& a, const Vec3& b) {
@@ -24,7 +28,7 @@ class NarrowPhaseAtScale : public ::testing::TestWithParam<double> {};
 TEST_P(NarrowPhaseAtScale, SphereSphereIsExact) {
   const double L = GetParam();
   std::vector<geometry::Shape> shapes{geometry::makeSphere("a", 0.5 * L), geometry::makeSphere("b", 0.3 * L)};
-  collision::NarrowPhase np(shapes, L);
+  collision::NarrowPhase np(shapes, L, kDetection);
   Random rng(7);
   NarrowPhaseStats stats;
   int touching = 0;
@@ -57,7 +61,7 @@ TEST_P(NarrowPhaseAtScale, SpherePlaneAndCylinderWallAreExact) {
     const double h = L * rng.uniform(0.3, 0.7);
     const Vec3 x(L * rng.uniform(-5, 5), L * rng.uniform(-5, 5), h);
     ContactGeometry g;
-    const bool hit = collision::collidePlane(Pose{&s, x, rng.rotation()}, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g);
+    const bool hit = collision::collidePlane(Pose{&s, x, rng.rotation()}, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g, kDetection);
     ASSERT_EQ(hit, h < 0.5 * L);
     if (hit) {
       EXPECT_NEAR(g.overlap, 0.5 * L - h, 1e-14 * L);
@@ -66,7 +70,7 @@ TEST_P(NarrowPhaseAtScale, SpherePlaneAndCylinderWallAreExact) {
     }
     const double R = 10 * L, rho = R - L * rng.uniform(0.3, 0.7), phi = rng.uniform(0, 2 * M_PI);
     const Vec3 y(rho * std::cos(phi), rho * std::sin(phi), L * rng.uniform(0, 5));
-    const bool hitWall = collision::collideCylinder(Pose{&s, y, Quat::Identity()}, collision::CylinderWall{R}, 0.0, g);
+    const bool hitWall = collision::collideCylinder(Pose{&s, y, Quat::Identity()}, collision::CylinderWall{R}, 0.0, g, kDetection);
     ASSERT_EQ(hitWall, rho + 0.5 * L > R);
     if (hitWall) {
       EXPECT_NEAR(g.overlap, rho + 0.5 * L - R, 1e-13 * L);
@@ -82,7 +86,7 @@ TEST_P(NarrowPhaseAtScale, RoundedPolytopesMatchBruteForceCoreDistance) {
   std::vector<geometry::Shape> shapes{
       geometry::makeCuboid("box", L * Vec3(1.0, 0.8, 0.6), r),
       geometry::makeRegularTetrahedron("tet", 1.2 * L, r)};
-  collision::NarrowPhase np(shapes, L);
+  collision::NarrowPhase np(shapes, L, kDetection);
   Random rng(11);
   NarrowPhaseStats stats;
   double worstDepth = 0, worstAngle = 0;
@@ -127,7 +131,7 @@ TEST_P(NarrowPhaseAtScale, DeepPolytopeOverlapMatchesSeparatingAxes) {
   // Unrounded boxes overlap at once: the EPA fallback, checked against SAT.
   const double L = GetParam();
   std::vector<geometry::Shape> shapes{geometry::makeCuboid("box", L * Vec3(1.0, 0.8, 0.6), 0.0)};
-  collision::NarrowPhase np(shapes, L);
+  collision::NarrowPhase np(shapes, L, kDetection);
   Random rng(5);
   NarrowPhaseStats stats;
   double worstDepth = 0, worstAngle = 0;
@@ -161,7 +165,7 @@ TEST_P(NarrowPhaseAtScale, AlignedCubesGetTheFaceNormal) {
   // 0.01, no rounding. EPA alone gives 0.00707 along a diagonal.
   const double L = GetParam();
   std::vector<geometry::Shape> shapes{geometry::makeCuboid("cube", L * Vec3(1, 1, 1), 0.0)};
-  collision::NarrowPhase np(shapes, L);
+  collision::NarrowPhase np(shapes, L, kDetection);
   NarrowPhaseStats stats;
   ContactGeometry g;
   ASSERT_TRUE(np.collide(0, Pose{&shapes[0], Vec3::Zero(), Quat::Identity()}, 0,
@@ -177,7 +181,7 @@ TEST_P(NarrowPhaseAtScale, PairsApartLeaveTheAxisForNextStep) {
   const double L = GetParam();
   std::vector<geometry::Shape> shapes{geometry::makeCuboid("cube", L * Vec3(1, 1, 1), 0.0),
                                       geometry::makeSphere("ball", 0.5 * L)};
-  collision::NarrowPhase np(shapes, L);
+  collision::NarrowPhase np(shapes, L, kDetection);
   NarrowPhaseStats stats;
   const Vec3 guess = Vec3(1, 2, 2) / 3.0;
   const Pose cube{&shapes[0], Vec3::Zero(), Quat::Identity()};
@@ -209,7 +213,7 @@ TEST_P(NarrowPhaseAtScale, RoundedBodiesOnWallsMatchDenseSampling) {
     const Quat q = rng.rotation();
     const Vec3 x(0, 0, 0.15 * L);  // below the smallest half-extent (0.2 L): always touching
     ContactGeometry g;
-    ASSERT_TRUE(collision::collidePlane(Pose{&box, x, q}, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g));
+    ASSERT_TRUE(collision::collidePlane(Pose{&box, x, q}, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g, kDetection));
     double lowest = 1e300;
     for (const Vec3& d : dirs) lowest = std::min(lowest, collision::supportWorld(Pose{&box, x, q}, d).z());
     // Sampling can only miss the lowest point, so it never finds a deeper one.
@@ -218,7 +222,7 @@ TEST_P(NarrowPhaseAtScale, RoundedBodiesOnWallsMatchDenseSampling) {
 
     const double R = 3 * L;
     const Vec3 y(R - 0.15 * L, 0.1 * L, L);  // the smallest half-extent is 0.2 L
-    ASSERT_TRUE(collision::collideCylinder(Pose{&box, y, q}, collision::CylinderWall{R}, 0.0, g));
+    ASSERT_TRUE(collision::collideCylinder(Pose{&box, y, q}, collision::CylinderWall{R}, 0.0, g, kDetection));
     double rhoMax = 0;
     for (const Vec3& d : dirs) {
       const Vec3 s = collision::supportWorld(Pose{&box, y, q}, d);

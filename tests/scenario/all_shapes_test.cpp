@@ -106,30 +106,35 @@ TEST(AllShapes, StoredContactsAreTheNarrowPhasesAnswers) {
 TEST(AllShapes, StoredWallContactsAreTheWallTestsAnswers) {
   const SceneDef scene = io::loadScene(std::string(CDEM_SOURCE_DIR) + "/data/scenes/tests/all_shapes.toml");
   World w(scene);
-  while (w.time() < 0.2) w.step();
   const Particles& p = w.particles();
   std::map<geometry::ShapeKind, int> onTheSide;
-  for (const ContactRecord& c : w.contacts()) {
-    if (!isWall(c.b)) continue;
-    const WallInfo& wall = w.walls()[static_cast<std::size_t>(c.b - kWallBase)];
-    const geometry::Shape& shape = w.shapes()[static_cast<std::size_t>(p.shape[c.a])];
-    const collision::Pose pose{&shape, p.position[c.a], p.orientation[c.a]};
-    ContactGeometry g;
-    const bool cylinder = wall.kind == WallInfo::Kind::CylinderInside;
-    ASSERT_TRUE(cylinder ? collision::collideCylinder(pose, collision::CylinderWall{wall.radius}, 0.0, g,
-                                                      scene.contactPoint)
-                         : collision::collidePlane(pose, collision::PlaneWall{wall.normal, wall.offset}, 0.0,
-                                                   g, scene.contactPoint));
-    const ContactGeometry& s = c.geometry;
-    EXPECT_EQ(s.normal, g.normal) << c.a;
-    EXPECT_EQ(s.overlap, g.overlap) << c.a;
-    EXPECT_EQ(s.point, g.point) << c.a;
-    EXPECT_EQ(s.featureA, g.featureA) << c.a;
-    EXPECT_EQ(s.featureB, g.featureB) << c.a;
-    EXPECT_EQ(s.springDepth, g.springDepth) << c.a;
-    EXPECT_EQ(s.rocking, g.rocking) << c.a;
-    EXPECT_EQ(s.centroidFallback, g.centroidFallback) << c.a;
-    if (cylinder) ++onTheSide[shape.kind];
+  // Compared every 0.05 s of the pour, until spheres and polyhedra have both met the side.
+  for (double t = 0.1; t < 0.6 && (onTheSide[geometry::ShapeKind::Sphere] == 0 ||
+                                   onTheSide[geometry::ShapeKind::Polyhedron] == 0);
+       t += 0.05) {
+    while (w.time() < t) w.step();
+    for (const ContactRecord& c : w.contacts()) {
+      if (!isWall(c.b)) continue;
+      const WallInfo& wall = w.walls()[static_cast<std::size_t>(c.b - kWallBase)];
+      const geometry::Shape& shape = w.shapes()[static_cast<std::size_t>(p.shape[c.a])];
+      const collision::Pose pose{&shape, p.position[c.a], p.orientation[c.a]};
+      ContactGeometry g;
+      const bool cylinder = wall.kind == WallInfo::Kind::CylinderInside;
+      ASSERT_TRUE(cylinder ? collision::collideCylinder(pose, collision::CylinderWall{wall.radius}, 0.0, g,
+                                                        scene.contactPoint)
+                           : collision::collidePlane(pose, collision::PlaneWall{wall.normal, wall.offset}, 0.0,
+                                                     g, scene.contactPoint));
+      const ContactGeometry& s = c.geometry;
+      EXPECT_EQ(s.normal, g.normal) << c.a;
+      EXPECT_EQ(s.overlap, g.overlap) << c.a;
+      EXPECT_EQ(s.point, g.point) << c.a;
+      EXPECT_EQ(s.featureA, g.featureA) << c.a;
+      EXPECT_EQ(s.featureB, g.featureB) << c.a;
+      EXPECT_EQ(s.springDepth, g.springDepth) << c.a;
+      EXPECT_EQ(s.rocking, g.rocking) << c.a;
+      EXPECT_EQ(s.centroidFallback, g.centroidFallback) << c.a;
+      if (cylinder) ++onTheSide[shape.kind];
+    }
   }
   // Spheres on the side take the stage's own path, the others collideCylinder: both must be
   // there for the comparison to mean anything.

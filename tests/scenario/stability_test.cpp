@@ -1,6 +1,7 @@
-// The stability suite (data/scenes/stability): every case passes with the face-centroid
-// point; the witness point of EPA is run beside it to show that the suite tells them apart.
-// `cdem stability` runs all four methods and writes the table that docs/stability.md charts.
+// The stability suite (data/scenes/stability): every case passes with the default contact
+// point (the crowned point); the witness point of EPA is run beside it to show that the suite
+// tells them apart. `cdem stability` runs every method and writes the table that
+// docs/stability.md charts.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -21,7 +22,7 @@ void print(const analysis::StabilityResult& r) {
               r.forceError, r.lineOffset, r.failure.empty() ? "" : ": ", r.failure.c_str());
 }
 
-TEST_P(StabilitySuite, PassesWithTheFaceCentroidPoint) {
+TEST_P(StabilitySuite, PassesWithTheDefaultPoint) {
   const analysis::StabilityResult r = analysis::runStabilityCase(GetParam(), kScenes, {});
   print(r);
   EXPECT_TRUE(r.passed) << r.failure;

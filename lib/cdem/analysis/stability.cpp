@@ -37,11 +37,12 @@ std::vector<StabilityCase> stabilitySuite() {
 }
 
 std::vector<ContactPointOptions> comparedMethods() {
-  ContactPointOptions depth, area, epa, manifold;
+  ContactPointOptions depth, area, epa, manifold, crowned;
   area.weight = CentroidWeight::Area;
   epa.method = ContactPointMethod::Epa;
   manifold.method = ContactPointMethod::BulletManifold;
-  return {depth, area, epa, manifold};
+  crowned.method = ContactPointMethod::Crowned;
+  return {depth, area, epa, manifold, crowned};
 }
 
 std::string methodName(const ContactPointOptions& o) {
@@ -52,8 +53,28 @@ std::string methodName(const ContactPointOptions& o) {
       return "epa";
     case ContactPointMethod::BulletManifold:
       return "bullet_manifold";
+    case ContactPointMethod::Crowned:
+      return "crowned";
   }
   return "?";
+}
+
+Statics staticsOf(const World& world, ParticleId particle, const Vec3& gravity, double size) {
+  Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
+  for (const ContactRecord& k : world.contacts()) {
+    if (k.a == particle) {
+      force -= k.force;
+      torque += k.torqueA;
+    } else if (k.b == particle) {
+      force += k.force;
+      torque += k.torqueB;
+    }
+  }
+  const double weight = world.particles().mass[particle] * gravity.norm();
+  Statics s;
+  s.forceError = (force + world.particles().mass[particle] * gravity).norm() / weight;
+  s.lineOffset = force.norm() > 0 ? torque.norm() / force.norm() / size : 0.0;
+  return s;
 }
 
 StabilityResult runStabilityCase(const StabilityCase& c, const std::string& sceneDir,
@@ -95,21 +116,10 @@ StabilityResult runStabilityCase(const StabilityCase& c, const std::string& scen
   r.drift = travel.norm() / size;
   const Vec3 g = scene.gravity;
   const double mu = scene.interactions.front().friction;
-  const double m = p.mass[watched];
 
-  // Net contact force and torque on the watched particle.
-  Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
-  for (const ContactRecord& k : world.contacts()) {
-    if (k.a == watched) {
-      force -= k.force;
-      torque += k.torqueA;
-    } else if (k.b == watched) {
-      force += k.force;
-      torque += k.torqueB;
-    }
-  }
-  r.forceError = (force + m * g).norm() / (m * g.norm());
-  r.lineOffset = force.norm() > 0 ? torque.norm() / force.norm() / size : 0.0;
+  const Statics statics = staticsOf(world, watched, g, size);
+  r.forceError = statics.forceError;
+  r.lineOffset = statics.lineOffset;
 
   // The incline is the plane z = 0 under gravity tilted by theta from -z.
   const double theta = std::atan2(std::hypot(g.x(), g.y()), -g.z());

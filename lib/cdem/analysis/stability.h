@@ -7,6 +7,10 @@
 
 #include "cdem/contact/contact.h"
 
+namespace cdem {
+class World;
+}
+
 namespace cdem::analysis {
 
 /// What the watched particle (the scene's last) must do.
@@ -42,6 +46,15 @@ struct StabilityResult {
   double wallSeconds = 0;
   std::int64_t centroidFallbacks = 0;
 };
+
+/// The statics of one particle: how far its net contact force is from balancing its weight
+/// m g, relative to m g, and how far the force's line of action passes from its centre of
+/// mass, relative to `size` (m). Both are zero for a body at rest on its contacts.
+struct Statics {
+  double forceError = 0.0;
+  double lineOffset = 0.0;
+};
+Statics staticsOf(const World& world, ParticleId particle, const Vec3& gravity, double size);
 
 /// Runs one case with the given contact-point options. `sceneDir` holds the scene files.
 /// Throws cdem::Error if the scene cannot be read.

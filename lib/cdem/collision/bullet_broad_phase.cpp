@@ -3,6 +3,7 @@
 #include <BulletCollision/BroadphaseCollision/btOverlappingPairCache.h>
 
 #include <algorithm>
+#include <mutex>
 #include <cstdint>
 
 #include "cdem/collision/broad_phase.h"
@@ -39,8 +40,10 @@ class PairRecorder : public btNullPairCache {
 struct BroadPhase::Impl {
   explicit Impl(double lengthScale) : inverseScale(1.0 / lengthScale), tree(&recorder) {
     // We grow the boxes ourselves (the skin), so the tree must not add its own absolute
-    // margin (default 0.05 of whatever unit) nor a velocity prediction.
-    gDbvtMargin = 0;
+    // margin (default 0.05 of whatever unit) nor a velocity prediction. The margin is one of
+    // Bullet's globals: set once, so that worlds built on several threads do not race on it.
+    static std::once_flag noMargin;
+    std::call_once(noMargin, [] { gDbvtMargin = 0; });
     tree.m_prediction = 0;
   }
   btVector3 toBullet(const Vec3& v) const {

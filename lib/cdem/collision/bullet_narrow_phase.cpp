@@ -199,6 +199,9 @@ void NarrowPhase::placePoint(ShapeId shapeA, const Pose& a, ShapeId shapeB, cons
     case ContactPointMethod::FaceCentroid:
       out.centroidFallback = !faceCentroidPoint(a, b, options_, out);
       return;
+    case ContactPointMethod::Crowned:
+      out.centroidFallback = !crownedPoint(a, b, options_, out);
+      return;
     case ContactPointMethod::Epa:
       return;
     case ContactPointMethod::BulletManifold:
@@ -277,7 +280,7 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
       out.overlap = overlap;
       // Midpoint of the two rounded surfaces' witness points.
       out.point = 0.5 * ((wa + ra * n) + (wb - rb * n));
-      if (overlap > 0) placePoint(shapeA, a, shapeB, b, out);
+      if (overlap > 0 || placesPointBeforeTouch(options_.method)) placePoint(shapeA, a, shapeB, b, out);
       return true;
     }
     ++stats.gjkRejected;
@@ -324,7 +327,7 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
   out.normal = bestAxis;
   out.overlap = best;
   out.point = 0.5 * (supportWorld(a, bestAxis) + supportWorld(b, -bestAxis));
-  if (best > 0) placePoint(shapeA, a, shapeB, b, out);
+  if (best > 0 || placesPointBeforeTouch(options_.method)) placePoint(shapeA, a, shapeB, b, out);
   return true;
 }
 

@@ -1,5 +1,7 @@
 #include "cdem/collision/contact_point.h"
 
+#include "cdem/collision/contact_plane.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -7,221 +9,13 @@ namespace cdem::collision {
 
 namespace {
 
-using Vec2 = Eigen::Vector2d;
-
-double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+using plane::Vec2;
+using plane::Feature2;
+using plane::Frame;
+using plane::Height;
+using plane::Region;
 
 Vec3 toWorld(const Pose& p, const Vec3& local) { return p.position + p.orientation * local; }
-
-// Polygons in the contact plane. A clip of an m-gon by an n-gon has at most m + n vertices.
-constexpr int kMaxPolygon = 2 * SupportFeature::kMaxPoints + 4;
-struct Polygon {
-  int n = 0;
-  Vec2 p[kMaxPolygon];
-  Polygon() = default;
-  // Copies only the vertices in use: the buffer is large and mostly empty.
-  Polygon(const Polygon& o) : n(o.n) { std::copy(o.p, o.p + o.n, p); }
-  Polygon& operator=(const Polygon& o) {
-    n = o.n;
-    std::copy(o.p, o.p + o.n, p);
-    return *this;
-  }
-  void push(const Vec2& x) {
-    if (n < kMaxPolygon) p[n++] = x;
-  }
-};
-
-double signedArea(const Polygon& poly) {
-  double a = 0;
-  for (int i = 0; i < poly.n; ++i) a += cross(poly.p[i], poly.p[(i + 1) % poly.n]);
-  return 0.5 * a;
-}
-
-// Andrew's monotone chain: the convex hull, counter-clockwise, of an unordered point set.
-void convexHull2(Polygon& poly) {
-  std::sort(poly.p, poly.p + poly.n, [](const Vec2& a, const Vec2& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  Polygon h;
-  for (int pass = 0; pass < 2; ++pass) {
-    const int start = h.n;
-    for (int k = 0; k < poly.n; ++k) {
-      const Vec2& x = pass == 0 ? poly.p[k] : poly.p[poly.n - 1 - k];
-      while (h.n >= start + 2 && cross(h.p[h.n - 1] - h.p[h.n - 2], x - h.p[h.n - 2]) <= 0) --h.n;
-      h.push(x);
-    }
-    --h.n;  // the last point starts the other chain
-  }
-  poly = h;
-}
-
-// A linear height along n over the contact plane: h(x) = c + g . x.
-struct Height {
-  double c = 0;
-  Vec2 g = Vec2::Zero();
-  double at(const Vec2& x) const { return c + g.dot(x); }
-};
-
-// Contact-plane coordinates: (u, v) span the plane, heights run along n; the origin is near
-// the contact, so that coordinates stay small against the bodies' positions.
-struct Frame {
-  Vec3 origin, u, v, n;
-  Frame(const Vec3& o, const Vec3& normal) : origin(o), n(normal) {
-    // The world axis least aligned with n gives a well-conditioned basis, the same for the
-    // same normal (determinism).
-    const Vec3 a = std::abs(n.x()) <= std::abs(n.y()) && std::abs(n.x()) <= std::abs(n.z())
-                       ? Vec3::UnitX()
-                       : (std::abs(n.y()) <= std::abs(n.z()) ? Vec3::UnitY() : Vec3::UnitZ());
-    u = n.cross(a).normalized();
-    v = n.cross(u);
-  }
-  Vec2 project(const Vec3& p) const { return Vec2(u.dot(p - origin), v.dot(p - origin)); }
-  double height(const Vec3& p) const { return n.dot(p - origin); }
-  Vec3 lift(const Vec2& x, double h) const { return origin + x.x() * u + x.y() * v + h * n; }
-  // The plane through `point` with normal m, as a height over the contact plane. Only called
-  // for planes within the feature angle of the contact plane, so m . n is far from 0.
-  Height plane(const Vec3& m, const Vec3& point) const {
-    const double mn = m.dot(n);
-    Height h;
-    h.c = m.dot(point - origin) / mn;
-    h.g = Vec2(-m.dot(u) / mn, -m.dot(v) / mn);
-    return h;
-  }
-};
-
-// A support feature in the contact plane.
-struct Feature2 {
-  FeatureKind kind = FeatureKind::Point;
-  Polygon poly;  // Segment: p[0], p[1]. Face: counter-clockwise polygon.
-  Height h;
-};
-
-Feature2 projectFeature(const Frame& fr, const SupportFeature& f) {
-  Feature2 out;
-  out.kind = f.kind;
-  for (int i = 0; i < f.count; ++i) out.poly.push(fr.project(f.points[i]));
-  if (f.kind == FeatureKind::Segment) {
-    const double h0 = fr.height(f.points[0]), h1 = fr.height(f.points[1]);
-    const Vec2 d = out.poly.p[1] - out.poly.p[0];
-    const double len2 = d.squaredNorm();
-    out.h.g = len2 > 0 ? Vec2((h1 - h0) / len2 * d) : Vec2(Vec2::Zero());
-    out.h.c = h0 - out.h.g.dot(out.poly.p[0]);
-  } else if (f.kind == FeatureKind::Face) {
-    out.h = fr.plane(f.normal, f.points[0]);
-    if (!f.ordered) convexHull2(out.poly);
-    if (signedArea(out.poly) < 0) std::reverse(out.poly.p, out.poly.p + out.poly.n);
-  }
-  return out;
-}
-
-// Sutherland-Hodgman: keeps the part of `poly` where f(x) = c + g . x >= 0.
-// Points within rounding error of the line count as inside, so that coincident polygons
-// (two equal caps, one on the other) are not cut into slivers at every edge.
-void clipHalfPlane(Polygon& poly, double c, const Vec2& g) {
-  double f[kMaxPolygon];
-  double extent = 0;
-  for (int i = 0; i < poly.n; ++i) extent = std::max(extent, poly.p[i].cwiseAbs().maxCoeff());
-  const double slack = 1e-12 * g.norm() * extent;
-  bool allInside = true;
-  for (int i = 0; i < poly.n; ++i) {
-    f[i] = c + g.dot(poly.p[i]);
-    if (f[i] >= -slack) f[i] = std::max(f[i], 0.0);
-    allInside = allInside && f[i] >= 0;
-  }
-  if (allInside) return;  // the common case for a cap's many edges: nothing to cut
-  Polygon out;
-  for (int i = 0; i < poly.n; ++i) {
-    const int j = i + 1 == poly.n ? 0 : i + 1;
-    if (f[i] >= 0) out.push(poly.p[i]);
-    if ((f[i] >= 0) != (f[j] >= 0)) out.push(poly.p[i] + (f[i] / (f[i] - f[j])) * (poly.p[j] - poly.p[i]));
-  }
-  poly = out;
-}
-
-// The part of convex `subject` inside convex counter-clockwise `clip`.
-void clipPolygon(Polygon& subject, const Polygon& clip) {
-  for (int i = 0; i < clip.n && subject.n > 0; ++i) {
-    const Vec2& a = clip.p[i];
-    const Vec2 e = clip.p[(i + 1) % clip.n] - a;
-    // Inside: cross(e, x - a) >= 0, i.e. c + g . x >= 0 with g = (-e.y, e.x).
-    const Vec2 g(-e.y(), e.x());
-    clipHalfPlane(subject, -g.dot(a), g);
-  }
-}
-
-// Clips the segment [p0, p1] to the convex counter-clockwise polygon (Cyrus-Beck).
-bool clipSegment(Vec2& p0, Vec2& p1, const Polygon& clip) {
-  double t0 = 0, t1 = 1;
-  const Vec2 d = p1 - p0;
-  for (int i = 0; i < clip.n; ++i) {
-    const Vec2& a = clip.p[i];
-    const Vec2 e = clip.p[(i + 1) % clip.n] - a;
-    const double f0 = cross(e, p0 - a), fd = cross(e, d);  // f(t) = f0 + t fd >= 0
-    if (fd == 0) {
-      if (f0 < 0) return false;
-    } else if (fd > 0) {
-      t0 = std::max(t0, -f0 / fd);
-    } else {
-      t1 = std::min(t1, -f0 / fd);
-    }
-    if (t0 > t1) return false;
-  }
-  const Vec2 q0 = p0 + t0 * d, q1 = p0 + t1 * d;
-  p0 = q0;
-  p1 = q1;
-  return true;
-}
-
-// The intersection of the two projected features: a polygon, a segment or a point.
-struct Region {
-  FeatureKind kind = FeatureKind::Point;
-  Polygon poly;
-};
-
-bool intersect(const Feature2& a, const Feature2& b, double featureAngle, Region& r) {
-  using K = FeatureKind;
-  if (a.kind == K::Face && b.kind == K::Face) {
-    r.kind = K::Face;
-    r.poly = a.poly;
-    clipPolygon(r.poly, b.poly);
-    return r.poly.n >= 3;
-  }
-  if (a.kind == K::Face || b.kind == K::Face) {
-    const Feature2& face = a.kind == K::Face ? a : b;
-    const Feature2& seg = a.kind == K::Face ? b : a;
-    r.kind = K::Segment;
-    r.poly.n = 2;
-    r.poly.p[0] = seg.poly.p[0];
-    r.poly.p[1] = seg.poly.p[1];
-    return clipSegment(r.poly.p[0], r.poly.p[1], face.poly);
-  }
-  // Two segments: crossing (edge on edge), or parallel and overlapping (edge along edge).
-  const Vec2 a0 = a.poly.p[0], da = a.poly.p[1] - a0;
-  const Vec2 b0 = b.poly.p[0], db = b.poly.p[1] - b0;
-  const double la = da.norm(), lb = db.norm();
-  const double den = cross(da, db);
-  const double sinTol = std::sin(featureAngle);
-  if (std::abs(den) <= sinTol * la * lb) {
-    if (std::abs(cross(da, b0 - a0)) > sinTol * (la + lb) * la) return false;
-    const double tb0 = da.dot(b0 - a0) / (la * la), tb1 = da.dot(b0 + db - a0) / (la * la);
-    const double t0 = std::max(0.0, std::min(tb0, tb1)), t1 = std::min(1.0, std::max(tb0, tb1));
-    if (t0 > t1) return false;
-    r.kind = K::Segment;
-    r.poly.n = 2;
-    r.poly.p[0] = a0 + t0 * da;
-    r.poly.p[1] = a0 + t1 * da;
-    return true;
-  }
-  // The features come from support planes within a small angle, so the crossing lies on both
-  // segments up to that tolerance; beyond it the features disagree.
-  const double s = cross(b0 - a0, db) / den, t = cross(b0 - a0, da) / den;
-  const double slack = 0.05;
-  if (s < -slack || s > 1 + slack || t < -slack || t > 1 + slack) return false;
-  r.kind = K::Point;
-  r.poly.n = 1;
-  r.poly.p[0] = a0 + std::clamp(s, 0.0, 1.0) * da;
-  return true;
-}
 
 // Where the force acts, and the second moments of the touching area about its centroid
 // (for the dashpot's resistance to rocking, see ContactGeometry::rocking).
@@ -261,8 +55,8 @@ bool weightedCentroid(Region r, double c, const Vec2& g, CentroidWeight weight, 
     return true;
   }
   double fullArea = 0;
-  for (int i = 1; i + 1 < r.poly.n; ++i) fullArea += 0.5 * cross(r.poly.p[i] - r.poly.p[0], r.poly.p[i + 1] - r.poly.p[0]);
-  if (byDepth) clipHalfPlane(r.poly, c, g);
+  for (int i = 1; i + 1 < r.poly.n; ++i) fullArea += 0.5 * plane::cross(r.poly.p[i] - r.poly.p[0], r.poly.p[i + 1] - r.poly.p[0]);
+  if (byDepth) plane::clipHalfPlane(r.poly, c, g);
   if (r.poly.n < 3) return false;
   // Fan of triangles; for d linear over a triangle of area A,
   // integral d = A (d1 + d2 + d3) / 3 and integral x d = A/12 [(sum p)(sum d) + sum p d];
@@ -276,7 +70,7 @@ bool weightedCentroid(Region r, double c, const Vec2& g, CentroidWeight weight, 
     const Vec2& p2 = r.poly.p[i];
     const Vec2& p3 = r.poly.p[i + 1];
     const double d2 = depth(p2), d3 = depth(p3);
-    const double A = 0.5 * cross(p2 - p1, p3 - p1);
+    const double A = 0.5 * plane::cross(p2 - p1, p3 - p1);
     const double sd = d1 + d2 + d3;
     const Vec2 sp = p1 + p2 + p3;
     W += A * sd / 3;
@@ -296,13 +90,6 @@ bool weightedCentroid(Region r, double c, const Vec2& g, CentroidWeight weight, 
   return true;
 }
 
-// The tensor K of ContactGeometry::rocking from the area's second moments: for r in the
-// plane, s = r x n = r_v u - r_u v, and K = mean of s s^T.
-Mat3 rockingTensor(const Frame& fr, const Centroid& c) {
-  return c.jvv * fr.u * fr.u.transpose() + c.juu * fr.v * fr.v.transpose() -
-         c.juv * (fr.u * fr.v.transpose() + fr.v * fr.u.transpose());
-}
-
 // Places g's point of action on region r (in the contact plane), where A's surface reaches
 // up to height ha and B's comes down to hb; sets the rocking tensor and the spring's depth.
 // False if no part of r overlaps.
@@ -315,27 +102,9 @@ bool placeOnRegion(const Frame& fr, const Region& r, const Height& ha, const Hei
     return g.overlap <= 1e-9 * size;
   }
   g.point = fr.lift(x.point, 0.5 * (ha.at(x.point) + hb.at(x.point)));
-  g.rocking = rockingTensor(fr, x);
+  g.rocking = plane::rockingTensor(fr, x.juu, x.jvv, x.juv);
   if (x.meanDepth > 0) g.springDepth = x.meanDepth;
   return true;
-}
-
-// The unit disc as a regular polygon of the same area, computed once.
-struct CapPolygon {
-  double x[kCapPolygonSides], y[kCapPolygonSides];
-  CapPolygon() {
-    const double pi = 3.14159265358979323846;
-    const int n = kCapPolygonSides;
-    const double radius = std::sqrt(2 * pi / (n * std::sin(2 * pi / n)));
-    for (int k = 0; k < n; ++k) {
-      x[k] = radius * std::cos(2 * pi * k / n);
-      y[k] = radius * std::sin(2 * pi * k / n);
-    }
-  }
-};
-const CapPolygon& capPolygon() {
-  static const CapPolygon cap;  // thread-safe initialisation
-  return cap;
 }
 
 }  // namespace
@@ -364,13 +133,7 @@ SupportFeature supportFeature(const Pose& body, const Vec3& direction, double fe
       const double H = s.coreHalfLength, R = s.coreRadius, r = s.rounding;
       if (std::abs(d.z()) >= cosTol) {
         // A cap: the rounded body's flat disc, as an equal-area polygon fixed in the body.
-        const double side = d.z() > 0 ? 1.0 : -1.0;
-        const CapPolygon& cap = capPolygon();
-        f.kind = FeatureKind::Face;
-        f.count = kCapPolygonSides;
-        for (int k = 0; k < kCapPolygonSides; ++k)
-          f.points[k] = toWorld(body, Vec3(R * cap.x[k], R * cap.y[k], side * (H + r)));
-        f.normal = body.orientation * Vec3(0, 0, side);
+        plane::setCap(f, body, R, (d.z() > 0 ? 1.0 : -1.0) * (H + r));
         return f;
       }
       const double dxy = planarLength(d.x(), d.y());
@@ -392,15 +155,7 @@ SupportFeature supportFeature(const Pose& body, const Vec3& direction, double fe
   const geometry::ConvexPolyhedron& core = s.core;
   const double r = s.rounding;
   // A face within the angle of the direction; the best aligned one.
-  int best = -1;
-  double bestDot = cosTol;
-  for (std::size_t k = 0; k < core.faces().size(); ++k) {
-    const double c = core.faces()[k].normal.dot(d);
-    if (c >= bestDot) {
-      bestDot = c;
-      best = static_cast<int>(k);
-    }
-  }
+  const int best = core.alignedFace(d, cosTol);
   if (best >= 0) {
     const geometry::Face& face = core.faces()[static_cast<std::size_t>(best)];
     if (static_cast<int>(face.vertices.size()) <= SupportFeature::kMaxPoints) {
@@ -449,9 +204,9 @@ bool faceCentroidPoint(const Pose& a, const Pose& b, const ContactPointOptions& 
   // Against a vertex (or a curved surface) the touching area is a point: the witness.
   if (fa.kind == FeatureKind::Point || fb.kind == FeatureKind::Point) return true;
   const Frame fr(g.point, n);
-  const Feature2 pa = projectFeature(fr, fa), pb = projectFeature(fr, fb);
+  const Feature2 pa = plane::projectFeature(fr, fa), pb = plane::projectFeature(fr, fb);
   Region r;
-  return intersect(pa, pb, options.featureAngle, r) &&
+  return plane::intersect(pa, pb, options.featureAngle, r) &&
          placeOnRegion(fr, r, pa.h, pb.h, options,
                        a.shape->boundingRadius + b.shape->boundingRadius, g);
 }
@@ -471,7 +226,7 @@ bool faceCentroidPointOnWall(const Pose& body, const Vec3& wallPoint,
   g.featureA = fa.kind;
   if (fa.kind == FeatureKind::Point) return true;
   const Frame fr(g.point, n);
-  const Feature2 a = projectFeature(fr, fa);
+  const Feature2 a = plane::projectFeature(fr, fa);
   // The wall is unbounded: the touching region is the body's feature itself.
   Region r;
   r.kind = a.kind;
@@ -489,6 +244,9 @@ void placeWallContactPoint(const Pose& body, const Vec3& wallPoint,
       break;
     case ContactPointMethod::BulletManifold:
       manifoldPointOnWall(body, wallPoint, options.featureAngle, g);
+      break;
+    case ContactPointMethod::Crowned:
+      g.centroidFallback = !crownedPointOnWall(body, wallPoint, options, g);
       break;
   }
 }

@@ -46,6 +46,19 @@ bool faceCentroidPoint(const Pose& a, const Pose& b, const ContactPointOptions& 
 bool faceCentroidPointOnWall(const Pose& body, const Vec3& wallPoint,
                              const ContactPointOptions& options, ContactGeometry& g);
 
+/// The crowned contact (ContactPointMethod::Crowned, crowned_point.cpp) of bodies A and B,
+/// g.normal from A to B: sets g's point, its overlap (the crowned depth, which may be <= 0
+/// for bodies whose uncrowned surfaces just touch), the features and the rocking tensor.
+/// Returns false when two faces or edges do not meet within the tolerances (the caller
+/// counts it); g then holds the witness point, with its depth less the crowns.
+bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& options,
+                  ContactGeometry& g);
+
+/// The same against a wall whose surface near the contact is the plane through `wallPoint`
+/// with normal -g.normal.
+bool crownedPointOnWall(const Pose& body, const Vec3& wallPoint, const ContactPointOptions& options,
+                        ContactGeometry& g);
+
 /// Bullet's manifold against a wall: the vertices of the body's support feature that lie
 /// inside the wall, reduced to the 4 that btPersistentManifold keeps, as one force (see
 /// applyManifold). Keeps the witness point for a curved body or a single vertex.

@@ -18,7 +18,8 @@ bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, Contact
   out.normal = -n;
   out.overlap = overlap;
   out.point = deepest + 0.5 * overlap * n;
-  if (overlap > 0) placeWallContactPoint(body, wall.offset * n, options, out);
+  if (overlap > 0 || placesPointBeforeTouch(options.method))
+    placeWallContactPoint(body, wall.offset * n, options, out);
   return true;
 }
 
@@ -116,7 +117,7 @@ bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, C
   out.normal = t.normal;
   out.overlap = t.overlap;
   out.point = t.point;
-  if (t.overlap > 0)
+  if (t.overlap > 0 || placesPointBeforeTouch(options.method))
     placeWallContactPoint(body, Vec3(wall.radius * t.normal.x(), wall.radius * t.normal.y(), core.z()),
                           options, out);
   return true;

@@ -8,10 +8,24 @@ namespace cdem {
 
 /// Where a contact's force acts; see collision/contact_point.h for the algorithms.
 enum class ContactPointMethod : std::uint8_t {
-  FaceCentroid,   ///< centroid of the touching area (default)
+  FaceCentroid,   ///< centroid of the touching area, weighted by depth (a Winkler layer)
   Epa,            ///< the raw midpoint of the narrow phase's witness points
-  BulletManifold  ///< forces at the points of Bullet's clipped manifold (polytope pairs)
+  BulletManifold, ///< forces at the points of Bullet's clipped manifold (polytope pairs)
+  /// The deepest point of the touching area of slightly crowned faces (default): a flat
+  /// face rocks like a rocking chair of radius rho / crownAngle, so that the point crosses
+  /// the face within a tilt of crownAngle, whatever the stiffness (docs/method.md).
+  Crowned
 };
+
+/// Whether a method places the point, and sets the depth, of pairs within reach that do not
+/// touch yet: the crowned depth is below the narrow phase's, and the spring's share of a
+/// step around first touch (springShare) must see the same depth on both sides of it.
+inline bool placesPointBeforeTouch(ContactPointMethod m) { return m == ContactPointMethod::Crowned; }
+
+/// Whether a method looks for the touching features (faces, edges) of a contact.
+inline bool usesFeatures(ContactPointMethod m) {
+  return m == ContactPointMethod::FaceCentroid || m == ContactPointMethod::Crowned;
+}
 
 enum class CentroidWeight : std::uint8_t {
   /// Centroid of the touching area weighted by the local overlap depth, over the part where
@@ -25,12 +39,19 @@ enum class CentroidWeight : std::uint8_t {
 };
 
 struct ContactPointOptions {
-  ContactPointMethod method = ContactPointMethod::FaceCentroid;
+  ContactPointMethod method = ContactPointMethod::Crowned;
   CentroidWeight weight = CentroidWeight::Depth;
   /// A face is a body's support feature when its normal lies within this angle of the
   /// contact normal (rad); an edge when it lies within this angle of the contact plane.
   /// Scale-free, so it holds for any particle size.
   double featureAngle = 0.01;
+  /// Crowned: the tilt (rad) over which the point of contact moves from a body's centre to
+  /// the farthest point of its core, rho. Each flat face is crowned by the body-fixed
+  /// height kappa(y) = crownAngle (|y|^2 - h^2) / (2 rho) (y a core surface point from the
+  /// centre, h the core's inradius): a sag of at most rho crownAngle / 2 at the corners.
+  /// At most featureAngle / 4, so that a face is left by its rim when it tilts beyond
+  /// featureAngle (the condition for continuity across feature changes).
+  double crownAngle = 0.0005;
 };
 
 /// A body's support feature along a contact normal (see collision/contact_point.h).

@@ -112,6 +112,14 @@ double dashpotFraction(double overlap, double vn, double dt) {
   return std::clamp(0.5 + overlap / speed, 0.0, 1.0);
 }
 
+double springShare(double overlap, double vn, double dt) {
+  const double speed = std::abs(vn) * dt;
+  if (!(overlap < 0.5 * speed)) return std::max(overlap, 0.0);
+  if (overlap <= -0.5 * speed) return 0.0;
+  const double inside = overlap + 0.5 * speed;
+  return inside * inside / (2.0 * speed);
+}
+
 Vec3 contactForce(const ContactLaw& law, const Vec3& n, double overlap, double springDepth,
                   const ContactKinematics& k, double dt, Vec3& xi) {
   const Vec3& v = k.relativeVelocity;
@@ -121,7 +129,8 @@ Vec3 contactForce(const ContactLaw& law, const Vec3& n, double overlap, double s
   const double gammaN = normalDamping(law, k, d);
   double fn, kt;
   if (law.model == ContactModel::Linear) {
-    fn = law.kn * d - dashpotFraction(overlap, vn, dt) * gammaN * vn;
+    const double spring = springDepth >= 0 ? d : springShare(overlap, vn, dt);
+    fn = law.kn * spring - dashpotFraction(overlap, vn, dt) * gammaN * vn;
     kt = law.kt;
   } else {
     // Tsuji's damping vanishes with the overlap, so it needs no share of a step.

@@ -864,6 +864,19 @@ std::vector<int> ConvexPolyhedron::facesAround(int vertex) const {
   return order;
 }
 
+int ConvexPolyhedron::alignedFace(const Vec3& direction, double minCos) const {
+  int best = -1;
+  double bestDot = minCos;
+  for (std::size_t k = 0; k < faces_.size(); ++k) {
+    const double c = faces_[k].normal.dot(direction);
+    if (c >= bestDot) {
+      bestDot = c;
+      best = static_cast<int>(k);
+    }
+  }
+  return best;
+}
+
 int ConvexPolyhedron::supportIndex(const Vec3& direction) const {
   int best = 0;
   double bestValue = -std::numeric_limits<double>::infinity();

@@ -58,6 +58,9 @@ class ConvexPolyhedron {
 
   /// Vertex with the largest projection on `direction` (linear scan; ties: lowest index).
   int supportIndex(const Vec3& direction) const;
+  /// The face whose normal is best aligned with `direction` (unit), if the cosine of the angle
+  /// between them is at least `minCos`; else -1 (ties: the last such face).
+  int alignedFace(const Vec3& direction, double minCos) const;
   Vec3 support(const Vec3& direction) const { return vertices_[supportIndex(direction)]; }
 
   /// Largest distance (m) of a vertex from `centre`.

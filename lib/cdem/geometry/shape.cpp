@@ -249,6 +249,8 @@ Shape makePolyhedron(const std::string& name, const std::vector<Vec3>& vertices,
   s.volume = mp.volume;
   s.principalMoments = frame.moments;
   s.boundingRadius = s.core.boundingRadius() + rounding;
+  s.coreInradius = std::numeric_limits<double>::infinity();
+  for (const Face& f : s.core.faces()) s.coreInradius = std::min(s.coreInradius, f.offset);
   s.equivalentDiameter = equivalentDiameterOf(mp.volume);
   s.surface = roundedPolyhedronMesh(s.core, rounding);
   return s;
@@ -333,6 +335,7 @@ Shape makeCylinder(const std::string& name, double diameter, double length, doub
   s.principalMoments = mp.inertia.diagonal();
   // The core's farthest points are on its rims.
   s.boundingRadius = planarLength(s.coreRadius, s.coreHalfLength) + rounding;
+  s.coreInradius = std::min(s.coreRadius, s.coreHalfLength);
   s.equivalentDiameter = equivalentDiameterOf(mp.volume);
   s.core = circumscribedCylinderPolytope(s.coreRadius, s.coreHalfLength);
   s.surface = roundedCylinderMesh(s.coreRadius, s.coreHalfLength, rounding);

@@ -47,6 +47,9 @@ struct Shape {
   double coreHalfLength = 0.0;
   /// Rounding radius r (m): the margin around the core. 0 for spheres.
   double rounding = 0.0;
+  /// Distance (m) from the centroid to the nearest plane of the core's flat faces: a
+  /// polyhedron's nearest face, min(coreRadius, coreHalfLength) for a cylinder; 0 otherwise.
+  double coreInradius = 0.0;
   /// Volume (m^3) and principal moments per unit density (m^5) of the rounded body, about the
   /// principal frame's x, y, z axes. Polyhedra have them in ascending order; ellipsoids and
   /// cylinders keep their own axes (semi-axes along x, y, z; cylinder axis z), in any order.

@@ -380,7 +380,7 @@ const std::vector<std::string> kRootKeys = {"simulation", "contact", "settle",  
                                             "material",   "interaction", "shape", "vessel",
                                             "plane",      "particle",    "insertion",
                                             "packing"};
-const std::vector<std::string> kContactPoints = {"face_centroid", "epa", "bullet_manifold"};
+const std::vector<std::string> kContactPoints = {"face_centroid", "epa", "bullet_manifold", "crowned"};
 const std::vector<std::string> kCentroidWeights = {"depth", "area"};
 const std::vector<std::string> kContactModels = {"linear", "hertz_mindlin"};
 const std::vector<std::string> kInsertionModes = {"all", "batches", "stream"};
@@ -442,10 +442,11 @@ class SceneParser {
  private:
   void readSimulation(const toml::table& t) {
     const TableReader r(rep_, t, "simulation",
-                        {"gravity", "time_step", "time_step_fraction", "end_time", "threads",
-                         "skin_fraction", "max_overlap_fraction", "local_damping"},
+                        {"gravity", "gravity_ramp", "time_step", "time_step_fraction", "end_time",
+                         "threads", "skin_fraction", "max_overlap_fraction", "local_damping"},
                         "[simulation]");
     scene_.gravity = r.vec3("gravity", scene_.gravity, anyFinite());
+    scene_.gravityRamp = r.number("gravity_ramp", scene_.gravityRamp, nonNegative());
     if (const toml::node* n = r.get("time_step")) {
       // "auto" reads better in a file than the 0 that SceneDef uses for it.
       if (const auto* s = n->as_string()) {
@@ -483,8 +484,8 @@ class SceneParser {
   }
 
   void readContact(const toml::table& t) {
-    const TableReader r(rep_, t, "contact", {"point", "centroid_weight", "feature_angle"},
-                        "[contact]");
+    const TableReader r(rep_, t, "contact",
+                        {"point", "centroid_weight", "feature_angle", "crown_angle"}, "[contact]");
     ContactPointOptions& o = scene_.contactPoint;
     o.method = static_cast<ContactPointMethod>(
         choice(r, "point", kContactPoints, static_cast<std::size_t>(o.method)));
@@ -492,6 +493,8 @@ class SceneParser {
         choice(r, "centroid_weight", kCentroidWeights, static_cast<std::size_t>(o.weight)));
     // Beyond ~0.2 rad (11 degrees) distinct faces of ordinary grains start to merge.
     o.featureAngle = r.number("feature_angle", o.featureAngle, leftOpen(0.0, 0.2));
+    // A face must be left by its rim before it stops being the support feature.
+    o.crownAngle = r.number("crown_angle", o.crownAngle, leftOpen(0.0, 0.25 * o.featureAngle));
   }
 
   void readSettle(const toml::table& t) {

@@ -214,6 +214,15 @@ struct SceneDef {
   std::string sourceFile;  ///< for messages
   std::vector<std::string> warnings;  ///< from reading the scene (e.g. a non-convex mesh)
   Vec3 gravity = Vec3(0, 0, -9.81);  ///< m/s^2
+  /// s: gravity grows smoothly from zero to `gravity` over this time (gravityAt), so that a
+  /// stack or a block built at rest is loaded quasi-statically instead of dropped into its
+  /// contacts; 0: full gravity from the start.
+  double gravityRamp = 0.0;
+  /// Gravity at time t (s): (1 - cos(pi t / ramp)) / 2 of its full value during the ramp.
+  Vec3 gravityAt(double t) const {
+    if (!(gravityRamp > 0) || t >= gravityRamp) return gravity;
+    return 0.5 * (1.0 - std::cos(3.14159265358979323846 * t / gravityRamp)) * gravity;
+  }
 
   std::vector<MaterialDef> materials;
   std::vector<InteractionDef> interactions;

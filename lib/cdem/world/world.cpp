@@ -461,8 +461,9 @@ ParticleId WorldImpl::addParticle(ShapeId id, MaterialId m, const Vec3& x, const
   if (placed) {
     // Free of contacts, it feels its weight only: the half-step state the integrator
     // would have set up, so that its first step is exact free flight.
-    particles.force[i] = mass * scene.gravity;
-    particles.velocityHalf[i] = v - 0.5 * dt * scene.gravity;
+    const Vec3 g = scene.gravityAt(time);
+    particles.force[i] = mass * g;
+    particles.velocityHalf[i] = v - 0.5 * dt * g;
     resizeWallSlots();
   }
   return i;
@@ -663,9 +664,11 @@ void WorldImpl::stageForces() {
     for (std::size_t i = begin; i < end; ++i) omegaWorld[i] = particles.omegaWorld(static_cast<ParticleId>(i));
   });
   const auto np = static_cast<std::int64_t>(particles.size());
+  // The forces act at the positions of the step's end.
+  const Vec3 gravity = scene.gravityAt(static_cast<double>(steps + 1) * dt);
 #pragma omp parallel for schedule(static) num_threads(nt) if (np > kParallelMin)
   for (std::int64_t i = 0; i < np; ++i) {
-    particles.force[i] = particles.mass[i] * scene.gravity;
+    particles.force[i] = particles.mass[i] * gravity;
     particles.torque[i] = Vec3::Zero();
   }
   maxOverlapRatio = 0;
@@ -785,7 +788,7 @@ void WorldImpl::stageWalls() {
         c.overlap = touch.overlap;
         c.point = touch.point;
         x.featureB = c.active && touch.overlap > 0 &&
-                             scene.contactPoint.method == ContactPointMethod::FaceCentroid
+                             usesFeatures(scene.contactPoint.method)
                          ? FeatureKind::Face
                          : FeatureKind::Point;
         extras = nullptr;
@@ -946,7 +949,8 @@ double World::kineticEnergy() const {
 double World::potentialEnergy() const {
   const Particles& p = impl_->particles;
   double e = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) e -= p.mass[i] * impl_->scene.gravity.dot(p.position[i]);
+  const Vec3 g = impl_->scene.gravityAt(impl_->time);
+  for (std::size_t i = 0; i < p.size(); ++i) e -= p.mass[i] * g.dot(p.position[i]);
   return e;
 }
 

@@ -55,7 +55,8 @@ class World {
   /// Particles of the insertions that are not yet placed (batches and streams).
   std::size_t pendingInsertions() const;
   double kineticEnergy() const;  ///< translational + rotational (J)
-  /// Gravitational potential energy -sum m g . x (J), zero at the origin.
+  /// Gravitational potential energy -sum m g . x (J), zero at the origin; g as it is now
+  /// (SceneDef::gravityAt).
   double potentialEnergy() const;
   /// The contact store's size: every candidate pair of the last step, touching or not (each
   /// keeps its warm-start normal). Bounded by the particles' neighbourhoods; growth in a bed

@@ -1,0 +1,21 @@
+#pragma once
+// cdem stability: the stability suites with every contact-point method, as tables and CSVs.
+#include <string>
+#include <vector>
+
+namespace cdem::app {
+
+struct StabilityOptions {
+  std::string sceneDir = "data/scenes/stability";  ///< the comfortable suite's scenes
+  std::string outDir = "docs/stability";
+  std::string suite = "all";                       ///< "comfortable", "limits" or "all"
+  std::vector<double> collisionTimes = {5e-4, 1e-4, 2e-5};  ///< s, the near-limit suite's
+  std::vector<std::string> methods;                ///< empty: every method
+  int jobs = 1;                                    ///< cases run at once
+};
+
+/// Runs the suites; writes stability.csv (the comfortable suite) and limits.csv (the
+/// near-limit suite) into options.outDir. Returns the exit code.
+int stabilityCommand(const StabilityOptions& options);
+
+}  // namespace cdem::app

@@ -1,0 +1,365 @@
+#include "cdem/analysis/limit_suite.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "cdem/analysis/stability.h"
+#include "cdem/geometry/generators.h"
+#include "cdem/geometry/shape.h"
+#include "cdem/world/world.h"
+
+namespace cdem::analysis {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kG = 9.81;            // m/s^2
+constexpr double kEdge = 0.01;         // m: the grains are 10 mm
+constexpr double kMargin = 0.5;        // deg on either side of an angle threshold
+constexpr double kDriftLimit = 0.01;   // of the size
+constexpr double kTiltLimitDeg = 0.5;
+constexpr double kTipDeg = 30.0;
+constexpr double kSlideLimit = 0.05;   // relative error of a slide's travel
+constexpr double kForceLimit = 0.01;   // at rest: the statics within 1% of m g and of the size
+constexpr double kLineLimit = 0.01;
+constexpr double kSettleTiltDeg = 0.05;
+constexpr double kSettleEnergyLimit = 0.01;  // of the potential energy released
+constexpr double kEnergyLimit = 1e-3;        // of the initial energy
+constexpr double kBlockFriction = 0.8;       // blocks: high enough that the tall ones tip
+constexpr double kFaceFriction = 0.5;
+constexpr std::int64_t kEnergySteps = 100000;
+// s: the statics cases are loaded by gravity growing over this time, as an incline is tilted
+// or a stack is built slowly, so that what is measured is statics, not the shock of a
+// weight switched on at full strength.
+constexpr double kRamp = 0.2;
+
+double deg(double rad) { return rad * 180.0 / kPi; }
+double rad(double deg) { return deg * kPi / 180.0; }
+
+// Block edges (base b = ratio h, height h = 10 mm).
+Vec3 blockEdges(double ratio) { return Vec3(ratio * kEdge, ratio * kEdge, kEdge); }
+double cubeRounding() { return geometry::makeCuboid("cube", Vec3::Constant(kEdge)).rounding; }
+
+// The incline angle (deg) at which a block of base/height `ratio` tips over (statics: the
+// centre of mass over the edge of the flat part of its base, b - 2r wide) or slides.
+double tipAngle(double ratio) {
+  const Vec3 e = blockEdges(ratio);
+  const double r = geometry::makeCuboid("block", e).rounding;
+  return deg(std::atan((e.x() - 2 * r) / e.z()));
+}
+double slideAngle(double mu) { return deg(std::atan(mu)); }
+
+SceneDef baseScene(double collisionTime, double friction, double restitution) {
+  SceneDef s;
+  s.materials.push_back({"glass", 2500.0});
+  InteractionDef law;
+  law.materialA = law.materialB = "glass";
+  law.collisionTime = collisionTime;
+  law.restitution = restitution;
+  law.friction = friction;
+  s.interactions.push_back(law);
+  s.timeStepFraction = 0.02;
+  s.outputInterval = 0;
+  return s;
+}
+
+void addFloor(SceneDef& s) {
+  PlaneDef floor;
+  floor.material = "glass";
+  s.planes.push_back(floor);
+}
+
+void addCuboid(SceneDef& s, const std::string& name, const Vec3& edges) {
+  ShapeDef d;
+  d.name = name;
+  d.type = ShapeType::Cuboid;
+  d.edges = edges;
+  s.shapes.push_back(d);
+}
+
+// The orientation that lines up a cuboid's given edges with the world axes: the shapes are
+// stored in their principal frame, which puts the longest edge along x.
+Quat uprightCuboid(const Vec3& edges) {
+  return Quat(geometry::makeCuboid("c", edges).rotationFromInput.transpose());
+}
+
+// Height of a body's centre that puts its lowest point on z = floor.
+double restingHeight(const geometry::Shape& shape, const Quat& q, double floor) {
+  const Vec3 low = q * shape.support(q.conjugate() * Vec3(0, 0, -1));
+  return floor - low.z();
+}
+
+ParticleDef particle(const std::string& shape, const Vec3& x, const Quat& q, bool fixed = false) {
+  ParticleDef p;
+  p.shape = shape;
+  p.material = "glass";
+  p.position = x;
+  p.orientation = q;
+  p.fixed = fixed;
+  return p;
+}
+
+Vec3 inclinedGravity(double angleDeg) {
+  const double a = rad(angleDeg);
+  return Vec3(kG * std::sin(a), 0, -kG * std::cos(a));
+}
+
+LimitCase makeCase(std::string name, std::string family, double parameter, LimitExpectation e,
+                   double value, double threshold, std::string quantity) {
+  LimitCase c;
+  c.name = std::move(name);
+  c.family = std::move(family);
+  c.parameter = parameter;
+  c.expectation = e;
+  c.value = value;
+  c.threshold = threshold;
+  c.quantity = std::move(quantity);
+  return c;
+}
+
+// Scenes of the families; each puts the watched particle last.
+SceneDef blockScene(double ratio, double angleDeg, double tc) {
+  SceneDef s = baseScene(tc, kBlockFriction, 0.3);
+  s.gravity = inclinedGravity(angleDeg);
+  s.gravityRamp = kRamp;
+  s.endTime = 1.0;
+  addFloor(s);
+  const Vec3 e = blockEdges(ratio);
+  addCuboid(s, "block", e);
+  s.particles.push_back(particle("block", Vec3(0, 0, 0.5 * e.z()), uprightCuboid(e)));
+  return s;
+}
+
+// Two cubes with the top one offset by `fraction` of the critical overhang, or three in a
+// harmonic stack (each cube's share of the overhang at `fraction` of its limit at once).
+SceneDef overhangScene(int cubes, double fraction, double tc) {
+  SceneDef s = baseScene(tc, kFaceFriction, 0.3);
+  s.gravityRamp = kRamp;
+  s.endTime = 2.0;
+  addFloor(s);
+  addCuboid(s, "cube", Vec3::Constant(kEdge));
+  const double limit = 0.5 * kEdge - cubeRounding();  // the flat face's half width
+  std::vector<double> offsets;
+  if (cubes == 2) offsets = {0.0, fraction * limit};
+  else offsets = {0.0, 0.5 * fraction * limit, 1.5 * fraction * limit};
+  for (int k = 0; k < cubes; ++k)
+    s.particles.push_back(
+        particle("cube", Vec3(offsets[static_cast<std::size_t>(k)], 0, (k + 0.5) * kEdge), Quat::Identity()));
+  return s;
+}
+
+// A cube tilted by `tiltRad` about y, resting on its lowest edge on a fixed slab.
+SceneDef edgeToFaceScene(double tiltRad, double tc) {
+  SceneDef s = baseScene(tc, kFaceFriction, 0.3);
+  s.endTime = 0.5;
+  const Vec3 slab(0.03, 0.03, kEdge);
+  addCuboid(s, "slab", slab);
+  addCuboid(s, "cube", Vec3::Constant(kEdge));
+  s.particles.push_back(particle("slab", Vec3(0, 0, 0.5 * kEdge), uprightCuboid(slab), true));
+  const Quat q(Eigen::AngleAxisd(tiltRad, Vec3::UnitY()));
+  const geometry::Shape cube = geometry::makeCuboid("cube", Vec3::Constant(kEdge));
+  s.particles.push_back(particle("cube", Vec3(0, 0, restingHeight(cube, q, kEdge)), q));
+  return s;
+}
+
+// A cube on a fixed slab inclined by `angleDeg` (gravity turned), a pair contact of two faces.
+SceneDef tiltedFaceScene(double angleDeg, double tc, double endTime) {
+  SceneDef s = baseScene(tc, kFaceFriction, 0.3);
+  s.gravity = inclinedGravity(angleDeg);
+  s.gravityRamp = kRamp;
+  s.endTime = endTime;
+  const Vec3 slab(0.06, 0.06, kEdge);
+  addCuboid(s, "slab", slab);
+  addCuboid(s, "cube", Vec3::Constant(kEdge));
+  s.particles.push_back(particle("slab", Vec3(0, 0, 0.5 * kEdge), uprightCuboid(slab), true));
+  s.particles.push_back(particle("cube", Vec3(-0.02, 0, 1.5 * kEdge), Quat::Identity()));
+  return s;
+}
+
+// A frictionless, undamped body dropped tilted and spinning onto a plane: about five
+// bounces in kEnergySteps steps, whatever the stiffness (the drop height scales with t_c^2).
+SceneDef energyScene(bool tetrahedron, double tc) {
+  SceneDef s = baseScene(tc, 0.0, 1.0);
+  addFloor(s);
+  ShapeDef d;
+  d.name = "body";
+  if (tetrahedron) {
+    d.type = ShapeType::Tetrahedron;
+    d.edge = kEdge;
+  } else {
+    d.type = ShapeType::Cuboid;
+    d.edges = Vec3::Constant(kEdge);
+  }
+  s.shapes.push_back(d);
+  const double dt = s.timeStepFraction * tc;
+  s.timeStep = dt;
+  s.endTime = (static_cast<double>(kEnergySteps) + 0.5) * dt;
+  // Five bounces in the run: the impact speed, and so the overlap, falls with t_c (1 m/s and
+  // 1.6% of the size at 5e-4 s, 0.04 m/s at 2e-5 s).
+  const double speed = 0.5 * kG * static_cast<double>(kEnergySteps) * dt / 5;
+  const double drop = 0.5 * speed * speed / kG;
+  const double bounce = 2 * speed / kG;  // s between bounces
+  const geometry::Shape shape =
+      tetrahedron ? geometry::makePolyhedron("body", geometry::tetrahedronVertices(kEdge, 1.0, 0.0))
+                  : geometry::makeCuboid("body", Vec3::Constant(kEdge));
+  const Quat q(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
+  ParticleDef p = particle("body", Vec3(0, 0, restingHeight(shape, q, drop)), q);
+  p.angularVelocity = (1.5 / bounce) * Vec3(0.3, 1.0, 0.2).normalized();
+  s.particles.push_back(p);
+  return s;
+}
+
+}  // namespace
+
+std::vector<double> limitStiffnesses() { return {5e-4, 1e-4, 2e-5}; }
+
+std::vector<LimitCase> limitSuite() {
+  using E = LimitExpectation;
+  std::vector<LimitCase> cases;
+  for (double ratio : {0.25, 0.5, 0.7, 1.0}) {
+    const double tip = tipAngle(ratio), slide = slideAngle(kBlockFriction);
+    const double threshold = std::min(tip, slide);
+    const E above = tip < slide ? E::Tip : E::Slide;
+    const std::string base = fmt::format("block_{}", ratio);
+    cases.push_back(makeCase(base + "_below", "block", ratio, E::Stand, threshold - kMargin, threshold, "deg"));
+    cases.push_back(makeCase(base + "_above", "block", ratio, above, threshold + kMargin, threshold, "deg"));
+  }
+  for (int cubes : {2, 3})
+    for (double f : {0.97, 1.03})
+      cases.push_back(makeCase(fmt::format("overhang{}_{}", cubes, f), "overhang", cubes,
+                               f < 1 ? E::Stand : E::Tip, f, 1.0, "of the critical overhang"));
+  for (double f : {0.8, 1.25})
+    cases.push_back(makeCase(fmt::format("edge_to_face_{}", f), "edge_to_face", 0, E::Settle, f, 1.0,
+                             "of the feature angle"));
+  const double face = slideAngle(kFaceFriction);
+  cases.push_back(makeCase("tilted_face_below", "tilted_face", 0, E::Stand, face - kMargin, face, "deg"));
+  cases.push_back(makeCase("tilted_face_above", "tilted_face", 0, E::Slide, face + kMargin, face, "deg"));
+  cases.push_back(makeCase("energy_cube", "energy", 0, E::Conserve, 0, 0, ""));
+  cases.push_back(makeCase("energy_tetrahedron", "energy", 1, E::Conserve, 0, 0, ""));
+  return cases;
+}
+
+LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options, double tc) {
+  SceneDef scene;
+  if (c.family == "block") {
+    scene = blockScene(c.parameter, c.value, tc);
+  } else if (c.family == "overhang") {
+    scene = overhangScene(static_cast<int>(c.parameter), c.value, tc);
+  } else if (c.family == "edge_to_face") {
+    scene = edgeToFaceScene(c.value * options.featureAngle, tc);
+  } else if (c.family == "tilted_face") {
+    scene = tiltedFaceScene(c.value, tc, c.expectation == LimitExpectation::Slide ? 0.6 : 1.0);
+  } else {
+    scene = energyScene(c.parameter > 0, tc);
+  }
+  scene.contactPoint = options;
+
+  LimitResult r;
+  r.limitCase = c;
+  r.options = options;
+  r.collisionTime = tc;
+  const auto t0 = std::chrono::steady_clock::now();
+  World world(scene);
+  world.setThreads(1);
+  const Particles& p = world.particles();
+  const auto watched = static_cast<ParticleId>(p.size() - 1);
+  const geometry::Shape& shape = world.shapes()[p.shape[watched]];
+  const double size = std::cbrt(shape.volume);
+  const double m = p.mass[watched];
+  const Vec3 x0 = p.position[watched];
+  const Quat q0 = p.orientation[watched];
+  // Slide: the acceleration once gravity is full and the body has settled into the contact
+  // (the friction limit swings with the normal force while it does).
+  const double slideStart = scene.gravityRamp + 0.05;
+  double slideStartVelocity = 0, slideStartTime = -1;
+  const Vec3 g = scene.gravity;
+  auto mechanical = [&] { return world.kineticEnergy() + world.potentialEnergy(); };
+  const double e0 = mechanical();
+  const double pe0 = world.potentialEnergy();
+  std::int64_t contactSteps = 0;
+  try {
+    while (world.time() < scene.endTime - 0.5 * world.timeStep()) {
+      world.step();
+      if (slideStartTime < 0 && world.time() >= slideStart) {
+        slideStartTime = world.time();
+        slideStartVelocity = p.velocity[watched].x();
+      }
+      const double tilt = deg(p.orientation[watched].angularDistance(q0));
+      r.tiltDegrees = std::max(r.tiltDegrees, tilt);
+      const std::size_t touching = world.contacts().size();
+      contactSteps += static_cast<std::int64_t>(touching);
+      // In flight: clear of the plane by more than a step's travel, so that no spring holds
+      // energy (the spring acts from half a step's travel before touching).
+      const Vec3 lowest = p.position[watched] +
+                          p.orientation[watched] * shape.support(p.orientation[watched].conjugate() * Vec3(0, 0, -1));
+      const double clearance = lowest.z() - 2.0 * world.timeStep() * (p.velocity[watched].norm() +
+                               p.omegaBody[watched].norm() * shape.boundingRadius);
+      if (c.expectation == LimitExpectation::Conserve && touching == 0 && clearance > 0) {
+        r.energyError = std::max(r.energyError, std::abs(mechanical() - e0) / e0);
+      }
+      if (c.expectation == LimitExpectation::Settle) {
+        const double released = pe0 - world.potentialEnergy();
+        const double full = m * kG * (x0.z() - (0.5 * kEdge + kEdge));
+        r.energyError = std::max(r.energyError, (world.kineticEnergy() - std::max(released, 0.0)) / full);
+      }
+    }
+  } catch (const Error& e) {
+    r.failure = std::string("run stopped: ") + e.what();
+  }
+  r.steps = world.stepCount();
+  r.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const StepProfile& prof = world.profile();
+  if (contactSteps > 0)
+    r.microsPerContact =
+        1e6 * (prof[Stage::NarrowPhase] + prof[Stage::Walls]) / static_cast<double>(contactSteps);
+
+  const Vec3 travel = p.position[watched] - x0;
+  r.drift = travel.norm() / size;
+  const Statics atRest = staticsOf(world, watched, g, size);
+  r.forceError = atRest.forceError;
+  r.lineOffset = atRest.lineOffset;
+
+  std::string why;
+  auto statics = [&] {
+    if (r.forceError >= kForceLimit) why = fmt::format("force error {:.3g}", r.forceError);
+    else if (r.lineOffset >= kLineLimit) why = fmt::format("line of action {:.3g} off", r.lineOffset);
+  };
+  switch (c.expectation) {
+    case LimitExpectation::Stand:
+      if (r.drift >= kDriftLimit) why = fmt::format("drift {:.3g} of the size", r.drift);
+      else if (r.tiltDegrees >= kTiltLimitDeg) why = fmt::format("tilt {:.3g} deg", r.tiltDegrees);
+      else statics();
+      break;
+    case LimitExpectation::Tip:
+      if (r.tiltDegrees <= kTipDeg) why = fmt::format("did not tip (tilt {:.3g} deg)", r.tiltDegrees);
+      break;
+    case LimitExpectation::Slide: {
+      const double mu = scene.interactions.front().friction;
+      const double theta = rad(c.value);
+      const double expected = kG * (std::sin(theta) - mu * std::cos(theta));
+      const double measured = (p.velocity[watched].x() - slideStartVelocity) / (world.time() - slideStartTime);
+      r.motionError = std::abs(measured / expected - 1);
+      if (r.motionError >= kSlideLimit) why = fmt::format("acceleration off by {:.3g}", r.motionError);
+      else if (r.tiltDegrees >= kTiltLimitDeg) why = fmt::format("tilt {:.3g} deg", r.tiltDegrees);
+      break;
+    }
+    case LimitExpectation::Settle: {
+      r.tiltDegrees = deg(p.orientation[watched].angularDistance(Quat::Identity()));
+      if (r.tiltDegrees >= kSettleTiltDeg) why = fmt::format("rests tilted by {:.3g} deg", r.tiltDegrees);
+      else if (r.energyError >= kSettleEnergyLimit)
+        why = fmt::format("kinetic energy {:.3g} of the drop's above what was released", r.energyError);
+      else statics();
+      break;
+    }
+    case LimitExpectation::Conserve:
+      if (r.energyError >= kEnergyLimit) why = fmt::format("energy drift {:.3g}", r.energyError);
+      break;
+  }
+  if (r.failure.empty()) r.failure = why;
+  r.passed = r.failure.empty();
+  return r;
+}
+
+}  // namespace cdem::analysis

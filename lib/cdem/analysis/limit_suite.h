@@ -1,0 +1,67 @@
+#pragma once
+// The near-limit statics suite: scenes built at a small margin on either side of a threshold
+// that rigid-body statics or Coulomb friction gives exactly (tipping, sliding, overhang),
+// feature changes near the feature angle, and an undamped frictionless body whose energy
+// must be kept. A contact model is judged where statics is about to give way. Run by the
+// scenario tests (the default method) and by `cdem stability` (every method, three
+// stiffnesses), which docs/speed_accuracy charts.
+#include <string>
+#include <vector>
+
+#include "cdem/contact/contact.h"
+
+namespace cdem::analysis {
+
+/// What the watched particle (the scene's last) must do.
+enum class LimitExpectation {
+  Stand,     ///< stay: drift < 1% of its size, tilt < 0.5 deg, forces balanced at the end
+  Tip,       ///< tip over: tilt > 30 deg
+  Slide,     ///< slide as Coulomb says: once gravity is full, an acceleration within 5% of
+             ///< g (sin t - mu cos t)
+  Settle,    ///< come to rest face down, tilt from face-down < 0.05 deg, forces balanced,
+             ///< its kinetic energy never above the potential energy released
+  Conserve   ///< undamped and frictionless: the mechanical energy in flight within 1e-3
+};
+
+struct LimitCase {
+  std::string name;   ///< e.g. "block_0.25_below", "overhang2_1.03", "energy_cube"
+  std::string family; ///< "block", "overhang", "edge_to_face", "tilted_face", "energy"
+  /// block: base / height; overhang: the number of cubes; energy: 0 cube, 1 tetrahedron.
+  double parameter = 0.0;
+  LimitExpectation expectation = LimitExpectation::Stand;
+  /// The case's control value against its threshold: the incline angle, the overhang, the
+  /// starting tilt (deg or fraction, see `quantity`), and the threshold itself.
+  double value = 0.0;
+  double threshold = 0.0;
+  std::string quantity;  ///< "deg" or "of the critical overhang", for the table
+};
+
+/// The cases: 10 mm glass grains, e = 0.3 (energy: 1, frictionless), time step t_c / 50.
+std::vector<LimitCase> limitSuite();
+
+/// The collision times the suite is run at (s): 5e-4, 1e-4 and 2e-5.
+std::vector<double> limitStiffnesses();
+
+struct LimitResult {
+  LimitCase limitCase;
+  ContactPointOptions options;
+  double collisionTime = 0.0;
+  bool passed = false;
+  std::string failure;          ///< why it failed, empty if it passed
+  double drift = 0.0;           ///< |displacement| / size at the end
+  double tiltDegrees = 0.0;     ///< largest rotation from the start (Settle: final, from face-down)
+  double motionError = 0.0;     ///< Slide: |acceleration / expected - 1|
+  double forceError = 0.0;      ///< Stand, Settle: |net contact force + m g| / (m g) at the end
+  double lineOffset = 0.0;      ///< Stand, Settle: line of action from the centre of mass / size
+  double energyError = 0.0;     ///< Conserve: largest |E - E0| / E0 in flight; Settle: largest
+                                ///< (kinetic - released) / released
+  double microsPerContact = 0.0;  ///< narrow phase and walls per touching contact per step
+  std::int64_t steps = 0;
+  double wallSeconds = 0.0;
+};
+
+/// Runs one case with the given contact-point options at collision time `collisionTime`.
+LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options,
+                         double collisionTime);
+
+}  // namespace cdem::analysis

@@ -1,0 +1,340 @@
+// The crowned contact point (ContactPointMethod::Crowned); the model is in docs/method.md.
+//
+// Every flat face of a polyhedron or a cylinder is crowned by a body-fixed sag, so that the
+// body is strictly convex on its faces. The contact is then the deepest point of the
+// crowned surfaces along the normal, over the touching area of the two support features:
+// one concave quadratic maximised over a polygon, a segment or a point. Its depth is the
+// spring's, so the force derives from the potential kn D^2 / 2 of the crowned shapes, and
+// because the crown is a function of the body's surface alone, the depth and the point are
+// continuous when a support feature turns from face to edge to vertex.
+#include <algorithm>
+#include <cmath>
+
+#include "cdem/collision/contact_plane.h"
+#include "cdem/collision/contact_point.h"
+
+namespace cdem::collision {
+
+namespace {
+
+using plane::Feature2;
+using plane::Frame;
+using plane::Height;
+using plane::Polygon;
+using plane::Region;
+using plane::Vec2;
+using Mat2 = Eigen::Matrix2d;
+
+Vec3 toWorld(const Pose& p, const Vec3& local) { return p.position + p.orientation * local; }
+
+// The support feature of a body's core (no rounding) in world direction `direction`: the
+// best-aligned face within the feature angle; otherwise, from the support vertex, the edge
+// that lies closest to the support plane if it is within the angle; otherwise that vertex.
+// Unlike supportFeature, several faces meeting at shallow angles never make one patch: the
+// feature is always part of the body's surface, which the crown's continuity needs.
+SupportFeature coreFeature(const Pose& body, const Vec3& direction, double featureAngle) {
+  SupportFeature f;
+  const geometry::Shape& s = *body.shape;
+  auto point = [&](const Vec3& local) {
+    f.kind = FeatureKind::Point;
+    f.count = 1;
+    f.points[0] = toWorld(body, local);
+  };
+  if (s.kind == geometry::ShapeKind::Sphere) {
+    point(Vec3::Zero());
+    return f;
+  }
+  const Vec3 d = body.orientation.conjugate() * direction;
+  if (s.kind == geometry::ShapeKind::Ellipsoid) {
+    point(s.coreSupport(d));
+    return f;
+  }
+  const double cosTol = std::cos(featureAngle), sinTol = std::sin(featureAngle);
+  if (s.kind == geometry::ShapeKind::Cylinder) {
+    const double H = s.coreHalfLength, R = s.coreRadius;
+    if (std::abs(d.z()) >= cosTol) {
+      plane::setCap(f, body, R, (d.z() > 0 ? 1.0 : -1.0) * H);
+      return f;
+    }
+    const double dxy = planarLength(d.x(), d.y());
+    if (std::abs(d.z()) <= sinTol && dxy > 0) {
+      const Vec3 radial(d.x() / dxy * R, d.y() / dxy * R, 0);
+      f.kind = FeatureKind::Segment;
+      f.count = 2;
+      f.points[0] = toWorld(body, radial + Vec3(0, 0, H));
+      f.points[1] = toWorld(body, radial - Vec3(0, 0, H));
+      return f;
+    }
+    point(s.coreSupport(d));
+    return f;
+  }
+  const geometry::ConvexPolyhedron& core = s.core;
+  const std::vector<Vec3>& verts = core.vertices();
+  const int best = core.alignedFace(d, cosTol);
+  if (best >= 0) {
+    const geometry::Face& face = core.faces()[static_cast<std::size_t>(best)];
+    if (static_cast<int>(face.vertices.size()) <= SupportFeature::kMaxPoints) {
+      f.kind = FeatureKind::Face;
+      for (int v : face.vertices) f.points[f.count++] = toWorld(body, verts[static_cast<std::size_t>(v)]);
+      f.normal = body.orientation * face.normal;
+      return f;
+    }
+  }
+  const int top = core.supportIndex(d);
+  const Vec3& vTop = verts[static_cast<std::size_t>(top)];
+  int other = -1;
+  double bestSlope = sinTol;
+  for (const geometry::ConvexPolyhedron::Edge& e : core.edges()) {
+    if (e.a != top && e.b != top) continue;
+    const Vec3& v = verts[static_cast<std::size_t>(e.a == top ? e.b : e.a)];
+    const double slope = (vTop - v).dot(d) / (v - vTop).norm();
+    if (slope <= bestSlope) {
+      bestSlope = slope;
+      other = e.a == top ? e.b : e.a;
+    }
+  }
+  if (other < 0) {
+    point(vTop);
+    return f;
+  }
+  f.kind = FeatureKind::Segment;
+  f.count = 2;
+  f.points[0] = toWorld(body, vTop);
+  f.points[1] = toWorld(body, verts[static_cast<std::size_t>(other)]);
+  return f;
+}
+
+// A body's crown over the contact plane: the sag c (|y - centre|^2 - h^2) of the core surface
+// point y above x, with c = crownAngle / (2 rho). Smooth bodies have none (c = 0).
+struct Crown {
+  double c = 0.0;               // 1/m
+  Vec2 centre = Vec2::Zero();   // the body's centre, projected (m)
+  double z = 0.0;               // and its height (m)
+  double h2 = 0.0;              // m^2
+};
+
+Crown crownOf(const Frame& fr, const Pose& p, double crownAngle) {
+  Crown k;
+  const geometry::Shape& s = *p.shape;
+  if (s.kind == geometry::ShapeKind::Polyhedron || s.kind == geometry::ShapeKind::Cylinder) {
+    k.c = crownAngle / (2.0 * (s.boundingRadius - s.rounding));
+    k.h2 = s.coreInradius * s.coreInradius;
+  }
+  k.centre = fr.project(p.position);
+  k.z = fr.height(p.position);
+  return k;
+}
+
+// One side of a contact: its core feature in the contact plane, the rounding around the core,
+// and its crown.
+struct Side {
+  Feature2 feature;
+  double rounding = 0.0;
+  Crown crown;
+};
+
+Side sideOf(const Frame& fr, const Pose& body, const Vec3& direction, const ContactPointOptions& o) {
+  Side s;
+  s.feature = plane::projectFeature(fr, coreFeature(body, direction, o.featureAngle));
+  const geometry::Shape& shape = *body.shape;
+  s.rounding = shape.kind == geometry::ShapeKind::Sphere ? shape.radius : shape.rounding;
+  s.crown = crownOf(fr, body, o.crownAngle);
+  return s;
+}
+
+// q(x) = k + b . x - x^T H x / 2, concave (H positive semi-definite).
+struct Quadratic {
+  double k = 0.0;
+  Vec2 b = Vec2::Zero();
+  Mat2 H = Mat2::Zero();
+  double at(const Vec2& x) const { return k + b.dot(x) - 0.5 * x.dot(H * x); }
+  Vec2 gradient(const Vec2& x) const { return b - H * x; }
+};
+
+// Subtracts a crown from q, over the surface of height h(x): |y - centre|^2 there is
+// |x - a|^2 + (h(x) - z)^2, with h linear.
+void subtractCrown(Quadratic& q, const Crown& crown, const Height& h) {
+  if (!(crown.c > 0)) return;
+  const double w = h.c - crown.z;
+  q.H += 2.0 * crown.c * (Mat2::Identity() + h.g * h.g.transpose());
+  q.b -= crown.c * (2.0 * w * h.g - 2.0 * crown.centre);
+  q.k -= crown.c * (crown.centre.squaredNorm() + w * w - crown.h2);
+}
+
+// The crowned depth of the two sides at x: A's surface (below, reaching up along n) over B's.
+Quadratic crownedDepth(const Side& a, const Side& b) {
+  Quadratic q;
+  q.k = a.feature.h.c - b.feature.h.c + a.rounding + b.rounding;
+  q.b = a.feature.h.g - b.feature.h.g;
+  subtractCrown(q, a.crown, a.feature.h);
+  subtractCrown(q, b.crown, b.feature.h);
+  return q;
+}
+
+// Where on a region its maximum lies: inside it, inside one of its edges (edge, from point
+// p0 to p1), or at a corner.
+struct Maximum {
+  Vec2 x = Vec2::Zero();
+  enum class On { Inside, Edge, Corner } on = On::Corner;
+  Vec2 p0 = Vec2::Zero(), p1 = Vec2::Zero();
+};
+
+Maximum maxOnSegment(const Quadratic& q, const Vec2& p0, const Vec2& p1) {
+  const Vec2 e = p1 - p0;
+  const double slope = q.gradient(p0).dot(e);
+  const double curvature = e.dot(q.H * e);
+  const double t = curvature > 0 ? std::clamp(slope / curvature, 0.0, 1.0) : (slope > 0 ? 1.0 : 0.0);
+  Maximum m;
+  m.x = p0 + t * e;
+  m.on = t > 0 && t < 1 ? Maximum::On::Edge : Maximum::On::Corner;
+  m.p0 = p0;
+  m.p1 = p1;
+  return m;
+}
+
+bool inside(const Polygon& poly, const Vec2& x) {
+  for (int i = 0; i < poly.n; ++i) {
+    const Vec2& a = poly.p[i];
+    const Vec2& b = poly.p[i + 1 == poly.n ? 0 : i + 1];
+    if (plane::cross(b - a, x - a) < 0) return false;
+  }
+  return true;
+}
+
+// The maximum of q over a convex counter-clockwise polygon: the free maximum if it lies
+// inside, else the best of the edges' maxima (q is concave, so it is on the boundary).
+Maximum maxOnPolygon(const Quadratic& q, const Polygon& poly) {
+  if (q.H.determinant() > 0) {
+    Maximum free;
+    free.x = q.H.ldlt().solve(q.b);
+    free.on = Maximum::On::Inside;
+    if (inside(poly, free.x)) return free;
+  }
+  Maximum best;
+  best.x = poly.p[0];
+  double bestValue = q.at(best.x);
+  for (int i = 0; i < poly.n; ++i) {
+    const Maximum m = maxOnSegment(q, poly.p[i], poly.p[i + 1 == poly.n ? 0 : i + 1]);
+    const double value = q.at(m.x);
+    if (value > bestValue) {
+      bestValue = value;
+      best = m;
+    }
+  }
+  return best;
+}
+
+// The rocking dashpot of ContactGeometry::rocking, for the touching area that the crown
+// engages: the whole area while the point is inside it, the edge it has reached while it
+// rests on one (the body rocks about the edge, and the area beyond has lifted off), and
+// nothing at a corner. A body that tips over an edge is then not held back by the damping
+// of an area that no longer touches.
+Mat3 rockingOf(const Frame& fr, const Region& r, const Maximum& m) {
+  if (m.on == Maximum::On::Corner) return Mat3::Zero();
+  if (m.on == Maximum::On::Inside && r.kind == FeatureKind::Face) {
+    const plane::AreaMoments a = plane::areaMoments(r.poly);
+    return plane::rockingTensor(fr, a.juu, a.jvv, a.juv);
+  }
+  const Vec2 e = m.p1 - m.p0;  // a uniform segment: mean of r r^T is e e^T / 12
+  return plane::rockingTensor(fr, e.x() * e.x() / 12, e.y() * e.y() / 12, e.x() * e.y() / 12);
+}
+
+// Whether x lies over a face or a segment (in the contact plane): inside the polygon, or
+// within the segment's ends.
+bool over(const Feature2& f, const Vec2& x) {
+  if (f.kind == FeatureKind::Face) return inside(f.poly, x);
+  const Vec2 e = f.poly.p[1] - f.poly.p[0];
+  const double t = (x - f.poly.p[0]).dot(e);
+  return t >= 0 && t <= e.squaredNorm();
+}
+
+// Places g on the deepest point of the crowned surfaces over region r (in the contact plane):
+// the point at mid-depth, the crowned depth as the overlap, and the rocking tensor of r.
+void placeCrowned(const Frame& fr, const Side& a, const Side& b, const Region& r, ContactGeometry& g) {
+  const Quadratic q = crownedDepth(a, b);
+  Maximum m;
+  m.x = r.poly.p[0];
+  if (r.kind == FeatureKind::Segment) m = maxOnSegment(q, r.poly.p[0], r.poly.p[1]);
+  else if (r.kind == FeatureKind::Face) m = maxOnPolygon(q, r.poly);
+  const Vec2& x = m.x;
+  g.rocking = rockingOf(fr, r, m);
+  g.overlap = q.at(x);
+  g.springDepth = -1.0;
+  g.point = fr.lift(x, 0.5 * (a.feature.h.at(x) + a.rounding + b.feature.h.at(x) - b.rounding));
+}
+
+// Two point features (vertex on vertex, or a smooth body on a rim): the witness stands, its
+// depth less both crowns at the core points under it.
+void placeOnWitness(const Frame& fr, const Side& a, const Side& b, ContactGeometry& g) {
+  const Vec2 x = fr.project(g.point);
+  Quadratic q;
+  q.k = g.overlap;
+  Height ha, hb;
+  ha.c = fr.height(g.point) - 0.5 * g.overlap - a.rounding;
+  hb.c = fr.height(g.point) + 0.5 * g.overlap + b.rounding;
+  subtractCrown(q, a.crown, ha);
+  subtractCrown(q, b.crown, hb);
+  g.overlap = q.at(x);
+  g.springDepth = -1.0;
+  g.rocking = Mat3::Zero();
+}
+
+}  // namespace
+
+bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& options, ContactGeometry& g) {
+  const Frame fr(g.point, g.normal);
+  const Side sa = sideOf(fr, a, g.normal, options);
+  const Side sb = sideOf(fr, b, -g.normal, options);
+  g.featureA = sa.feature.kind;
+  g.featureB = sb.feature.kind;
+  const bool pointA = sa.feature.kind == FeatureKind::Point;
+  const bool pointB = sb.feature.kind == FeatureKind::Point;
+  if (pointA && pointB) {
+    placeOnWitness(fr, sa, sb, g);
+    return true;
+  }
+  Region r;
+  if (pointA || pointB) {
+    // A vertex (or a curved body's point) on a face or an edge: the point itself, with the
+    // other's surface under it, where the other feature reaches under it; beyond its rim,
+    // where the feature's plane or line would rise above the body, the narrow phase's depth.
+    const Feature2& point = (pointA ? sa : sb).feature;
+    if (!over(pointA ? sb.feature : sa.feature, point.poly.p[0])) {
+      placeOnWitness(fr, sa, sb, g);
+      return true;
+    }
+    r.kind = FeatureKind::Point;
+    r.poly.n = 1;
+    r.poly.p[0] = point.poly.p[0];
+  } else if (!plane::intersect(sa.feature, sb.feature, options.featureAngle, r)) {
+    placeOnWitness(fr, sa, sb, g);
+    return false;
+  }
+  placeCrowned(fr, sa, sb, r, g);
+  return true;
+}
+
+bool crownedPointOnWall(const Pose& body, const Vec3& wallPoint, const ContactPointOptions& options,
+                        ContactGeometry& g) {
+  g.featureB = FeatureKind::Face;
+  const geometry::ShapeKind kind = body.shape->kind;
+  if (kind == geometry::ShapeKind::Sphere || kind == geometry::ShapeKind::Ellipsoid) {
+    g.featureA = FeatureKind::Point;  // smooth, uncrowned: the witness point and depth stand
+    return true;
+  }
+  const Frame fr(g.point, g.normal);
+  const Side sa = sideOf(fr, body, g.normal, options);
+  g.featureA = sa.feature.kind;
+  // The wall: the plane through wallPoint, uncrowned and unbounded, so the touching region
+  // is the body's feature itself.
+  Side wall;
+  wall.feature.kind = FeatureKind::Face;
+  wall.feature.h = fr.plane(-g.normal, wallPoint);
+  Region r;
+  r.kind = sa.feature.kind;
+  r.poly = sa.feature.poly;
+  placeCrowned(fr, sa, wall, r, g);
+  return true;
+}
+
+}  // namespace cdem::collision

@@ -1,0 +1,331 @@
+// The crowned contact point against a brute-force twin that maximises the crowned depth over
+// the whole surfaces of both bodies on a fine grid of the contact plane (not only over the
+// support features), and sweeps through feature changes that the depth and the point must
+// cross without a step.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+#include "cdem/collision/contact_point.h"
+#include "cdem/collision/narrow_phase.h"
+#include "cdem/collision/walls.h"
+#include "cdem/contact/force_law.h"
+#include "cdem/geometry/generators.h"
+#include "cdem/random.h"
+
+namespace cdem {
+namespace {
+
+using collision::Pose;
+constexpr double kPi = 3.14159265358979323846;
+
+ContactPointOptions crowned() {
+  ContactPointOptions o;
+  o.method = ContactPointMethod::Crowned;
+  return o;
+}
+
+// The crown of the model: c (|y|^2 - h^2), c = angle / (2 rho), y a core point from the centre.
+double crownAt(const Pose& p, const Vec3& corePoint, double angle) {
+  const geometry::Shape& s = *p.shape;
+  if (s.kind != geometry::ShapeKind::Polyhedron && s.kind != geometry::ShapeKind::Cylinder) return 0;
+  const double c = angle / (2 * (s.boundingRadius - s.rounding));
+  return c * ((corePoint - p.position).squaredNorm() - s.coreInradius * s.coreInradius);
+}
+
+// Where the line x + t n enters (lower) and leaves (upper) a placed polytope core, or false.
+// A line through a vertex or along an edge touches the core at one point; rounding may put
+// its entry a hair after its exit, which counts as touching.
+bool lineThroughCore(const Pose& p, const Vec3& x, const Vec3& n, double& lower, double& upper) {
+  lower = -std::numeric_limits<double>::infinity();
+  upper = std::numeric_limits<double>::infinity();
+  for (const geometry::Face& f : p.shape->core.faces()) {
+    const Vec3 m = p.orientation * f.normal;
+    const double offset = f.offset + m.dot(p.position);
+    const double mn = m.dot(n), t = (offset - m.dot(x)) / mn;
+    if (mn > 0) upper = std::min(upper, t);
+    else if (mn < 0) lower = std::max(lower, t);
+    else if (m.dot(x) > offset) return false;
+  }
+  if (lower > upper + 1e-12 * p.shape->boundingRadius) return false;
+  upper = std::max(upper, lower);
+  lower = std::min(lower, upper);
+  return true;
+}
+
+// The crowned depth along n at the line through x: A's core surface reaching up along n,
+// B's (or the plane through wallPoint with normal -n, for a null b) coming down, over the
+// whole surfaces; -inf where the line misses a body.
+double crownedDepthAt(const Pose& a, const Pose* b, const Vec3& wallPoint, const Vec3& n, const Vec3& x,
+                      double angle) {
+  const double none = -std::numeric_limits<double>::infinity();
+  double loA, hiA;
+  if (!lineThroughCore(a, x, n, loA, hiA)) return none;
+  double bottomB, crownB = 0;
+  if (b) {
+    double loB, hiB;
+    if (!lineThroughCore(*b, x, n, loB, hiB)) return none;
+    bottomB = loB;
+    crownB = crownAt(*b, x + loB * n, angle);
+  } else {
+    bottomB = n.dot(wallPoint - x);
+  }
+  return hiA - bottomB + a.shape->rounding + (b ? b->shape->rounding : 0.0) - crownAt(a, x + hiA * n, angle) - crownB;
+}
+
+// Its maximum over a grid of the contact plane, refined around the best sample with
+// windows a third as wide each time. `coarseCell` is the first grid's spacing: the depth's
+// slope is below 2 (a corner's faces), so the true maximum is within 2 coarseCell of the best
+// sample, and within 2 `cell` of it when the last window holds it.
+struct Brute {
+  double depth = -std::numeric_limits<double>::infinity();
+  double coarseCell = 0, cell = 0;
+};
+Brute bruteForce(const Pose& a, const Pose* b, const Vec3& wallPoint, const Vec3& n, const Vec3& origin,
+                 double halfWidth, double angle) {
+  const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  const Vec3 u = n.cross(helper).normalized(), v = n.cross(u);
+  Brute best;
+  Vec3 centre = origin - n.dot(origin) * n;
+  double half = halfWidth;
+  const int cells = 150;
+  for (int level = 0; level < 8; ++level) {
+    Vec3 bestX = centre;
+    for (int i = 0; i <= cells; ++i)
+      for (int j = 0; j <= cells; ++j) {
+        const Vec3 x = centre + half * ((2.0 * i / cells - 1) * u + (2.0 * j / cells - 1) * v);
+        const double d = crownedDepthAt(a, b, wallPoint, n, x, angle);
+        if (d > best.depth) {
+          best.depth = d;
+          bestX = x;
+        }
+      }
+    best.cell = 2 * half / cells;
+    if (level == 0) best.coarseCell = best.cell;
+    centre = bestX;
+    half /= 3;
+  }
+  return best;
+}
+
+// The checks of the twin: no sample of the surfaces lies deeper than the answer; the answer
+// is the surfaces' true depth at its own point (a depth that no surface point reaches, as a
+// face's plane continued past its rim would give, fails here); and the best sample is within
+// the grid's resolution of it.
+void expectTheMaximum(const ContactGeometry& g, const Pose& a, const Pose* b, const Vec3& wallPoint,
+                      double halfWidth, double angle, double L, const std::string& what) {
+  const Brute brute = bruteForce(a, b, wallPoint, g.normal, g.point, halfWidth, angle);
+  EXPECT_LE(brute.depth, g.overlap + 1e-12 * L) << what;
+  EXPECT_NEAR(crownedDepthAt(a, b, wallPoint, g.normal, g.point, angle), g.overlap, 1e-12 * L) << what;
+  EXPECT_GE(brute.depth, g.overlap - 2 * brute.coarseCell) << what;
+}
+
+Quat tilt(double angle, double azimuth) {
+  return Quat(Eigen::AngleAxisd(angle, Vec3(std::cos(azimuth), std::sin(azimuth), 0)));
+}
+
+TEST(Crowned, DepthIsTheMaximumOverTheWholeSurfacesOnAPlane) {
+  const double L = 0.01;
+  const ContactPointOptions o = crowned();
+  const std::vector<geometry::Shape> shapes{
+      geometry::makeCuboid("cube", Vec3::Constant(L)),
+      geometry::makeCuboid("post", Vec3(L, 0.5 * L, 0.25 * L)),
+      geometry::makePolyhedron("tet", geometry::tetrahedronVertices(L, 1.0, 0.0))};
+  Random rng(7);
+  int checked = 0;
+  for (const geometry::Shape& shape : shapes)
+    for (int k = 0; k < 40; ++k) {
+      // A face near the floor: one of the body's faces turned down, tilted by up to three
+      // feature angles, so that faces, edges and corners all come down first.
+      const geometry::Face& face = shape.core.faces()[static_cast<std::size_t>(k) % shape.core.faces().size()];
+      const Quat down = Quat::FromTwoVectors(face.normal, -Vec3::UnitZ());
+      const Quat q = tilt(3 * o.featureAngle * rng.uniform(), 2 * kPi * rng.uniform()) *
+                     Quat(Eigen::AngleAxisd(2 * kPi * rng.uniform(), Vec3::UnitZ())) * down;
+      const Pose body{&shape, Vec3::Zero(), q};
+      const Vec3 low = collision::supportWorld(body, -Vec3::UnitZ());
+      const Pose placed{&shape, Vec3(0, 0, -1e-4 * L - low.z()), q};
+      ContactGeometry g;
+      ASSERT_TRUE(collision::collidePlane(placed, {Vec3::UnitZ(), 0.0}, 0.0, g, o));
+      expectTheMaximum(g, placed, nullptr, Vec3::Zero(), shape.boundingRadius, o.crownAngle, L,
+                       shape.name + " " + std::to_string(k));
+      ++checked;
+    }
+  EXPECT_EQ(checked, 120);
+}
+
+TEST(Crowned, DepthIsTheMaximumOverTheWholeSurfacesOfTwoBodies) {
+  const double L = 0.01;
+  const ContactPointOptions o = crowned();
+  const std::vector<geometry::Shape> shapes{
+      geometry::makeCuboid("cube", Vec3::Constant(L)),
+      geometry::makePolyhedron("tet", geometry::tetrahedronVertices(L, 1.0, 0.0)),
+      geometry::makeCuboid("slab", Vec3(2 * L, 2 * L, 0.5 * L))};
+  const collision::NarrowPhase np(shapes, L, o);
+  Random rng(11);
+  int checked = 0;
+  for (std::size_t ia = 0; ia < shapes.size(); ++ia)
+    for (std::size_t ib = 0; ib < shapes.size(); ++ib)
+      for (int k = 0; k < 20; ++k) {
+        // B's face k down on A's top face, offset sideways and tilted by up to three
+        // feature angles, its lowest point 2e-3 of the size below A's highest.
+        const geometry::Shape& sa = shapes[ia];
+        const geometry::Shape& sb = shapes[ib];
+        const geometry::Face& fa = sa.core.faces()[static_cast<std::size_t>(k) % sa.core.faces().size()];
+        const geometry::Face& fb = sb.core.faces()[static_cast<std::size_t>(k + 1) % sb.core.faces().size()];
+        const Quat qa = Quat::FromTwoVectors(fa.normal, Vec3::UnitZ());
+        const Quat qb = tilt(3 * o.featureAngle * rng.uniform(), 2 * kPi * rng.uniform()) *
+                        Quat(Eigen::AngleAxisd(2 * kPi * rng.uniform(), Vec3::UnitZ())) *
+                        Quat::FromTwoVectors(fb.normal, -Vec3::UnitZ());
+        const Pose a{&sa, Vec3::Zero(), qa};
+        const double top = collision::supportWorld(a, Vec3::UnitZ()).z();
+        const Vec3 shift(0.2 * L * (2 * rng.uniform() - 1), 0.2 * L * (2 * rng.uniform() - 1), 0);
+        const Pose b0{&sb, shift, qb};
+        const double bottom = collision::supportWorld(b0, -Vec3::UnitZ()).z();
+        const Pose b{&sb, shift + Vec3(0, 0, top - bottom - 2e-3 * L), qb};
+        ContactGeometry g;
+        NarrowPhaseStats stats;
+        // Not every lowest point of B lies over A: only the pairs that meet count.
+        if (!np.collide(static_cast<ShapeId>(ia), a, static_cast<ShapeId>(ib), b, Vec3::Zero(), 0.0, g, stats))
+          continue;
+        EXPECT_FALSE(g.centroidFallback) << sa.name << "/" << sb.name << " " << k;
+        expectTheMaximum(g, a, &b, Vec3::Zero(), std::min(sa.boundingRadius, sb.boundingRadius) + shift.norm(),
+                         o.crownAngle, L, sa.name + "/" + sb.name + " " + std::to_string(k));
+        ++checked;
+      }
+  EXPECT_GE(checked, 90);
+}
+
+// A corner of a tetrahedron over the rim of a cube's top face, inside and just beyond it
+// (within the rounding): where the corner is beyond the face, the face's plane continued
+// under it would rise above the cube.
+TEST(Crowned, CornerNearTheRimOfAFaceTouchesTheSurfaceThatIsThere) {
+  const double L = 0.01;
+  const ContactPointOptions o = crowned();
+  const std::vector<geometry::Shape> shapes{geometry::makeCuboid("cube", Vec3::Constant(L)),
+                                            geometry::makePolyhedron("tet", geometry::tetrahedronVertices(L, 1.0, 0.0))};
+  const collision::NarrowPhase np(shapes, L, o);
+  const double r = shapes[0].rounding, rim = 0.5 * L - r;
+  Random rng(5);
+  int beyond = 0, checked = 0;  // poses with the corner beyond the rim, and poses compared
+  for (int k = 0; k < 150; ++k) {
+    const Pose a{&shapes[0], Vec3::Zero(), Quat::Identity()};
+    // The tetrahedron's corner straight down, turned at random about the vertical and tilted a
+    // little, its tip between 2r inside and 2r beyond the rim.
+    const geometry::Shape& tet = shapes[1];
+    const Vec3 tip = tet.core.vertices()[0].normalized();
+    const Quat q = tilt(0.02 * rng.uniform(), 2 * kPi * rng.uniform()) *
+                   Quat(Eigen::AngleAxisd(2 * kPi * rng.uniform(), Vec3::UnitZ())) * Quat::FromTwoVectors(tip, -Vec3::UnitZ());
+    const Pose b0{&tet, Vec3::Zero(), q};
+    const Vec3 low = collision::supportWorld(b0, -Vec3::UnitZ());
+    const double x = rim + r * (4 * rng.uniform() - 2);
+    const Pose b{&tet, Vec3(x, 0.2 * L * (2 * rng.uniform() - 1), 0.5 * L - 2e-4 * L) - low, q};
+    ContactGeometry g;
+    NarrowPhaseStats stats;
+    if (!np.collide(0, a, 1, b, Vec3::Zero(), 0.0, g, stats)) continue;
+    if (collision::supportWorld(b, -g.normal).x() > rim) ++beyond;
+    expectTheMaximum(g, a, &b, Vec3::Zero(), 2 * r + 0.001 * L, o.crownAngle, L, std::to_string(k));
+    ++checked;
+  }
+  EXPECT_GE(checked, 80);
+  EXPECT_GE(beyond, 5);
+}
+
+// A body on the floor tilted through the feature angle and beyond, about several axes: the
+// crowned depth and its point move by at most what the tilt's step can move them (the depth by
+// the lever arm, rho, the point by the crown's rolling radius, rho / crownAngle, per radian),
+// where the face-centroid's Winkler depth jumps at the feature angle.
+struct Sweep {
+  double largestDepthStep = 0;  // |dD| / (rho dpsi)
+  double largestPointStep = 0;  // |dx| / ((rho / crownAngle + rho) dpsi)
+  int featureChanges = 0;
+};
+Sweep sweepOnFloor(const geometry::Shape& shape, const Quat& base, double azimuth, const ContactPointOptions& o) {
+  const int steps = 3000;
+  const double span = 3 * o.featureAngle;
+  const double rho = shape.boundingRadius;
+  Sweep s;
+  double lastDepth = 0;
+  Vec3 lastPoint = Vec3::Zero();
+  FeatureKind lastFeature = FeatureKind::Point;
+  for (int i = 0; i <= steps; ++i) {
+    const double psi = -span + 2 * span * i / steps;
+    const Quat q = tilt(psi, azimuth) * base;
+    // The body's centre stays put; the floor sits 1e-4 of the size above its lowest point.
+    const Pose body{&shape, Vec3::Zero(), q};
+    ContactGeometry g;
+    const collision::PlaneWall floor{Vec3::UnitZ(), 1e-4 * rho + collision::supportWorld(body, -Vec3::UnitZ()).z()};
+    EXPECT_TRUE(collision::collidePlane(body, floor, 0.0, g, o));
+    const double depth = o.method == ContactPointMethod::FaceCentroid && g.springDepth >= 0 ? g.springDepth : g.overlap;
+    if (i > 0) {
+      const double dpsi = 2 * span / steps;
+      s.largestDepthStep = std::max(s.largestDepthStep, std::abs(depth - lastDepth) / (rho * dpsi));
+      s.largestPointStep = std::max(s.largestPointStep, (g.point - lastPoint).norm() / ((rho / o.crownAngle + rho) * dpsi));
+      if (g.featureA != lastFeature) ++s.featureChanges;
+    }
+    lastDepth = depth;
+    lastPoint = g.point;
+    lastFeature = g.featureA;
+  }
+  return s;
+}
+
+TEST(Crowned, DepthAndPointAreContinuousThroughFeatureChangesOnTheFloor) {
+  const double L = 0.01;
+  const std::vector<geometry::Shape> shapes{
+      geometry::makeCuboid("cube", Vec3::Constant(L)),
+      geometry::makePolyhedron("tet", geometry::tetrahedronVertices(L, 1.0, 0.0))};
+  const ContactPointOptions o = crowned();
+  ContactPointOptions winkler;
+  winkler.method = ContactPointMethod::FaceCentroid;
+  int changes = 0;
+  double winklerStep = 0;
+  for (const geometry::Shape& shape : shapes) {
+    const Quat down = Quat::FromTwoVectors(shape.core.faces()[0].normal, -Vec3::UnitZ());
+    for (double azimuth : {0.0, 0.35, kPi / 4, 1.2}) {
+      const Sweep s = sweepOnFloor(shape, down, azimuth, o);
+      std::printf("%s azimuth %.2f: %d feature changes, depth step %.3g, point step %.3g\n",
+                  shape.name.c_str(), azimuth, s.featureChanges, s.largestDepthStep, s.largestPointStep);
+      EXPECT_LE(s.largestDepthStep, 1.0) << shape.name << " " << azimuth;
+      EXPECT_LE(s.largestPointStep, 1.0) << shape.name << " " << azimuth;
+      changes += s.featureChanges;
+      winklerStep = std::max(winklerStep, sweepOnFloor(shape, down, azimuth, winkler).largestDepthStep);
+    }
+  }
+  EXPECT_GE(changes, 16);  // face to edge to corner and back, on every sweep
+  // The same sweep finds the step in the face-centroid's spring depth (the Winkler layer's
+  // mean depth changes to the edge's depth at the feature angle).
+  std::printf("face_centroid: depth step %.3g\n", winklerStep);
+  EXPECT_GT(winklerStep, 3.0);
+}
+
+TEST(Crowned, FlatFaceOnTheFloorRestsOnItsCentreAndRollsWithTheTilt) {
+  const double L = 0.01;
+  const geometry::Shape cube = geometry::makeCuboid("cube", Vec3::Constant(L));
+  const ContactPointOptions o = crowned();
+  const Pose flat{&cube, Vec3(0, 0, 0.5 * L - 1e-6), Quat::Identity()};
+  ContactGeometry g;
+  ASSERT_TRUE(collision::collidePlane(flat, {Vec3::UnitZ(), 0.0}, 0.0, g, o));
+  EXPECT_EQ(g.featureA, FeatureKind::Face);
+  // The face centre is the foot of the centre: no crown there, the depth is the overlap.
+  EXPECT_NEAR(g.overlap, 1e-6, 1e-15);
+  EXPECT_LT(Vec3(g.point.x(), g.point.y(), 0).norm(), 1e-15);
+  // Tilted by theta about x, the point rolls to rho theta / crownAngle (the crown's rolling
+  // radius; rho the core's circumradius), still on the face.
+  const double theta = 0.2 * o.crownAngle;
+  const Quat q(Eigen::AngleAxisd(theta, Vec3::UnitX()));
+  const Pose tilted{&cube, Vec3(0, 0, 0.5 * L - 1e-6), q};
+  ASSERT_TRUE(collision::collidePlane(tilted, {Vec3::UnitZ(), 0.0}, 0.0, g, o));
+  const double rho = cube.boundingRadius - cube.rounding;
+  // The crown is least at the foot of the centre on the face, which the tilt moves back by
+  // h theta (h the core face's distance from the centre).
+  const double h = 0.5 * L - cube.rounding;
+  const double expected = rho * theta / o.crownAngle - h * theta;
+  EXPECT_NEAR(std::abs(g.point.y()), expected, 1e-6 * expected);
+}
+
+}  // namespace
+}  // namespace cdem
