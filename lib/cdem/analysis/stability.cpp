@@ -37,12 +37,13 @@ std::vector<StabilityCase> stabilitySuite() {
 }
 
 std::vector<ContactPointOptions> comparedMethods() {
-  ContactPointOptions depth, area, epa, manifold, crowned;
+  ContactPointOptions crowned, depth, area, epa, manifold;
+  crowned.method = ContactPointMethod::Crowned;
+  depth.method = area.method = ContactPointMethod::FaceCentroid;
   area.weight = CentroidWeight::Area;
   epa.method = ContactPointMethod::Epa;
   manifold.method = ContactPointMethod::BulletManifold;
-  crowned.method = ContactPointMethod::Crowned;
-  return {depth, area, epa, manifold, crowned};
+  return {crowned, depth, area, epa, manifold};
 }
 
 std::string methodName(const ContactPointOptions& o) {

@@ -64,8 +64,8 @@ StabilityResult runStabilityCase(const StabilityCase& c, const std::string& scen
 /// "face_centroid", "face_centroid_area", "epa", "bullet_manifold".
 std::string methodName(const ContactPointOptions& options);
 
-/// The methods the suite compares: face-centroid (depth and area weighted), EPA's witness,
-/// and Bullet's manifold.
+/// The methods the suites compare: the crowned point (the default), the face centroid
+/// (depth and area weighted), EPA's witness, and Bullet's manifold.
 std::vector<ContactPointOptions> comparedMethods();
 
 }  // namespace cdem::analysis
