@@ -1,8 +1,9 @@
 #!/usr/bin/python3
-"""Chart of the stability suite: stability against cost for each contact-point method.
+"""Charts of the stability suites: stability against cost for each contact-point method.
 
 Usage: /usr/bin/python3 docs/plot_stability.py docs/stability/stability.csv
-Reads the CSV written by `cdem stability` and writes stability.png beside it.
+Reads the CSVs written by `cdem stability` and writes stability.png beside them, and, when
+limits.csv (the near-limit suite) is there too, limits.png.
 """
 import csv
 import sys
@@ -15,6 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 LABELS = {
+    "crowned": "crowned point (default)",
     "face_centroid": "face centroid (depth-weighted)",
     "face_centroid_area": "face centroid (area, as in the paper)",
     "epa": "EPA witness point",
@@ -59,6 +61,54 @@ def main(path):
     ax2.legend(fontsize=8)
     fig.tight_layout()
     out = Path(path).with_name("stability.png")
+    fig.savefig(out, dpi=110)
+    print(out)
+    limits = Path(path).with_name("limits.csv")
+    if limits.exists():
+        plot_limits(limits)
+
+
+def plot_limits(path):
+    """The near-limit suite: each method's cases passed against its cost, per collision
+    time, and a map of every case's verdict."""
+    rows = list(csv.DictReader(open(path)))
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    times = list(dict.fromkeys(r["collision_time"] for r in rows))
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    verdict = {(r["method"], r["collision_time"], r["case"]): r["passed"] == "1" for r in rows}
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(16, 6.5), gridspec_kw={"width_ratios": [1, 2]})
+    markers = "os^vD"
+    for k, tc in enumerate(times):
+        for m in methods:
+            rs = [r for r in rows if r["method"] == m and r["collision_time"] == tc]
+            if not rs:
+                continue
+            cost = sum(float(r["us_per_contact"]) for r in rs) / len(rs)
+            passed = sum(r["passed"] == "1" for r in rs)
+            ax1.scatter(cost, passed, marker=markers[k % len(markers)], s=60,
+                        label=f"t_c {float(tc):g} s" if m == methods[0] else None,
+                        color=f"C{k}")
+            ax1.annotate(m, (cost, passed), textcoords="offset points", xytext=(5, 3), fontsize=7)
+    ax1.set_xlabel("cost: narrow phase + walls per contact per step (µs)")
+    ax1.set_ylabel(f"cases passed (of {len(cases)})")
+    ax1.set_ylim(-0.5, len(cases) + 0.5)
+    ax1.grid(alpha=0.3)
+    ax1.legend(fontsize=8)
+    ax1.set_title("Near-limit suite: passed against cost")
+
+    labels = [f"{m}, t_c {float(tc):g}" for m in methods for tc in times]
+    grid = [[1.0 if verdict.get((m, tc, c), False) else 0.0 for c in cases] for m in methods for tc in times]
+    ax2.imshow(grid, cmap="RdYlGn", vmin=0, vmax=1, aspect="auto")
+    ax2.set_yticks(range(len(labels)))
+    ax2.set_yticklabels(labels, fontsize=7)
+    ax2.set_xticks(range(len(cases)))
+    ax2.set_xticklabels(cases, rotation=60, ha="right", fontsize=7)
+    for y in range(len(times), len(labels), len(times)):
+        ax2.axhline(y - 0.5, color="k", lw=0.8)
+    ax2.set_title("Every case: passed (green) or failed (red)")
+    fig.tight_layout()
+    out = Path(path).with_name("limits.png")
     fig.savefig(out, dpi=110)
     print(out)
 

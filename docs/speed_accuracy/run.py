@@ -36,7 +36,7 @@ import tomllib
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-SWEEPS = ["dt", "stiffness", "facets", "contact", "skin"]
+SWEEPS = ["dt", "stiffness", "facets", "contact", "limits", "skin"]
 
 # Acceptance bounds for the recommendation: the cheapest setting whose error is below the
 # bound in every case of its sweep. The kind of error is the CSV's error_kind.
@@ -46,6 +46,8 @@ BOUNDS = {
     "stiffness": (0.005, "absolute deviation of the solid fraction from the stiffest run"),
     "facets": (1e-3, "deviation of the resting heights from the analytic shape, in d"),
     "contact": (0.5, "largest tilt in the suite's rest cases, degrees (and every case passed)"),
+    "limits": (0.5, "cases of the near-limit suite failed (none); the default is the method that "
+                    "fails fewest at t_c = 1e-4 s"),
     "skin": (1e-3, "largest position deviation from skin 0.1, in d"),
 }
 # The stiffness sweep also bounds the largest overlap (fraction of the particle size).
@@ -603,7 +605,8 @@ def sweep_contact(runner, quick, scenes_dir, given_csv):
                 (cut / f.name).write_text(text)
             src = cut
         t0 = time.perf_counter()
-        p = subprocess.run([str(runner.cdem), "stability", "--scenes", str(src), "--out", str(out)],
+        p = subprocess.run([str(runner.cdem), "stability", "--suite", "comfortable", "--scenes", str(src),
+                            "--out", str(out)],
                            capture_output=True, text=True)
         (out / "stderr.txt").write_text(p.stderr)
         print(f"  stability suite: exit {p.returncode}, {time.perf_counter() - t0:.1f} s", flush=True)
@@ -633,6 +636,60 @@ def sweep_contact(runner, quick, scenes_dir, given_csv):
             cost_from=f"{source}; cost = mean narrow phase + walls per contact per step",
             note=("failed: " + " ".join(failed)) if failed else "")
         rows.append(row)
+    return rows
+
+
+# ----------------------------------------------------------------------------------------
+# 5b. Contact-point method near the limits of statics
+# ----------------------------------------------------------------------------------------
+
+LIMITS_DEFAULT_TC = 1e-4   # s: the stiffness at which the default is chosen
+
+
+def sweep_limits(runner, quick, given_csv, jobs):
+    """cdem stability --suite limits runs the near-limit suite (tipping, sliding, overhang,
+    feature changes, energy) with every method at three collision times and writes a CSV; one
+    row here per method and collision time: the cases failed, and the cost per contact. The
+    quick mode runs the witness and the default at 5e-4 s only."""
+    if given_csv:
+        path = Path(given_csv)
+        source = f"existing CSV {path.name}"
+    else:
+        out = runner.work / "runs" / "limits"
+        if out.exists():
+            shutil.rmtree(out)
+        out.mkdir(parents=True)
+        cmd = [str(runner.cdem), "stability", "--suite", "limits", "--out", str(out), "--jobs", str(jobs)]
+        if quick:
+            cmd += ["--collision-times", "5e-4", "--methods", "crowned,epa"]
+        t0 = time.perf_counter()
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        (out / "stderr.txt").write_text(p.stderr)
+        print(f"  near-limit suite: exit {p.returncode}, {time.perf_counter() - t0:.1f} s", flush=True)
+        if p.returncode != 0 or not (out / "limits.csv").exists():
+            raise RuntimeError(f"cdem stability exited with {p.returncode}:\n{p.stderr}")
+        path = out / "limits.csv"
+        source = "cdem stability --suite limits" + (" (quick)" if quick else "")
+    rows_in = list(csv.DictReader(open(path)))
+    rows = []
+    for tc in dict.fromkeys(r["collision_time"] for r in rows_in):
+        for m in dict.fromkeys(r["method"] for r in rows_in):
+            rs = [r for r in rows_in if r["method"] == m and r["collision_time"] == tc]
+            if not rs:
+                continue
+            failed = [r["case"] for r in rs if r["passed"] != "1"]
+            row = {c: "" for c in COLUMNS}
+            row.update(
+                knob="limits", case=f"t_c {float(tc):g} s", setting=m,
+                status="all passed" if not failed else f"{len(failed)} of {len(rs)} failed",
+                run_wall_s=f"{sum(float(r['wall_s']) for r in rs):.4g}",
+                steps=str(sum(int(r["steps"]) for r in rs)),
+                us_per_contact=f"{sum(float(r['us_per_contact']) for r in rs) / len(rs):.4g}",
+                error=str(len(failed)), error_kind=f"cases failed of {len(rs)}",
+                reference="rigid-body statics, Coulomb friction and energy conservation at each case's threshold",
+                cost_from=f"{source}; cost = mean narrow phase + walls per contact per step",
+                note=("failed: " + " ".join(failed)) if failed else "")
+            rows.append(row)
     return rows
 
 
@@ -695,7 +752,7 @@ def fnum(x):
 def cost_of(row):
     """The cost axis: time per contact for the contact-point methods, time per
     particle-step on the bed for the hulls, wall time of the run otherwise."""
-    if row["knob"] == "contact":
+    if row["knob"] in ("contact", "limits"):
         return fnum(row["us_per_contact"])
     if row["knob"] == "facets":
         rate = fnum(row["particle_steps_per_s"])
@@ -708,15 +765,18 @@ TITLES = {
     "stiffness": "collision_time (s), dt following: core pour",
     "facets": "facets of cylinders and ellipsoids",
     "contact": "[contact] point: the stability suite",
+    "limits": "[contact] point: the near-limit suite, by collision time",
     "skin": "skin_fraction: small pour",
 }
 XLABELS = {"contact": "cost: narrow phase + walls per contact per step (µs)",
+           "limits": "cost: narrow phase + walls per contact per step (µs)",
            "facets": "cost: µs per particle-step in a settled bed, 1 thread"}
 YLABELS = {
     "dt": "error of e (head-on) or of the rebound (oblique), worst pair",
     "stiffness": "|phi - phi(stiffest)|, solid fraction",
     "facets": "resting height against the analytic shape (/ d)",
     "contact": "largest tilt in the rest cases (deg)",
+    "limits": "cases failed (of 20)",
     "skin": "largest position difference from skin 0.1 (/ d)",
 }
 
@@ -762,7 +822,7 @@ def plot(rows, path):
             if not pts:
                 continue
             # Lines join the settings in the sweep's order; separate runs stay points.
-            style = "s" if case in ("seed_floor", "stability_suite") else "o-"
+            style = "s" if case in ("seed_floor", "stability_suite") or knob == "limits" else "o-"
             ax.plot([p[0] for p in pts], [p[1] for p in pts], style, label=case, ms=5)
             for x, y, label in pts:
                 ax.annotate(label, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
@@ -804,6 +864,14 @@ def recommend(rows):
     picks = {}
     for knob in SWEEPS:
         rs = [r for r in rows if r["knob"] == knob and r["case"] != "seed_floor"]
+        if knob == "limits":
+            # The method that fails fewest cases at the default's collision time; the
+            # cheaper on a tie.
+            at = [r for r in rs if fnum(r["case"].split()[1]) == LIMITS_DEFAULT_TC and cost_of(r) is not None]
+            if at:
+                r = min(at, key=lambda r: (fnum(r["error"]), cost_of(r)))
+                picks[knob] = (r["setting"], cost_of(r), [r])
+            continue
         if knob == "facets":
             rs = [r for r in rs if r["setting"] != "0"]   # the reference is not a candidate
         if not rs:
@@ -880,6 +948,9 @@ def recommendation_text(rows):
         f"- `[contact] point`: the cheapest method that passes the whole stability suite "
         f"with rest tilts below 0.5 deg: {pick('contact')} "
         f"({cost('contact', ' µs per contact')}).",
+        f"- `[contact] point` near the limits of statics: the method that fails fewest cases "
+        f"of the near-limit suite at t_c = {LIMITS_DEFAULT_TC:g} s: {pick('limits')} "
+        f"({worst('limits')} failed, {cost('limits', ' µs per contact')}).",
         f"- `skin_fraction`: the cheapest skin whose final state matches skin {ref_skin} "
         f"within 1e-3 d: {pick('skin')} ({cost('skin')} wall against "
         f"{setting_cost('skin', ref_skin)} at {ref_skin}).",
@@ -925,6 +996,10 @@ def main():
                     help="scenes of the stability suite")
     ap.add_argument("--stability-csv",
                     help="use this CSV of an earlier `cdem stability` run instead of running it")
+    ap.add_argument("--limits-csv",
+                    help="use this limits.csv of an earlier `cdem stability --suite limits` run")
+    ap.add_argument("--jobs", type=int, default=2,
+                    help="cases of the near-limit suite run at once (default 2)")
     args = ap.parse_args()
 
     only = SWEEPS if not args.only else [s.strip() for s in args.only.split(",") if s.strip()]
@@ -962,6 +1037,8 @@ def main():
                 new = sweep_facets(runner, args.quick)
             elif sweep == "contact":
                 new = sweep_contact(runner, args.quick, args.stability_scenes, args.stability_csv)
+            elif sweep == "limits":
+                new = sweep_limits(runner, args.quick, args.limits_csv, args.jobs)
             else:
                 new = sweep_skin(runner, args.quick)
             print(f"== {sweep}: {time.perf_counter() - ts:.1f} s", flush=True)

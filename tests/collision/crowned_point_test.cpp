@@ -29,12 +29,29 @@ ContactPointOptions crowned() {
   return o;
 }
 
+bool crowned(const Pose& p) {
+  return p.shape->kind == geometry::ShapeKind::Polyhedron || p.shape->kind == geometry::ShapeKind::Cylinder;
+}
+
 // The crown of the model: c (|y|^2 - h^2), c = angle / (2 rho), y a core point from the centre.
 double crownAt(const Pose& p, const Vec3& corePoint, double angle) {
+  if (!crowned(p)) return 0;
   const geometry::Shape& s = *p.shape;
-  if (s.kind != geometry::ShapeKind::Polyhedron && s.kind != geometry::ShapeKind::Cylinder) return 0;
   const double c = angle / (2 * (s.boundingRadius - s.rounding));
   return c * ((corePoint - p.position).squaredNorm() - s.coreInradius * s.coreInradius);
+}
+
+// The crown's depth factor of the model at crowned depth D: 1 + phi(D / ref - 1), phi(u) =
+// 0, u^2 / 2, u - 1/2 below 0, in [0, 1] and above, ref = 4 angle rho (the smaller rho).
+double crownFactor(double depth, const Pose& a, const Pose* b, double angle) {
+  double rho = crowned(a) ? a.shape->boundingRadius - a.shape->rounding : 0.0;
+  if (b && crowned(*b)) {
+    const double rb = b->shape->boundingRadius - b->shape->rounding;
+    rho = rho > 0 ? std::min(rho, rb) : rb;
+  }
+  if (!(rho > 0)) return 1.0;
+  const double u = depth / (4 * angle * rho) - 1;
+  return 1 + (u <= 0 ? 0 : u < 1 ? 0.5 * u * u : u - 0.5);
 }
 
 // Where the line x + t n enters (lower) and leaves (upper) a placed polytope core, or false.
@@ -61,7 +78,7 @@ bool lineThroughCore(const Pose& p, const Vec3& x, const Vec3& n, double& lower,
 // B's (or the plane through wallPoint with normal -n, for a null b) coming down, over the
 // whole surfaces; -inf where the line misses a body.
 double crownedDepthAt(const Pose& a, const Pose* b, const Vec3& wallPoint, const Vec3& n, const Vec3& x,
-                      double angle) {
+                      double angle, double factor) {
   const double none = -std::numeric_limits<double>::infinity();
   double loA, hiA;
   if (!lineThroughCore(a, x, n, loA, hiA)) return none;
@@ -74,7 +91,8 @@ double crownedDepthAt(const Pose& a, const Pose* b, const Vec3& wallPoint, const
   } else {
     bottomB = n.dot(wallPoint - x);
   }
-  return hiA - bottomB + a.shape->rounding + (b ? b->shape->rounding : 0.0) - crownAt(a, x + hiA * n, angle) - crownB;
+  return hiA - bottomB + a.shape->rounding + (b ? b->shape->rounding : 0.0) -
+         factor * (crownAt(a, x + hiA * n, angle) + crownB);
 }
 
 // Its maximum over a grid of the contact plane, refined around the best sample with
@@ -86,7 +104,7 @@ struct Brute {
   double coarseCell = 0, cell = 0;
 };
 Brute bruteForce(const Pose& a, const Pose* b, const Vec3& wallPoint, const Vec3& n, const Vec3& origin,
-                 double halfWidth, double angle) {
+                 double halfWidth, double angle, double factor) {
   const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
   const Vec3 u = n.cross(helper).normalized(), v = n.cross(u);
   Brute best;
@@ -98,7 +116,7 @@ Brute bruteForce(const Pose& a, const Pose* b, const Vec3& wallPoint, const Vec3
     for (int i = 0; i <= cells; ++i)
       for (int j = 0; j <= cells; ++j) {
         const Vec3 x = centre + half * ((2.0 * i / cells - 1) * u + (2.0 * j / cells - 1) * v);
-        const double d = crownedDepthAt(a, b, wallPoint, n, x, angle);
+        const double d = crownedDepthAt(a, b, wallPoint, n, x, angle, factor);
         if (d > best.depth) {
           best.depth = d;
           bestX = x;
@@ -116,11 +134,14 @@ Brute bruteForce(const Pose& a, const Pose* b, const Vec3& wallPoint, const Vec3
 // is the surfaces' true depth at its own point (a depth that no surface point reaches, as a
 // face's plane continued past its rim would give, fails here); and the best sample is within
 // the grid's resolution of it.
+// Deep contacts scale the crown by the factor of their depth, which the answer's own depth
+// gives (a fixed point of the model); the twin maximises with that factor.
 void expectTheMaximum(const ContactGeometry& g, const Pose& a, const Pose* b, const Vec3& wallPoint,
                       double halfWidth, double angle, double L, const std::string& what) {
-  const Brute brute = bruteForce(a, b, wallPoint, g.normal, g.point, halfWidth, angle);
+  const double factor = crownFactor(g.overlap, a, b, angle);
+  const Brute brute = bruteForce(a, b, wallPoint, g.normal, g.point, halfWidth, angle, factor);
   EXPECT_LE(brute.depth, g.overlap + 1e-12 * L) << what;
-  EXPECT_NEAR(crownedDepthAt(a, b, wallPoint, g.normal, g.point, angle), g.overlap, 1e-12 * L) << what;
+  EXPECT_NEAR(crownedDepthAt(a, b, wallPoint, g.normal, g.point, angle, factor), g.overlap, 1e-12 * L) << what;
   EXPECT_GE(brute.depth, g.overlap - 2 * brute.coarseCell) << what;
 }
 
@@ -325,6 +346,42 @@ TEST(Crowned, FlatFaceOnTheFloorRestsOnItsCentreAndRollsWithTheTilt) {
   const double h = 0.5 * L - cube.rounding;
   const double expected = rho * theta / o.crownAngle - h * theta;
   EXPECT_NEAR(std::abs(g.point.y()), expected, 1e-6 * expected);
+}
+
+// Beyond its reference depth (4 crown angles of rho) the crown deepens with the depth, so
+// that the point rolls across a face more slowly and the rocking stiffness F_n rho /
+// (crownAngle lambda) stays bounded; the spring's scale is the depth's rate of change as the
+// body is pressed in, which makes the force the gradient of kn D^2 / 2.
+TEST(Crowned, DeepContactsRollSlowerAndTheirSpringScaleIsTheDepthsGradient) {
+  const double L = 0.01;
+  const geometry::Shape cube = geometry::makeCuboid("cube", Vec3::Constant(L));
+  const ContactPointOptions o = crowned();
+  const double rho = cube.boundingRadius - cube.rounding, ref = 4 * o.crownAngle * rho;
+  const Quat q(Eigen::AngleAxisd(0.2 * o.crownAngle, Vec3::UnitX()));
+  const double low = -collision::supportWorld(Pose{&cube, Vec3::Zero(), q}, -Vec3::UnitZ()).z();
+  auto contact = [&](double depth) {
+    ContactGeometry g;
+    EXPECT_TRUE(collision::collidePlane(Pose{&cube, Vec3(0, 0, low - depth), q}, {Vec3::UnitZ(), 0.0}, 0.0, g, o));
+    return g;
+  };
+  const double rolled = std::abs(contact(0.1 * ref).point.y());
+  double last = -1;
+  for (double depth : {0.5 * ref, ref, 1.5 * ref, 2 * ref, 5 * ref, 20 * ref}) {
+    const ContactGeometry g = contact(depth);
+    const double factor = crownFactor(g.overlap, Pose{&cube, Vec3::Zero(), q}, nullptr, o.crownAngle);
+    // Rolled by rho theta / (crownAngle lambda), less the foot's shift h theta.
+    const double h = 0.5 * L - cube.rounding, theta = 0.2 * o.crownAngle;
+    EXPECT_NEAR(std::abs(g.point.y()), (rolled + h * theta) / factor - h * theta, 1e-3 * rolled) << depth / ref;
+    // dD / d(depth): a central difference against the reported scale.
+    const double step = 1e-4 * ref;
+    const double slope = (contact(depth + step).overlap - contact(depth - step).overlap) / (2 * step);
+    EXPECT_NEAR(slope, g.springScale, 1e-4) << depth / ref;
+    EXPECT_LE(g.springScale, 1.0);
+    EXPECT_GT(g.overlap, last);
+    last = g.overlap;
+  }
+  EXPECT_DOUBLE_EQ(contact(0.5 * ref).springScale, 1.0);
+  EXPECT_LT(contact(20 * ref).springScale, 1.0);
 }
 
 }  // namespace

@@ -299,6 +299,34 @@ TEST(SceneFile, ContactPointMethodIsReadAndChecked) {
               lineOf(kGood, "feature_angle = 0.02"), {"contact.feature_angle"});
 }
 
+TEST(SceneFile, CrownAngleIsReadAndCheckedAgainstTheFeatureAngle) {
+  const std::string crowned = replaced(kGood, "point = \"bullet_manifold\"", "point = \"crowned\"\ncrown_angle = 0.001");
+  const SceneDef s = parseScene(crowned, "crowned.toml");
+  EXPECT_EQ(s.contactPoint.method, ContactPointMethod::Crowned);
+  EXPECT_DOUBLE_EQ(s.contactPoint.crownAngle, 0.001);
+  // The feature angle is 0.02 here: a crown must stay below a quarter of it.
+  expectError(replaced(crowned, "crown_angle = 0.001", "crown_angle = 0.006"), lineOf(crowned, "crown_angle = 0.001"),
+              {"contact.crown_angle", "0.005"});
+  expectError(replaced(crowned, "crown_angle = 0.001", "crown_angle = 0"), lineOf(crowned, "crown_angle = 0.001"),
+              {"contact.crown_angle"});
+  EXPECT_EQ(parseScene(R"(
+[[material]]
+name = "m"
+density = 1000
+)", "min.toml").contactPoint.method, ContactPointMethod::Crowned);
+}
+
+TEST(SceneFile, GravityRampIsReadAndChecked) {
+  const std::string ramped = replaced(kGood, "local_damping = 0.2", "local_damping = 0.2\ngravity_ramp = 0.1");
+  const SceneDef s = parseScene(ramped, "ramped.toml");
+  EXPECT_DOUBLE_EQ(s.gravityRamp, 0.1);
+  EXPECT_EQ(s.gravityAt(0.0), Vec3::Zero());
+  EXPECT_LT((s.gravityAt(0.05) - 0.5 * s.gravity).norm(), 1e-12 * s.gravity.norm());
+  EXPECT_EQ(s.gravityAt(0.1), s.gravity);
+  expectError(replaced(ramped, "gravity_ramp = 0.1", "gravity_ramp = -1"), lineOf(ramped, "gravity_ramp = 0.1"),
+              {"simulation.gravity_ramp", ">= 0"});
+}
+
 TEST(SceneFile, MinimalSceneUsesDefaults) {
   const SceneDef s = parseScene(R"(
 [[material]]

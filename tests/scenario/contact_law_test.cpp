@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "cdem/contact/force_law.h"
+#include "cdem/geometry/shape.h"
 #include "cdem/world/world.h"
 
 namespace cdem {
@@ -215,6 +217,59 @@ TEST(ForceLaw, NormalForceIsClampedAtZero) {
 
 // A fixed particle is a support: it does not move, and a ball dropped on it bounces off it
 // with the restitution of a wall (its partner counts as infinitely heavy).
+// A cube falling on a corner that lies off the vertical through its centre: the impact turns
+// it, so the corner meets a body much lighter than the cube. The dashpot, set from that
+// effective mass, gives the corner the restitution e along the normal (frictionless, so
+// that only the normal impulse acts); set from the cube's mass, it overdamped the corner,
+// which left at 0.23, 0.42 and 0.76 of its impact speed for e = 0.3, 0.5 and 0.8 (its
+// effective mass is 0.57 of the cube's). The bound, 0.01 of the impact speed, allows for the
+// cube turning during the impact, which changes the corner's arm and so its effective mass.
+TEST(ContactLaw, CornerImpactHasTheRestitutionAtTheCorner) {
+  for (double e : {0.3, 0.5, 0.8}) {
+    SceneDef s;
+    s.sourceFile = "test";
+    s.gravity = Vec3::Zero();
+    s.materials = {MaterialDef{"glass", 2500.0}};
+    InteractionDef d;
+    d.materialA = d.materialB = "glass";
+    d.collisionTime = 1e-4;
+    d.restitution = e;
+    d.friction = 0.0;
+    s.interactions.push_back(d);
+    ShapeDef cube;
+    cube.name = "cube";
+    cube.type = ShapeType::Cuboid;
+    cube.edges = Vec3::Constant(0.01);
+    s.shapes.push_back(cube);
+    s.planes.push_back(PlaneDef{Vec3::UnitZ(), Vec3::Zero(), "glass"});
+    s.timeStep = 1e-4 / 50;
+    s.endTime = 0.01;
+    const Quat q = Quat(Eigen::AngleAxisd(0.5, Vec3::UnitX())) * Quat(Eigen::AngleAxisd(0.3, Vec3::UnitY()));
+    const geometry::Shape shape = geometry::makeCuboid("cube", cube.edges);
+    const Vec3 corner = q * shape.support(q.conjugate() * Vec3(0, 0, -1));
+    ParticleDef p;
+    p.shape = "cube";
+    p.material = "glass";
+    p.orientation = q;
+    p.position = Vec3(0, 0, 1e-5 - corner.z());
+    p.velocity = Vec3(0, 0, -0.5);
+    s.particles.push_back(p);
+    World w(s);
+    const Particles& ps = w.particles();
+    // The corner's velocity along the normal, once the contact has ended.
+    bool touched = false;
+    while (w.time() < s.endTime && !(touched && w.contacts().empty())) {
+      w.step();
+      touched = touched || !w.contacts().empty();
+    }
+    ASSERT_TRUE(touched);
+    const Vec3 r = ps.orientation[0] * shape.support(ps.orientation[0].conjugate() * Vec3(0, 0, -1));
+    const double after = (ps.velocity[0] + ps.omegaWorld(0).cross(r)).z();
+    std::printf("e = %.2f: the corner leaves at %.4f of its impact speed\n", e, after / 0.5);
+    EXPECT_NEAR(after / 0.5, e, 0.01) << e;
+  }
+}
+
 TEST(ContactLaw, FixedParticleIsAnImmovableSupport) {
   const double tc = 1e-4, e = 0.6;
   SceneDef s = twoMaterialScene(tc, e, 0.0);

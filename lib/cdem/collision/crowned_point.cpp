@@ -111,13 +111,15 @@ struct Crown {
   Vec2 centre = Vec2::Zero();   // the body's centre, projected (m)
   double z = 0.0;               // and its height (m)
   double h2 = 0.0;              // m^2
+  double rho = 0.0;             // the core's circumradius (m); 0 without a crown
 };
 
 Crown crownOf(const Frame& fr, const Pose& p, double crownAngle) {
   Crown k;
   const geometry::Shape& s = *p.shape;
   if (s.kind == geometry::ShapeKind::Polyhedron || s.kind == geometry::ShapeKind::Cylinder) {
-    k.c = crownAngle / (2.0 * (s.boundingRadius - s.rounding));
+    k.rho = s.boundingRadius - s.rounding;
+    k.c = crownAngle / (2.0 * k.rho);
     k.h2 = s.coreInradius * s.coreInradius;
   }
   k.centre = fr.project(p.position);
@@ -161,14 +163,48 @@ void subtractCrown(Quadratic& q, const Crown& crown, const Height& h) {
   q.k -= crown.c * (crown.centre.squaredNorm() + w * w - crown.h2);
 }
 
-// The crowned depth of the two sides at x: A's surface (below, reaching up along n) over B's.
-Quadratic crownedDepth(const Side& a, const Side& b) {
-  Quadratic q;
-  q.k = a.feature.h.c - b.feature.h.c + a.rounding + b.rounding;
-  q.b = a.feature.h.g - b.feature.h.g;
-  subtractCrown(q, a.crown, a.feature.h);
-  subtractCrown(q, b.crown, b.feature.h);
-  return q;
+// Beyond a reference depth the crown deepens with the depth D, as lambda(D) times itself:
+// lambda = 1 + phi(D / ref - 1), phi(u) = 0, u^2 / 2, u - 1/2 for u below 0, in [0, 1] and
+// above. The point then rolls across a face at rho / (crownAngle lambda) per radian of
+// tilt, so that the rocking stiffness F_n rho / (crownAngle lambda) stops growing with the
+// normal force: the step resolves it at any overlap. ref = kDeepCrown crownAngle rho keeps
+// resting contacts (1e-4 of the size deep) far below it.
+constexpr double kDeepCrown = 4.0;
+double crownScale(double depth, double ref) {
+  const double u = depth / ref - 1.0;
+  return 1.0 + (u <= 0 ? 0.0 : u < 1 ? 0.5 * u * u : u - 0.5);
+}
+double crownScaleSlope(double depth, double ref) {  // d lambda / dD
+  const double u = depth / ref - 1.0;
+  return (u <= 0 ? 0.0 : u < 1 ? u : 1.0) / ref;
+}
+
+// The depth of the two sides' surfaces over the contact plane (linear in x) and minus the
+// sum of their crowns (a concave quadratic); the crowned depth is depth + lambda crown.
+struct DepthAndCrown {
+  Quadratic depth, crown;
+  double ref = 0.0;  // m: the crown's reference depth (0: neither side is crowned)
+  Quadratic at(double lambda) const {
+    Quadratic q;
+    q.k = depth.k + lambda * crown.k;
+    q.b = depth.b + lambda * crown.b;
+    q.H = lambda * crown.H;
+    return q;
+  }
+};
+
+// A: its surface below, reaching up along n; B above.
+DepthAndCrown crownedDepth(const Side& a, const Side& b) {
+  DepthAndCrown dc;
+  dc.depth.k = a.feature.h.c - b.feature.h.c + a.rounding + b.rounding;
+  dc.depth.b = a.feature.h.g - b.feature.h.g;
+  subtractCrown(dc.crown, a.crown, a.feature.h);
+  subtractCrown(dc.crown, b.crown, b.feature.h);
+  double rho = 0.0;
+  for (const Crown* k : {&a.crown, &b.crown})
+    if (k->rho > 0) rho = rho > 0 ? std::min(rho, k->rho) : k->rho;
+  dc.ref = kDeepCrown * rho;  // times the crown angle, below
+  return dc;
 }
 
 // Where on a region its maximum lies: inside it, inside one of its edges (edge, from point
@@ -250,33 +286,66 @@ bool over(const Feature2& f, const Vec2& x) {
 
 // Places g on the deepest point of the crowned surfaces over region r (in the contact plane):
 // the point at mid-depth, the crowned depth as the overlap, and the rocking tensor of r.
-void placeCrowned(const Frame& fr, const Side& a, const Side& b, const Region& r, ContactGeometry& g) {
-  const Quadratic q = crownedDepth(a, b);
+Maximum maxOnRegion(const Quadratic& q, const Region& r) {
+  if (r.kind == FeatureKind::Segment) return maxOnSegment(q, r.poly.p[0], r.poly.p[1]);
+  if (r.kind == FeatureKind::Face) return maxOnPolygon(q, r.poly);
   Maximum m;
   m.x = r.poly.p[0];
-  if (r.kind == FeatureKind::Segment) m = maxOnSegment(q, r.poly.p[0], r.poly.p[1]);
-  else if (r.kind == FeatureKind::Face) m = maxOnPolygon(q, r.poly);
+  return m;
+}
+
+// The crowned depth's maximum over region r, with the crown deepened where the depth
+// exceeds the reference (crownScale): the fixed point lambda = crownScale(D(lambda)), by
+// Newton's method (D(lambda) falls with lambda at the rate of the crown at the maximum).
+// Returns the maximum; sets the depth and dD/dd, the spring's scale.
+Maximum crownedMaximum(const DepthAndCrown& dc, const Region& r, double crownAngle, double& depth,
+                       double& springScale) {
+  double lambda = 1.0;
+  Maximum m = maxOnRegion(dc.at(lambda), r);
+  depth = dc.at(lambda).at(m.x);
+  springScale = 1.0;
+  const double ref = dc.ref * crownAngle;
+  if (!(ref > 0) || depth <= ref) return m;
+  for (int it = 0; it < 10; ++it) {
+    const double crown = -dc.crown.at(m.x);
+    const double next = std::max(1.0, lambda - (lambda - crownScale(depth, ref)) /
+                                                   (1.0 + crownScaleSlope(depth, ref) * crown));
+    if (next == lambda) break;
+    lambda = next;
+    m = maxOnRegion(dc.at(lambda), r);
+    depth = dc.at(lambda).at(m.x);
+  }
+  // D = d(x*) - lambda(D) kappa(x*): dD (1 + lambda'(D) kappa) = dd.
+  springScale = 1.0 / (1.0 + crownScaleSlope(depth, ref) * -dc.crown.at(m.x));
+  return m;
+}
+
+// Places g on the deepest point of the crowned surfaces over region r (in the contact plane):
+// the point at mid-depth, the crowned depth as the overlap, and the rocking tensor of r.
+void placeCrowned(const Frame& fr, const Side& a, const Side& b, const Region& r, double crownAngle,
+                  ContactGeometry& g) {
+  const Maximum m = crownedMaximum(crownedDepth(a, b), r, crownAngle, g.overlap, g.springScale);
   const Vec2& x = m.x;
   g.rocking = rockingOf(fr, r, m);
-  g.overlap = q.at(x);
   g.springDepth = -1.0;
   g.point = fr.lift(x, 0.5 * (a.feature.h.at(x) + a.rounding + b.feature.h.at(x) - b.rounding));
 }
 
 // Two point features (vertex on vertex, or a smooth body on a rim): the witness stands, its
 // depth less both crowns at the core points under it.
-void placeOnWitness(const Frame& fr, const Side& a, const Side& b, ContactGeometry& g) {
-  const Vec2 x = fr.project(g.point);
-  Quadratic q;
-  q.k = g.overlap;
-  Height ha, hb;
-  ha.c = fr.height(g.point) - 0.5 * g.overlap - a.rounding;
-  hb.c = fr.height(g.point) + 0.5 * g.overlap + b.rounding;
-  subtractCrown(q, a.crown, ha);
-  subtractCrown(q, b.crown, hb);
-  g.overlap = q.at(x);
-  g.springDepth = -1.0;
-  g.rocking = Mat3::Zero();
+void placeOnWitness(const Frame& fr, const Side& a, const Side& b, double crownAngle, ContactGeometry& g) {
+  Side wa = a, wb = b;
+  // Both surfaces as flat at the witness's core points, A's reaching half the overlap above
+  // the witness and B's half below it: the narrow phase's depth there.
+  wa.feature.h = Height{fr.height(g.point) + 0.5 * g.overlap - a.rounding, Vec2::Zero()};
+  wb.feature.h = Height{fr.height(g.point) - 0.5 * g.overlap + b.rounding, Vec2::Zero()};
+  Region r;
+  r.kind = FeatureKind::Point;
+  r.poly.n = 1;
+  r.poly.p[0] = fr.project(g.point);
+  const Vec3 point = g.point;
+  placeCrowned(fr, wa, wb, r, crownAngle, g);
+  g.point = point;
 }
 
 }  // namespace
@@ -290,7 +359,7 @@ bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& optio
   const bool pointA = sa.feature.kind == FeatureKind::Point;
   const bool pointB = sb.feature.kind == FeatureKind::Point;
   if (pointA && pointB) {
-    placeOnWitness(fr, sa, sb, g);
+    placeOnWitness(fr, sa, sb, options.crownAngle, g);
     return true;
   }
   Region r;
@@ -300,17 +369,17 @@ bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& optio
     // where the feature's plane or line would rise above the body, the narrow phase's depth.
     const Feature2& point = (pointA ? sa : sb).feature;
     if (!over(pointA ? sb.feature : sa.feature, point.poly.p[0])) {
-      placeOnWitness(fr, sa, sb, g);
+      placeOnWitness(fr, sa, sb, options.crownAngle, g);
       return true;
     }
     r.kind = FeatureKind::Point;
     r.poly.n = 1;
     r.poly.p[0] = point.poly.p[0];
   } else if (!plane::intersect(sa.feature, sb.feature, options.featureAngle, r)) {
-    placeOnWitness(fr, sa, sb, g);
+    placeOnWitness(fr, sa, sb, options.crownAngle, g);
     return false;
   }
-  placeCrowned(fr, sa, sb, r, g);
+  placeCrowned(fr, sa, sb, r, options.crownAngle, g);
   return true;
 }
 
@@ -333,7 +402,7 @@ bool crownedPointOnWall(const Pose& body, const Vec3& wallPoint, const ContactPo
   Region r;
   r.kind = sa.feature.kind;
   r.poly = sa.feature.poly;
-  placeCrowned(fr, sa, wall, r, g);
+  placeCrowned(fr, sa, wall, r, options.crownAngle, g);
   return true;
 }
 

@@ -77,6 +77,11 @@ struct ContactGeometry {
   /// intersection of the two features (m), which the normal spring uses, so that force and
   /// torque are those of a thin elastic layer (conservative). Negative: use `overlap`.
   double springDepth = -1.0;
+  /// The crowned contact's dD/dd (<= 1): how much its depth D changes per unit of the
+  /// surfaces' depth at its point. 1 but for overlaps beyond the crown's reference depth,
+  /// where the crown deepens with D so that rocking stays as stiff as the step resolves
+  /// (docs/method.md); the spring force is kn D times it, the gradient of kn D^2 / 2.
+  double springScale = 1.0;
 };
 
 /// What touches, by the two support features: face on face, edge on face, edge across

@@ -121,7 +121,7 @@ double springShare(double overlap, double vn, double dt) {
 }
 
 Vec3 contactForce(const ContactLaw& law, const Vec3& n, double overlap, double springDepth,
-                  const ContactKinematics& k, double dt, Vec3& xi) {
+                  double springScale, const ContactKinematics& k, double dt, Vec3& xi) {
   const Vec3& v = k.relativeVelocity;
   const double vn = n.dot(v);  // > 0 when separating
   const Vec3 vt = v - vn * n;
@@ -130,11 +130,11 @@ Vec3 contactForce(const ContactLaw& law, const Vec3& n, double overlap, double s
   double fn, kt;
   if (law.model == ContactModel::Linear) {
     const double spring = springDepth >= 0 ? d : springShare(overlap, vn, dt);
-    fn = law.kn * spring - dashpotFraction(overlap, vn, dt) * gammaN * vn;
+    fn = springScale * law.kn * spring - dashpotFraction(overlap, vn, dt) * gammaN * vn;
     kt = law.kt;
   } else {
     // Tsuji's damping vanishes with the overlap, so it needs no share of a step.
-    fn = overlap > 0 ? hertzCoefficient(law, k) * d * std::sqrt(d) - gammaN * vn : 0.0;
+    fn = overlap > 0 ? springScale * hertzCoefficient(law, k) * d * std::sqrt(d) - gammaN * vn : 0.0;
     kt = 8.0 * law.gStar * std::sqrt(k.effectiveRadius * d);
   }
   // No attraction: the dashpot may not pull the bodies together while they part. Unclamped,

@@ -70,7 +70,10 @@ double collisionTime(double kn, double mEff, double beta);
 /// Relative motion at the contact point, as the force stage needs it.
 struct ContactKinematics {
   Vec3 relativeVelocity;  ///< velocity of B's material point minus A's, at the contact (m/s)
-  double reducedMass;     ///< m_a m_b / (m_a + m_b) (kg); m_a for a wall
+  /// The mass the normal force meets at the contact point (kg): 1 / sum of 1/m + (r x n)^T
+  /// I^-1 (r x n) over the bodies; the reduced mass m_a m_b / (m_a + m_b) for spheres, m_a for
+  /// a sphere on a wall. It sets the dashpots, so that e is the restitution at any point.
+  double reducedMass;
   /// R* = R_a R_b / (R_a + R_b), R_a for a wall (m); R is a sphere's radius and, for other
   /// shapes, the radius of the sphere of equal volume. Used by Hertz-Mindlin.
   double effectiveRadius = 0.0;
@@ -106,11 +109,12 @@ double springShare(double overlap, double vn, double dt);
 /// no-slip stiffness), its damping tangentialDampingRatio times the normal coefficient.
 /// The geometry enters by its normal (unit, A to B), overlap (m) and spring depth (m;
 /// negative: the overlap), the fields of ContactGeometry of the same names.
+/// The elastic part of the normal force is multiplied by `springScale` (ContactGeometry's).
 Vec3 contactForce(const ContactLaw& law, const Vec3& normal, double overlap, double springDepth,
-                  const ContactKinematics& k, double dt, Vec3& tangentialSpring);
+                  double springScale, const ContactKinematics& k, double dt, Vec3& tangentialSpring);
 inline Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
                          double dt, Vec3& tangentialSpring) {
-  return contactForce(law, g.normal, g.overlap, g.springDepth, k, dt, tangentialSpring);
+  return contactForce(law, g.normal, g.overlap, g.springDepth, g.springScale, k, dt, tangentialSpring);
 }
 
 /// Rolling resistance, the elastic-plastic spring of Ai et al. (Powder Technol. 206, 2011,

@@ -9,8 +9,8 @@
 
 namespace cdem::io {
 
-// 2: the state holds a fingerprint of every shape.
-inline constexpr int kCheckpointFormat = 2;
+// 2: the state holds a fingerprint of every shape. 3: every contact its spring scale.
+inline constexpr int kCheckpointFormat = 3;
 
 struct Checkpoint {
   std::string scenePath;  ///< as the run was given it (mesh paths are relative to it)

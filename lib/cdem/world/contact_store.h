@@ -13,12 +13,13 @@
 namespace cdem {
 
 /// What a contact needs beyond a point contact's state: the face contact's rocking tensor,
-/// spring depth and features, and the rolling spring. A sphere bed's contacts have none, so
+/// spring depth, spring scale and features, and the rolling spring. A sphere bed's contacts have none, so
 /// that its step reads and writes a 168-byte record per contact instead of ContactRecord's
 /// 312: the narrow phase and the force stage of a sphere bed were bound by the record's size.
 struct ContactExtras {
   Mat3 rocking = Mat3::Zero();        ///< ContactGeometry::rocking (m^2)
   double springDepth = -1.0;          ///< ContactGeometry::springDepth (m)
+  double springScale = 1.0;           ///< ContactGeometry::springScale
   Vec3 rollingSpring = Vec3::Zero();  ///< ContactRecord::rollingSpring (N m)
   FeatureKind featureA = FeatureKind::Point;
   FeatureKind featureB = FeatureKind::Point;
@@ -67,7 +68,7 @@ struct StoredContact {
 /// (`rolling`) one whose law has rolling resistance.
 inline bool needsExtras(const ContactGeometry& g, bool rolling) {
   return rolling || g.featureA != FeatureKind::Point || g.featureB != FeatureKind::Point ||
-         g.springDepth >= 0 || g.centroidFallback;
+         g.springDepth >= 0 || g.springScale != 1.0 || g.centroidFallback;
 }
 
 /// Sets c's geometry and, when it has some, x's part of it.
@@ -78,6 +79,7 @@ inline void setGeometry(const ContactGeometry& g, StoredContact& c, ContactExtra
   if (!x) return;
   x->rocking = g.rocking;
   x->springDepth = g.springDepth;
+  x->springScale = g.springScale;
   x->featureA = g.featureA;
   x->featureB = g.featureB;
   x->centroidFallback = g.centroidFallback;
@@ -95,6 +97,7 @@ inline ContactRecord toRecord(const StoredContact& c, const ContactExtras* x) {
   if (x) {
     r.geometry.rocking = x->rocking;
     r.geometry.springDepth = x->springDepth;
+    r.geometry.springScale = x->springScale;
     r.geometry.featureA = x->featureA;
     r.geometry.featureB = x->featureB;
     r.geometry.centroidFallback = x->centroidFallback;

@@ -121,6 +121,35 @@ class WorldImpl {
   Vec3 contactVelocity(ParticleId i, const Vec3& point) const {
     return particles.velocity[i] + omegaWorld[i].cross(point - particles.position[i]);
   }
+  /// What particle i adds to the inverse of the mass a normal force at `point` along n meets:
+  /// 1/m + (r x n)^T I^-1 (r x n), r from its centre; 0 when it is held. A sphere's force
+  /// acts along its centre's line, so its share is 1/m alone.
+  double inverseMassAt(ParticleId i, const Vec3& point, const Vec3& n) const {
+    if (particles.fixed[i]) return 0.0;
+    const double inverse = 1.0 / particles.mass[i];
+    if (shapes[static_cast<std::size_t>(particles.shape[i])].kind == geometry::ShapeKind::Sphere) return inverse;
+    const Vec3 arm = particles.orientation[i].conjugate() * (point - particles.position[i]).cross(n);
+    return inverse + arm.cwiseQuotient(particles.inertiaBody[i]).dot(arm);
+  }
+  /// The mass of a contact as its normal dashpot sees it: the two bodies' inverse masses at
+  /// the point, turning included (b may be a wall). A corner far from the centres meets a
+  /// much lighter body than the reduced mass, and a dashpot set from the reduced mass then
+  /// overdamps it beyond what the explicit step can integrate: a tetrahedron wedged by its
+  /// corners between a wall, the floor and a neighbour swung its forces between zero and
+  /// tens of newtons from step to step. Two spheres, or a sphere and a wall, keep the
+  /// reduced mass to the bit.
+  double contactMass(ParticleId a, std::int32_t b, const Vec3& point, const Vec3& n) const {
+    const bool sphereA = shapes[static_cast<std::size_t>(particles.shape[a])].kind == geometry::ShapeKind::Sphere;
+    // A held body against a wall or another held body moves nowhere: its own mass stands.
+    if (isWall(b)) {
+      if (sphereA || particles.fixed[a]) return particles.mass[a];
+      return 1.0 / inverseMassAt(a, point, n);
+    }
+    const bool sphereB = shapes[static_cast<std::size_t>(particles.shape[b])].kind == geometry::ShapeKind::Sphere;
+    const double inverse = inverseMassAt(a, point, n) + inverseMassAt(b, point, n);
+    if ((sphereA && sphereB) || !(inverse > 0)) return particles.reducedMass(a, b);
+    return 1.0 / inverse;
+  }
   /// The radius Hertz's law sees: a sphere's, or that of the sphere of equal volume (m).
   double contactRadius(ParticleId i) const {
     return 0.5 * shapes[static_cast<std::size_t>(particles.shape[i])].equivalentDiameter;
@@ -700,7 +729,7 @@ void WorldImpl::stageForces() {
       const Vec3& point = c.point;
       const ContactLaw& pairLaw = law(particles.material[a], particles.material[b]);
       ContactKinematics kin{contactVelocity(b, point) - contactVelocity(a, point),
-                            particles.reducedMass(a, b)};
+                            contactMass(a, b, point, c.normal)};
       // Only Hertz and rolling resistance use the Hertz radius: a linear sphere bed skips
       // its quotient.
       if (pairLaw.model == ContactModel::HertzMindlin || pairLaw.muRolling > 0) {
@@ -727,7 +756,8 @@ void WorldImpl::applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin
                          ContactExtras* x) const {
   const Vec3& point = c.point;
   const double springDepth = x ? x->springDepth : -1.0;
-  c.force = contactForce(pairLaw, c.normal, c.overlap, springDepth, kin, dt, c.tangentialSpring);
+  c.force = contactForce(pairLaw, c.normal, c.overlap, springDepth, x ? x->springScale : 1.0, kin, dt,
+                         c.tangentialSpring);
   c.torqueA = (point - xa).cross(-c.force);
   c.torqueB = (point - xb).cross(c.force);
   if (!x) return;
@@ -808,7 +838,7 @@ void WorldImpl::stageWalls() {
         continue;
       }
       const Vec3& point = c.point;
-      ContactKinematics kin{-contactVelocity(p, point), particles.mass[i], contactRadius(p)};
+      ContactKinematics kin{-contactVelocity(p, point), contactMass(p, c.b, point, c.normal), contactRadius(p)};
       // The wall stands still; its torque is not kept.
       applyLaw(wallLaw, kin, particles.position[i], omegaWorld[p], point, Vec3::Zero(), c, extras);
       c.torqueB = Vec3::Zero();
@@ -1005,6 +1035,7 @@ void putRecord(ByteWriter& w, const ContactRecord& c) {
   w.put(static_cast<std::uint8_t>(g.centroidFallback));
   w.put(g.rocking);
   w.put(g.springDepth);
+  w.put(g.springScale);
   w.put(c.tangentialSpring);
   w.put(c.rollingSpring);
   w.put(c.lastNormal);
@@ -1029,6 +1060,7 @@ ContactRecord getRecord(ByteReader& r) {
   g.centroidFallback = r.get<std::uint8_t>() != 0;
   g.rocking = r.mat3();
   g.springDepth = r.get<double>();
+  g.springScale = r.get<double>();
   c.tangentialSpring = r.vec3();
   c.rollingSpring = r.vec3();
   c.lastNormal = r.vec3();
@@ -1041,7 +1073,7 @@ ContactRecord getRecord(ByteReader& r) {
 }
 
 // Bytes per record as putRecord and saveState write them (the smallest a count may claim).
-constexpr std::size_t kRecordBytes = 8 + 4 + 4 + 24 + 8 + 24 + 3 + 72 + 8 + 6 * 24 + 2;
+constexpr std::size_t kRecordBytes = 8 + 4 + 4 + 24 + 8 + 24 + 3 + 72 + 8 + 8 + 6 * 24 + 2;
 // position, velocity, velocityHalf, orientation, omegaBody, omegaBodyHalf, force, torque,
 // shape, material, mass, inertiaBody, boundingRadius, fixed.
 constexpr std::size_t kParticleBytes = 24 * 3 + 32 + 24 * 4 + 4 + 4 + 8 + 24 + 8 + 1;
