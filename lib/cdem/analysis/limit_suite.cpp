@@ -241,7 +241,9 @@ std::vector<LimitCase> limitSuite() {
   return cases;
 }
 
-LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options, double tc) {
+namespace {
+
+SceneDef sceneOf(const LimitCase& c, const ContactPointOptions& options, double tc) {
   SceneDef scene;
   if (c.family == "block") {
     scene = blockScene(c.parameter, c.value, tc);
@@ -255,7 +257,115 @@ LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options,
     scene = energyScene(c.parameter > 0, tc);
   }
   scene.contactPoint = options;
+  return scene;
+}
 
+// What a run is judged by, gathered step by step: the watched particle (the scene's last)
+// from its start, the energies, and the slide's velocity once gravity is full.
+struct Watch {
+  const World& world;
+  const LimitCase& c;
+  ParticleId id;
+  const geometry::Shape& shape;
+  Vec3 x0;
+  Quat q0;
+  double e0, pe0;
+  // Slide: the acceleration once gravity is full and the body has settled into the contact
+  // (the friction limit swings with the normal force while it does).
+  double slideStart, slideStartTime = -1, slideStartVelocity = 0;
+  double tiltDegrees = 0, energyError = 0;
+  std::int64_t contactSteps = 0;
+
+  Watch(const World& w, const LimitCase& lc)
+      : world(w),
+        c(lc),
+        id(static_cast<ParticleId>(w.particles().size() - 1)),
+        shape(w.shapes()[w.particles().shape[id]]),
+        x0(w.particles().position[id]),
+        q0(w.particles().orientation[id]),
+        e0(w.kineticEnergy() + w.potentialEnergy()),
+        pe0(w.potentialEnergy()),
+        slideStart(w.scene().gravityRamp + 0.05) {}
+
+  void observe() {
+    const Particles& p = world.particles();
+    if (slideStartTime < 0 && world.time() >= slideStart) {
+      slideStartTime = world.time();
+      slideStartVelocity = p.velocity[id].x();
+    }
+    tiltDegrees = std::max(tiltDegrees, deg(p.orientation[id].angularDistance(q0)));
+    const std::size_t touching = world.contacts().size();
+    contactSteps += static_cast<std::int64_t>(touching);
+    if (c.expectation == LimitExpectation::Conserve && touching == 0 && inFlight())
+      energyError = std::max(energyError, std::abs(world.kineticEnergy() + world.potentialEnergy() - e0) / e0);
+    if (c.expectation == LimitExpectation::Settle) {
+      const double released = pe0 - world.potentialEnergy();
+      const double full = p.mass[id] * kG * (x0.z() - (0.5 * kEdge + kEdge));
+      energyError = std::max(energyError, (world.kineticEnergy() - std::max(released, 0.0)) / full);
+    }
+  }
+  // Clear of the plane by more than a step's travel, so that no spring holds energy (the
+  // spring acts from half a step's travel before touching).
+  bool inFlight() const {
+    const Particles& p = world.particles();
+    const Vec3 lowest = p.position[id] + p.orientation[id] * shape.support(p.orientation[id].conjugate() * Vec3(0, 0, -1));
+    return lowest.z() > 2.0 * world.timeStep() *
+                            (p.velocity[id].norm() + p.omegaBody[id].norm() * shape.boundingRadius);
+  }
+};
+
+// Why the run fails its expectation; empty if it passes. Fills r's measures.
+std::string verdict(const Watch& w, LimitResult& r) {
+  const World& world = w.world;
+  const Particles& p = world.particles();
+  const double size = std::cbrt(w.shape.volume);
+  const Vec3 travel = p.position[w.id] - w.x0;
+  r.drift = travel.norm() / size;
+  r.tiltDegrees = w.tiltDegrees;
+  r.energyError = w.energyError;
+  const Statics atRest = staticsOf(world, w.id, world.scene().gravity, size);
+  r.forceError = atRest.forceError;
+  r.lineOffset = atRest.lineOffset;
+  auto statics = [&]() -> std::string {
+    if (r.forceError >= kForceLimit) return fmt::format("force error {:.3g}", r.forceError);
+    if (r.lineOffset >= kLineLimit) return fmt::format("line of action {:.3g} off", r.lineOffset);
+    return "";
+  };
+  switch (w.c.expectation) {
+    case LimitExpectation::Stand:
+      if (r.drift >= kDriftLimit) return fmt::format("drift {:.3g} of the size", r.drift);
+      if (r.tiltDegrees >= kTiltLimitDeg) return fmt::format("tilt {:.3g} deg", r.tiltDegrees);
+      return statics();
+    case LimitExpectation::Tip:
+      if (r.tiltDegrees <= kTipDeg) return fmt::format("did not tip (tilt {:.3g} deg)", r.tiltDegrees);
+      return "";
+    case LimitExpectation::Slide: {
+      const double mu = world.scene().interactions.front().friction;
+      const double theta = rad(w.c.value);
+      const double expected = kG * (std::sin(theta) - mu * std::cos(theta));
+      const double measured = (p.velocity[w.id].x() - w.slideStartVelocity) / (world.time() - w.slideStartTime);
+      r.motionError = std::abs(measured / expected - 1);
+      if (r.motionError >= kSlideLimit) return fmt::format("acceleration off by {:.3g}", r.motionError);
+      if (r.tiltDegrees >= kTiltLimitDeg) return fmt::format("tilt {:.3g} deg", r.tiltDegrees);
+      return "";
+    }
+    case LimitExpectation::Settle:
+      r.tiltDegrees = deg(p.orientation[w.id].angularDistance(Quat::Identity()));
+      if (r.tiltDegrees >= kSettleTiltDeg) return fmt::format("rests tilted by {:.3g} deg", r.tiltDegrees);
+      if (r.energyError >= kSettleEnergyLimit)
+        return fmt::format("kinetic energy {:.3g} of the drop's above what was released", r.energyError);
+      return statics();
+    case LimitExpectation::Conserve:
+      if (r.energyError >= kEnergyLimit) return fmt::format("energy drift {:.3g}", r.energyError);
+      return "";
+  }
+  return "";
+}
+
+}  // namespace
+
+LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options, double tc) {
+  const SceneDef scene = sceneOf(c, options, tc);
   LimitResult r;
   r.limitCase = c;
   r.options = options;
@@ -263,47 +373,11 @@ LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options,
   const auto t0 = std::chrono::steady_clock::now();
   World world(scene);
   world.setThreads(1);
-  const Particles& p = world.particles();
-  const auto watched = static_cast<ParticleId>(p.size() - 1);
-  const geometry::Shape& shape = world.shapes()[p.shape[watched]];
-  const double size = std::cbrt(shape.volume);
-  const double m = p.mass[watched];
-  const Vec3 x0 = p.position[watched];
-  const Quat q0 = p.orientation[watched];
-  // Slide: the acceleration once gravity is full and the body has settled into the contact
-  // (the friction limit swings with the normal force while it does).
-  const double slideStart = scene.gravityRamp + 0.05;
-  double slideStartVelocity = 0, slideStartTime = -1;
-  const Vec3 g = scene.gravity;
-  auto mechanical = [&] { return world.kineticEnergy() + world.potentialEnergy(); };
-  const double e0 = mechanical();
-  const double pe0 = world.potentialEnergy();
-  std::int64_t contactSteps = 0;
+  Watch watch(world, c);
   try {
     while (world.time() < scene.endTime - 0.5 * world.timeStep()) {
       world.step();
-      if (slideStartTime < 0 && world.time() >= slideStart) {
-        slideStartTime = world.time();
-        slideStartVelocity = p.velocity[watched].x();
-      }
-      const double tilt = deg(p.orientation[watched].angularDistance(q0));
-      r.tiltDegrees = std::max(r.tiltDegrees, tilt);
-      const std::size_t touching = world.contacts().size();
-      contactSteps += static_cast<std::int64_t>(touching);
-      // In flight: clear of the plane by more than a step's travel, so that no spring holds
-      // energy (the spring acts from half a step's travel before touching).
-      const Vec3 lowest = p.position[watched] +
-                          p.orientation[watched] * shape.support(p.orientation[watched].conjugate() * Vec3(0, 0, -1));
-      const double clearance = lowest.z() - 2.0 * world.timeStep() * (p.velocity[watched].norm() +
-                               p.omegaBody[watched].norm() * shape.boundingRadius);
-      if (c.expectation == LimitExpectation::Conserve && touching == 0 && clearance > 0) {
-        r.energyError = std::max(r.energyError, std::abs(mechanical() - e0) / e0);
-      }
-      if (c.expectation == LimitExpectation::Settle) {
-        const double released = pe0 - world.potentialEnergy();
-        const double full = m * kG * (x0.z() - (0.5 * kEdge + kEdge));
-        r.energyError = std::max(r.energyError, (world.kineticEnergy() - std::max(released, 0.0)) / full);
-      }
+      watch.observe();
     }
   } catch (const Error& e) {
     r.failure = std::string("run stopped: ") + e.what();
@@ -311,52 +385,10 @@ LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options,
   r.steps = world.stepCount();
   r.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const StepProfile& prof = world.profile();
-  if (contactSteps > 0)
+  if (watch.contactSteps > 0)
     r.microsPerContact =
-        1e6 * (prof[Stage::NarrowPhase] + prof[Stage::Walls]) / static_cast<double>(contactSteps);
-
-  const Vec3 travel = p.position[watched] - x0;
-  r.drift = travel.norm() / size;
-  const Statics atRest = staticsOf(world, watched, g, size);
-  r.forceError = atRest.forceError;
-  r.lineOffset = atRest.lineOffset;
-
-  std::string why;
-  auto statics = [&] {
-    if (r.forceError >= kForceLimit) why = fmt::format("force error {:.3g}", r.forceError);
-    else if (r.lineOffset >= kLineLimit) why = fmt::format("line of action {:.3g} off", r.lineOffset);
-  };
-  switch (c.expectation) {
-    case LimitExpectation::Stand:
-      if (r.drift >= kDriftLimit) why = fmt::format("drift {:.3g} of the size", r.drift);
-      else if (r.tiltDegrees >= kTiltLimitDeg) why = fmt::format("tilt {:.3g} deg", r.tiltDegrees);
-      else statics();
-      break;
-    case LimitExpectation::Tip:
-      if (r.tiltDegrees <= kTipDeg) why = fmt::format("did not tip (tilt {:.3g} deg)", r.tiltDegrees);
-      break;
-    case LimitExpectation::Slide: {
-      const double mu = scene.interactions.front().friction;
-      const double theta = rad(c.value);
-      const double expected = kG * (std::sin(theta) - mu * std::cos(theta));
-      const double measured = (p.velocity[watched].x() - slideStartVelocity) / (world.time() - slideStartTime);
-      r.motionError = std::abs(measured / expected - 1);
-      if (r.motionError >= kSlideLimit) why = fmt::format("acceleration off by {:.3g}", r.motionError);
-      else if (r.tiltDegrees >= kTiltLimitDeg) why = fmt::format("tilt {:.3g} deg", r.tiltDegrees);
-      break;
-    }
-    case LimitExpectation::Settle: {
-      r.tiltDegrees = deg(p.orientation[watched].angularDistance(Quat::Identity()));
-      if (r.tiltDegrees >= kSettleTiltDeg) why = fmt::format("rests tilted by {:.3g} deg", r.tiltDegrees);
-      else if (r.energyError >= kSettleEnergyLimit)
-        why = fmt::format("kinetic energy {:.3g} of the drop's above what was released", r.energyError);
-      else statics();
-      break;
-    }
-    case LimitExpectation::Conserve:
-      if (r.energyError >= kEnergyLimit) why = fmt::format("energy drift {:.3g}", r.energyError);
-      break;
-  }
+        1e6 * (prof[Stage::NarrowPhase] + prof[Stage::Walls]) / static_cast<double>(watch.contactSteps);
+  const std::string why = verdict(watch, r);
   if (r.failure.empty()) r.failure = why;
   r.passed = r.failure.empty();
   return r;

@@ -27,48 +27,42 @@ using Mat2 = Eigen::Matrix2d;
 
 Vec3 toWorld(const Pose& p, const Vec3& local) { return p.position + p.orientation * local; }
 
-// The support feature of a body's core (no rounding) in world direction `direction`: the
-// best-aligned face within the feature angle; otherwise, from the support vertex, the edge
-// that lies closest to the support plane if it is within the angle; otherwise that vertex.
-// Unlike supportFeature, several faces meeting at shallow angles never make one patch: the
-// feature is always part of the body's surface, which the crown's continuity needs.
-SupportFeature coreFeature(const Pose& body, const Vec3& direction, double featureAngle) {
-  SupportFeature f;
+void setPoint(SupportFeature& f, const Pose& body, const Vec3& local) {
+  f.kind = FeatureKind::Point;
+  f.count = 1;
+  f.points[0] = toWorld(body, local);
+}
+
+void setSegment(SupportFeature& f, const Pose& body, const Vec3& p0, const Vec3& p1) {
+  f.kind = FeatureKind::Segment;
+  f.count = 2;
+  f.points[0] = toWorld(body, p0);
+  f.points[1] = toWorld(body, p1);
+}
+
+// A cylinder core's feature along body-frame direction d: a cap, the side's line, or the
+// rim's point.
+void cylinderFeature(SupportFeature& f, const Pose& body, const Vec3& d, double cosTol, double sinTol) {
   const geometry::Shape& s = *body.shape;
-  auto point = [&](const Vec3& local) {
-    f.kind = FeatureKind::Point;
-    f.count = 1;
-    f.points[0] = toWorld(body, local);
-  };
-  if (s.kind == geometry::ShapeKind::Sphere) {
-    point(Vec3::Zero());
-    return f;
+  const double H = s.coreHalfLength, R = s.coreRadius;
+  if (std::abs(d.z()) >= cosTol) {
+    plane::setCap(f, body, R, (d.z() > 0 ? 1.0 : -1.0) * H);
+    return;
   }
-  const Vec3 d = body.orientation.conjugate() * direction;
-  if (s.kind == geometry::ShapeKind::Ellipsoid) {
-    point(s.coreSupport(d));
-    return f;
+  const double dxy = planarLength(d.x(), d.y());
+  if (std::abs(d.z()) <= sinTol && dxy > 0) {
+    const Vec3 radial(d.x() / dxy * R, d.y() / dxy * R, 0);
+    setSegment(f, body, radial + Vec3(0, 0, H), radial - Vec3(0, 0, H));
+    return;
   }
-  const double cosTol = std::cos(featureAngle), sinTol = std::sin(featureAngle);
-  if (s.kind == geometry::ShapeKind::Cylinder) {
-    const double H = s.coreHalfLength, R = s.coreRadius;
-    if (std::abs(d.z()) >= cosTol) {
-      plane::setCap(f, body, R, (d.z() > 0 ? 1.0 : -1.0) * H);
-      return f;
-    }
-    const double dxy = planarLength(d.x(), d.y());
-    if (std::abs(d.z()) <= sinTol && dxy > 0) {
-      const Vec3 radial(d.x() / dxy * R, d.y() / dxy * R, 0);
-      f.kind = FeatureKind::Segment;
-      f.count = 2;
-      f.points[0] = toWorld(body, radial + Vec3(0, 0, H));
-      f.points[1] = toWorld(body, radial - Vec3(0, 0, H));
-      return f;
-    }
-    point(s.coreSupport(d));
-    return f;
-  }
-  const geometry::ConvexPolyhedron& core = s.core;
+  setPoint(f, body, s.coreSupport(d));
+}
+
+// A polyhedron core's feature along body-frame direction d: the best-aligned face within the
+// feature angle; otherwise, from the support vertex, the edge closest to the support plane
+// if it is within the angle; otherwise that vertex.
+void polyhedronFeature(SupportFeature& f, const Pose& body, const Vec3& d, double cosTol, double sinTol) {
+  const geometry::ConvexPolyhedron& core = body.shape->core;
   const std::vector<Vec3>& verts = core.vertices();
   const int best = core.alignedFace(d, cosTol);
   if (best >= 0) {
@@ -77,7 +71,7 @@ SupportFeature coreFeature(const Pose& body, const Vec3& direction, double featu
       f.kind = FeatureKind::Face;
       for (int v : face.vertices) f.points[f.count++] = toWorld(body, verts[static_cast<std::size_t>(v)]);
       f.normal = body.orientation * face.normal;
-      return f;
+      return;
     }
   }
   const int top = core.supportIndex(d);
@@ -93,14 +87,24 @@ SupportFeature coreFeature(const Pose& body, const Vec3& direction, double featu
       other = e.a == top ? e.b : e.a;
     }
   }
-  if (other < 0) {
-    point(vTop);
-    return f;
+  if (other < 0) setPoint(f, body, vTop);
+  else setSegment(f, body, vTop, verts[static_cast<std::size_t>(other)]);
+}
+
+// The support feature of a body's core (no rounding) in world direction `direction`. Unlike
+// supportFeature, several faces meeting at shallow angles never make one patch: the feature
+// is always part of the body's surface, which the crown's continuity needs.
+SupportFeature coreFeature(const Pose& body, const Vec3& direction, double featureAngle) {
+  SupportFeature f;
+  const geometry::Shape& s = *body.shape;
+  const Vec3 d = body.orientation.conjugate() * direction;
+  const double cosTol = std::cos(featureAngle), sinTol = std::sin(featureAngle);
+  switch (s.kind) {
+    case geometry::ShapeKind::Sphere: setPoint(f, body, Vec3::Zero()); break;
+    case geometry::ShapeKind::Ellipsoid: setPoint(f, body, s.coreSupport(d)); break;
+    case geometry::ShapeKind::Cylinder: cylinderFeature(f, body, d, cosTol, sinTol); break;
+    case geometry::ShapeKind::Polyhedron: polyhedronFeature(f, body, d, cosTol, sinTol); break;
   }
-  f.kind = FeatureKind::Segment;
-  f.count = 2;
-  f.points[0] = toWorld(body, vTop);
-  f.points[1] = toWorld(body, verts[static_cast<std::size_t>(other)]);
   return f;
 }
 
