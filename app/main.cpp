@@ -307,6 +307,9 @@ int main(int argc, char** argv) {
   stability->add_option("--methods", stabilityOptions.methods,
                         "Contact-point methods to run (default: all)")
       ->delimiter(',');
+  stability->add_option("--cases", stabilityOptions.cases,
+                        "Cases to run, by name or name prefix (default: all; e.g. energy,block_1)")
+      ->delimiter(',');
   stability->add_option("--jobs", stabilityOptions.jobs, "Cases run at once, one thread each")
       ->check(CLI::Range(1, 64));
 

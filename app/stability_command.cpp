@@ -66,6 +66,29 @@ std::vector<ContactPointOptions> selectedMethods(const std::vector<std::string>&
   return out;
 }
 
+bool selected(const std::vector<std::string>& cases, const std::string& name) {
+  if (cases.empty()) return true;
+  return std::any_of(cases.begin(), cases.end(),
+                     [&](const std::string& c) { return name.compare(0, c.size(), c) == 0; });
+}
+
+// Every --cases entry must name (or begin) a case of a suite that runs.
+void checkCases(const StabilityOptions& o) {
+  std::vector<std::string> names;
+  if (o.suite != "limits")
+    for (const StabilityCase& c : stabilitySuite()) names.push_back(c.name);
+  if (o.suite != "comfortable")
+    for (const LimitCase& c : limitSuite()) names.push_back(c.name);
+  for (const std::string& c : o.cases) {
+    if (std::any_of(names.begin(), names.end(), [&](const std::string& n) { return selected({c}, n); }))
+      continue;
+    std::string valid;
+    for (const std::string& n : names) valid += (valid.empty() ? "" : ", ") + n;
+    throw InputError("cdem stability --cases", 0, 0,
+                     fmt::format("no case of suite '{}' is or begins with '{}' (valid: {})", o.suite, c, valid));
+  }
+}
+
 // Runs job(k) for k in [0, count) on `jobs` threads; each job writes its own slot, so the
 // results come out in order whatever the threads.
 void forEachJob(std::size_t count, int jobs, const std::function<void(std::size_t)>& job) {
@@ -94,7 +117,9 @@ int comfortableSuite(const StabilityOptions& o, const std::vector<ContactPointOp
   };
   std::vector<Job> jobs;
   for (const StabilityCase& c : stabilitySuite())
-    for (const ContactPointOptions& m : methods) jobs.push_back({c, m, {}});
+    if (selected(o.cases, c.name))
+      for (const ContactPointOptions& m : methods) jobs.push_back({c, m, {}});
+  if (jobs.empty()) return 0;  // --cases names none of this suite's: its CSV stays
   std::mutex print;
   std::cout << fmt::format("{:<16} {:<19} {:>4} {:>9} {:>8} {:>8} {:>8} {:>7}  {}\n", "case",
                            "method", "ok", "drift", "tilt°", "motion", "line", "us/c", "why");
@@ -138,7 +163,9 @@ int limitSuiteRuns(const StabilityOptions& o, const std::vector<ContactPointOpti
   std::vector<Job> jobs;
   for (double tc : o.collisionTimes)
     for (const ContactPointOptions& m : methods)
-      for (const LimitCase& c : limitSuite()) jobs.push_back({c, m, tc, {}});
+      for (const LimitCase& c : limitSuite())
+        if (selected(o.cases, c.name)) jobs.push_back({c, m, tc, {}});
+  if (jobs.empty()) return 0;
   std::mutex print;
   std::cout << fmt::format("{:<20} {:<19} {:>7} {:>4} {:>9} {:>8} {:>8} {:>8} {:>7}  {}\n", "case",
                            "method", "t_c", "ok", "drift", "tilt°", "motion", "energy", "us/c", "why");
@@ -176,6 +203,7 @@ int limitSuiteRuns(const StabilityOptions& o, const std::vector<ContactPointOpti
 int stabilityCommand(const StabilityOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<ContactPointOptions> methods = selectedMethods(o.methods);
+  checkCases(o);
   if (o.suite != "limits") comfortableSuite(o, methods);
   if (o.suite != "comfortable") limitSuiteRuns(o, methods);
   std::cerr << fmt::format("{:.0f} s\n",

@@ -11,6 +11,7 @@ struct StabilityOptions {
   std::string suite = "all";                       ///< "comfortable", "limits" or "all"
   std::vector<double> collisionTimes = {5e-4, 1e-4, 2e-5};  ///< s, the near-limit suite's
   std::vector<std::string> methods;                ///< empty: every method
+  std::vector<std::string> cases;                  ///< names or name prefixes; empty: all
   int jobs = 1;                                    ///< cases run at once
 };
 

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Charts of the stability suites: stability against cost for each contact-point method.
 
-Usage: /usr/bin/python3 docs/plot_stability.py docs/stability/stability.csv
+Usage: /usr/bin/python3 docs/plot_stability.py docs/stability/stability.csv [--tables]
 Reads the CSVs written by `cdem stability` and writes stability.png beside them, and, when
-limits.csv (the near-limit suite) is there too, limits.png.
+limits.csv (the near-limit suite) is there too, limits.png. With --tables it also prints
+the Markdown tables of docs/stability.md.
 """
 import csv
 import sys
@@ -113,5 +114,49 @@ def plot_limits(path):
     print(out)
 
 
+def print_tables(path):
+    """Per method: cases passed, mean cost per contact, and the cases it failed."""
+    rows = list(csv.DictReader(open(path)))
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    print("| method | passed | µs per contact | failed |")
+    print("|---|---|---|---|")
+    for m in methods:
+        rs = [r for r in rows if r["method"] == m]
+        cost = sum(float(r["us_per_contact"]) for r in rs) / len(rs)
+        failed = ", ".join(f"{r['case']} ({r['failure']})" for r in rs if r["passed"] != "1")
+        print(f"| `{m}` | {sum(r['passed'] == '1' for r in rs)} of {len(cases)} | {cost:.2f} | {failed or '-'} |")
+    limits = Path(path).with_name("limits.csv")
+    if not limits.exists():
+        return
+    rows = list(csv.DictReader(open(limits)))
+    times = list(dict.fromkeys(r["collision_time"] for r in rows))
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    print()
+    print("| method | " + " | ".join(f"t_c = {float(t):g} s" for t in times) + " | µs per contact |")
+    print("|---|" + "---|" * (len(times) + 1))
+    for m in methods:
+        cells = []
+        for t in times:
+            rs = [r for r in rows if r["method"] == m and r["collision_time"] == t]
+            cells.append(f"{sum(r['passed'] == '1' for r in rs)} of {len(cases)}" if rs else "-")
+        rs = [r for r in rows if r["method"] == m]
+        cost = sum(float(r["us_per_contact"]) for r in rs) / len(rs) if rs else float("nan")
+        print(f"| `{m}` | " + " | ".join(cells) + f" | {cost:.2f} |")
+    print()
+    print("| method | t_c (s) | failed |")
+    print("|---|---|---|")
+    for m in methods:
+        for t in times:
+            failed = [f"{r['case']} ({r['failure']})" for r in rows
+                      if r["method"] == m and r["collision_time"] == t and r["passed"] != "1"]
+            if failed:
+                print(f"| `{m}` | {float(t):g} | " + ", ".join(failed) + " |")
+
+
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "docs/stability/stability.csv")
+    args = [a for a in sys.argv[1:] if a != "--tables"]
+    csv_path = args[0] if args else "docs/stability/stability.csv"
+    main(csv_path)
+    if "--tables" in sys.argv[1:]:
+        print_tables(csv_path)

@@ -264,7 +264,8 @@ struct Sweep {
   double largestPointStep = 0;  // |dx| / ((rho / crownAngle + rho) dpsi)
   int featureChanges = 0;
 };
-Sweep sweepOnFloor(const geometry::Shape& shape, const Quat& base, double azimuth, const ContactPointOptions& o) {
+Sweep sweepOnFloor(const geometry::Shape& shape, const Quat& base, double azimuth, const ContactPointOptions& o,
+                   double floorDepth = 1e-4) {
   const int steps = 3000;
   const double span = 3 * o.featureAngle;
   const double rho = shape.boundingRadius;
@@ -275,10 +276,10 @@ Sweep sweepOnFloor(const geometry::Shape& shape, const Quat& base, double azimut
   for (int i = 0; i <= steps; ++i) {
     const double psi = -span + 2 * span * i / steps;
     const Quat q = tilt(psi, azimuth) * base;
-    // The body's centre stays put; the floor sits 1e-4 of the size above its lowest point.
+    // The body's centre stays put; the floor sits floorDepth of rho above its lowest point.
     const Pose body{&shape, Vec3::Zero(), q};
     ContactGeometry g;
-    const collision::PlaneWall floor{Vec3::UnitZ(), 1e-4 * rho + collision::supportWorld(body, -Vec3::UnitZ()).z()};
+    const collision::PlaneWall floor{Vec3::UnitZ(), floorDepth * rho + collision::supportWorld(body, -Vec3::UnitZ()).z()};
     EXPECT_TRUE(collision::collidePlane(body, floor, 0.0, g, o));
     const double depth = o.method == ContactPointMethod::FaceCentroid && g.springDepth >= 0 ? g.springDepth : g.overlap;
     if (i > 0) {
@@ -321,6 +322,28 @@ TEST(Crowned, DepthAndPointAreContinuousThroughFeatureChangesOnTheFloor) {
   // mean depth changes to the edge's depth at the feature angle).
   std::printf("face_centroid: depth step %.3g\n", winklerStep);
   EXPECT_GT(winklerStep, 3.0);
+}
+
+// In a deep impact (10% of rho, as the scenes that allow 10 to 15% overlap reach: the crown
+// deepened fiftyfold) a face's crowned surface slopes by twice the feature angle at its rim,
+// so faces tilted beyond the feature angle can hold the deepest point: the features searched
+// must widen with the depth (here they keep the face through the whole sweep), or the depth
+// steps where the search changes from face to edge.
+TEST(Crowned, DepthIsContinuousThroughFeatureChangesInADeepImpact) {
+  const double L = 0.01;
+  const std::vector<geometry::Shape> shapes{
+      geometry::makeCuboid("cube", Vec3::Constant(L)),
+      geometry::makePolyhedron("tet", geometry::tetrahedronVertices(L, 1.0, 0.0))};
+  const ContactPointOptions o = crowned();
+  for (const geometry::Shape& shape : shapes) {
+    const Quat down = Quat::FromTwoVectors(shape.core.faces()[0].normal, -Vec3::UnitZ());
+    for (double azimuth : {0.0, 0.35, kPi / 4, 1.2}) {
+      const Sweep s = sweepOnFloor(shape, down, azimuth, o, 0.1);
+      std::printf("%s azimuth %.2f, deep: %d feature changes, depth step %.3g\n", shape.name.c_str(), azimuth,
+                  s.featureChanges, s.largestDepthStep);
+      EXPECT_LE(s.largestDepthStep, 1.0) << shape.name << " " << azimuth;
+    }
+  }
 }
 
 TEST(Crowned, FlatFaceOnTheFloorRestsOnItsCentreAndRollsWithTheTilt) {

@@ -30,6 +30,7 @@ constexpr double kEnergyLimit = 1e-3;        // of the initial energy
 constexpr double kBlockFriction = 0.8;       // blocks: high enough that the tall ones tip
 constexpr double kFaceFriction = 0.5;
 constexpr std::int64_t kEnergySteps = 100000;
+constexpr double kStepFraction = 0.02;       // of t_c: the suite's time step
 // s: the statics cases are loaded by gravity growing over this time, as an incline is tilted
 // or a stack is built slowly, so that what is measured is statics, not the shock of a
 // weight switched on at full strength.
@@ -60,7 +61,7 @@ SceneDef baseScene(double collisionTime, double friction, double restitution) {
   law.restitution = restitution;
   law.friction = friction;
   s.interactions.push_back(law);
-  s.timeStepFraction = 0.02;
+  s.timeStepFraction = kStepFraction;
   s.outputInterval = 0;
   return s;
 }
@@ -178,9 +179,11 @@ SceneDef tiltedFaceScene(double angleDeg, double tc, double endTime) {
   return s;
 }
 
-// A frictionless, undamped body dropped tilted and spinning onto a plane: about five
-// bounces in kEnergySteps steps, whatever the stiffness (the drop height scales with t_c^2).
-SceneDef energyScene(bool tetrahedron, double tc) {
+// A frictionless, undamped body dropped face down, tilted by twice the feature angle, onto
+// a plane: it lands on a corner and turns onto the face within the impact, so the contact
+// goes from vertex to edge to face and back, and it bounces on, rocking and spinning, about
+// five times in kEnergySteps steps whatever the stiffness (the drop height scales with t_c^2).
+SceneDef energyScene(bool tetrahedron, double tc, double featureAngle) {
   SceneDef s = baseScene(tc, 0.0, 1.0);
   addFloor(s);
   ShapeDef d;
@@ -193,20 +196,22 @@ SceneDef energyScene(bool tetrahedron, double tc) {
     d.edges = Vec3::Constant(kEdge);
   }
   s.shapes.push_back(d);
-  const double dt = s.timeStepFraction * tc;
-  s.timeStep = dt;
-  s.endTime = (static_cast<double>(kEnergySteps) + 0.5) * dt;
-  // Five bounces in the run: the impact speed, and so the overlap, falls with t_c (1 m/s and
-  // 1.6% of the size at 5e-4 s, 0.04 m/s at 2e-5 s).
-  const double speed = 0.5 * kG * static_cast<double>(kEnergySteps) * dt / 5;
+  // Five bounces in kEnergySteps steps of t_c / 50: the impact speed, and so the overlap,
+  // falls with t_c (1 m/s and 1.6% of the size at 5e-4 s, 0.04 m/s at 2e-5 s). A finer step
+  // runs the same drop for the same time.
+  const double span = static_cast<double>(kEnergySteps) * kStepFraction * tc;
+  s.timeStep = s.timeStepFraction * tc;
+  s.endTime = span + 0.5 * s.timeStep;
+  const double speed = 0.5 * kG * span / 5;
   const double drop = 0.5 * speed * speed / kG;
-  const double bounce = 2 * speed / kG;  // s between bounces
   const geometry::Shape shape =
       tetrahedron ? geometry::makePolyhedron("body", geometry::tetrahedronVertices(kEdge, 1.0, 0.0))
                   : geometry::makeCuboid("body", Vec3::Constant(kEdge));
-  const Quat q(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
+  // Face down (the input frame's -z face), then tilted about an axis along no edge, so that
+  // one corner lands first.
+  const Quat faceDown(shape.rotationFromInput.transpose());
+  const Quat q = Quat(Eigen::AngleAxisd(2.0 * featureAngle, Vec3(1, 0.4, 0).normalized())) * faceDown;
   ParticleDef p = particle("body", Vec3(0, 0, restingHeight(shape, q, drop)), q);
-  p.angularVelocity = (1.5 / bounce) * Vec3(0.3, 1.0, 0.2).normalized();
   s.particles.push_back(p);
   return s;
 }
@@ -243,7 +248,7 @@ std::vector<LimitCase> limitSuite() {
 
 namespace {
 
-SceneDef sceneOf(const LimitCase& c, const ContactPointOptions& options, double tc) {
+SceneDef sceneOf(const LimitCase& c, const ContactPointOptions& options, double tc, int stepsPerCollision) {
   SceneDef scene;
   if (c.family == "block") {
     scene = blockScene(c.parameter, c.value, tc);
@@ -254,9 +259,12 @@ SceneDef sceneOf(const LimitCase& c, const ContactPointOptions& options, double 
   } else if (c.family == "tilted_face") {
     scene = tiltedFaceScene(c.value, tc, c.expectation == LimitExpectation::Slide ? 0.6 : 1.0);
   } else {
-    scene = energyScene(c.parameter > 0, tc);
+    scene = energyScene(c.parameter > 0, tc, options.featureAngle);
   }
   scene.contactPoint = options;
+  // A finer step for the same scene (the energy case's drop and duration are set in time).
+  scene.timeStepFraction = 1.0 / stepsPerCollision;
+  if (scene.timeStep > 0) scene.timeStep = tc / stepsPerCollision;
   return scene;
 }
 
@@ -364,8 +372,9 @@ std::string verdict(const Watch& w, LimitResult& r) {
 
 }  // namespace
 
-LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options, double tc) {
-  const SceneDef scene = sceneOf(c, options, tc);
+LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options, double tc,
+                         int stepsPerCollision) {
+  const SceneDef scene = sceneOf(c, options, tc, stepsPerCollision);
   LimitResult r;
   r.limitCase = c;
   r.options = options;

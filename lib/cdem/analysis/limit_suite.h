@@ -60,8 +60,9 @@ struct LimitResult {
   double wallSeconds = 0.0;
 };
 
-/// Runs one case with the given contact-point options at collision time `collisionTime`.
+/// Runs one case with the given contact-point options at collision time `collisionTime`,
+/// with a time step of t_c / stepsPerCollision (the suite's is 50).
 LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options,
-                         double collisionTime);
+                         double collisionTime, int stepsPerCollision = 50);
 
 }  // namespace cdem::analysis

@@ -352,9 +352,29 @@ void placeOnWitness(const Frame& fr, const Side& a, const Side& b, double crownA
   g.point = point;
 }
 
+double crownRho(const Pose& p) {
+  const geometry::Shape& s = *p.shape;
+  const bool crowned = s.kind == geometry::ShapeKind::Polyhedron || s.kind == geometry::ShapeKind::Cylinder;
+  return crowned ? s.boundingRadius - s.rounding : 0.0;
+}
+
+// The features' angle for a contact of narrow-phase depth `depth`: a deepened crown slopes
+// by up to lambda crownAngle at a face's rim, so faces tilted by that much may hold the
+// deepest point of the crowned surface; they must be among the features searched, or the
+// depth would step when the search changes features.
+ContactPointOptions forDepth(const ContactPointOptions& o, double depth, double rhoA, double rhoB) {
+  const double rho = rhoA > 0 && rhoB > 0 ? std::min(rhoA, rhoB) : std::max(rhoA, rhoB);
+  ContactPointOptions out = o;
+  if (rho > 0)
+    out.featureAngle = std::max(o.featureAngle,
+                                2.0 * crownScale(depth, kDeepCrown * o.crownAngle * rho) * o.crownAngle);
+  return out;
+}
+
 }  // namespace
 
-bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& options, ContactGeometry& g) {
+bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& given, ContactGeometry& g) {
+  const ContactPointOptions options = forDepth(given, g.overlap, crownRho(a), crownRho(b));
   const Frame fr(g.point, g.normal);
   const Side sa = sideOf(fr, a, g.normal, options);
   const Side sb = sideOf(fr, b, -g.normal, options);
@@ -387,8 +407,9 @@ bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& optio
   return true;
 }
 
-bool crownedPointOnWall(const Pose& body, const Vec3& wallPoint, const ContactPointOptions& options,
+bool crownedPointOnWall(const Pose& body, const Vec3& wallPoint, const ContactPointOptions& given,
                         ContactGeometry& g) {
+  const ContactPointOptions options = forDepth(given, g.overlap, crownRho(body), 0.0);
   g.featureB = FeatureKind::Face;
   const geometry::ShapeKind kind = body.shape->kind;
   if (kind == geometry::ShapeKind::Sphere || kind == geometry::ShapeKind::Ellipsoid) {
