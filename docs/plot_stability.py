@@ -7,6 +7,7 @@ limits.csv (the near-limit suite) is there too, limits.png. With --tables it als
 the Markdown tables of docs/stability.md.
 """
 import csv
+import statistics
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -85,13 +86,15 @@ def plot_limits(path):
             rs = [r for r in rows if r["method"] == m and r["collision_time"] == tc]
             if not rs:
                 continue
-            cost = sum(float(r["us_per_contact"]) for r in rs) / len(rs)
+            # The median: the undamped bodies touch in few steps, so their cost per contact
+            # carries the step's fixed costs.
+            cost = statistics.median(float(r["us_per_contact"]) for r in rs)
             passed = sum(r["passed"] == "1" for r in rs)
             ax1.scatter(cost, passed, marker=markers[k % len(markers)], s=60,
                         label=f"t_c {float(tc):g} s" if m == methods[0] else None,
                         color=f"C{k}")
             ax1.annotate(m, (cost, passed), textcoords="offset points", xytext=(5, 3), fontsize=7)
-    ax1.set_xlabel("cost: narrow phase + walls per contact per step (µs)")
+    ax1.set_xlabel("cost: narrow phase + walls per contact per step, median over the cases (µs)")
     ax1.set_ylabel(f"cases passed (of {len(cases)})")
     ax1.set_ylim(-0.5, len(cases) + 0.5)
     ax1.grid(alpha=0.3)
@@ -133,7 +136,7 @@ def print_tables(path):
     times = list(dict.fromkeys(r["collision_time"] for r in rows))
     cases = list(dict.fromkeys(r["case"] for r in rows))
     print()
-    print("| method | " + " | ".join(f"t_c = {float(t):g} s" for t in times) + " | µs per contact |")
+    print("| method | " + " | ".join(f"t_c = {float(t):g} s" for t in times) + " | µs per contact (median) |")
     print("|---|" + "---|" * (len(times) + 1))
     for m in methods:
         cells = []
@@ -141,7 +144,7 @@ def print_tables(path):
             rs = [r for r in rows if r["method"] == m and r["collision_time"] == t]
             cells.append(f"{sum(r['passed'] == '1' for r in rs)} of {len(cases)}" if rs else "-")
         rs = [r for r in rows if r["method"] == m]
-        cost = sum(float(r["us_per_contact"]) for r in rs) / len(rs) if rs else float("nan")
+        cost = statistics.median(float(r["us_per_contact"]) for r in rs) if rs else float("nan")
         print(f"| `{m}` | " + " | ".join(cells) + f" | {cost:.2f} |")
     print()
     print("| method | t_c (s) | failed |")

@@ -29,6 +29,7 @@ import os
 import random
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 import time
@@ -684,10 +685,10 @@ def sweep_limits(runner, quick, given_csv, jobs):
                 status="all passed" if not failed else f"{len(failed)} of {len(rs)} failed",
                 run_wall_s=f"{sum(float(r['wall_s']) for r in rs):.4g}",
                 steps=str(sum(int(r["steps"]) for r in rs)),
-                us_per_contact=f"{sum(float(r['us_per_contact']) for r in rs) / len(rs):.4g}",
+                us_per_contact=f"{statistics.median(float(r['us_per_contact']) for r in rs):.4g}",
                 error=str(len(failed)), error_kind=f"cases failed of {len(rs)}",
                 reference="rigid-body statics, Coulomb friction and energy conservation at each case's threshold",
-                cost_from=f"{source}; cost = mean narrow phase + walls per contact per step",
+                cost_from=f"{source}; cost = median over the cases of narrow phase + walls per contact per step",
                 note=("failed: " + " ".join(failed)) if failed else "")
             rows.append(row)
     return rows
@@ -776,7 +777,7 @@ YLABELS = {
     "stiffness": "|phi - phi(stiffest)|, solid fraction",
     "facets": "resting height against the analytic shape (/ d)",
     "contact": "largest tilt in the rest cases (deg)",
-    "limits": "cases failed (of 20)",
+    "limits": "cases failed (of 18)",
     "skin": "largest position difference from skin 0.1 (/ d)",
 }
 
