@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <string>
 
@@ -295,28 +296,33 @@ Sweep sweepOnFloor(const geometry::Shape& shape, const Quat& base, double azimut
   return s;
 }
 
-TEST(Crowned, DepthAndPointAreContinuousThroughFeatureChangesOnTheFloor) {
+// The sweeps: a cube and a tetrahedron, face 0 down, tilted at four azimuths.
+void forEachFloorSweep(const std::function<void(const geometry::Shape&, const Quat&, double)>& sweep) {
   const double L = 0.01;
   const std::vector<geometry::Shape> shapes{
       geometry::makeCuboid("cube", Vec3::Constant(L)),
       geometry::makePolyhedron("tet", geometry::tetrahedronVertices(L, 1.0, 0.0))};
+  for (const geometry::Shape& shape : shapes) {
+    const Quat down = Quat::FromTwoVectors(shape.core.faces()[0].normal, -Vec3::UnitZ());
+    for (double azimuth : {0.0, 0.35, kPi / 4, 1.2}) sweep(shape, down, azimuth);
+  }
+}
+
+TEST(Crowned, DepthAndPointAreContinuousThroughFeatureChangesOnTheFloor) {
   const ContactPointOptions o = crowned();
   ContactPointOptions winkler;
   winkler.method = ContactPointMethod::FaceCentroid;
   int changes = 0;
   double winklerStep = 0;
-  for (const geometry::Shape& shape : shapes) {
-    const Quat down = Quat::FromTwoVectors(shape.core.faces()[0].normal, -Vec3::UnitZ());
-    for (double azimuth : {0.0, 0.35, kPi / 4, 1.2}) {
-      const Sweep s = sweepOnFloor(shape, down, azimuth, o);
-      std::printf("%s azimuth %.2f: %d feature changes, depth step %.3g, point step %.3g\n",
-                  shape.name.c_str(), azimuth, s.featureChanges, s.largestDepthStep, s.largestPointStep);
-      EXPECT_LE(s.largestDepthStep, 1.0) << shape.name << " " << azimuth;
-      EXPECT_LE(s.largestPointStep, 1.0) << shape.name << " " << azimuth;
-      changes += s.featureChanges;
-      winklerStep = std::max(winklerStep, sweepOnFloor(shape, down, azimuth, winkler).largestDepthStep);
-    }
-  }
+  forEachFloorSweep([&](const geometry::Shape& shape, const Quat& down, double azimuth) {
+    const Sweep s = sweepOnFloor(shape, down, azimuth, o);
+    std::printf("%s azimuth %.2f: %d feature changes, depth step %.3g, point step %.3g\n",
+                shape.name.c_str(), azimuth, s.featureChanges, s.largestDepthStep, s.largestPointStep);
+    EXPECT_LE(s.largestDepthStep, 1.0) << shape.name << " " << azimuth;
+    EXPECT_LE(s.largestPointStep, 1.0) << shape.name << " " << azimuth;
+    changes += s.featureChanges;
+    winklerStep = std::max(winklerStep, sweepOnFloor(shape, down, azimuth, winkler).largestDepthStep);
+  });
   EXPECT_GE(changes, 16);  // face to edge to corner and back, on every sweep
   // The same sweep finds the step in the face-centroid's spring depth (the Winkler layer's
   // mean depth changes to the edge's depth at the feature angle).
@@ -330,20 +336,13 @@ TEST(Crowned, DepthAndPointAreContinuousThroughFeatureChangesOnTheFloor) {
 // must widen with the depth (here they keep the face through the whole sweep), or the depth
 // steps where the search changes from face to edge.
 TEST(Crowned, DepthIsContinuousThroughFeatureChangesInADeepImpact) {
-  const double L = 0.01;
-  const std::vector<geometry::Shape> shapes{
-      geometry::makeCuboid("cube", Vec3::Constant(L)),
-      geometry::makePolyhedron("tet", geometry::tetrahedronVertices(L, 1.0, 0.0))};
   const ContactPointOptions o = crowned();
-  for (const geometry::Shape& shape : shapes) {
-    const Quat down = Quat::FromTwoVectors(shape.core.faces()[0].normal, -Vec3::UnitZ());
-    for (double azimuth : {0.0, 0.35, kPi / 4, 1.2}) {
-      const Sweep s = sweepOnFloor(shape, down, azimuth, o, 0.1);
-      std::printf("%s azimuth %.2f, deep: %d feature changes, depth step %.3g\n", shape.name.c_str(), azimuth,
-                  s.featureChanges, s.largestDepthStep);
-      EXPECT_LE(s.largestDepthStep, 1.0) << shape.name << " " << azimuth;
-    }
-  }
+  forEachFloorSweep([&](const geometry::Shape& shape, const Quat& down, double azimuth) {
+    const Sweep s = sweepOnFloor(shape, down, azimuth, o, 0.1);
+    std::printf("%s azimuth %.2f, deep: %d feature changes, depth step %.3g\n", shape.name.c_str(), azimuth,
+                s.featureChanges, s.largestDepthStep);
+    EXPECT_LE(s.largestDepthStep, 1.0) << shape.name << " " << azimuth;
+  });
 }
 
 TEST(Crowned, FlatFaceOnTheFloorRestsOnItsCentreAndRollsWithTheTilt) {

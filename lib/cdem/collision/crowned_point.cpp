@@ -118,11 +118,23 @@ struct Crown {
   double rho = 0.0;             // the core's circumradius (m); 0 without a crown
 };
 
+// The crowned core's circumradius (m): polyhedra and cylinders have flat faces to crown;
+// smooth bodies have none (0).
+double crownRho(const geometry::Shape& s) {
+  const bool flat = s.kind == geometry::ShapeKind::Polyhedron || s.kind == geometry::ShapeKind::Cylinder;
+  return flat ? s.boundingRadius - s.rounding : 0.0;
+}
+
+// A pair's rho for the deep crown: the smaller of the crowned sides' (0: neither is).
+double pairRho(double rhoA, double rhoB) {
+  return rhoA > 0 && rhoB > 0 ? std::min(rhoA, rhoB) : std::max(rhoA, rhoB);
+}
+
 Crown crownOf(const Frame& fr, const Pose& p, double crownAngle) {
   Crown k;
   const geometry::Shape& s = *p.shape;
-  if (s.kind == geometry::ShapeKind::Polyhedron || s.kind == geometry::ShapeKind::Cylinder) {
-    k.rho = s.boundingRadius - s.rounding;
+  k.rho = crownRho(s);
+  if (k.rho > 0) {
     k.c = crownAngle / (2.0 * k.rho);
     k.h2 = s.coreInradius * s.coreInradius;
   }
@@ -204,10 +216,7 @@ DepthAndCrown crownedDepth(const Side& a, const Side& b) {
   dc.depth.b = a.feature.h.g - b.feature.h.g;
   subtractCrown(dc.crown, a.crown, a.feature.h);
   subtractCrown(dc.crown, b.crown, b.feature.h);
-  double rho = 0.0;
-  for (const Crown* k : {&a.crown, &b.crown})
-    if (k->rho > 0) rho = rho > 0 ? std::min(rho, k->rho) : k->rho;
-  dc.ref = kDeepCrown * rho;  // times the crown angle, below
+  dc.ref = kDeepCrown * pairRho(a.crown.rho, b.crown.rho);  // times the crown angle, below
   return dc;
 }
 
@@ -352,29 +361,22 @@ void placeOnWitness(const Frame& fr, const Side& a, const Side& b, double crownA
   g.point = point;
 }
 
-double crownRho(const Pose& p) {
-  const geometry::Shape& s = *p.shape;
-  const bool crowned = s.kind == geometry::ShapeKind::Polyhedron || s.kind == geometry::ShapeKind::Cylinder;
-  return crowned ? s.boundingRadius - s.rounding : 0.0;
-}
-
 // The features' angle for a contact of narrow-phase depth `depth`: a deepened crown slopes
 // by up to lambda crownAngle at a face's rim, so faces tilted by that much may hold the
 // deepest point of the crowned surface; they must be among the features searched, or the
 // depth would step when the search changes features.
-ContactPointOptions forDepth(const ContactPointOptions& o, double depth, double rhoA, double rhoB) {
-  const double rho = rhoA > 0 && rhoB > 0 ? std::min(rhoA, rhoB) : std::max(rhoA, rhoB);
+ContactPointOptions forDepth(const ContactPointOptions& o, double depth, double rho) {
   ContactPointOptions out = o;
   if (rho > 0)
     out.featureAngle = std::max(o.featureAngle,
-                                2.0 * crownScale(depth, kDeepCrown * o.crownAngle * rho) * o.crownAngle);
+                                2.0 * crownScale(depth, kDeepCrown * rho * o.crownAngle) * o.crownAngle);
   return out;
 }
 
 }  // namespace
 
 bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& given, ContactGeometry& g) {
-  const ContactPointOptions options = forDepth(given, g.overlap, crownRho(a), crownRho(b));
+  const ContactPointOptions options = forDepth(given, g.overlap, pairRho(crownRho(*a.shape), crownRho(*b.shape)));
   const Frame fr(g.point, g.normal);
   const Side sa = sideOf(fr, a, g.normal, options);
   const Side sb = sideOf(fr, b, -g.normal, options);
@@ -409,7 +411,7 @@ bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& given
 
 bool crownedPointOnWall(const Pose& body, const Vec3& wallPoint, const ContactPointOptions& given,
                         ContactGeometry& g) {
-  const ContactPointOptions options = forDepth(given, g.overlap, crownRho(body), 0.0);
+  const ContactPointOptions options = forDepth(given, g.overlap, crownRho(*body.shape));
   g.featureB = FeatureKind::Face;
   const geometry::ShapeKind kind = body.shape->kind;
   if (kind == geometry::ShapeKind::Sphere || kind == geometry::ShapeKind::Ellipsoid) {
