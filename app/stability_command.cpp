@@ -66,6 +66,13 @@ std::vector<ContactPointOptions> selectedMethods(const std::vector<std::string>&
   return out;
 }
 
+// The near-limit suite and, charted beside it, the hard landings.
+std::vector<LimitCase> limitCases() {
+  std::vector<LimitCase> cases = limitSuite();
+  for (LimitCase& c : impactCases()) cases.push_back(std::move(c));
+  return cases;
+}
+
 bool selected(const std::vector<std::string>& cases, const std::string& name) {
   if (cases.empty()) return true;
   return std::any_of(cases.begin(), cases.end(),
@@ -78,7 +85,7 @@ void checkCases(const StabilityOptions& o) {
   if (o.suite != "limits")
     for (const StabilityCase& c : stabilitySuite()) names.push_back(c.name);
   if (o.suite != "comfortable")
-    for (const LimitCase& c : limitSuite()) names.push_back(c.name);
+    for (const LimitCase& c : limitCases()) names.push_back(c.name);
   for (const std::string& c : o.cases) {
     if (std::any_of(names.begin(), names.end(), [&](const std::string& n) { return selected({c}, n); }))
       continue;
@@ -163,7 +170,7 @@ int limitSuiteRuns(const StabilityOptions& o, const std::vector<ContactPointOpti
   std::vector<Job> jobs;
   for (double tc : o.collisionTimes)
     for (const ContactPointOptions& m : methods)
-      for (const LimitCase& c : limitSuite())
+      for (const LimitCase& c : limitCases())
         if (selected(o.cases, c.name)) jobs.push_back({c, m, tc, {}});
   if (jobs.empty()) return 0;
   std::mutex print;
@@ -193,7 +200,7 @@ int limitSuiteRuns(const StabilityOptions& o, const std::vector<ContactPointOpti
                        r.microsPerContact, r.steps, r.wallSeconds, csvText(r.failure));
     passed += r.passed ? 1 : 0;
   }
-  std::cerr << fmt::format("near-limit suite: {} of {} runs passed\n", passed, jobs.size());
+  std::cerr << fmt::format("near-limit suite and impacts: {} of {} runs passed\n", passed, jobs.size());
   writeCsv(o.outDir, "limits.csv", csv);
   return 0;
 }

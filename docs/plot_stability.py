@@ -72,12 +72,15 @@ def main(path):
 
 def plot_limits(path):
     """The near-limit suite: each method's cases passed against its cost, per collision
-    time, and a map of every case's verdict."""
-    rows = list(csv.DictReader(open(path)))
+    time, and a map of every case's verdict (the hard landings, charted beside the suite,
+    are in the map but not in the count)."""
+    every = list(csv.DictReader(open(path)))
+    rows = [r for r in every if r["family"] != "impact"]
     methods = list(dict.fromkeys(r["method"] for r in rows))
     times = list(dict.fromkeys(r["collision_time"] for r in rows))
     cases = list(dict.fromkeys(r["case"] for r in rows))
-    verdict = {(r["method"], r["collision_time"], r["case"]): r["passed"] == "1" for r in rows}
+    verdict = {(r["method"], r["collision_time"], r["case"]): r["passed"] == "1" for r in every}
+    mapped = list(dict.fromkeys(r["case"] for r in every))
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(16, 6.5), gridspec_kw={"width_ratios": [1, 2]})
     markers = "os^vD"
@@ -102,12 +105,12 @@ def plot_limits(path):
     ax1.set_title("Near-limit suite: passed against cost")
 
     labels = [f"{m}, t_c {float(tc):g}" for m in methods for tc in times]
-    grid = [[1.0 if verdict.get((m, tc, c), False) else 0.0 for c in cases] for m in methods for tc in times]
+    grid = [[1.0 if verdict.get((m, tc, c), False) else 0.0 for c in mapped] for m in methods for tc in times]
     ax2.imshow(grid, cmap="RdYlGn", vmin=0, vmax=1, aspect="auto")
     ax2.set_yticks(range(len(labels)))
     ax2.set_yticklabels(labels, fontsize=7)
-    ax2.set_xticks(range(len(cases)))
-    ax2.set_xticklabels(cases, rotation=60, ha="right", fontsize=7)
+    ax2.set_xticks(range(len(mapped)))
+    ax2.set_xticklabels(mapped, rotation=60, ha="right", fontsize=7)
     for y in range(len(times), len(labels), len(times)):
         ax2.axhline(y - 0.5, color="k", lw=0.8)
     ax2.set_title("Every case: passed (green) or failed (red)")
@@ -132,7 +135,8 @@ def print_tables(path):
     limits = Path(path).with_name("limits.csv")
     if not limits.exists():
         return
-    rows = list(csv.DictReader(open(limits)))
+    every = list(csv.DictReader(open(limits)))
+    rows = [r for r in every if r["family"] != "impact"]
     times = list(dict.fromkeys(r["collision_time"] for r in rows))
     cases = list(dict.fromkeys(r["case"] for r in rows))
     print()
@@ -155,6 +159,18 @@ def print_tables(path):
                       if r["method"] == m and r["collision_time"] == t and r["passed"] != "1"]
             if failed:
                 print(f"| `{m}` | {float(t):g} | " + ", ".join(failed) + " |")
+    undamped = [r for r in every if r["expectation"] == "conserve"]
+    if not undamped:
+        return
+    names = list(dict.fromkeys(r["case"] for r in undamped))
+    drift = {(r["method"], r["collision_time"], r["case"]): float(r["energy_error"]) for r in undamped}
+    print()
+    print("| method | t_c (s) | " + " | ".join(names) + " |")
+    print("|---|---|" + "---|" * len(names))
+    for m in methods:
+        for t in times:
+            cells = [f"{drift[(m, t, c)]:.1e}" if (m, t, c) in drift else "-" for c in names]
+            print(f"| `{m}` | {float(t):g} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

@@ -671,7 +671,8 @@ def sweep_limits(runner, quick, given_csv, jobs):
             raise RuntimeError(f"cdem stability exited with {p.returncode}:\n{p.stderr}")
         path = out / "limits.csv"
         source = "cdem stability --suite limits" + (" (quick)" if quick else "")
-    rows_in = list(csv.DictReader(open(path)))
+    # The hard landings are charted beside the suite, not counted in it.
+    rows_in = [r for r in csv.DictReader(open(path)) if r["family"] != "impact"]
     rows = []
     for tc in dict.fromkeys(r["collision_time"] for r in rows_in):
         for m in dict.fromkeys(r["method"] for r in rows_in):

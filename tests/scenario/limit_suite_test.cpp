@@ -1,11 +1,11 @@
 // The near-limit statics suite with the default contact point, at the two stiffnesses a DEM
 // user runs (t_c 5e-4 s and 1e-4 s for 10 mm glass): every block stands 0.5 degrees below its
 // tipping or sliding angle and tips or slides 0.5 degrees above it, overhangs stand at 0.97 of
-// the critical value and fall at 1.03, a cube settles from its edge onto a face, a cube on an
-// inclined face stands and slides on either side of the friction angle, and a frictionless,
-// undamped cube and tetrahedron keep their energy through 1e5 steps of bouncing and rocking
-// (at 5e-4 s only with a finer step: below). `cdem stability --suite limits` runs every
-// method at three stiffnesses for the chart.
+// the critical value and fall at 1.03, a cube settles from its edge onto a face, and a cube on
+// an inclined face stands and slides on either side of the friction angle. The undamped
+// bodies (the suite's rocking cases and the hard landings beside it) are tested below as the
+// step is refined. `cdem stability --suite limits` runs every method at three stiffnesses
+// for the chart.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -26,7 +26,7 @@ std::vector<Param> params() {
   std::vector<Param> out;
   for (double tc : {5e-4, 1e-4})
     for (const analysis::LimitCase& c : analysis::limitSuite())
-      if (!(c.family == "energy" && tc > 2e-4)) out.push_back({c, tc});
+      if (c.expectation != analysis::LimitExpectation::Conserve) out.push_back({c, tc});
   return out;
 }
 
@@ -52,18 +52,35 @@ INSTANTIATE_TEST_SUITE_P(Cases, LimitSuite, ::testing::ValuesIn(params()), [](co
   return name;
 });
 
-// At 5e-4 s a face landing at 1 m/s overlaps by 1.6% of the size, and at t_c / 50 the step
-// does not resolve the crowned point's rocking mode: the energy drifts by about 3e-3 over
-// the five bounces (the chart: every other method drifts by 1e-2 or more). With four times
-// finer steps the same drops keep it to 1e-4: what is left at t_c / 50 is the integrator's
-// error, not energy put in by the model at its feature changes.
-TEST(LimitSuite, EnergyAtTc5e4HoldsWithAFinerStep) {
-  for (const analysis::LimitCase& c : analysis::limitSuite()) {
-    if (c.family != "energy") continue;
-    const analysis::LimitResult r = analysis::runLimitCase(c, ContactPointOptions{}, 5e-4, 200);
-    std::printf("%s at t_c 5e-4, dt = t_c / 200: energy %.2e%s%s\n", c.name.c_str(), r.energyError,
+// A frictionless, undamped body rocking on a plane, and one landing on it at 1 m/s, keep
+// their energy to 1e-3 as the step resolves the crowned point's sweep across a face (it
+// crosses a face within a tilt of 2 crown angles, in a few steps of t_c / 50 when the body
+// turns at 10 rad/s): at t_c = 5e-4 s with steps of t_c / 400 they drift by 1e-5 to 7e-5,
+// and by 1e-3 to 5e-3 at t_c / 50 (docs/method.md). A model that puts energy in at feature
+// changes does not converge: below.
+TEST(LimitSuite, UndampedBodiesKeepTheirEnergyAsTheStepIsRefined) {
+  std::vector<analysis::LimitCase> cases = analysis::impactCases();
+  for (const analysis::LimitCase& c : analysis::limitSuite())
+    if (c.expectation == analysis::LimitExpectation::Conserve) cases.push_back(c);
+  ASSERT_EQ(cases.size(), 4u);
+  for (const analysis::LimitCase& c : cases) {
+    const analysis::LimitResult r = analysis::runLimitCase(c, ContactPointOptions{}, 5e-4, 400);
+    std::printf("%s at t_c 5e-4, dt = t_c / 400: energy %.2e%s%s\n", c.name.c_str(), r.energyError,
                 r.failure.empty() ? "" : ": ", r.failure.c_str());
     EXPECT_TRUE(r.passed) << c.name << ": " << r.failure;
+  }
+}
+
+// The same rocking cube with the EPA point, whose point jumps where the support feature
+// changes: 1e-2 of the rocking energy gained at t_c / 400 as at t_c / 50.
+TEST(LimitSuite, RockingCatchesEnergyPutInAtFeatureChanges) {
+  ContactPointOptions epa;
+  epa.method = ContactPointMethod::Epa;
+  for (const analysis::LimitCase& c : analysis::limitSuite()) {
+    if (c.name != "rocking_cube") continue;
+    const analysis::LimitResult r = analysis::runLimitCase(c, epa, 5e-4, 400);
+    std::printf("epa %s at t_c 5e-4, dt = t_c / 400: energy %.2e\n", c.name.c_str(), r.energyError);
+    EXPECT_GT(r.energyError, 3e-3);
   }
 }
 

@@ -26,7 +26,7 @@ constexpr double kForceLimit = 0.01;   // at rest: the statics within 1% of m g 
 constexpr double kLineLimit = 0.01;
 constexpr double kSettleTiltDeg = 0.05;
 constexpr double kSettleEnergyLimit = 0.01;  // of the potential energy released
-constexpr double kEnergyLimit = 1e-3;        // of the initial energy
+constexpr double kEnergyLimit = 1e-3;        // of the initial energy (rocking: above rest)
 constexpr double kBlockFriction = 0.8;       // blocks: high enough that the tall ones tip
 constexpr double kFaceFriction = 0.5;
 constexpr std::int64_t kEnergySteps = 100000;
@@ -179,11 +179,11 @@ SceneDef tiltedFaceScene(double angleDeg, double tc, double endTime) {
   return s;
 }
 
-// A frictionless, undamped body dropped face down, tilted by twice the feature angle, onto
-// a plane: it lands on a corner and turns onto the face within the impact, so the contact
-// goes from vertex to edge to face and back, and it bounces on, rocking and spinning, about
-// five times in kEnergySteps steps whatever the stiffness (the drop height scales with t_c^2).
-SceneDef energyScene(bool tetrahedron, double tc, double featureAngle) {
+// A frictionless, undamped cube or tetrahedron, face down and tilted by twice the feature
+// angle about an axis along no edge, its lowest corner `drop` above the plane, for
+// kEnergySteps steps of t_c / 50 (a finer step runs the same scene for the same time).
+// Whether it lands or rocks, the contact goes from vertex to edge to face and back.
+SceneDef faceDownBody(bool tetrahedron, double tc, double featureAngle, double drop) {
   SceneDef s = baseScene(tc, 0.0, 1.0);
   addFloor(s);
   ShapeDef d;
@@ -196,26 +196,31 @@ SceneDef energyScene(bool tetrahedron, double tc, double featureAngle) {
     d.edges = Vec3::Constant(kEdge);
   }
   s.shapes.push_back(d);
-  // Five bounces in kEnergySteps steps of t_c / 50: the impact speed, and so the overlap,
-  // falls with t_c (1 m/s and 1.6% of the size at 5e-4 s, 0.04 m/s at 2e-5 s). A finer step
-  // runs the same drop for the same time.
-  const double span = static_cast<double>(kEnergySteps) * kStepFraction * tc;
   s.timeStep = s.timeStepFraction * tc;
-  s.endTime = span + 0.5 * s.timeStep;
-  const double speed = 0.5 * kG * span / 5;
-  const double drop = 0.5 * speed * speed / kG;
+  s.endTime = static_cast<double>(kEnergySteps) * kStepFraction * tc + 0.5 * s.timeStep;
   const geometry::Shape shape =
       tetrahedron ? geometry::makePolyhedron("body", geometry::tetrahedronVertices(kEdge, 1.0, 0.0))
                   : geometry::makeCuboid("body", Vec3::Constant(kEdge));
-  // Face down (the input frame's -z face), then tilted about an axis along no edge, so that
-  // one corner lands first.
-  const Quat faceDown(shape.rotationFromInput.transpose());
+  const Quat faceDown(shape.rotationFromInput.transpose());  // the input frame's -z face
   const Quat q = Quat(Eigen::AngleAxisd(2.0 * featureAngle, Vec3(1, 0.4, 0).normalized())) * faceDown;
-  ParticleDef p = particle("body", Vec3(0, 0, restingHeight(shape, q, drop)), q);
-  s.particles.push_back(p);
+  s.particles.push_back(particle("body", Vec3(0, 0, restingHeight(shape, q, drop)), q));
   return s;
 }
 
+// Released on its lowest corner, the body rocks: it falls onto the face and hops from edge to
+// corner to face every few milliseconds for the whole run, off the plane most of the time.
+SceneDef rockingScene(bool tetrahedron, double tc, double featureAngle) {
+  return faceDownBody(tetrahedron, tc, featureAngle, 0.0);
+}
+
+// Dropped so that it lands about five times in the run whatever the stiffness: the impact
+// speed, and so the overlap, falls with t_c (1 m/s and 1.6% of the size at 5e-4 s, 0.04 m/s
+// at 2e-5 s).
+SceneDef impactScene(bool tetrahedron, double tc, double featureAngle) {
+  const double span = static_cast<double>(kEnergySteps) * kStepFraction * tc;
+  const double speed = 0.5 * kG * span / 5;
+  return faceDownBody(tetrahedron, tc, featureAngle, 0.5 * speed * speed / kG);
+}
 }  // namespace
 
 std::vector<double> limitStiffnesses() { return {5e-4, 1e-4, 2e-5}; }
@@ -241,9 +246,15 @@ std::vector<LimitCase> limitSuite() {
   const double face = slideAngle(kFaceFriction);
   cases.push_back(makeCase("tilted_face_below", "tilted_face", 0, E::Stand, face - kMargin, face, "deg"));
   cases.push_back(makeCase("tilted_face_above", "tilted_face", 0, E::Slide, face + kMargin, face, "deg"));
-  cases.push_back(makeCase("energy_cube", "energy", 0, E::Conserve, 0, 0, ""));
-  cases.push_back(makeCase("energy_tetrahedron", "energy", 1, E::Conserve, 0, 0, ""));
+  cases.push_back(makeCase("rocking_cube", "rocking", 0, E::Conserve, 0, 0, ""));
+  cases.push_back(makeCase("rocking_tetrahedron", "rocking", 1, E::Conserve, 0, 0, ""));
   return cases;
+}
+
+std::vector<LimitCase> impactCases() {
+  using E = LimitExpectation;
+  return {makeCase("impact_cube", "impact", 0, E::Conserve, 0, 0, ""),
+          makeCase("impact_tetrahedron", "impact", 1, E::Conserve, 0, 0, "")};
 }
 
 namespace {
@@ -258,11 +269,13 @@ SceneDef sceneOf(const LimitCase& c, const ContactPointOptions& options, double 
     scene = edgeToFaceScene(c.value * options.featureAngle, tc);
   } else if (c.family == "tilted_face") {
     scene = tiltedFaceScene(c.value, tc, c.expectation == LimitExpectation::Slide ? 0.6 : 1.0);
+  } else if (c.family == "rocking") {
+    scene = rockingScene(c.parameter > 0, tc, options.featureAngle);
   } else {
-    scene = energyScene(c.parameter > 0, tc, options.featureAngle);
+    scene = impactScene(c.parameter > 0, tc, options.featureAngle);
   }
   scene.contactPoint = options;
-  // A finer step for the same scene (the energy case's drop and duration are set in time).
+  // A finer step for the same scene (the undamped bodies' drop and duration are set in time).
   scene.timeStepFraction = 1.0 / stepsPerCollision;
   if (scene.timeStep > 0) scene.timeStep = tc / stepsPerCollision;
   return scene;
@@ -278,6 +291,10 @@ struct Watch {
   Vec3 x0;
   Quat q0;
   double e0, pe0;
+  // What the drift is measured against: the initial energy above the body's rest face down
+  // for a rocking body (only this is there to be gained or lost), the initial energy for an
+  // impact (the suite's first measure, kept so that its values compare).
+  double energyScale;
   // Slide: the acceleration once gravity is full and the body has settled into the contact
   // (the friction limit swings with the normal force while it does).
   double slideStart, slideStartTime = -1, slideStartVelocity = 0;
@@ -293,6 +310,9 @@ struct Watch {
         q0(w.particles().orientation[id]),
         e0(w.kineticEnergy() + w.potentialEnergy()),
         pe0(w.potentialEnergy()),
+        energyScale(c.family == "rocking" ? e0 - w.particles().mass[id] * kG *
+                                                     restingHeight(shape, Quat(shape.rotationFromInput.transpose()), 0.0)
+                                          : e0),
         slideStart(w.scene().gravityRamp + 0.05) {}
 
   void observe() {
@@ -305,7 +325,7 @@ struct Watch {
     const std::size_t touching = world.contacts().size();
     contactSteps += static_cast<std::int64_t>(touching);
     if (c.expectation == LimitExpectation::Conserve && touching == 0 && inFlight())
-      energyError = std::max(energyError, std::abs(world.kineticEnergy() + world.potentialEnergy() - e0) / e0);
+      energyError = std::max(energyError, std::abs(world.kineticEnergy() + world.potentialEnergy() - e0) / energyScale);
     if (c.expectation == LimitExpectation::Settle) {
       const double released = pe0 - world.potentialEnergy();
       const double full = p.mass[id] * kG * (x0.z() - (0.5 * kEdge + kEdge));

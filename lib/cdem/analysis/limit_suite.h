@@ -20,13 +20,15 @@ enum class LimitExpectation {
              ///< g (sin t - mu cos t)
   Settle,    ///< come to rest face down, tilt from face-down < 0.05 deg, forces balanced,
              ///< its kinetic energy never above the potential energy released
-  Conserve   ///< undamped and frictionless: the mechanical energy in flight within 1e-3
+  Conserve   ///< undamped and frictionless: the mechanical energy within 1e-3 (rocking: of
+             ///< the energy above rest, whenever the springs hold under 1% of it; impact: of
+             ///< the initial energy, in flight)
 };
 
 struct LimitCase {
-  std::string name;   ///< e.g. "block_0.25_below", "overhang2_1.03", "energy_cube"
-  std::string family; ///< "block", "overhang", "edge_to_face", "tilted_face", "energy"
-  /// block: base / height; overhang: the number of cubes; energy: 0 cube, 1 tetrahedron.
+  std::string name;   ///< e.g. "block_0.25_below", "overhang2_1.03", "rocking_cube"
+  std::string family; ///< "block", "overhang", "edge_to_face", "tilted_face", "rocking", "impact"
+  /// block: base / height; overhang: the number of cubes; rocking, impact: 0 cube, 1 tetrahedron.
   double parameter = 0.0;
   LimitExpectation expectation = LimitExpectation::Stand;
   /// The case's control value against its threshold: the incline angle, the overhang, the
@@ -36,8 +38,13 @@ struct LimitCase {
   std::string quantity;  ///< "deg" or "of the critical overhang", for the table
 };
 
-/// The cases: 10 mm glass grains, e = 0.3 (energy: 1, frictionless), time step t_c / 50.
+/// The cases: 10 mm glass grains, e = 0.3 (rocking: 1, frictionless), time step t_c / 50.
 std::vector<LimitCase> limitSuite();
+
+/// Beyond the suite, a stress test of the undamped bodies: dropped face down, tilted by two
+/// feature angles, to land at 1 m/s at t_c 5e-4 s (1.6% of the size in overlap) and turn
+/// onto the face within the impact, five times in 1e5 steps. Charted beside the suite.
+std::vector<LimitCase> impactCases();
 
 /// The collision times the suite is run at (s): 5e-4, 1e-4 and 2e-5.
 std::vector<double> limitStiffnesses();
@@ -53,8 +60,8 @@ struct LimitResult {
   double motionError = 0.0;     ///< Slide: |acceleration / expected - 1|
   double forceError = 0.0;      ///< Stand, Settle: |net contact force + m g| / (m g) at the end
   double lineOffset = 0.0;      ///< Stand, Settle: line of action from the centre of mass / size
-  double energyError = 0.0;     ///< Conserve: largest |E - E0| / E0 in flight; Settle: largest
-                                ///< (kinetic - released) / released
+  double energyError = 0.0;     ///< Conserve: largest drift (see LimitExpectation); Settle:
+                                ///< largest (kinetic - released) / released
   double microsPerContact = 0.0;  ///< narrow phase and walls per touching contact per step
   std::int64_t steps = 0;
   double wallSeconds = 0.0;
