@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <vector>
@@ -147,12 +148,19 @@ TEST(Insertion, SameSeedSamePlacementsAndAFullRegionDefers) {
   ASSERT_EQ(a.particles().size(), b.particles().size());
   for (std::size_t i = 0; i < a.particles().size(); ++i)
     ASSERT_EQ(a.particles().position[i], b.particles().position[i]);
-  // The region 0.02 s after the first batch still holds most of it: a batch that does not
-  // fit leaves its rest for later instead of stopping the run, and all arrive in the end.
-  World c(io::parseScene(scene("mode = \"batches\"\nbatches = 2\ninterval = 0.001\n", 150), "c"));
+  // Two batches of 300, each filling 20% of the region with bounding spheres: 1 ms after the
+  // first the region still holds it, so the second is due but cannot all fit (40% together,
+  // beyond the 38% at which random placement jams). It places what fits and leaves the rest
+  // for later instead of stopping the run (by the schedule alone all 600 would be in), and
+  // all arrive in the end.
+  World c(io::parseScene(scene("mode = \"batches\"\nbatches = 2\ninterval = 0.001\n", 600), "c"));
+  const std::size_t first = c.particles().size();
+  while (c.time() < 0.002) c.step();
+  std::printf("first %zu, at 2 ms %zu placed, %zu pending\n", first, c.particles().size(), c.pendingInsertions());
   EXPECT_GT(c.pendingInsertions(), 0u);
-  while (c.pendingInsertions() > 0 && c.time() < 0.5) c.step();
-  EXPECT_EQ(c.particles().size(), 150u);
+  EXPECT_GT(c.particles().size(), first) << "the second batch places what fits";
+  while (c.pendingInsertions() > 0 && c.time() < 1.0) c.step();
+  EXPECT_EQ(c.particles().size(), 600u);
 }
 
 TEST(Insertion, TimingKeysAreChecked) {

@@ -33,7 +33,9 @@ INSTANTIATE_TEST_SUITE_P(Cases, StabilitySuite, ::testing::ValuesIn(analysis::st
                          [](const auto& p) { return p.param.name; });
 
 // The witness point puts the force at a corner of the touching area: a body on a flat face
-// is pushed off balance, and the checks catch it where statics is exact.
+// is pushed off balance, and the checks catch it where statics is exact. The run itself
+// must go to its end, so that what fails is the statics (a force error or a tilt, the
+// suite's bounds 1% and 0.5 deg), not a stopped run.
 TEST(StabilitySuite, WitnessPointFailsFlatRestingContacts) {
   ContactPointOptions epa;
   epa.method = ContactPointMethod::Epa;
@@ -42,6 +44,9 @@ TEST(StabilitySuite, WitnessPointFailsFlatRestingContacts) {
         analysis::runStabilityCase({name, analysis::Expectation::Rest}, kScenes, epa);
     print(r);
     EXPECT_FALSE(r.passed) << name;
+    EXPECT_EQ(r.failure.find("run stopped"), std::string::npos) << name << ": " << r.failure;
+    EXPECT_TRUE(r.forceError >= 0.01 || r.tiltDegrees >= 0.5 || r.lineOffset >= 0.01)
+        << name << ": force error " << r.forceError << ", tilt " << r.tiltDegrees << " deg";
   }
 }
 
