@@ -11,12 +11,12 @@
 #include <filesystem>
 #include <iostream>
 
-#include "cdem/collision/validation.h"
-#include "cdem/io/scene_file.h"
-#include "cdem/io/vtk_output.h"
-#include "cdem/world/world.h"
 #include "cdem/io/checkpoint_file.h"
 #include "cdem/io/packing_file.h"
+#include "cdem/io/scene_file.h"
+#include "cdem/io/vtk_output.h"
+#include "cdem/validation/validation.h"
+#include "cdem/world/world.h"
 #include "bench_command.h"
 #include "packing_output.h"
 #include "report.h"

@@ -1,5 +1,8 @@
-# Layers: geometry -> collision -> contact -> dynamics -> world -> io -> analysis.
-# Only cdem/collision/bullet_*.cpp include Bullet headers.
+# Layers, one target each, linked one way:
+#   geometry, contact, dynamics -> collision -> world (cdem) -> io -> analysis
+# and validation (the narrow phase against exact answers and Bullet's own pipeline), which
+# only the app and the tests link. Only cdem/collision/bullet_*.cpp and
+# cdem/validation/bullet_*.cpp include Bullet headers.
 
 # Pure geometry: support functions, hulls, mass properties, surface meshes.
 file(GLOB CDEM_GEOMETRY_SOURCES CONFIGURE_DEPENDS cdem/geometry/*.cpp)
@@ -7,12 +10,34 @@ add_library(cdem_geometry STATIC ${CDEM_GEOMETRY_SOURCES})
 target_include_directories(cdem_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cdem_geometry PUBLIC Eigen3::Eigen PRIVATE cdem_warnings)
 
-# The simulation library.
-file(GLOB CDEM_CORE_SOURCES CONFIGURE_DEPENDS
-  cdem/collision/*.cpp cdem/contact/*.cpp cdem/dynamics/*.cpp cdem/world/*.cpp)
-add_library(cdem STATIC ${CDEM_CORE_SOURCES})
-target_link_libraries(cdem PUBLIC cdem_geometry OpenMP::OpenMP_CXX
+# One contact as the force stage sees it, the force law, and the store of lasting contacts.
+file(GLOB CDEM_CONTACT_SOURCES CONFIGURE_DEPENDS cdem/contact/*.cpp)
+add_library(cdem_contact STATIC ${CDEM_CONTACT_SOURCES})
+target_include_directories(cdem_contact PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cdem_contact PUBLIC Eigen3::Eigen PRIVATE cdem_warnings)
+
+# The particle store and the integrator.
+file(GLOB CDEM_DYNAMICS_SOURCES CONFIGURE_DEPENDS cdem/dynamics/*.cpp)
+add_library(cdem_dynamics STATIC ${CDEM_DYNAMICS_SOURCES})
+target_include_directories(cdem_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cdem_dynamics PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE cdem_warnings)
+
+# Broad and narrow phase, walls, contact points: Bullet stays behind this library.
+file(GLOB CDEM_COLLISION_SOURCES CONFIGURE_DEPENDS cdem/collision/*.cpp)
+add_library(cdem_collision STATIC ${CDEM_COLLISION_SOURCES})
+target_link_libraries(cdem_collision PUBLIC cdem_geometry cdem_contact OpenMP::OpenMP_CXX
   PRIVATE cdem_bullet cdem_warnings)
+
+# The simulation: the scene compiled into a world, insertion, the step.
+file(GLOB CDEM_WORLD_SOURCES CONFIGURE_DEPENDS cdem/world/*.cpp)
+add_library(cdem STATIC ${CDEM_WORLD_SOURCES})
+target_link_libraries(cdem PUBLIC cdem_collision cdem_dynamics cdem_contact cdem_geometry
+  OpenMP::OpenMP_CXX PRIVATE cdem_warnings)
+
+# The narrow phase checked against exact answers and Bullet's own pipeline.
+file(GLOB CDEM_VALIDATION_SOURCES CONFIGURE_DEPENDS cdem/validation/*.cpp)
+add_library(cdem_validation STATIC ${CDEM_VALIDATION_SOURCES})
+target_link_libraries(cdem_validation PUBLIC cdem_collision PRIVATE cdem_bullet cdem_warnings)
 
 # Scene files, meshes and ParaView output. Only this library links VTK.
 file(GLOB CDEM_IO_SOURCES CONFIGURE_DEPENDS cdem/io/*.cpp)

@@ -6,7 +6,7 @@
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/collision/walls.h"
 #include "cdem/random.h"
-#include "cdem/collision/exact_reference.h"
+#include "cdem/validation/exact_reference.h"
 
 namespace cdem {
 namespace {

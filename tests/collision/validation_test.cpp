@@ -1,7 +1,7 @@
 // `cdem validate-detection` in small: the narrow phase against exact answers and Bullet.
 #include <gtest/gtest.h>
 
-#include "cdem/collision/validation.h"
+#include "cdem/validation/validation.h"
 
 namespace cdem {
 namespace {

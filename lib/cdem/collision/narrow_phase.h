@@ -4,12 +4,12 @@
 #include <memory>
 #include <vector>
 
-#include "cdem/common.h"
 #include "cdem/collision/edge_axes.h"
+#include "cdem/collision/narrow_phase_stats.h"
 #include "cdem/collision/pose.h"
+#include "cdem/common.h"
 #include "cdem/contact/contact.h"
 #include "cdem/geometry/shape.h"
-#include "cdem/world/profile.h"
 
 namespace cdem::collision {
 

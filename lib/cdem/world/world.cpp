@@ -9,15 +9,15 @@
 #include <sstream>
 
 #include "cdem/collision/broad_phase.h"
-#include "cdem/collision/sphere_list.h"
 #include "cdem/collision/narrow_phase.h"
+#include "cdem/collision/sphere_list.h"
 #include "cdem/collision/walls.h"
+#include "cdem/contact/contact_store.h"
 #include "cdem/contact/force_law.h"
 #include "cdem/dynamics/integrator.h"
 #include "cdem/geometry/generators.h"
 #include "cdem/hash.h"
 #include "cdem/world/byte_codec.h"
-#include "cdem/world/contact_store.h"
 #include "cdem/world/insertion.h"
 
 namespace cdem {

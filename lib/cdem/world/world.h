@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "cdem/collision/narrow_phase_stats.h"
 #include "cdem/common.h"
 #include "cdem/contact/contact.h"
 #include "cdem/dynamics/particles.h"

@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "cdem/collision/bullet_cores.h"
-#include "cdem/collision/bullet_reference.h"
+#include "cdem/validation/bullet_reference.h"
 
 static_assert(sizeof(btScalar) == 8, "Bullet must be used in double precision (bullet-float64)");
 

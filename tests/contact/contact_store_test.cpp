@@ -5,7 +5,7 @@
 #include <random>
 #include <set>
 
-#include "cdem/world/contact_store.h"
+#include "cdem/contact/contact_store.h"
 
 namespace cdem {
 namespace {

@@ -1,15 +1,15 @@
-#include "cdem/collision/validation.h"
+#include "cdem/validation/validation.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
-#include "cdem/collision/bullet_reference.h"
-#include "cdem/collision/exact_reference.h"
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/collision/walls.h"
 #include "cdem/random.h"
+#include "cdem/validation/bullet_reference.h"
+#include "cdem/validation/exact_reference.h"
 
 namespace cdem::collision {
 
