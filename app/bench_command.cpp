@@ -17,6 +17,7 @@
 #include "cdem/io/quoted.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/io/vtk_output.h"
+#include "cdem/world/run_driver.h"
 #include "cdem/world/world.h"
 #include "report.h"
 
@@ -65,25 +66,28 @@ BenchRun runOne(const std::string& path, int threads, std::int64_t maxSteps, boo
   const auto tRun = Clock::now();
   auto tLast = tRun;
   r.status = "end_time";
+  cdem::RunHooks hooks;
+  hooks.afterStep = [&] {
+    r.particleSteps += static_cast<double>(world.particles().size());
+    if (!quiet && Clock::now() - tLast > std::chrono::seconds(2)) {
+      tLast = Clock::now();
+      std::cerr << fmt::format("\r  {} ({} thread{}): t = {:.4f} s, {} steps   ", path, threads,
+                               threads == 1 ? "" : "s", world.time(), world.stepCount())
+                << std::flush;
+    }
+  };
   try {
-    while (world.time() < scene.endTime - 0.5 * world.timeStep()) {
-      world.step();
-      r.particleSteps += static_cast<double>(world.particles().size());
-      if (world.stepCount() % 50 == 0 && world.settled()) {
+    switch (runWorld(world, {scene.endTime, maxSteps, true}, hooks)) {
+      case RunEnd::Settled:
         r.settledAt = world.time();
         r.status = "settled";
         break;
-      }
-      if (maxSteps > 0 && world.stepCount() >= maxSteps) {
+      case RunEnd::StepLimit:
         r.status = "step_limit";
         break;
-      }
-      if (!quiet && Clock::now() - tLast > std::chrono::seconds(2)) {
-        tLast = Clock::now();
-        std::cerr << fmt::format("\r  {} ({} thread{}): t = {:.4f} s, {} steps   ", path, threads,
-                                 threads == 1 ? "" : "s", world.time(), world.stepCount())
-                  << std::flush;
-      }
+      case RunEnd::EndTime:
+      case RunEnd::Interrupted:
+        break;
     }
   } catch (const std::exception& e) {
     r.status = std::string("stopped: ") + e.what();

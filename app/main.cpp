@@ -16,6 +16,7 @@
 #include "cdem/io/scene_file.h"
 #include "cdem/io/vtk_output.h"
 #include "cdem/validation/validation.h"
+#include "cdem/world/run_driver.h"
 #include "cdem/world/world.h"
 #include "bench_command.h"
 #include "packing_output.h"
@@ -127,40 +128,47 @@ int runCommand(const RunArgs& args) {
                             .string(),
                         args.logEvery);
   log.write(world, 0.0);
+  cdem::RunHooks hooks;
+  hooks.beforeStep = [&] {
+    if (g_stopSignal) return false;
+    lastGoodStep = world.stepCount();
+    return true;
+  };
+  hooks.afterStep = [&] {
+    extremes.maxOverlap = std::max(extremes.maxOverlap, world.maxOverlapRatio());
+    log.maybeWrite(world, runSeconds());
+    if (world.time() >= nextFrame - 0.5 * world.timeStep()) {
+      writer.writeFrame(world);
+      nextFrame += interval;
+    }
+    if (world.stepCount() % keepEvery == 0) {
+      lastGood = world.saveState();
+      if (args.checkpointEvery > 0)
+        cdem::io::writeCheckpoint(world, files.checkpointScenePath, files.sceneText, files.checkpoint());
+    }
+    const auto now = Clock::now();
+    if (!args.quiet && now - tLast > std::chrono::milliseconds(500)) {
+      const double rate = static_cast<double>(world.stepCount() - stepsLast) /
+                          std::chrono::duration<double>(now - tLast).count();
+      std::cerr << fmt::format("\r  t = {:.4f} s  {:>8.0f} steps/s  E_kin = {:.3e} J  contacts {:>6}   ",
+                               world.time(), rate, world.kineticEnergy(), world.contacts().size())
+                << std::flush;
+      tLast = now;
+      stepsLast = world.stepCount();
+    }
+  };
   try {
-    while (world.time() < scene.endTime - 0.5 * world.timeStep()) {
-      if (g_stopSignal) {
-        status = g_stopSignal == SIGINT ? "interrupted (SIGINT)" : "interrupted (SIGTERM)";
-        break;
-      }
-      lastGoodStep = world.stepCount();
-      world.step();
-      extremes.maxOverlap = std::max(extremes.maxOverlap, world.maxOverlapRatio());
-      log.maybeWrite(world, runSeconds());
-      if (world.time() >= nextFrame - 0.5 * world.timeStep()) {
-        writer.writeFrame(world);
-        nextFrame += interval;
-      }
-      if (world.stepCount() % keepEvery == 0) {
-        lastGood = world.saveState();
-        if (args.checkpointEvery > 0)
-          cdem::io::writeCheckpoint(world, files.checkpointScenePath, files.sceneText, files.checkpoint());
-      }
-      if (world.stepCount() % 50 == 0 && world.settled()) {
+    switch (cdem::runWorld(world, {scene.endTime, 0, true}, hooks)) {
+      case cdem::RunEnd::Settled:
         settledAt = world.time();
         status = "settled";
         break;
-      }
-      const auto now = Clock::now();
-      if (!args.quiet && now - tLast > std::chrono::milliseconds(500)) {
-        const double rate = static_cast<double>(world.stepCount() - stepsLast) /
-                            std::chrono::duration<double>(now - tLast).count();
-        std::cerr << fmt::format("\r  t = {:.4f} s  {:>8.0f} steps/s  E_kin = {:.3e} J  contacts {:>6}   ",
-                                 world.time(), rate, world.kineticEnergy(), world.contacts().size())
-                  << std::flush;
-        tLast = now;
-        stepsLast = world.stepCount();
-      }
+      case cdem::RunEnd::Interrupted:
+        status = g_stopSignal == SIGINT ? "interrupted (SIGINT)" : "interrupted (SIGTERM)";
+        break;
+      case cdem::RunEnd::EndTime:
+      case cdem::RunEnd::StepLimit:
+        break;
     }
   } catch (const std::exception& e) {
     if (!args.quiet) std::cerr << "\n";

@@ -9,6 +9,7 @@
 #include "cdem/analysis/stability.h"
 #include "cdem/geometry/generators.h"
 #include "cdem/geometry/shape.h"
+#include "cdem/world/run_driver.h"
 #include "cdem/world/world.h"
 
 namespace cdem::analysis {
@@ -403,11 +404,10 @@ LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options,
   World world(scene);
   world.setThreads(1);
   Watch watch(world, c);
+  RunHooks hooks;
+  hooks.afterStep = [&] { watch.observe(); };
   try {
-    while (world.time() < scene.endTime - 0.5 * world.timeStep()) {
-      world.step();
-      watch.observe();
-    }
+    runWorld(world, {scene.endTime, 0, false}, hooks);
   } catch (const Error& e) {
     r.failure = std::string("run stopped: ") + e.what();
   }

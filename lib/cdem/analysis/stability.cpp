@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "cdem/io/scene_file.h"
+#include "cdem/world/run_driver.h"
 #include "cdem/world/world.h"
 
 namespace cdem::analysis {
@@ -96,13 +97,14 @@ StabilityResult runStabilityCase(const StabilityCase& c, const std::string& scen
   const Vec3 x0 = world.particles().position[watched];
   const Quat q0 = world.particles().orientation[watched];
   std::int64_t contactSteps = 0;
+  RunHooks hooks;
+  hooks.afterStep = [&] {
+    r.tiltDegrees = std::max(r.tiltDegrees, angleDegrees(world.particles().orientation[watched], q0));
+    r.largestOverlap = std::max(r.largestOverlap, world.maxOverlapRatio());
+    contactSteps += static_cast<std::int64_t>(world.contacts().size());
+  };
   try {
-    while (world.time() < scene.endTime - 0.5 * world.timeStep()) {
-      world.step();
-      r.tiltDegrees = std::max(r.tiltDegrees, angleDegrees(world.particles().orientation[watched], q0));
-      r.largestOverlap = std::max(r.largestOverlap, world.maxOverlapRatio());
-      contactSteps += static_cast<std::int64_t>(world.contacts().size());
-    }
+    runWorld(world, {scene.endTime, 0, false}, hooks);  // the whole run: statics is judged at its end
   } catch (const Error& e) {
     r.failure = std::string("run stopped: ") + e.what();
   }
