@@ -1,0 +1,240 @@
+#pragma once
+// The world's inside, shared by the files that build it (world_setup.cpp), step it
+// (world_step.cpp), save and restore it (world_state.cpp) and hand it out (world.cpp).
+// Not part of the library's interface.
+#include <omp.h>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cdem/collision/broad_phase.h"
+#include "cdem/collision/narrow_phase.h"
+#include "cdem/collision/sphere_list.h"
+#include "cdem/collision/walls.h"
+#include "cdem/contact/contact_store.h"
+#include "cdem/contact/force_law.h"
+#include "cdem/random.h"
+#include "cdem/world/world.h"
+
+namespace cdem {
+
+// Below these many items a parallel loop costs more in thread wake-ups than it saves:
+// per-particle updates cost ~0.05 us, a narrow-phase pair ~1 us.
+constexpr std::int64_t kParallelMin = 4096;
+constexpr std::int64_t kParallelMinPairs = 128;
+// Candidates per block of the narrow phase: each block's kept records go to its own array,
+// in order, so the store is packed without a copy. Small enough to share out pairs of very
+// different cost; fixed, so the blocks do not depend on the thread count.
+constexpr std::size_t kPairBlock = 256;
+
+inline std::string num(double x) { return formatNumber(x, 4); }
+
+// Counters summed over threads; integer sums, so the order does not matter.
+#pragma omp declare reduction(+ : NarrowPhaseStats : omp_out += omp_in)
+
+class WorldImpl {
+ public:
+  using Pose = collision::Pose;
+  explicit WorldImpl(const SceneDef& scene);
+  void step();
+  void computeForces();
+
+  // The stages of one step, in order.
+  void stageKickDrift();
+  void stageBroadPhase();
+  void stageNarrowPhase();
+  /// Candidates [begin, end) into the block `out` of the next store, in order.
+  void narrowPhaseBlock(const std::vector<collision::ParticlePair>& candidates, std::size_t begin,
+                        std::size_t end, StoreBlock& out, NarrowPhaseStats& sum) const;
+  /// One candidate pair, with its record of last step (`old`), appended to `out` if it is
+  /// within reach or keeps an axis; `general` is the block's scratch geometry.
+  void narrowPhasePair(ParticleId a, ParticleId b, const StoredRef& old, ContactGeometry& general,
+                       StoreBlock& out, NarrowPhaseStats& sum) const;
+  void stageForces();
+  void stageWalls();
+  /// Particle p against wall w: its record, force and torque; counts a face-centroid
+  /// fallback (the return) and the particle's deepest wall contact.
+  int wallContact(ParticleId p, std::size_t w, double& deepest);
+  /// The wall contact's geometry into c and x; the extras its law carries (none for the
+  /// sphere's shortcut on the vessel's side).
+  ContactExtras* wallGeometry(ParticleId p, const WallInfo& wall, const ContactLaw& wallLaw, StoredContact& c,
+                              ContactExtras& x) const;
+  void noteDeepestWallContact();
+  void stageLocalDamping();
+  void applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
+                const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB, StoredContact& c,
+                ContactExtras* x) const;
+  void stageKick();
+
+  // Building the world from its scene, in this order (world_setup.cpp).
+  /// The scene's names, for the parts of the set-up that look them up.
+  struct SceneIndex {
+    std::string file;
+    std::map<std::string, MaterialId> materials;
+    std::map<std::string, ShapeId> shapes;
+    std::map<std::string, std::vector<ShapeId>> groups;  // a population's members, or the shape
+    MaterialId material(const std::string& name, const std::string& where) const;
+  };
+  void indexMaterials(SceneIndex& ids);
+  void buildShapes(SceneIndex& ids);
+  void buildWalls(const SceneIndex& ids);
+  void placeParticles(const SceneIndex& ids);
+  void buildFeeds(const SceneIndex& ids);
+  void buildLaws(const SceneIndex& ids);
+  void chooseTimeStep();
+  /// Springs of a saved packing's contacts, for the first narrow phase to continue.
+  void restoreContacts();
+  void checkState() const;
+  /// Appends a particle of shape s; `placed` is true for one inserted during the run,
+  /// whose leapfrog state then starts from its weight alone (it touches nothing).
+  ParticleId addParticle(ShapeId s, MaterialId m, const Vec3& x, const Quat& q, const Vec3& v,
+                         const Vec3& omega, bool placed);
+
+  Pose poseOf(ParticleId i) const {
+    return collision::Pose{&shapes[static_cast<std::size_t>(particles.shape[i])],
+                           particles.position[i], particles.orientation[i]};
+  }
+  collision::Aabb tightBox(ParticleId i) const;
+  /// Valid from the start of the force stage to the end of the step's forces.
+  Vec3 contactVelocity(ParticleId i, const Vec3& point) const {
+    return particles.velocity[i] + omegaWorld[i].cross(point - particles.position[i]);
+  }
+  /// What particle i adds to the inverse of the mass a normal force at `point` along n meets:
+  /// 1/m + (r x n)^T I^-1 (r x n), r from its centre; 0 when it is held. A sphere's force
+  /// acts along its centre's line, so its share is 1/m alone.
+  double inverseMassAt(ParticleId i, const Vec3& point, const Vec3& n) const {
+    if (particles.fixed[i]) return 0.0;
+    const double inverse = 1.0 / particles.mass[i];
+    if (shapes[static_cast<std::size_t>(particles.shape[i])].kind == geometry::ShapeKind::Sphere) return inverse;
+    const Vec3 arm = particles.orientation[i].conjugate() * (point - particles.position[i]).cross(n);
+    return inverse + arm.cwiseQuotient(particles.inertiaBody[i]).dot(arm);
+  }
+  /// The mass of a contact as its normal dashpot sees it: the two bodies' inverse masses at
+  /// the point, turning included (b may be a wall). A corner far from the centres meets a
+  /// much lighter body than the reduced mass, and a dashpot set from the reduced mass then
+  /// overdamps it beyond what the explicit step can integrate: a tetrahedron wedged by its
+  /// corners between a wall, the floor and a neighbour swung its forces between zero and
+  /// tens of newtons from step to step. Two spheres, or a sphere and a wall, keep the
+  /// reduced mass to the bit.
+  double contactMass(ParticleId a, std::int32_t b, const Vec3& point, const Vec3& n) const {
+    const bool sphereA = shapes[static_cast<std::size_t>(particles.shape[a])].kind == geometry::ShapeKind::Sphere;
+    // A held body against a wall or another held body moves nowhere: its own mass stands.
+    if (isWall(b)) {
+      if (sphereA || particles.fixed[a]) return particles.mass[a];
+      return 1.0 / inverseMassAt(a, point, n);
+    }
+    const bool sphereB = shapes[static_cast<std::size_t>(particles.shape[b])].kind == geometry::ShapeKind::Sphere;
+    const double inverse = inverseMassAt(a, point, n) + inverseMassAt(b, point, n);
+    if ((sphereA && sphereB) || !(inverse > 0)) return particles.reducedMass(a, b);
+    return 1.0 / inverse;
+  }
+  /// The radius Hertz's law sees: a sphere's, or that of the sphere of equal volume (m).
+  double contactRadius(ParticleId i) const {
+    return 0.5 * shapes[static_cast<std::size_t>(particles.shape[i])].equivalentDiameter;
+  }
+  const ContactLaw& law(MaterialId a, MaterialId b) const {
+    return laws[static_cast<std::size_t>(a) * materialCount + static_cast<std::size_t>(b)];
+  }
+  int threadCount() const { return threads > 0 ? threads : omp_get_max_threads(); }
+  /// Runs f(begin, end) over the particles in one contiguous block per thread: the
+  /// integrator's loops then run inside one call, with its arrays' addresses held.
+  template <class F>
+  void forParticleBlocks(F&& f) const {
+    const auto n = static_cast<std::int64_t>(particles.size());
+#pragma omp parallel num_threads(threadCount()) if (n > kParallelMin)
+    {
+      const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+      f(static_cast<std::size_t>(n * t / nt), static_cast<std::size_t>(n * (t + 1) / nt));
+    }
+  }
+  double size(ParticleId i) const { return shapes[particles.shape[i]].equivalentDiameter; }
+  /// Calls f(contact, extras or null) on every pair of the contact store, in key order.
+  template <class F>
+  void forEachStored(F&& f) const {
+    store.forEach(f);
+  }
+  /// Whether the law of particles a and b has rolling resistance, whose spring the pair
+  /// then keeps in its extras.
+  bool rollingLaw(ParticleId a, ParticleId b) const {
+    return anyRollingLaw && law(particles.material[a], particles.material[b]).muRolling > 0;
+  }
+  /// The record of a wall slot, as the world hands it out.
+  ContactRecord wallRecord(std::size_t slot) const { return toRecord(wallSlots[slot], &wallExtras[slot]); }
+  void resizeWallSlots() {
+    wallSlots.resize(particles.size() * walls.size(), StoredContact{});
+    wallExtras.resize(wallSlots.size(), ContactExtras{});
+  }
+
+  SceneDef scene;
+  std::vector<geometry::Shape> shapes;
+  std::size_t materialCount = 0;
+  std::vector<ContactLaw> laws;
+  std::vector<bool> lawDefined;
+  // Some law has rolling resistance: without one, no candidate looks its law up for it.
+  bool anyRollingLaw = false;
+  std::vector<WallInfo> walls;
+  Particles particles;
+
+  /// An insertion still placing particles: its shapes in placement order, how many are
+  /// placed, and its own random stream, so that each batch depends only on the scene.
+  struct Feed {
+    InsertionDef def;
+    MaterialId material = 0;
+    std::vector<std::vector<ShapeId>> groups;
+    std::vector<ShapeId> queue;
+    std::size_t placed = 0;
+    int placements = 0;  // placements run so far
+    Random rng{1};
+    double nextTime() const { return def.startTime + placements * def.interval; }
+    bool done() const { return placed == queue.size(); }
+  };
+  std::vector<Feed> feeds;
+  std::vector<double> shapeRadii;
+  std::vector<std::string> shapeNames;
+  /// Runs the placements of every feed that are due at the current time.
+  void insertDue();
+
+  double lengthScale = 1.0;  // smallest equivalent diameter (m)
+  double skin = 0.0;
+  double reach = 0.0;  // gap (m) within which pairs enter the force stage
+  double dt = 0.0;
+  double tcMin = 0.0;
+  double time = 0.0;
+  std::int64_t steps = 0;
+  int threads = 0;
+
+  std::unique_ptr<collision::BroadPhase> broad;
+  // A scene of spheres only takes its candidates from a neighbour list instead.
+  std::unique_ptr<collision::SphereList> sphereList;
+  std::unique_ptr<collision::NarrowPhase> narrow;
+  std::vector<collision::ParticlePair> boxPairs;  // the tree's candidates, when it has them
+  // Each particle's angular velocity in the world frame, rotated once per step for all its
+  // contacts (a contact used it four times, a quaternion rotation each).
+  std::vector<Vec3> omegaWorld;
+  // The contact store: last step's kept candidates, in key order, as consecutive blocks
+  // (one per kPairBlock candidates; a restored store is one block). The narrow phase writes
+  // the next store into `nextStore` while it reads this one, then the two swap: copying the
+  // kept records into one array cost a quarter of a sphere bed's step.
+  ContactStore store, nextStore;
+  // Per particle * walls + wall: its record, and its extras (every slot has them: a wall
+  // contact is a face contact for any flat-faced particle).
+  std::vector<StoredContact> wallSlots;
+  std::vector<ContactExtras> wallExtras;
+  std::vector<std::int64_t> wallDeepest; // per particle: its deepest wall slot, or -1
+  // Per wall slot: 0 once reset and out of reach. Apart from the records, so that a far
+  // particle's check reads a byte, not a record's cache lines.
+  std::vector<std::uint8_t> wallLive;
+  mutable std::vector<ContactRecord> allContacts;
+  mutable std::int64_t allContactsStep = -1;
+  double maxOverlapRatio = 0.0;
+  ParticleId maxOverlapA = -1;
+  std::int32_t maxOverlapB = -1;
+
+  StepProfile profile;
+  NarrowPhaseStats stats;
+  std::vector<std::string> warnings;
+};
+
+}  // namespace cdem

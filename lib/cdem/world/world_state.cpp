@@ -1,0 +1,221 @@
+// The world's state for checkpoints, as bytes. The broad phase is not saved: its pairs are
+// those whose tight boxes overlap, whatever its tree's history, so a fresh one finds the
+// same pairs.
+#include <string>
+
+#include "cdem/hash.h"
+#include "cdem/world/byte_codec.h"
+#include "cdem/world/world_impl.h"
+
+namespace cdem {
+
+namespace {
+
+void putRecord(ByteWriter& w, const ContactRecord& c) {
+  w.put(c.key);
+  w.put(c.a);
+  w.put(c.b);
+  const ContactGeometry& g = c.geometry;
+  w.put(g.normal);
+  w.put(g.overlap);
+  w.put(g.point);
+  w.put(static_cast<std::uint8_t>(g.featureA));
+  w.put(static_cast<std::uint8_t>(g.featureB));
+  w.put(static_cast<std::uint8_t>(g.centroidFallback));
+  w.put(g.rocking);
+  w.put(g.springDepth);
+  w.put(g.springScale);
+  w.put(c.tangentialSpring);
+  w.put(c.rollingSpring);
+  w.put(c.lastNormal);
+  w.put(c.force);
+  w.put(c.torqueA);
+  w.put(c.torqueB);
+  w.put(static_cast<std::uint8_t>(c.active));
+  w.put(static_cast<std::uint8_t>(c.touching));
+}
+
+ContactRecord getRecord(ByteReader& r) {
+  ContactRecord c;
+  c.key = r.get<std::int64_t>();
+  c.a = r.get<ParticleId>();
+  c.b = r.get<std::int32_t>();
+  ContactGeometry& g = c.geometry;
+  g.normal = r.vec3();
+  g.overlap = r.get<double>();
+  g.point = r.vec3();
+  g.featureA = static_cast<FeatureKind>(r.get<std::uint8_t>());
+  g.featureB = static_cast<FeatureKind>(r.get<std::uint8_t>());
+  g.centroidFallback = r.get<std::uint8_t>() != 0;
+  g.rocking = r.mat3();
+  g.springDepth = r.get<double>();
+  g.springScale = r.get<double>();
+  c.tangentialSpring = r.vec3();
+  c.rollingSpring = r.vec3();
+  c.lastNormal = r.vec3();
+  c.force = r.vec3();
+  c.torqueA = r.vec3();
+  c.torqueB = r.vec3();
+  c.active = r.get<std::uint8_t>() != 0;
+  c.touching = r.get<std::uint8_t>() != 0;
+  return c;
+}
+
+// Bytes per record as putRecord and saveState write them (the smallest a count may claim).
+constexpr std::size_t kRecordBytes = 8 + 4 + 4 + 24 + 8 + 24 + 3 + 72 + 8 + 8 + 6 * 24 + 2;
+// position, velocity, velocityHalf, orientation, omegaBody, omegaBodyHalf, force, torque,
+// shape, material, mass, inertiaBody, boundingRadius, fixed.
+constexpr std::size_t kParticleBytes = 24 * 3 + 32 + 24 * 4 + 4 + 4 + 8 + 24 + 8 + 1;
+
+}  // namespace
+
+namespace {
+// A shape's geometry as bits: a restart from a checkpoint whose shapes were built from other
+// files (a mesh edited since) would continue a different run, so it is refused.
+std::uint64_t shapeFingerprint(const geometry::Shape& s) {
+  Fnv1a h;
+  const int kind = static_cast<int>(s.kind);
+  h.add(&kind, sizeof kind);
+  const double numbers[] = {s.radius, s.semiAxes.x(), s.semiAxes.y(), s.semiAxes.z(), s.coreRadius,
+                            s.coreHalfLength, s.rounding, s.volume};
+  h.add(numbers, sizeof numbers);
+  for (const Vec3& v : s.core.vertices()) h.add(v.data(), 3 * sizeof(double));
+  return h.value();
+}
+}  // namespace
+
+std::string World::saveState() const {
+  const WorldImpl& m = *impl_;
+  std::string out;
+  ByteWriter w(out);
+  w.put(m.time);
+  w.put(m.steps);
+  w.put(static_cast<std::uint64_t>(m.walls.size()));
+  w.put(static_cast<std::uint64_t>(m.shapes.size()));
+  for (const geometry::Shape& shape : m.shapes) w.put(shapeFingerprint(shape));
+  const Particles& p = m.particles;
+  w.put(static_cast<std::uint64_t>(p.size()));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    w.put(p.position[i]);
+    w.put(p.velocity[i]);
+    w.put(p.velocityHalf[i]);
+    w.put(p.orientation[i]);
+    w.put(p.omegaBody[i]);
+    w.put(p.omegaBodyHalf[i]);
+    w.put(p.force[i]);
+    w.put(p.torque[i]);
+    w.put(p.shape[i]);
+    w.put(p.material[i]);
+    w.put(p.mass[i]);
+    w.put(p.inertiaBody[i]);
+    w.put(p.boundingRadius[i]);
+    w.put(p.fixed[i]);
+  }
+  w.put(static_cast<std::uint64_t>(m.store.size()));
+  m.forEachStored([&](const StoredContact& c, const ContactExtras* x) { putRecord(w, toRecord(c, x)); });
+  w.put(static_cast<std::uint64_t>(m.wallSlots.size()));
+  for (std::size_t slot = 0; slot < m.wallSlots.size(); ++slot) putRecord(w, m.wallRecord(slot));
+  w.put(static_cast<std::uint64_t>(m.feeds.size()));
+  for (const WorldImpl::Feed& f : m.feeds) {
+    w.put(static_cast<std::uint64_t>(f.queue.size()));
+    for (ShapeId s : f.queue) w.put(s);
+    w.put(static_cast<std::uint64_t>(f.placed));
+    w.put(f.placements);
+    w.put(f.rng.state());
+  }
+  const NarrowPhaseStats& st = m.stats;
+  for (std::int64_t v : {st.pairsTested, st.axisRejections, st.gjkCalls, st.gjkRejected,
+                         st.epaFallbacks, st.epaCorrected, st.failures, st.centroidFallbacks})
+    w.put(v);
+  return out;
+}
+
+void World::restoreState(const std::string& state) {
+  WorldImpl& m = *impl_;
+  ByteReader r(state, "checkpoint");
+  const auto time = r.get<double>();
+  const auto steps = r.get<std::int64_t>();
+  const auto walls = r.get<std::uint64_t>();
+  const auto shapes = r.get<std::uint64_t>();
+  if (walls != m.walls.size() || shapes != m.shapes.size())
+    throw Error("checkpoint: it was written for a scene with " + std::to_string(walls) +
+                " walls and " + std::to_string(shapes) + " shapes, this one has " +
+                std::to_string(m.walls.size()) + " and " + std::to_string(m.shapes.size()));
+  for (const geometry::Shape& shape : m.shapes)
+    if (r.get<std::uint64_t>() != shapeFingerprint(shape))
+      throw Error("checkpoint: shape '" + shape.name + "' is not the one the checkpoint was written "
+                  "with (was its mesh file or its table in the scene changed?); restart with the "
+                  "files of the original run, or start a new run from its packing.toml");
+  Particles p;
+  const std::size_t n = r.count(kParticleBytes);
+  for (std::size_t i = 0; i < n; ++i) {
+    p.position.push_back(r.vec3());
+    p.velocity.push_back(r.vec3());
+    p.velocityHalf.push_back(r.vec3());
+    p.orientation.push_back(r.quat());
+    p.omegaBody.push_back(r.vec3());
+    p.omegaBodyHalf.push_back(r.vec3());
+    p.force.push_back(r.vec3());
+    p.torque.push_back(r.vec3());
+    p.shape.push_back(r.get<ShapeId>());
+    p.material.push_back(r.get<MaterialId>());
+    p.mass.push_back(r.get<double>());
+    p.inertiaBody.push_back(r.vec3());
+    p.boundingRadius.push_back(r.get<double>());
+    p.fixed.push_back(r.get<std::uint8_t>());
+    if (p.shape.back() < 0 || static_cast<std::size_t>(p.shape.back()) >= m.shapes.size() ||
+        p.material.back() < 0 || static_cast<std::size_t>(p.material.back()) >= m.materialCount)
+      throw Error("checkpoint: particle " + std::to_string(i) + " has a shape or material this scene lacks");
+  }
+  std::vector<ContactRecord> contacts(r.count(kRecordBytes));
+  for (ContactRecord& c : contacts) c = getRecord(r);
+  std::vector<ContactRecord> wallSlots(r.count(kRecordBytes));
+  for (ContactRecord& c : wallSlots) c = getRecord(r);
+  if (wallSlots.size() != n * m.walls.size()) throw Error("checkpoint: wall contacts do not match the particles");
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const ContactRecord& c = contacts[k];
+    if (c.a < 0 || static_cast<std::size_t>(c.a) >= n || c.b <= c.a || static_cast<std::size_t>(c.b) >= n)
+      throw Error("checkpoint: a contact names a particle that does not exist");
+    // The step finds each pair's history by walking the store in key order.
+    if (c.key != contactKey(c.a, c.b) || (k > 0 && contacts[k - 1].key >= c.key))
+      throw Error("checkpoint: the contact store is not in pair order");
+  }
+  const std::size_t feeds = r.count(8);
+  if (feeds != m.feeds.size())
+    throw Error("checkpoint: it has " + std::to_string(feeds) + " insertions, the scene " +
+                std::to_string(m.feeds.size()));
+  std::vector<WorldImpl::Feed> restored = m.feeds;
+  for (WorldImpl::Feed& f : restored) {
+    f.queue.assign(r.count(4), 0);
+    for (ShapeId& s : f.queue) s = r.get<ShapeId>();
+    f.placed = static_cast<std::size_t>(r.get<std::uint64_t>());
+    f.placements = r.get<int>();
+    f.rng = Random(r.get<std::uint64_t>());
+    if (f.placed > f.queue.size()) throw Error("checkpoint: an insertion placed more than it holds");
+  }
+  NarrowPhaseStats st;
+  for (std::int64_t* v : {&st.pairsTested, &st.axisRejections, &st.gjkCalls, &st.gjkRejected,
+                          &st.epaFallbacks, &st.epaCorrected, &st.failures, &st.centroidFallbacks})
+    *v = r.get<std::int64_t>();
+  if (!r.atEnd()) throw Error("checkpoint: unexpected bytes after the state");
+  // All read and checked: now replace.
+  m.time = time;
+  m.steps = steps;
+  m.particles = std::move(p);
+  StoreBlock store;
+  for (const ContactRecord& c : contacts) store.append(c);
+  m.store.assign(std::move(store));
+  m.wallSlots.assign(wallSlots.size(), StoredContact{});
+  m.wallExtras.assign(wallSlots.size(), ContactExtras{});
+  for (std::size_t slot = 0; slot < wallSlots.size(); ++slot)
+    fromRecord(wallSlots[slot], m.wallSlots[slot], m.wallExtras[slot]);
+  m.wallLive.clear();  // every wall record is looked at again
+  m.feeds = std::move(restored);
+  m.stats = st;
+  m.allContactsStep = -1;
+  // A fresh broad phase: the old one may hold proxies of particles the state does not have.
+  m.broad = std::make_unique<collision::BroadPhase>(m.lengthScale);
+  if (m.sphereList) m.sphereList = std::make_unique<collision::SphereList>();
+}
+
+}  // namespace cdem
