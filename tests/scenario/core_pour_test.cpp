@@ -92,12 +92,12 @@ void expectSavedPackingReadsBack(const World& world) {
   ASSERT_EQ(again.packing.contacts.size(), c0.size());
   for (std::size_t k = 0; k < c0.size(); ++k) {
     ASSERT_EQ(c1[k].key, c0[k].key);
-    const SavedContact& saved = again.packing.contacts[k];
+    const ContactRecord& saved = again.packing.contacts[k];
     ASSERT_EQ(contactKey(saved.a, saved.b), c0[k].key);
     ASSERT_EQ(saved.force, c0[k].force);
     ASSERT_EQ(saved.tangentialSpring, c0[k].tangentialSpring);
     ASSERT_EQ(saved.rollingSpring, c0[k].rollingSpring);
-    ASSERT_EQ(saved.overlap, c0[k].geometry.overlap);
+    ASSERT_EQ(saved.geometry.overlap, c0[k].geometry.overlap);
   }
   // The packing file's analysis is the run's.
   const analysis::PackingAnalysis a0 = analysis::analyzePacking(world);

@@ -1,6 +1,7 @@
 #pragma once
 // One contact between two bodies, as the force stage sees it and the output reports it.
 #include <cstdint>
+#include <type_traits>
 
 #include "cdem/common.h"
 
@@ -124,6 +125,45 @@ struct ContactRecord {
   bool active = false;    ///< within reach: the force stage acts on it
   bool touching = false;  ///< overlap > 0; otherwise a pair within the dashpot's reach
 };
+
+/// Where a contact's field is written besides the checkpoint, which keeps every field.
+enum ContactFieldUse : unsigned { kInCheckpoint = 1u, kInPacking = 2u, kInFrames = 4u };
+
+/// A field's uses as a type, so that a walker can test them with `if constexpr`.
+template <unsigned U>
+using ContactFieldUses = std::integral_constant<unsigned, U>;
+
+/// Every field of a ContactRecord, once, in the checkpoint's order: f(name, field, uses),
+/// `name` being the packing file's key and the ParaView array's, `uses` a ContactFieldUses.
+/// A field added here is saved by the checkpoint, and, as its uses say, written and read
+/// back by the packing file and written to the contact frames.
+template <class Record, class F>
+void forEachContactField(Record& c, F&& f) {
+  auto& g = c.geometry;
+  constexpr ContactFieldUses<kInCheckpoint> kept;
+  constexpr ContactFieldUses<kInCheckpoint | kInPacking> packed;
+  constexpr ContactFieldUses<kInCheckpoint | kInPacking | kInFrames> shown;
+  f("key", c.key, kept);
+  f("a", c.a, kept);
+  f("b", c.b, kept);
+  f("normal", g.normal, packed);
+  f("overlap", g.overlap, shown);
+  f("point", g.point, packed);
+  f("feature_a", g.featureA, kept);
+  f("feature_b", g.featureB, kept);
+  f("centroid_fallback", g.centroidFallback, kept);
+  f("rocking", g.rocking, kept);
+  f("spring_depth", g.springDepth, kept);
+  f("spring_scale", g.springScale, kept);
+  f("tangential_spring", c.tangentialSpring, packed);
+  f("rolling_spring", c.rollingSpring, packed);
+  f("last_normal", c.lastNormal, kept);
+  f("force", c.force, shown);
+  f("torque_a", c.torqueA, kept);
+  f("torque_b", c.torqueB, kept);
+  f("active", c.active, kept);
+  f("touching", c.touching, kept);
+}
 
 inline constexpr std::int32_t kWallBase = 1 << 30;
 inline bool isWall(std::int32_t b) { return b >= kWallBase; }

@@ -36,6 +36,9 @@ std::string key(const std::string& k) {
 }
 
 std::string vec(const Vec3& v) { return fmt::format("[{}, {}, {}]", number(v.x()), number(v.y()), number(v.z())); }
+// A contact field of the packing file (cdem/contact/contact.h lists them).
+std::string text(double x) { return number(x); }
+std::string text(const Vec3& v) { return vec(v); }
 
 std::string inlineValue(const toml::node& n);
 
@@ -170,11 +173,10 @@ void writePacking(const World& world, const std::string& scenePath, const std::s
     out += "\n[[packing.contacts]]\n";
     if (isWall(c.b)) out += fmt::format("particle = {}\nwall = {}\n", c.a, c.b - kWallBase);
     else out += fmt::format("particles = [{}, {}]\n", c.a, c.b);
-    out += fmt::format(
-        "type = \"{}\"\nnormal = {}\npoint = {}\noverlap = {}\nforce = {}\n"
-        "tangential_spring = {}\nrolling_spring = {}\n",
-        contactTypeName(contactType(c.geometry)), vec(c.geometry.normal), vec(c.geometry.point),
-        number(c.geometry.overlap), vec(c.force), vec(c.tangentialSpring), vec(c.rollingSpring));
+    out += fmt::format("type = \"{}\"\n", contactTypeName(contactType(c.geometry)));
+    forEachContactField(c, [&](const char* name, const auto& field, auto uses) {
+      if constexpr ((decltype(uses)::value & kInPacking) != 0) out += fmt::format("{} = {}\n", name, text(field));
+    });
   }
   writeFileAtomic(path, out);
 }

@@ -373,6 +373,11 @@ class TableReader {
   std::string written_;
 };
 
+// A saved contact's field, by the key the contact schema gives it (cdem/contact/contact.h);
+// a key left out keeps the field's default.
+void readContactField(const TableReader& c, const char* key, double& x) { x = c.number(key, x, anyFinite()); }
+void readContactField(const TableReader& c, const char* key, Vec3& v) { v = c.vec3(key, v, anyFinite()); }
+
 // ---------------------------------------------------------------------------------------
 // The scene
 
@@ -999,11 +1004,13 @@ class SceneParser {
     const std::size_t walls = (scene_.vessel.present ? 2 : 0) + scene_.planes.size();
     const auto particles = static_cast<std::int64_t>(scene_.particles.size());
     for (std::size_t i = 0; i < contacts.size(); ++i) {
-      const TableReader c(rep_, *contacts[i], indexPath(r.path("contacts"), i),
-                          {"particles", "particle", "wall", "type", "normal", "point", "overlap",
-                           "force", "tangential_spring", "rolling_spring"},
-                          "[[packing.contacts]]");
-      SavedContact sc;
+      std::vector<std::string> keys = {"particles", "particle", "wall", "type"};
+      const ContactRecord blank;
+      forEachContactField(blank, [&](const char* name, const auto&, auto uses) {
+        if constexpr ((decltype(uses)::value & kInPacking) != 0) keys.emplace_back(name);
+      });
+      const TableReader c(rep_, *contacts[i], indexPath(r.path("contacts"), i), keys, "[[packing.contacts]]");
+      ContactRecord sc;
       if (c.has("particles")) {
         const toml::node& pair = c.required("particles");
         const auto* a = pair.as_array();
@@ -1021,16 +1028,15 @@ class SceneParser {
                                rep_, c.required("wall"), c.path("wall"), 0,
                                static_cast<std::int64_t>(walls) - 1));
       }
+      sc.key = contactKey(sc.a, sc.b);
       if (c.has("type")) choice(c, "type", kContactTypes, 0);
-      const Vec3 n = c.vec3("normal", sc.normal, anyFinite());
-      if (!(n.norm() > 0.0))
+      sc.geometry.normal = Vec3::UnitZ();
+      forEachContactField(sc, [&](const char* name, auto& field, auto uses) {
+        if constexpr ((decltype(uses)::value & kInPacking) != 0) readContactField(c, name, field);
+      });
+      if (!(sc.geometry.normal.norm() > 0.0))
         rep_.fail(c.get("normal")->source(), fmt::format("{}: must not be zero", c.path("normal")));
-      sc.normal = n.normalized();
-      sc.point = c.vec3("point", sc.point, anyFinite());
-      sc.overlap = c.number("overlap", 0.0, anyFinite());
-      sc.force = c.vec3("force", sc.force, anyFinite());
-      sc.tangentialSpring = c.vec3("tangential_spring", sc.tangentialSpring, anyFinite());
-      sc.rollingSpring = c.vec3("rolling_spring", sc.rollingSpring, anyFinite());
+      sc.geometry.normal.normalize();
       p.contacts.push_back(sc);
     }
   }

@@ -42,6 +42,12 @@ vtkSmartPointer<vtkDoubleArray> doubleArray(const char* name, int components, vt
   return a;
 }
 
+// A contact field as a cell array's tuple.
+int components(double) { return 1; }
+int components(const Vec3&) { return 3; }
+void setTuple(vtkDoubleArray& a, vtkIdType k, double x) { a.SetValue(k, x); }
+void setTuple(vtkDoubleArray& a, vtkIdType k, const Vec3& v) { a.SetTuple3(k, v.x(), v.y(), v.z()); }
+
 /// Points are single precision: the files are for looking at, and halving their size
 /// matters more than digits beyond the seventh.
 vtkSmartPointer<vtkPoints> floatPoints(vtkIdType n) {
@@ -179,9 +185,14 @@ void writeContactsVtp(const std::string& path, const Particles& particles,
   auto points = floatPoints(2 * nCells);
   vtkNew<vtkCellArray> lines;
   lines->AllocateExact(nCells, 2 * nCells);
-  auto force = doubleArray("force", 3, nCells);
+  // The fields the contact schema shows in frames (cdem/contact/contact.h), then the
+  // normal force.
+  std::vector<vtkSmartPointer<vtkDoubleArray>> fields;
+  const ContactRecord blank;
+  forEachContactField(blank, [&](const char* name, const auto& field, auto uses) {
+    if constexpr ((decltype(uses)::value & kInFrames) != 0) fields.push_back(doubleArray(name, components(field), nCells));
+  });
   auto normalForce = doubleArray("normal_force", 1, nCells);
-  auto overlap = doubleArray("overlap", 1, nCells);
 
   const auto count = static_cast<std::int64_t>(particles.size());
   for (vtkIdType k = 0; k < nCells; ++k) {
@@ -196,17 +207,18 @@ void writeContactsVtp(const std::string& path, const Particles& particles,
     setPoint(points, 2 * k + 1, end);
     const vtkIdType ids[2] = {2 * k, 2 * k + 1};
     lines->InsertNextCell(2, ids);
-    force->SetTuple3(k, c.force.x(), c.force.y(), c.force.z());
+    std::size_t f = 0;
+    forEachContactField(c, [&](const char*, const auto& field, auto uses) {
+      if constexpr ((decltype(uses)::value & kInFrames) != 0) setTuple(*fields[f++], k, field);
+    });
     normalForce->SetValue(k, c.force.dot(c.geometry.normal));
-    overlap->SetValue(k, c.geometry.overlap);
   }
 
   vtkNew<vtkPolyData> data;
   data->SetPoints(points);
   data->SetLines(lines);
-  data->GetCellData()->AddArray(force);
+  for (const auto& a : fields) data->GetCellData()->AddArray(a);
   data->GetCellData()->AddArray(normalForce);
-  data->GetCellData()->AddArray(overlap);
   addTime(data, time);
   writePolyDataAtomic(data, path);
 }

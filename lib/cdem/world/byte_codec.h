@@ -21,6 +21,7 @@ class ByteWriter {
     std::memcpy(b, &v, sizeof(T));
     out_.append(b, sizeof(T));
   }
+  void put(bool v) { put(static_cast<std::uint8_t>(v ? 1 : 0)); }
   void put(const Vec3& v) {
     for (int k = 0; k < 3; ++k) put(v[k]);
   }
@@ -62,6 +63,15 @@ class ByteReader {
     for (int k = 0; k < 9; ++k) m.data()[k] = get<double>();
     return m;
   }
+  /// Any field a ByteWriter puts, into v; a bool is a byte, true unless zero.
+  template <class T>
+  void read(T& v) {
+    v = get<T>();
+  }
+  void read(bool& v) { v = get<std::uint8_t>() != 0; }
+  void read(Vec3& v) { v = vec3(); }
+  void read(Quat& q) { q = quat(); }
+  void read(Mat3& m) { m = mat3(); }
   /// A count of elements that each take at least `minBytes`: refuses one the rest of the
   /// input cannot hold, so that a corrupt count cannot ask for gigabytes.
   std::size_t count(std::size_t minBytes) {

@@ -187,17 +187,6 @@ inline constexpr int kPackingFormat = 1;
 
 /// A contact saved with a packing: its history (so that a later run starts with the same
 /// tangential and rolling springs) and, for the record, its force.
-struct SavedContact {
-  ParticleId a = 0;
-  std::int32_t b = 0;  ///< a particle, or kWallBase + wall index
-  Vec3 normal = Vec3::UnitZ();           ///< unit, from a towards b
-  Vec3 point = Vec3::Zero();             ///< m
-  double overlap = 0.0;                  ///< m
-  Vec3 force = Vec3::Zero();             ///< on b (N)
-  Vec3 tangentialSpring = Vec3::Zero();  ///< m
-  Vec3 rollingSpring = Vec3::Zero();     ///< N m
-};
-
 /// A scene written by a run at its end ([packing] in the file): where it came from and
 /// when, and the contacts between its [[particle]] entries.
 struct PackingDef {
@@ -207,7 +196,9 @@ struct PackingDef {
   double time = 0.0;    ///< s, of the run that wrote it
   std::int64_t steps = 0;
   std::string status;   ///< "settled", "end_time", or the reason the run stopped
-  std::vector<SavedContact> contacts;
+  /// Each with its particles, normal, point, overlap, force and springs: the fields the
+  /// contact schema marks for the packing file (cdem/contact/contact.h).
+  std::vector<ContactRecord> contacts;
 };
 
 struct SceneDef {

@@ -278,7 +278,7 @@ void WorldImpl::chooseTimeStep() {
 void WorldImpl::restoreContacts() {
   const std::size_t nw = walls.size();
   std::vector<ContactRecord> packed;
-  for (const SavedContact& c : scene.packing.contacts) {
+  for (const ContactRecord& c : scene.packing.contacts) {
     if (isWall(c.b)) {
       const std::size_t slot =
           static_cast<std::size_t>(c.a) * nw + static_cast<std::size_t>(c.b - kWallBase);
@@ -292,7 +292,7 @@ void WorldImpl::restoreContacts() {
     r.b = c.b;
     r.tangentialSpring = c.tangentialSpring;
     r.rollingSpring = c.rollingSpring;
-    r.lastNormal = c.normal;
+    r.lastNormal = c.geometry.normal;
     packed.push_back(r);
   }
   std::sort(packed.begin(), packed.end(),

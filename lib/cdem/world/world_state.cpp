@@ -12,57 +12,23 @@ namespace cdem {
 namespace {
 
 void putRecord(ByteWriter& w, const ContactRecord& c) {
-  w.put(c.key);
-  w.put(c.a);
-  w.put(c.b);
-  const ContactGeometry& g = c.geometry;
-  w.put(g.normal);
-  w.put(g.overlap);
-  w.put(g.point);
-  w.put(static_cast<std::uint8_t>(g.featureA));
-  w.put(static_cast<std::uint8_t>(g.featureB));
-  w.put(static_cast<std::uint8_t>(g.centroidFallback));
-  w.put(g.rocking);
-  w.put(g.springDepth);
-  w.put(g.springScale);
-  w.put(c.tangentialSpring);
-  w.put(c.rollingSpring);
-  w.put(c.lastNormal);
-  w.put(c.force);
-  w.put(c.torqueA);
-  w.put(c.torqueB);
-  w.put(static_cast<std::uint8_t>(c.active));
-  w.put(static_cast<std::uint8_t>(c.touching));
+  forEachContactField(c, [&](const char*, const auto& field, auto) { w.put(field); });
 }
 
 ContactRecord getRecord(ByteReader& r) {
   ContactRecord c;
-  c.key = r.get<std::int64_t>();
-  c.a = r.get<ParticleId>();
-  c.b = r.get<std::int32_t>();
-  ContactGeometry& g = c.geometry;
-  g.normal = r.vec3();
-  g.overlap = r.get<double>();
-  g.point = r.vec3();
-  g.featureA = static_cast<FeatureKind>(r.get<std::uint8_t>());
-  g.featureB = static_cast<FeatureKind>(r.get<std::uint8_t>());
-  g.centroidFallback = r.get<std::uint8_t>() != 0;
-  g.rocking = r.mat3();
-  g.springDepth = r.get<double>();
-  g.springScale = r.get<double>();
-  c.tangentialSpring = r.vec3();
-  c.rollingSpring = r.vec3();
-  c.lastNormal = r.vec3();
-  c.force = r.vec3();
-  c.torqueA = r.vec3();
-  c.torqueB = r.vec3();
-  c.active = r.get<std::uint8_t>() != 0;
-  c.touching = r.get<std::uint8_t>() != 0;
+  forEachContactField(c, [&](const char*, auto& field, auto) { r.read(field); });
   return c;
 }
 
-// Bytes per record as putRecord and saveState write them (the smallest a count may claim).
-constexpr std::size_t kRecordBytes = 8 + 4 + 4 + 24 + 8 + 24 + 3 + 72 + 8 + 8 + 6 * 24 + 2;
+// Bytes per record as putRecord writes it (the smallest a count may claim).
+std::size_t recordBytes() {
+  std::string bytes;
+  ByteWriter w(bytes);
+  putRecord(w, ContactRecord{});
+  return bytes.size();
+}
+
 // position, velocity, velocityHalf, orientation, omegaBody, omegaBodyHalf, force, torque,
 // shape, material, mass, inertiaBody, boundingRadius, fixed.
 constexpr std::size_t kParticleBytes = 24 * 3 + 32 + 24 * 4 + 4 + 4 + 8 + 24 + 8 + 1;
@@ -167,9 +133,9 @@ void World::restoreState(const std::string& state) {
         p.material.back() < 0 || static_cast<std::size_t>(p.material.back()) >= m.materialCount)
       throw Error("checkpoint: particle " + std::to_string(i) + " has a shape or material this scene lacks");
   }
-  std::vector<ContactRecord> contacts(r.count(kRecordBytes));
+  std::vector<ContactRecord> contacts(r.count(recordBytes()));
   for (ContactRecord& c : contacts) c = getRecord(r);
-  std::vector<ContactRecord> wallSlots(r.count(kRecordBytes));
+  std::vector<ContactRecord> wallSlots(r.count(recordBytes()));
   for (ContactRecord& c : wallSlots) c = getRecord(r);
   if (wallSlots.size() != n * m.walls.size()) throw Error("checkpoint: wall contacts do not match the particles");
   for (std::size_t k = 0; k < contacts.size(); ++k) {
