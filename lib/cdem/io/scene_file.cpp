@@ -7,7 +7,6 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -23,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "cdem/geometry/generators.h"
 #include "cdem/io/mesh_file.h"
 #include "cdem/io/toml_schema.h"
 
@@ -365,29 +365,17 @@ class SceneParser {
     scene_.shapes.push_back(s);
   }
 
-  /// Circumscribed radius about the centroid and inradius (m) of the tetrahedron family:
-  /// equilateral base of edge a in z = 0 with its centroid at the origin, apex at height
-  /// heightRatio * a sqrt(2/3) above the point eccentricity * (a / sqrt 3) towards base
-  /// vertex 0.
+  /// Circumscribed radius about the centroid and inradius (m) of the tetrahedron family, as
+  /// the geometry layer builds it.
   static void tetrahedronSizes(const ShapeDef& s, double& circumradius, double& inradius) {
-    const double a = s.edge, rBase = a / std::sqrt(3.0);
-    std::array<Vec3, 4> v;
-    for (int k = 0; k < 3; ++k) {
-      const double phi = 2.0 * kPi * k / 3.0;
-      v[static_cast<std::size_t>(k)] = Vec3(rBase * std::cos(phi), rBase * std::sin(phi), 0.0);
-    }
-    v[3] = Vec3(s.eccentricity * rBase, 0.0, s.heightRatio * a * std::sqrt(2.0 / 3.0));
+    const std::vector<Vec3> v = geometry::tetrahedronVertices(s.edge, s.heightRatio, s.eccentricity);
     const Vec3 centroid = 0.25 * (v[0] + v[1] + v[2] + v[3]);
     circumradius = 0.0;
     for (const Vec3& p : v) circumradius = std::max(circumradius, (p - centroid).norm());
     const double volume = std::abs((v[1] - v[0]).cross(v[2] - v[0]).dot(v[3] - v[0])) / 6.0;
     double area = 0.0;
-    for (int k = 0; k < 4; ++k) {  // face k omits vertex k
-      const Vec3& p = v[static_cast<std::size_t>((k + 1) % 4)];
-      const Vec3& q = v[static_cast<std::size_t>((k + 2) % 4)];
-      const Vec3& w = v[static_cast<std::size_t>((k + 3) % 4)];
-      area += 0.5 * (q - p).cross(w - p).norm();
-    }
+    for (std::size_t k = 0; k < 4; ++k)  // face k omits vertex k
+      area += 0.5 * (v[(k + 2) % 4] - v[(k + 1) % 4]).cross(v[(k + 3) % 4] - v[(k + 1) % 4]).norm();
     inradius = 3.0 * volume / area;
   }
 
