@@ -54,8 +54,16 @@ class WorldImpl {
                        StoreBlock& out, NarrowPhaseStats& sum) const;
   void stageForces();
   void stageWalls();
-  /// Particle p against wall w: its record, force and torque; counts a face-centroid
-  /// fallback (the return) and the particle's deepest wall contact.
+  bool farFromWall(ParticleId p, const WallInfo& wall) const {
+    const Vec3& x = particles.position[p];
+    const double r = particles.boundingRadius[p];
+    return wall.kind == WallInfo::Kind::Plane
+               ? collision::outOfReach(x, r, collision::PlaneWall{wall.normal, wall.offset}, reach)
+               : collision::outOfReach(x, r, collision::CylinderWall{wall.radius}, reach);
+  }
+  /// Particle p against wall w, within reach or last step's contact: its record, force and
+  /// torque; counts a face-centroid fallback (the return) and the particle's deepest wall
+  /// contact.
   int wallContact(ParticleId p, std::size_t w, double& deepest);
   /// The wall contact's geometry into c and x; the extras its law carries (none for the
   /// sphere's shortcut on the vessel's side).

@@ -267,7 +267,14 @@ void WorldImpl::stageWalls() {
     reduction(+ : fallbacks)
   for (std::int64_t i = 0; i < np; ++i) {
     double deepest = 0;
-    for (std::size_t w = 0; w < nw; ++w) fallbacks += wallContact(static_cast<ParticleId>(i), w, deepest);
+    for (std::size_t w = 0; w < nw; ++w) {
+      // Most particles are far from most walls: their records, reset when they last left,
+      // are not touched, which spares writing a whole record per wall per step.
+      const std::size_t slot = static_cast<std::size_t>(i) * nw + w;
+      if (!wallLive[slot] && farFromWall(static_cast<ParticleId>(i), walls[w])) continue;
+      wallLive[slot] = 1;
+      fallbacks += wallContact(static_cast<ParticleId>(i), w, deepest);
+    }
   }
   stats.centroidFallbacks += static_cast<decltype(stats.centroidFallbacks)>(fallbacks);
   noteDeepestWallContact();
@@ -279,15 +286,7 @@ int WorldImpl::wallContact(ParticleId p, std::size_t w, double& deepest) {
   StoredContact& c = wallSlots[slot];
   ContactExtras& x = wallExtras[slot];
   const WallInfo& wall = walls[w];
-  // Most particles are far from most walls: their records, reset when they last left, are
-  // not touched, which spares writing a whole record per wall per step.
   const Vec3& position = particles.position[i];
-  const double rBound = particles.boundingRadius[i];
-  const bool far = wall.kind == WallInfo::Kind::Plane
-                       ? collision::outOfReach(position, rBound, collision::PlaneWall{wall.normal, wall.offset}, reach)
-                       : collision::outOfReach(position, rBound, collision::CylinderWall{wall.radius}, reach);
-  if (far && !wallLive[slot]) return 0;
-  wallLive[slot] = 1;
   c.a = p;
   c.b = kWallBase + static_cast<std::int32_t>(w);
   const ContactLaw& wallLaw = law(particles.material[i], wall.material);
