@@ -21,7 +21,8 @@ BuiltLaw buildLaw(const LawSpec& d, const ReferencePair& ref) {
   const double nuA = d.poissonA, nuB = d.poissonB;
   law.model = ContactModel::HertzMindlin;
   law.eStar = 1.0 / (compliance(d.youngsA, 1 - nuA * nuA) + compliance(d.youngsB, 1 - nuB * nuB));
-  law.gStar = 1.0 / (compliance(d.youngsA, 2 * (2 - nuA) * (1 + nuA)) + compliance(d.youngsB, 2 * (2 - nuB) * (1 + nuB)));
+  law.gStar = 1.0 / (compliance(d.youngsA, 2 * (2 - nuA) * (1 + nuA)) +
+                     compliance(d.youngsB, 2 * (2 - nuB) * (1 + nuB)));
   law.alpha = hertzDampingFromRestitution(d.restitution);
   out.collisionTime = hertzCollisionTime(law.eStar, ref.radius, ref.mass, d.impactSpeed);
   return out;
