@@ -2,13 +2,15 @@
 #include "cdem/world/world.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "cdem/dynamics/integrator.h"
 #include "cdem/world/world_impl.h"
 
 namespace cdem {
 
-World::World(const SceneDef& scene) : impl_(std::make_unique<WorldImpl>(scene)) {}
+World::World(const SceneDef& scene) : impl_(std::make_unique<WorldImpl>(compileModel(scene))) {}
+World::World(Model model) : impl_(std::make_unique<WorldImpl>(std::move(model))) {}
 World::~World() = default;
 void World::step() { impl_->step(); }
 double World::time() const { return impl_->time; }

@@ -9,6 +9,7 @@
 #include "cdem/contact/contact.h"
 #include "cdem/dynamics/particles.h"
 #include "cdem/geometry/shape.h"
+#include "cdem/world/model.h"
 #include "cdem/world/profile.h"
 #include "cdem/world/scene_def.h"
 
@@ -16,21 +17,13 @@ namespace cdem {
 
 class WorldImpl;
 
-/// Wall descriptions as the world holds them (for output and analysis).
-struct WallInfo {
-  enum class Kind { Plane, CylinderInside } kind = Kind::Plane;
-  Vec3 normal = Vec3(0, 0, 1);  ///< plane: unit normal into the free space
-  double offset = 0.0;          ///< plane: normal . x = offset on the wall
-  double radius = 0.0;          ///< cylinder: inner radius, axis z (m)
-  double height = 0.0;          ///< cylinder: drawn height (m)
-  MaterialId material = 0;
-};
-
 class World {
  public:
-  /// Builds shapes, materials, walls and inserts the particles. Throws cdem::Error
+  /// Compiles the scene (compileModel) and inserts the particles. Throws cdem::Error
   /// (InputError for bad scene values) with a message naming what to change.
   explicit World(const SceneDef& scene);
+  /// A world from a scene compiled already.
+  explicit World(Model model);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;

@@ -4,7 +4,6 @@
 // Not part of the library's interface.
 #include <omp.h>
 
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,7 +36,7 @@ inline std::string num(double x) { return formatNumber(x, 4); }
 class WorldImpl {
  public:
   using Pose = collision::Pose;
-  explicit WorldImpl(const SceneDef& scene);
+  explicit WorldImpl(Model model);
   void step();
   void computeForces();
 
@@ -76,22 +75,8 @@ class WorldImpl {
                 ContactExtras* x) const;
   void stageKick();
 
-  // Building the world from its scene, in this order (world_setup.cpp).
-  /// The scene's names, for the parts of the set-up that look them up.
-  struct SceneIndex {
-    std::string file;
-    std::map<std::string, MaterialId> materials;
-    std::map<std::string, ShapeId> shapes;
-    std::map<std::string, std::vector<ShapeId>> groups;  // a population's members, or the shape
-    MaterialId material(const std::string& name, const std::string& where) const;
-  };
-  void indexMaterials(SceneIndex& ids);
-  void buildShapes(SceneIndex& ids);
-  void buildWalls(const SceneIndex& ids);
-  void placeParticles(const SceneIndex& ids);
-  void buildFeeds(const SceneIndex& ids);
-  void buildLaws(const SceneIndex& ids);
-  void chooseTimeStep();
+  /// The particles placed by hand, by the model's names.
+  void placeParticles(const Model& model);
   /// Springs of a saved packing's contacts, for the first narrow phase to continue.
   void restoreContacts();
   void checkState() const;
@@ -179,7 +164,6 @@ class WorldImpl {
   std::vector<geometry::Shape> shapes;
   std::size_t materialCount = 0;
   std::vector<ContactLaw> laws;
-  std::vector<bool> lawDefined;
   // Some law has rolling resistance: without one, no candidate looks its law up for it.
   bool anyRollingLaw = false;
   std::vector<WallInfo> walls;
@@ -212,6 +196,7 @@ class WorldImpl {
   double time = 0.0;
   std::int64_t steps = 0;
   int threads = 0;
+  bool setUp = false;  // the constructor is done: particles placed from now on are inserted
 
   std::unique_ptr<collision::BroadPhase> broad;
   // A scene of spheres only takes its candidates from a neighbour list instead.

@@ -1,0 +1,266 @@
+#include "cdem/world/model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cdem/contact/law_table.h"
+#include "cdem/geometry/generators.h"
+#include "cdem/world/insertion.h"
+
+namespace cdem {
+
+namespace {
+
+std::string num(double x) { return formatNumber(x, 4); }
+
+geometry::PopulationParams populationParams(const PopulationDef& d) {
+  geometry::PopulationParams p;
+  p.count = d.count;
+  p.sizeMean = d.size.mean;
+  p.sizeSpread = d.size.spread;
+  p.elongationMean = d.elongation.mean;
+  p.elongationSpread = d.elongation.spread;
+  p.flatnessMean = d.flatness.mean;
+  p.flatnessSpread = d.flatness.spread;
+  p.vertices = d.vertices;
+  p.seed = d.seed;
+  return p;
+}
+
+geometry::Shape buildShape(const ShapeDef& d, const std::string& file) {
+  try {
+    switch (d.type) {
+      case ShapeType::Sphere: return geometry::makeSphere(d.name, d.radius);
+      case ShapeType::Cuboid: return geometry::makeCuboid(d.name, d.edges, d.rounding);
+      case ShapeType::Tetrahedron:
+        return geometry::makePolyhedron(
+            d.name, geometry::tetrahedronVertices(d.edge, d.heightRatio, d.eccentricity), d.rounding);
+      case ShapeType::Polyhedron: return geometry::makePolyhedron(d.name, d.vertices, d.rounding);
+      case ShapeType::Ellipsoid:
+        if (d.facets > 0)
+          return geometry::makePolyhedron(
+              d.name, geometry::ellipsoidPolyhedronVertices(d.semiAxes, d.facets), d.rounding);
+        return geometry::makeEllipsoid(d.name, d.semiAxes, d.rounding);
+      case ShapeType::Cylinder:
+        if (d.facets > 0)
+          return geometry::makePolyhedron(
+              d.name, geometry::cylinderPrismVertices(d.diameter, d.length, d.facets), d.rounding);
+        return geometry::makeCylinder(d.name, d.diameter, d.length, d.rounding);
+      case ShapeType::Sand:
+      case ShapeType::Woodchips:
+        // Populations are expanded into their members before any shape is built.
+        throw Error("internal: a population reached buildShape");
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    throw InputError(file, d.line, 0, "shape '" + d.name + "': " + e.what());
+  }
+  throw Error("unknown shape type");
+}
+
+// The interaction in the contact layer's terms. Hertz-Mindlin needs both materials' moduli.
+LawSpec lawSpec(const InteractionDef& d, const MaterialDef& ma, const MaterialDef& mb, const std::string& file) {
+  LawSpec s;
+  s.model = d.model == ContactModelDef::Linear ? ContactModel::Linear : ContactModel::HertzMindlin;
+  s.stiffness = d.stiffness;
+  s.collisionTime = d.collisionTime;
+  s.restitution = d.restitution;
+  s.friction = d.friction;
+  s.rollingFriction = d.rollingFriction;
+  s.rollingDampingRatio = d.rollingDampingRatio;
+  s.tangentialStiffnessRatio = d.tangentialStiffnessRatio;
+  s.tangentialDampingRatio = d.tangentialDampingRatio;
+  s.impactSpeed = d.impactSpeed;
+  if (s.model == ContactModel::HertzMindlin)
+    for (const MaterialDef* m : {&ma, &mb})
+      if (!(m->youngsModulus > 0))
+        throw InputError(file, 0, 0, "material '" + m->name + "': a Hertz-Mindlin interaction "
+                                     "needs youngs_modulus (Pa, > 0)");
+  s.youngsA = ma.youngsModulus;
+  s.poissonA = ma.poissonRatio;
+  s.youngsB = mb.youngsModulus;
+  s.poissonB = mb.poissonRatio;
+  return s;
+}
+
+// Builds a Model in this order: each part may use the ones before it.
+struct Compiler {
+  const SceneDef& scene;
+  Model& model;
+  const std::string& file;
+
+  MaterialId material(const std::string& name, const std::string& where) const {
+    auto it = model.materialIds.find(name);
+    if (it == model.materialIds.end()) throw InputError(file, 0, 0, where + ": unknown material '" + name + "'");
+    return it->second;
+  }
+  void indexMaterials();
+  void buildShapes();
+  void buildWalls();
+  void checkParticles() const;
+  void buildFeeds();
+  void buildLaws();
+  void chooseTimeStep();
+};
+
+void Compiler::indexMaterials() {
+  for (const MaterialDef& m : scene.materials) {
+    if (!(m.density > 0) || !std::isfinite(m.density))
+      throw InputError(file, 0, 0, "material '" + m.name + "': density must be > 0 kg/m^3");
+    model.materialIds[m.name] = static_cast<MaterialId>(model.materialIds.size());
+  }
+  model.materialCount = model.materialIds.size();
+}
+
+void Compiler::buildShapes() {
+    for (const ShapeDef& d : scene.shapes) {
+    std::vector<ShapeId>& group = model.shapeGroups[d.name];
+    if (d.type == ShapeType::Sand || d.type == ShapeType::Woodchips) {
+      std::vector<std::vector<Vec3>> grains;
+      try {
+        grains = geometry::randomConvexPopulation(populationParams(d.population));
+      } catch (const InputError&) {
+        throw;
+      } catch (const Error& e) {
+        throw InputError(file, d.line, 0, "shape '" + d.name + "': " + e.what());
+      }
+      for (std::size_t k = 0; k < grains.size(); ++k) {
+        ShapeDef member = d;
+        member.name = d.name + "#" + std::to_string(k);
+        member.type = ShapeType::Polyhedron;
+        member.vertices = grains[k];
+        model.shapeIds[member.name] = static_cast<ShapeId>(model.shapes.size());
+        group.push_back(static_cast<ShapeId>(model.shapes.size()));
+        model.shapes.push_back(buildShape(member, file));
+      }
+      continue;
+    }
+    model.shapeIds[d.name] = static_cast<ShapeId>(model.shapes.size());
+    group.push_back(static_cast<ShapeId>(model.shapes.size()));
+    model.shapes.push_back(buildShape(d, file));
+  }
+}
+
+void Compiler::buildWalls() {
+  if (scene.vessel.present) {
+    const MaterialId m = material(scene.vessel.material, "vessel");
+    model.walls.push_back(WallInfo{WallInfo::Kind::Plane, Vec3::UnitZ(), 0.0, scene.vessel.radius,
+                             scene.vessel.height, m});
+    model.walls.push_back(WallInfo{WallInfo::Kind::CylinderInside, Vec3::UnitZ(), 0.0,
+                             scene.vessel.radius, scene.vessel.height, m});
+  }
+  for (const PlaneDef& p : scene.planes) {
+    const Vec3 n = p.normal.normalized();
+    model.walls.push_back(WallInfo{WallInfo::Kind::Plane, n, n.dot(p.point), 0.0, 0.0,
+                             material(p.material, "plane")});
+  }
+}
+
+// The particles placed by hand name known shapes and materials.
+void Compiler::checkParticles() const {
+  for (std::size_t k = 0; k < scene.particles.size(); ++k) {
+    const ParticleDef& d = scene.particles[k];
+    const std::string where = "particle " + std::to_string(k + 1);
+    if (!model.shapeIds.count(d.shape)) throw InputError(file, 0, 0, where + ": unknown shape '" + d.shape + "'");
+    material(d.material, where);
+  }
+}
+
+void Compiler::buildFeeds() {
+  for (std::size_t k = 0; k < scene.insertions.size(); ++k) {
+    FeedPlan f;
+    f.def = scene.insertions[k];
+    f.material = material(f.def.material, "insertion " + std::to_string(k + 1));
+    for (const ShapeFraction& sf : f.def.shapes) {
+      auto it = model.shapeGroups.find(sf.shape);
+      if (it == model.shapeGroups.end())
+        throw InputError(file, 0, 0,
+                         "insertion " + std::to_string(k + 1) + ": unknown shape '" + sf.shape + "'");
+      f.groups.push_back(it->second);
+    }
+    f.rng = Random(f.def.seed);
+    f.queue = insertionOrder(f.def, f.groups, f.rng);
+    model.feeds.push_back(std::move(f));
+  }
+}
+
+void Compiler::buildLaws() {
+  std::vector<double> lightest(model.materialCount, std::numeric_limits<double>::infinity());
+  std::vector<double> smallest(model.materialCount, std::numeric_limits<double>::infinity());
+  auto weigh = [&](MaterialId material, ShapeId shape) {
+    const auto k = static_cast<std::size_t>(material);
+    const geometry::Shape& sh = model.shapes[shape];
+    lightest[k] = std::min(lightest[k], scene.materials[k].density * sh.volume);
+    smallest[k] = std::min(smallest[k], 0.5 * sh.equivalentDiameter);
+  };
+  for (const ParticleDef& d : scene.particles) weigh(material(d.material, ""), model.shapeIds.at(d.shape));
+  for (const FeedPlan& f : model.feeds)
+    for (ShapeId shape : f.queue) weigh(f.material, shape);
+  model.laws.assign(model.materialCount * model.materialCount, ContactLaw{});
+  std::vector<bool> lawDefined(model.materialCount * model.materialCount, false);
+  std::vector<double> pairTc(model.materialCount * model.materialCount, 0.0);
+  for (const InteractionDef& d : scene.interactions) {
+    const auto a = static_cast<std::size_t>(material(d.materialA, "interaction"));
+    const auto b = static_cast<std::size_t>(material(d.materialB, "interaction"));
+    // The reference pair: two of the lightest (smallest) particles, or one on a wall.
+    auto pairOf = [](double x, double y) {
+      if (std::isfinite(x) && std::isfinite(y)) return x * y / (x + y);
+      return std::isfinite(x) ? x : (std::isfinite(y) ? y : 1.0);
+    };
+    const BuiltLaw built = buildLaw(lawSpec(d, scene.materials[a], scene.materials[b], file),
+                                    ReferencePair{pairOf(lightest[a], lightest[b]), pairOf(smallest[a], smallest[b])});
+    for (auto [i, j] : {std::pair{a, b}, std::pair{b, a}}) {
+      model.laws[i * model.materialCount + j] = built.law;
+      lawDefined[i * model.materialCount + j] = true;
+    }
+    pairTc[a * model.materialCount + b] = pairTc[b * model.materialCount + a] = built.collisionTime;
+    model.anyRollingLaw = model.anyRollingLaw || built.law.muRolling > 0;
+  }
+  // Their collision times bound the time step.
+  model.tcMin = std::numeric_limits<double>::infinity();
+  auto require = [&](std::size_t a, std::size_t b, const std::string& what) {
+    if (!lawDefined[a * model.materialCount + b])
+      throw InputError(file, 0, 0, "no [[interaction]] for materials '" + scene.materials[a].name + "' and '" +
+                                           scene.materials[b].name + "' (" + what + ")");
+    model.tcMin = std::min(model.tcMin, pairTc[a * model.materialCount + b]);
+  };
+  for (std::size_t a = 0; a < model.materialCount; ++a) {
+    if (!std::isfinite(lightest[a])) continue;
+    for (std::size_t b = a; b < model.materialCount; ++b)
+      if (std::isfinite(lightest[b])) require(a, b, "particle-particle");
+    for (const WallInfo& w : model.walls) require(a, static_cast<std::size_t>(w.material), "particle-wall");
+  }
+  if (!std::isfinite(model.tcMin)) model.tcMin = 1.0;
+}
+
+void Compiler::chooseTimeStep() {
+  model.dt = scene.timeStep > 0 ? scene.timeStep : scene.timeStepFraction * model.tcMin;
+  if (scene.timeStep > 0 && scene.timeStep > 0.1 * model.tcMin)
+    model.warnings.push_back("time_step " + num(scene.timeStep) + " s is larger than a tenth of the " +
+                       "smallest collision time " + num(model.tcMin) +
+                       " s: contacts are resolved in fewer than 10 steps and restitution will be wrong");
+}
+
+}  // namespace
+
+Model compileModel(const SceneDef& scene) {
+  Model model;
+  model.scene = scene;
+  Compiler c{model.scene, model, model.scene.sourceFile};
+  c.indexMaterials();
+  c.buildShapes();
+  c.buildWalls();
+  c.checkParticles();
+  c.buildFeeds();
+  model.lengthScale = std::numeric_limits<double>::infinity();
+  for (const geometry::Shape& s : model.shapes)
+    model.lengthScale = std::min(model.lengthScale, s.equivalentDiameter);
+  if (!std::isfinite(model.lengthScale)) model.lengthScale = 1.0;
+  c.buildLaws();
+  c.chooseTimeStep();
+  return model;
+}
+
+}  // namespace cdem

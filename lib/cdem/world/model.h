@@ -1,0 +1,63 @@
+#pragma once
+// A scene compiled once: its shapes built (populations expanded), its names resolved, its
+// walls, the law of every material pair, the insertion queues and the time step. A World
+// is made from it; io compiles a scene file into one to check what only the built shapes
+// can tell (a region's room, a shape's rounding).
+#include <map>
+#include <string>
+#include <vector>
+
+#include "cdem/common.h"
+#include "cdem/contact/force_law.h"
+#include "cdem/geometry/shape.h"
+#include "cdem/random.h"
+#include "cdem/world/scene_def.h"
+
+namespace cdem {
+
+/// Wall descriptions as the world holds them (for output and analysis).
+struct WallInfo {
+  enum class Kind { Plane, CylinderInside } kind = Kind::Plane;
+  Vec3 normal = Vec3(0, 0, 1);  ///< plane: unit normal into the free space
+  double offset = 0.0;          ///< plane: normal . x = offset on the wall
+  double radius = 0.0;          ///< cylinder: inner radius, axis z (m)
+  double height = 0.0;          ///< cylinder: drawn height (m)
+  MaterialId material = 0;
+};
+
+/// One [[insertion]], ready to place: its shapes in placement order and the random stream
+/// that follows, so that each batch depends only on the scene.
+struct FeedPlan {
+  InsertionDef def;
+  MaterialId material = 0;
+  std::vector<std::vector<ShapeId>> groups;
+  std::vector<ShapeId> queue;
+  Random rng{1};
+};
+
+struct Model {
+  SceneDef scene;
+  std::vector<geometry::Shape> shapes;
+  std::map<std::string, MaterialId> materialIds;
+  std::map<std::string, ShapeId> shapeIds;
+  /// A population's members (name#k) under its name, or the shape itself.
+  std::map<std::string, std::vector<ShapeId>> shapeGroups;
+  std::vector<WallInfo> walls;
+  std::size_t materialCount = 0;
+  std::vector<ContactLaw> laws;  ///< materialCount^2, by (a, b)
+  bool anyRollingLaw = false;
+  std::vector<FeedPlan> feeds;
+  double lengthScale = 1.0;  ///< smallest equivalent diameter (m)
+  double tcMin = 1.0;        ///< smallest binary collision time (s)
+  double dt = 0.0;           ///< time step (s)
+  std::vector<std::string> warnings;
+
+  const ContactLaw& law(MaterialId a, MaterialId b) const {
+    return laws[static_cast<std::size_t>(a) * materialCount + static_cast<std::size_t>(b)];
+  }
+};
+
+/// Compiles `scene`. Throws InputError, naming the file and the table or key at fault.
+Model compileModel(const SceneDef& scene);
+
+}  // namespace cdem
