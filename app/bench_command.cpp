@@ -12,6 +12,7 @@
 #include <iostream>
 #include <map>
 #include <thread>
+#include <utility>
 
 #include "build_info.h"
 #include "cdem/io/quoted.h"
@@ -57,10 +58,11 @@ BenchRun runOne(const std::string& path, int threads, std::int64_t maxSteps, boo
   const std::filesystem::path below = std::filesystem::path(path).lexically_proximate(std::filesystem::current_path());
   r.scene = below.empty() || *below.begin() == ".." ? path : below.generic_string();
   r.threads = threads;
-  SceneDef scene = io::loadScene(path);
-  scene.threads = threads;
   const auto t0 = Clock::now();
-  World world(scene);
+  Model model = io::loadModel(path);
+  model.scene.threads = threads;
+  World world(std::move(model));
+  const SceneDef& scene = world.scene();
   world.setThreads(threads);
   r.setupSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
   const auto tRun = Clock::now();

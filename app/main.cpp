@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <utility>
 
 #include "cdem/io/checkpoint_file.h"
 #include "cdem/io/packing_file.h"
@@ -72,15 +73,17 @@ int runCommand(const RunArgs& args) {
     files.checkpointScenePath = std::filesystem::absolute(args.scenePath).lexically_normal().string();
   }
   const std::string& scenePath = files.scenePath;
-  cdem::SceneDef scene = cdem::io::parseScene(files.sceneText, scenePath);
-  if (!args.outOverride.empty()) scene.outputDirectory = args.outOverride;
-  if (args.threads > 0) scene.threads = args.threads;
-  if (args.endTime > 0) scene.endTime = args.endTime;
-  std::filesystem::create_directories(scene.outputDirectory);
-  files.directory = scene.outputDirectory;
-
+  // Set-up: the scene compiled (its shapes built once), then the world made from it.
   const auto t0 = Clock::now();
-  cdem::World world(scene);
+  cdem::Model model = cdem::io::compileScene(files.sceneText, scenePath);
+  if (!args.outOverride.empty()) model.scene.outputDirectory = args.outOverride;
+  if (args.threads > 0) model.scene.threads = args.threads;
+  if (args.endTime > 0) model.scene.endTime = args.endTime;
+  std::filesystem::create_directories(model.scene.outputDirectory);
+  files.directory = model.scene.outputDirectory;
+
+  cdem::World world(std::move(model));
+  const cdem::SceneDef& scene = world.scene();
   world.setThreads(scene.threads);
   if (!args.restartPath.empty()) world.restoreState(restart.state);
   // A restart keeps the end time its scene had; --end-time continues past it.

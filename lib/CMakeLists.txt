@@ -32,7 +32,7 @@ target_link_libraries(cdem_collision PUBLIC cdem_geometry cdem_contact OpenMP::O
 file(GLOB CDEM_WORLD_SOURCES CONFIGURE_DEPENDS cdem/world/*.cpp)
 add_library(cdem STATIC ${CDEM_WORLD_SOURCES})
 target_link_libraries(cdem PUBLIC cdem_collision cdem_dynamics cdem_contact cdem_geometry
-  OpenMP::OpenMP_CXX PRIVATE cdem_warnings)
+  OpenMP::OpenMP_CXX PRIVATE fmt::fmt cdem_warnings)
 
 # The narrow phase checked against exact answers and Bullet's own pipeline.
 file(GLOB CDEM_VALIDATION_SOURCES CONFIGURE_DEPENDS cdem/validation/*.cpp)

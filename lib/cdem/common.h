@@ -43,6 +43,22 @@ class InputError : public Error {
   int column_;
 };
 
+/// A problem of a scene found where it is compiled, at a key path such as
+/// "insertion[0].count": a reader that holds the document maps the path to its line and
+/// column (io::compileScene); without one the message names the file and the path.
+class SceneError : public InputError {
+ public:
+  SceneError(const std::string& file, const std::string& path, const std::string& message)
+      : InputError(file, 0, 0, path + ": " + message), path_(path), message_(path + ": " + message) {}
+  const std::string& path() const { return path_; }
+  /// The message without the file: "path: what is wrong".
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string path_;
+  std::string message_;
+};
+
 /// A number for messages, with `digits` significant digits (%g style).
 inline std::string formatNumber(double x, int digits = 6) {
   std::ostringstream s;

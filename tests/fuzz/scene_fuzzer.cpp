@@ -10,7 +10,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    (void)cdem::io::parseScene(text, "fuzz.toml");
+    (void)cdem::io::readScene(text, "fuzz.toml");
   } catch (const cdem::Error&) {
   }
   return 0;

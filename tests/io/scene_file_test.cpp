@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cdem/io/scene_file.h"
+#include "../geometry/expect_error.h"
 
 namespace cdem::io {
 namespace {
@@ -270,9 +271,16 @@ TEST(SceneFile, ContactModelsRollingResistanceAndLocalDamping) {
   EXPECT_EQ(s.interactions[0].model, ContactModelDef::Linear);
   EXPECT_DOUBLE_EQ(s.interactions[0].rollingFriction, 0.02);
   EXPECT_DOUBLE_EQ(s.interactions[0].rollingDampingRatio, 0.2);
-  // Hertz-Mindlin takes its springs from the materials: a stiffness is refused, by name.
-  const std::string hertz = replaced(kGood, "stiffness = 1e5", "model = \"hertz_mindlin\"\nimpact_speed = 2.0");
+  // Hertz-Mindlin takes its springs from the materials (each needs its modulus: the scene
+  // does not compile without glass's): a stiffness is refused, by name.
+  const std::string hertz =
+      replaced(replaced(kGood, "stiffness = 1e5", "model = \"hertz_mindlin\"\nimpact_speed = 2.0"),
+               "density = 2500.0", "density = 2500.0\nyoungs_modulus = 6e10");
   const SceneDef h = parseScene(hertz, "hertz.toml");
+  EXPECT_DOUBLE_EQ(h.materials[0].youngsModulus, 6e10);
+  geometry::expectThrowsWith(
+      [&] { parseScene(replaced(kGood, "stiffness = 1e5", "model = \"hertz_mindlin\""), "h.toml"); },
+      "material 'glass': a Hertz-Mindlin interaction needs youngs_modulus");
   EXPECT_EQ(h.interactions[1].model, ContactModelDef::HertzMindlin);
   EXPECT_DOUBLE_EQ(h.interactions[1].impactSpeed, 2.0);
   expectError(replaced(hertz, "impact_speed = 2.0", "collision_time = 1e-4"),

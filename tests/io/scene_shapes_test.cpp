@@ -234,7 +234,8 @@ TEST(SceneShapes, MissingRequiredKeys) {
 
 TEST(SceneShapes, PopulationSizeReachesRegionCheck) {
   // Woodchips of 10 mm equivalent diameter are about 24 mm long (L = d / cbrt(e^2 f)),
-  // and the larger ones more: a 15 mm region cannot hold them.
+  // and the larger ones more: a 15 mm region cannot hold them. The check uses the built
+  // population's largest bounding radius (21.7 mm).
   const std::string scene = kShapes + R"(
 [[interaction]]
 materials = ["grain", "grain"]
@@ -247,7 +248,7 @@ material = "grain"
 region = { radius = 0.015, z_min = 0, z_max = 0.2 }
 )";
   expectError(scene, lineOf(scene, "region = { radius = 0.015"),
-              {"insertion[0].region.radius", "bounding radius 0.01728"});
+              {"insertion[0].region.radius", "bounding radius 0.02166"});
 }
 
 // --- Mesh files ---------------------------------------------------------------------------

@@ -45,7 +45,6 @@ SceneDef SceneParser::parse() {
   const auto insertions = top.tableArray("insertion");
   for (std::size_t i = 0; i < insertions.size(); ++i) readInsertion(*insertions[i], i);
   if (const auto* t = top.subTable("packing")) readPacking(*t);
-  checkInteractionCoverage();
   return scene_;
 }
 
@@ -58,30 +57,6 @@ std::size_t SceneParser::choice(const TableReader& r, std::string_view key,
     if (choices[i] == value) return i;
   rep_.fail(n->source(), fmt::format("{}: unknown value '{}'{} (valid: {})", r.path(key), value,
                                      didYouMean(value, choices), join(choices)));
-}
-
-void SceneParser::checkInteractionCoverage() const {
-  struct Need {
-    std::string a, b;
-    std::string what;
-  };
-  for (const auto& [material, use] : materialUse_) {
-    std::vector<Need> needs;
-    for (const std::string& other : particleMaterials_)
-      needs.push_back({material, other, "particle-particle contact"});
-    if (scene_.vessel.present)
-      needs.push_back({material, scene_.vessel.material, "particle-vessel contact"});
-    for (std::size_t k = 0; k < scene_.planes.size(); ++k)
-      needs.push_back({material, scene_.planes[k].material,
-                       fmt::format("particle contact with plane[{}]", k)});
-    for (const Need& n : needs) {
-      if (interactionLines_.count(pairKey(n.a, n.b))) continue;
-      rep_.fail(use.node->source(),
-                fmt::format("{}: no [[interaction]] for materials '{}' and '{}' ({}); add "
-                            "one with materials = [\"{}\", \"{}\"]",
-                            use.path, n.a, n.b, n.what, n.a, n.b));
-    }
-  }
 }
 
 void SceneParser::addName(std::map<std::string, NamedEntry>& names, const std::string& name,
@@ -125,18 +100,17 @@ std::pair<std::string, std::string> SceneParser::pairKey(const std::string& a, c
 using detail::Reporter;
 using detail::SceneParser;
 
-SceneDef parseScene(const std::string& text, const std::string& sourceName) {
-  const Reporter rep(sourceName);
-  toml::table root;
+namespace {
+
+toml::table parseDocument(const Reporter& rep, const std::string& text, const std::string& sourceName) {
   try {
-    root = toml::parse(std::string_view(text), std::string_view(sourceName));
+    return toml::parse(std::string_view(text), std::string_view(sourceName));
   } catch (const toml::parse_error& e) {
     rep.fail(e.source(), fmt::format("TOML syntax error: {}", e.description()));
   }
-  return SceneParser(rep, root, sourceName).parse();
 }
 
-SceneDef loadScene(const std::string& path) {
+std::string readFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw InputError(path, 0, 0, "is a directory, not a scene file");
@@ -145,7 +119,36 @@ SceneDef loadScene(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw InputError(path, 0, 0, "error while reading the scene file");
-  return parseScene(text.str(), path);
+  return text.str();
 }
+
+}  // namespace
+
+SceneDef readScene(const std::string& text, const std::string& sourceName) {
+  const Reporter rep(sourceName);
+  const toml::table root = parseDocument(rep, text, sourceName);
+  return SceneParser(rep, root, sourceName).parse();
+}
+
+Model compileScene(const std::string& text, const std::string& sourceName) {
+  const Reporter rep(sourceName);
+  const toml::table root = parseDocument(rep, text, sourceName);
+  SceneDef scene = SceneParser(rep, root, sourceName).parse();
+  try {
+    return compileModel(scene);
+  } catch (const SceneError& e) {
+    // Back to the key's place in the file, where the document has it.
+    if (const toml::node* node = root.at_path(e.path()).node()) rep.fail(node->source(), e.message());
+    throw;
+  }
+}
+
+SceneDef parseScene(const std::string& text, const std::string& sourceName) {
+  return compileScene(text, sourceName).scene;
+}
+
+SceneDef loadScene(const std::string& path) { return parseScene(readFile(path), path); }
+
+Model loadModel(const std::string& path) { return compileScene(readFile(path), path); }
 
 }  // namespace cdem::io

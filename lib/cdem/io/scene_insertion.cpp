@@ -42,7 +42,7 @@ void SceneParser::readInsertion(const toml::table& t, std::size_t i) {
   d.regionZMax = readNumber(rep_, zMaxNode, region.path("z_max"),
                             {d.regionZMin, kInf, false, true});
   readInsertionTiming(r, d);
-  checkRegion(r, region, d);
+  checkRegion(region, d);
 
   d.velocity = r.vec3("velocity", d.velocity, anyFinite());
   d.seed = static_cast<std::uint64_t>(
@@ -50,10 +50,6 @@ void SceneParser::readInsertion(const toml::table& t, std::size_t i) {
                 std::numeric_limits<std::int64_t>::max()));
   d.randomOrientation = r.boolean("random_orientation", d.randomOrientation);
 
-  if (d.count > 0) {
-    particleMaterials_.insert(d.material);
-    materialUse_.emplace(d.material, MaterialUse{&materialNode, r.path("material")});
-  }
   scene_.insertions.push_back(d);
 }
 
@@ -114,25 +110,7 @@ std::vector<ShapeFraction> SceneParser::readShapeFractions(const TableReader& r)
   return out;
 }
 
-double SceneParser::largestBound(const InsertionDef& d) const {
-  double r = 0.0;
-  for (const ShapeFraction& f : d.shapes)
-    r = std::max(r, boundingRadiusGuess_[shapeNames_.at(f.shape).index]);
-  return r;
-}
-
-void SceneParser::checkRegion(const TableReader& r, const TableReader& region, const InsertionDef& d) const {
-  const double rb = largestBound(d);
-  if (d.regionRadius < rb)
-    rep_.fail(region.get("radius")->source(),
-              fmt::format("{}: {} m is less than the bounding radius {:.4g} m of the largest "
-                          "shape, which must fit inside the region",
-                          region.path("radius"), d.regionRadius, rb));
-  if (d.regionZMax - d.regionZMin < 2.0 * rb)
-    rep_.fail(region.get("z_max")->source(),
-              fmt::format("{}: the region is {:.4g} m tall, but the largest shape needs "
-                          "{:.4g} m (twice its bounding radius)",
-                          region.path("z_max"), d.regionZMax - d.regionZMin, 2.0 * rb));
+void SceneParser::checkRegion(const TableReader& region, const InsertionDef& d) const {
   if (scene_.vessel.present) {
     if (d.regionRadius > scene_.vessel.radius)
       rep_.fail(region.get("radius")->source(),
@@ -155,25 +133,6 @@ void SceneParser::checkRegion(const TableReader& r, const TableReader& region, c
                             "move the region or the plane",
                             region.path(), k, -gap));
   }
-  // Random sequential placement of spheres jams near 38 % of the volume and, with a
-  // bounded number of attempts, gives up well before; beyond 40 % it cannot succeed.
-  double sphereVolume = 0.0;
-  for (const ShapeFraction& f : d.shapes)
-    sphereVolume +=
-        f.fraction * 4.0 / 3.0 * kPi * meanBoundCubed_[shapeNames_.at(f.shape).index];
-  const double regionVolume =
-      kPi * d.regionRadius * d.regionRadius * (d.regionZMax - d.regionZMin);
-  const int perPlacement = d.largestPlacement();
-  const double fill = perPlacement * sphereVolume / regionVolume;
-  if (fill > 0.4)
-    rep_.fail(r.get("count")->source(),
-              fmt::format("{}: {} particles{} would fill {:.0f} % of the region with their "
-                          "bounding spheres, but random placement without overlaps rarely "
-                          "exceeds 30 %; make the region larger or {}",
-                          r.path("count"), perPlacement,
-                          d.mode == InsertionMode::All ? "" : " per placement", 100.0 * fill,
-                          d.mode == InsertionMode::All ? "the count smaller"
-                                                       : "each placement smaller"));
 }
 
 }  // namespace cdem::io::detail

@@ -91,9 +91,8 @@ class SceneParser {
   /// can move together.
   std::string resolveMeshPath(const std::string& file) const;
 
-  /// type = "mesh": loads the file, fills the shape with its convex hull's vertices and
-  /// returns the bounding radius about the hull's centroid.
-  double readMeshShape(const TableReader& r, ShapeDef& s);
+  /// type = "mesh": loads the file and fills the shape with its convex hull's vertices.
+  void readMeshShape(const TableReader& r, ShapeDef& s);
 
   /// expected_size = [min, max] (m, 0 < min <= max).
   void readExpectedSize(const toml::node& node, const std::string& path, double& lo,
@@ -113,13 +112,6 @@ class SceneParser {
   /// `key = { mean = ..., spread = ... }`; either may be omitted (then the default).
   Distribution readDistribution(const TableReader& r, std::string_view key, Distribution d,
                                 const Range& meanRange) const;
-
-  /// Largest and mean-cubed bounding radius of a population, for the insertion checks.
-  /// The shapes themselves are made later, so this assumes ellipsoid-like shapes with the
-  /// mean aspect ratios: the longest extent L of a body of equivalent diameter d is
-  /// d / cbrt(e^2 f). Sizes are log-normal; the largest is taken two standard deviations
-  /// above the median.
-  static void populationBounds(const PopulationDef& p, double& largest, double& meanCubed);
 
   /// Optional rounding radius (m); the geometry layer refuses more than a quarter of the
   /// inradius, so it is checked here already when the inradius is known.
@@ -154,18 +146,9 @@ class SceneParser {
   /// `shapes = { ball = 0.5, cube = 0.5 }` (number fractions, normalised), or a single name.
   std::vector<ShapeFraction> readShapeFractions(const TableReader& r);
 
-  /// Largest bounding radius among the shapes an insertion uses (a guess for polyhedra).
-  double largestBound(const InsertionDef& d) const;
-
-  /// The insertion places whole bounding spheres inside the region. So the region must
-  /// hold the largest shape, lie inside the vessel and in front of every plane, and have
-  /// room for the count; each failure here would otherwise surface later without a line.
-  void checkRegion(const TableReader& r, const TableReader& region, const InsertionDef& d) const;
-
-  /// Every material pair that can meet needs a contact law: particle-particle among the
-  /// materials of all particles, and particle-wall for each wall's material. A silent
-  /// default law would hide a forgotten table, so a missing one is an error.
-  void checkInteractionCoverage() const;
+  /// The region must lie inside the vessel and in front of every plane. Whether it holds
+  /// the largest shape and has room for the count needs the built shapes: compileModel.
+  void checkRegion(const TableReader& region, const InsertionDef& d) const;
 
   void addName(std::map<std::string, NamedEntry>& names, const std::string& name,
                const TableReader& r, const char* kind, std::size_t index) const;
@@ -184,17 +167,7 @@ class SceneParser {
   SceneDef scene_;
   std::map<std::string, NamedEntry> materialNames_;
   std::map<std::string, NamedEntry> shapeNames_;
-  std::vector<double> boundingRadiusGuess_;  ///< per shape, the largest (m)
-  /// Per shape, the mean cube of the bounding radius (m^3): populations vary in size.
-  std::vector<double> meanBoundCubed_;
   std::map<std::pair<std::string, std::string>, int> interactionLines_;
-  std::set<std::string> particleMaterials_;
-  /// First `material` value of an insertion that uses each particle material.
-  struct MaterialUse {
-    const toml::node* node = nullptr;
-    std::string path;
-  };
-  std::map<std::string, MaterialUse> materialUse_;
 };
 
 }  // namespace cdem::io::detail

@@ -34,18 +34,14 @@ void SceneParser::readShape(const toml::table& t, std::size_t i) {
   const toml::node& typeNode = r.required("type");
   const std::string type = readString(rep_, typeNode, r.path("type"));
   const std::string why = fmt::format("a shape of type '{}'", type);
-  double bound = 0.0;
-  double meanBoundCubed = -1.0;  // < 0: bound^3 (one size only)
   if (type == "sphere") {
     r.restrictTo({"name", "type", "radius"}, why);
     s.type = ShapeType::Sphere;
     s.radius = r.requiredNumber("radius", positive());
-    bound = s.radius;
   } else if (type == "cuboid") {
     r.restrictTo({"name", "type", "edges", "rounding"}, why);
     s.type = ShapeType::Cuboid;
     s.edges = readVec3(rep_, r.required("edges"), r.path("edges"), positive());
-    bound = 0.5 * s.edges.norm();
     // A box's inradius is half its shortest edge.
     s.rounding = readRounding(r, 0.5 * s.edges.minCoeff());
   } else if (type == "tetrahedron") {
@@ -55,15 +51,14 @@ void SceneParser::readShape(const toml::table& t, std::size_t i) {
     s.heightRatio = r.number("height_ratio", s.heightRatio, positive());
     s.eccentricity =
         r.number("eccentricity", s.eccentricity, {0.0, kMaxEccentricity, true, false});
-    double inradius = 0.0;
-    tetrahedronSizes(s, bound, inradius);
+    double circumradius = 0.0, inradius = 0.0;
+    tetrahedronSizes(s, circumradius, inradius);
     s.rounding = readRounding(r, inradius);
   } else if (type == "ellipsoid") {
     r.restrictTo({"name", "type", "semi_axes", "rounding", "facets"}, why);
     s.type = ShapeType::Ellipsoid;
     s.facets = static_cast<int>(r.integer("facets", 0, 0, kMaxFacets));
     s.semiAxes = readVec3(rep_, r.required("semi_axes"), r.path("semi_axes"), positive());
-    bound = s.semiAxes.maxCoeff();
     // The largest sphere inside an ellipsoid has its shortest semi-axis as radius.
     s.rounding = readRounding(r, s.semiAxes.minCoeff());
   } else if (type == "cylinder") {
@@ -72,21 +67,16 @@ void SceneParser::readShape(const toml::table& t, std::size_t i) {
     s.facets = static_cast<int>(r.integer("facets", 0, 0, kMaxFacets));
     s.diameter = r.requiredNumber("diameter", positive());
     s.length = r.requiredNumber("length", positive());
-    bound = 0.5 * std::hypot(s.diameter, s.length);
     s.rounding = readRounding(r, 0.5 * std::min(s.diameter, s.length));
   } else if (type == "polyhedron") {
     r.restrictTo({"name", "type", "vertices", "rounding"}, why);
     s.type = ShapeType::Polyhedron;
     s.vertices = readVertices(r);
-    Vec3 mean = Vec3::Zero();
-    for (const Vec3& v : s.vertices) mean += v;
-    mean /= static_cast<double>(s.vertices.size());
-    for (const Vec3& v : s.vertices) bound = std::max(bound, (v - mean).norm());
     // The inradius needs the hull; the geometry layer checks the rounding against it.
     s.rounding = readRounding(r, kInf);
   } else if (type == "mesh") {
     r.restrictTo({"name", "type", "file", "scale", "expected_size", "rounding"}, why);
-    bound = readMeshShape(r, s);
+    readMeshShape(r, s);
     s.rounding = readRounding(r, kInf);  // as for a polyhedron
   } else if (type == "sand" || type == "woodchips") {
     r.restrictTo({"name", "type", "count", "size", "elongation", "flatness", "vertices",
@@ -94,7 +84,6 @@ void SceneParser::readShape(const toml::table& t, std::size_t i) {
                  why);
     s.type = type == "sand" ? ShapeType::Sand : ShapeType::Woodchips;
     s.population = readPopulation(r, type == "sand" ? sandDefaults() : woodchipsDefaults());
-    populationBounds(s.population, bound, meanBoundCubed);
     // Each shape of the population has its own inradius; the geometry layer checks.
     s.rounding = readRounding(r, kInf);
   } else {
@@ -102,8 +91,6 @@ void SceneParser::readShape(const toml::table& t, std::size_t i) {
                                              r.path("type"), type, didYouMean(type, kShapeTypes),
                                              join(kShapeTypes)));
   }
-  boundingRadiusGuess_.push_back(bound);
-  meanBoundCubed_.push_back(meanBoundCubed >= 0.0 ? meanBoundCubed : bound * bound * bound);
   scene_.shapes.push_back(s);
 }
 
@@ -126,7 +113,7 @@ std::string SceneParser::resolveMeshPath(const std::string& file) const {
   return (base / p).lexically_normal().string();
 }
 
-double SceneParser::readMeshShape(const TableReader& r, ShapeDef& s) {
+void SceneParser::readMeshShape(const TableReader& r, ShapeDef& s) {
   const toml::node& fileNode = r.required("file");
   const std::string file = readString(rep_, fileNode, r.path("file"));
   const double scale = r.number("scale", 1.0, positive());
@@ -167,9 +154,6 @@ double SceneParser::readMeshShape(const TableReader& r, ShapeDef& s) {
   for (const std::string& w : hull.warnings)
     scene_.warnings.push_back(
         fmt::format("{}:{}: {}: {}", scene_.sourceFile, line, r.path("file"), w));
-  double bound = 0.0;
-  for (const Vec3& v : hull.vertices) bound = std::max(bound, (v - hull.centroid).norm());
-  return bound;
 }
 
 void SceneParser::readExpectedSize(const toml::node& node, const std::string& path, double& lo,
@@ -233,15 +217,6 @@ Distribution SceneParser::readDistribution(const TableReader& r, std::string_vie
   d.mean = dr.number("mean", d.mean, meanRange);
   d.spread = dr.number("spread", d.spread, closed(0.0, 1.0));
   return d;
-}
-
-void SceneParser::populationBounds(const PopulationDef& p, double& largest, double& meanCubed) {
-  const double shape = std::cbrt(p.elongation.mean * p.elongation.mean * p.flatness.mean);
-  const double sigma2 = std::log1p(p.size.spread * p.size.spread);
-  const double sigma = std::sqrt(sigma2);
-  largest = 0.5 * p.size.mean * std::exp(2.0 * sigma - 0.5 * sigma2) / shape;
-  const double typical = 0.5 * p.size.mean / shape;
-  meanCubed = typical * typical * typical * std::exp(3.0 * sigma2);  // E[d^3] of a log-normal
 }
 
 double SceneParser::readRounding(const TableReader& r, double inradius) const {

@@ -77,7 +77,7 @@ void SceneParser::readMaterial(const toml::table& t, std::size_t i) {
   MaterialDef m;
   m.name = r.requiredString("name");
   addName(materialNames_, m.name, r, "material", scene_.materials.size());
-  m.density = r.requiredNumber("density", positive());
+  m.density = r.requiredNumber("density", anyFinite());  // > 0: compileModel checks it
   if (const toml::node* n = r.get("youngs_modulus")) {
     // "rigid" reads better than an infinite modulus, which TOML would allow but we refuse.
     if (const auto* str = n->as_string()) {
@@ -233,8 +233,6 @@ void SceneParser::readParticle(const toml::table& t, std::size_t i) {
       rep_.fail(positionNode.source(),
                 fmt::format("{}: the centre lies behind plane[{}]", r.path("position"), k));
   }
-  particleMaterials_.insert(d.material);
-  materialUse_.emplace(d.material, MaterialUse{&materialNode, r.path("material")});
   scene_.particles.push_back(d);
 }
 

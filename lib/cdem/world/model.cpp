@@ -1,5 +1,7 @@
 #include "cdem/world/model.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,6 +13,8 @@
 namespace cdem {
 
 namespace {
+
+constexpr double kPi = 3.14159265358979323846;
 
 std::string num(double x) { return formatNumber(x, 4); }
 
@@ -101,14 +105,18 @@ struct Compiler {
   void buildWalls();
   void checkParticles() const;
   void buildFeeds();
+  void checkRoom(std::size_t k, const FeedPlan& f) const;
   void buildLaws();
   void chooseTimeStep();
 };
 
 void Compiler::indexMaterials() {
-  for (const MaterialDef& m : scene.materials) {
+  for (std::size_t k = 0; k < scene.materials.size(); ++k) {
+    const MaterialDef& m = scene.materials[k];
     if (!(m.density > 0) || !std::isfinite(m.density))
-      throw InputError(file, 0, 0, "material '" + m.name + "': density must be > 0 kg/m^3");
+      throw SceneError(file, "material[" + std::to_string(k) + "].density",
+                       "must be > 0 kg/m^3 (got " + num(m.density) + ") for material '" + m.name +
+                           "'");
     model.materialIds[m.name] = static_cast<MaterialId>(model.materialIds.size());
   }
   model.materialCount = model.materialIds.size();
@@ -180,10 +188,50 @@ void Compiler::buildFeeds() {
                          "insertion " + std::to_string(k + 1) + ": unknown shape '" + sf.shape + "'");
       f.groups.push_back(it->second);
     }
+    checkRoom(k, f);
     f.rng = Random(f.def.seed);
     f.queue = insertionOrder(f.def, f.groups, f.rng);
     model.feeds.push_back(std::move(f));
   }
+}
+
+// The insertion places whole bounding spheres inside its region: the largest shape must
+// fit, and random sequential placement, which jams near 38 % of the volume and with a
+// bounded number of attempts gives up well before, cannot place beyond 40 %.
+void Compiler::checkRoom(std::size_t k, const FeedPlan& f) const {
+  const InsertionDef& d = f.def;
+  const std::string path = "insertion[" + std::to_string(k) + "]";
+  double largest = 0.0, sphereVolume = 0.0;
+  for (std::size_t g = 0; g < f.groups.size(); ++g) {
+    double meanCubed = 0.0;
+    for (ShapeId id : f.groups[g]) {
+      const double r = model.shapes[id].boundingRadius;
+      largest = std::max(largest, r);
+      meanCubed += r * r * r / static_cast<double>(f.groups[g].size());
+    }
+    sphereVolume += d.shapes[g].fraction * 4.0 / 3.0 * kPi * meanCubed;
+  }
+  if (d.regionRadius < largest)
+    throw SceneError(file, path + ".region.radius",
+                     fmt::format("{} m is less than the bounding radius {:.4g} m of the largest shape, which "
+                                 "must fit inside the region",
+                                 d.regionRadius, largest));
+  if (d.regionZMax - d.regionZMin < 2.0 * largest)
+    throw SceneError(file, path + ".region.z_max",
+                     fmt::format("the region is {:.4g} m tall, but the largest shape needs {:.4g} m (twice its "
+                                 "bounding radius)",
+                                 d.regionZMax - d.regionZMin, 2.0 * largest));
+  const double regionVolume = kPi * d.regionRadius * d.regionRadius * (d.regionZMax - d.regionZMin);
+  const int perPlacement = d.largestPlacement();
+  const double fill = perPlacement * sphereVolume / regionVolume;
+  const bool all = d.mode == InsertionMode::All;
+  if (fill > 0.4)
+    throw SceneError(file, path + ".count",
+                     fmt::format("{} particles{} would fill {:.0f} % of the region with their bounding spheres, "
+                                 "but random placement without overlaps rarely exceeds 30 %; make the region "
+                                 "larger or {}",
+                                 perPlacement, all ? "" : " per placement", 100.0 * fill,
+                                 all ? "the count smaller" : "each placement smaller"));
 }
 
 void Compiler::buildLaws() {
@@ -218,19 +266,38 @@ void Compiler::buildLaws() {
     pairTc[a * model.materialCount + b] = pairTc[b * model.materialCount + a] = built.collisionTime;
     model.anyRollingLaw = model.anyRollingLaw || built.law.muRolling > 0;
   }
-  // Their collision times bound the time step.
+  // Their collision times bound the time step. A missing law is reported where its first
+  // material is first given to a particle.
+  std::vector<std::string> firstUse(model.materialCount);
+  auto use = [&](const std::string& name, const std::string& path) {
+    std::string& first = firstUse[static_cast<std::size_t>(material(name, path))];
+    if (first.empty()) first = path;
+  };
+  for (std::size_t k = 0; k < scene.particles.size(); ++k)
+    use(scene.particles[k].material, "particle[" + std::to_string(k) + "].material");
+  for (std::size_t k = 0; k < scene.insertions.size(); ++k)
+    if (scene.insertions[k].count > 0) use(scene.insertions[k].material, "insertion[" + std::to_string(k) + "].material");
   model.tcMin = std::numeric_limits<double>::infinity();
   auto require = [&](std::size_t a, std::size_t b, const std::string& what) {
-    if (!lawDefined[a * model.materialCount + b])
-      throw InputError(file, 0, 0, "no [[interaction]] for materials '" + scene.materials[a].name + "' and '" +
-                                           scene.materials[b].name + "' (" + what + ")");
+    if (!lawDefined[a * model.materialCount + b]) {
+      const std::string& na = scene.materials[a].name;
+      const std::string& nb = scene.materials[b].name;
+      throw SceneError(file, firstUse[a],
+                       fmt::format("no [[interaction]] for materials '{}' and '{}' ({}); add one with "
+                                   "materials = [\"{}\", \"{}\"]",
+                                   na, nb, what, na, nb));
+    }
     model.tcMin = std::min(model.tcMin, pairTc[a * model.materialCount + b]);
   };
+  const std::size_t vesselWalls = scene.vessel.present ? 2 : 0;
   for (std::size_t a = 0; a < model.materialCount; ++a) {
     if (!std::isfinite(lightest[a])) continue;
     for (std::size_t b = a; b < model.materialCount; ++b)
-      if (std::isfinite(lightest[b])) require(a, b, "particle-particle");
-    for (const WallInfo& w : model.walls) require(a, static_cast<std::size_t>(w.material), "particle-wall");
+      if (std::isfinite(lightest[b])) require(a, b, "particle-particle contact");
+    for (std::size_t w = 0; w < model.walls.size(); ++w)
+      require(a, static_cast<std::size_t>(model.walls[w].material),
+              w < vesselWalls ? std::string("particle-vessel contact")
+                              : fmt::format("particle contact with plane[{}]", w - vesselWalls));
   }
   if (!std::isfinite(model.tcMin)) model.tcMin = 1.0;
 }
