@@ -88,14 +88,15 @@ std::string packingSummaryJson(const World& world, const analysis::PackingAnalys
 int analyzeCommand(const std::string& packingPath, const std::string& outDir,
                    const AnalyzeOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  const SceneDef scene = io::loadScene(packingPath);
+  Model model = io::loadModel(packingPath);
+  const SceneDef& scene = model.scene;
   if (!scene.vessel.present)
     throw InputError(packingPath, 0, 0, "cdem analyze measures a packing in a [vessel]; this "
                                         "scene has none");
   if (!scene.packing.present)
     std::cerr << "warning: " << packingPath << " has no [packing] table: analysing the "
               << "scene's initial state, not a settled packing (a run writes packing.toml)\n";
-  const World world(scene);
+  const World world(std::move(model));
   const analysis::PackingAnalysis a = analysis::analyzePacking(world, options.packing);
   fs::create_directories(outDir);
   const fs::path dir(outDir);

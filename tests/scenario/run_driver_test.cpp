@@ -4,45 +4,46 @@
 
 #include <string>
 
-#include "cdem/io/scene_file.h"
 #include "cdem/world/run_driver.h"
 #include "cdem/world/world.h"
 
 namespace cdem {
 namespace {
 
-// A sphere of 2 mm resting on a plane (just touching), so that it settles at once.
-SceneDef restingSphere(const std::string& settle) {
-  return io::parseScene(R"(
-[simulation]
-time_step = 1e-5
-end_time = 0.02
-)" + settle + R"(
-[[material]]
-name = "glass"
-density = 2500.0
-[[interaction]]
-materials = ["glass", "glass"]
-collision_time = 1e-4
-restitution = 0.3
-[[shape]]
-name = "ball"
-type = "sphere"
-radius = 0.002
-[[plane]]
-normal = [0.0, 0.0, 1.0]
-point = [0.0, 0.0, 0.0]
-material = "glass"
-[[particle]]
-shape = "ball"
-material = "glass"
-position = [0.0, 0.0, 0.002]
-)",
-                         "resting_sphere.toml");
+// A sphere of 2 mm resting on a plane (just touching), so that it settles at once; with
+// `settle`, the scene's settle test is on from 1 ms.
+SceneDef restingSphere(bool settle) {
+  SceneDef s;
+  s.timeStep = 1e-5;
+  s.endTime = 0.02;
+  if (settle) {
+    s.settleEnergyRatio = 1e-3;
+    s.settleSpeedRatio = 0.05;
+    s.settleMinTime = 0.001;
+  }
+  s.materials.push_back({"glass", 2500.0});
+  InteractionDef law;
+  law.materialA = law.materialB = "glass";
+  law.restitution = 0.3;
+  s.interactions.push_back(law);
+  ShapeDef ball;
+  ball.name = "ball";
+  ball.type = ShapeType::Sphere;
+  ball.radius = 0.002;
+  s.shapes.push_back(ball);
+  PlaneDef floor;
+  floor.material = "glass";
+  s.planes.push_back(floor);
+  ParticleDef p;
+  p.shape = "ball";
+  p.material = "glass";
+  p.position = Vec3(0, 0, 0.002);
+  s.particles.push_back(p);
+  return s;
 }
 
 TEST(RunDriver, EndsAtTheEndTime) {
-  World w(restingSphere(""));
+  World w(restingSphere(false));
   int after = 0;
   RunHooks hooks;
   hooks.afterStep = [&] { ++after; };
@@ -53,13 +54,13 @@ TEST(RunDriver, EndsAtTheEndTime) {
 }
 
 TEST(RunDriver, EndsAtAStepLimit) {
-  World w(restingSphere(""));
+  World w(restingSphere(false));
   EXPECT_EQ(runWorld(w, {0.01, 37, true}), RunEnd::StepLimit);
   EXPECT_EQ(w.stepCount(), 37);
 }
 
 TEST(RunDriver, AHookInterruptsBeforeAStep) {
-  World w(restingSphere(""));
+  World w(restingSphere(false));
   RunHooks hooks;
   hooks.beforeStep = [&] { return w.stepCount() < 5; };
   EXPECT_EQ(runWorld(w, {0.01, 0, true}, hooks), RunEnd::Interrupted);
@@ -68,13 +69,12 @@ TEST(RunDriver, AHookInterruptsBeforeAStep) {
 
 // Settling is tested every kSettleCheckEvery steps, after min_time, and only when asked.
 TEST(RunDriver, EndsWhenSettledOnACheckStep) {
-  const std::string settle = "[settle]\nenergy_ratio = 1e-3\nspeed_ratio = 0.05\nmin_time = 0.001\n";
-  World w(restingSphere(settle));
+  World w(restingSphere(true));
   EXPECT_EQ(runWorld(w, {0.02, 0, true}), RunEnd::Settled);
   EXPECT_EQ(w.stepCount() % kSettleCheckEvery, 0);
   EXPECT_GE(w.time(), 0.001);
   EXPECT_LT(w.stepCount(), 2000);
-  World whole(restingSphere(settle));
+  World whole(restingSphere(true));
   EXPECT_EQ(runWorld(whole, {0.02, 0, false}), RunEnd::EndTime);
   EXPECT_EQ(whole.stepCount(), 2000);
 }

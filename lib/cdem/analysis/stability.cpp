@@ -81,15 +81,16 @@ Statics staticsOf(const World& world, ParticleId particle, const Vec3& gravity, 
 
 StabilityResult runStabilityCase(const StabilityCase& c, const std::string& sceneDir,
                                  const ContactPointOptions& options) {
-  SceneDef scene = io::loadScene(sceneDir + "/" + c.name + ".toml");
-  scene.contactPoint = options;
+  Model model = io::loadModel(sceneDir + "/" + c.name + ".toml");
+  model.scene.contactPoint = options;
   StabilityResult r;
   r.caseName = c.name;
   r.options = options;
   r.expectation = c.expectation;
 
   const auto t0 = std::chrono::steady_clock::now();
-  World world(scene);
+  World world(std::move(model));
+  const SceneDef& scene = world.scene();
   world.setThreads(1);
   const ParticleId watched = static_cast<ParticleId>(world.particles().size() - 1);
   const geometry::Shape& shape = world.shapes()[world.particles().shape[watched]];

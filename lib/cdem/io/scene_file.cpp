@@ -49,7 +49,7 @@ SceneDef SceneParser::parse() {
 }
 
 std::size_t SceneParser::choice(const TableReader& r, std::string_view key,
-                   const std::vector<std::string>& choices, std::size_t fallback) const {
+                                const std::vector<std::string>& choices, std::size_t fallback) const {
   const toml::node* n = r.get(key);
   if (!n) return fallback;
   const std::string value = readString(rep_, *n, r.path(key));
@@ -60,7 +60,7 @@ std::size_t SceneParser::choice(const TableReader& r, std::string_view key,
 }
 
 void SceneParser::addName(std::map<std::string, NamedEntry>& names, const std::string& name,
-             const TableReader& r, const char* kind, std::size_t index) const {
+                          const TableReader& r, const char* kind, std::size_t index) const {
   const toml::node* n = r.get("name");
   const auto [it, inserted] =
       names.emplace(name, NamedEntry{index, static_cast<int>(n->source().begin.line)});
@@ -70,7 +70,7 @@ void SceneParser::addName(std::map<std::string, NamedEntry>& names, const std::s
 }
 
 std::string SceneParser::unknownName(const char* kind, const std::string& path, const std::string& name,
-                        const std::map<std::string, NamedEntry>& names) const {
+                                     const std::map<std::string, NamedEntry>& names) const {
   std::vector<std::string> defined;
   for (const auto& [n, entry] : names) defined.push_back(n);
   return fmt::format("{}: {} '{}' is not defined{} (defined {}s: {})", path, kind, name,

@@ -47,12 +47,13 @@ void SceneParser::readPacking(const toml::table& t) {
   const auto contacts = r.tableArray("contacts");
   const std::size_t walls = (scene_.vessel.present ? 2 : 0) + scene_.planes.size();
   const auto particles = static_cast<std::int64_t>(scene_.particles.size());
+  // The keys of a saved contact: its bodies, its type, and the schema's packing fields.
+  std::vector<std::string> keys = {"particles", "particle", "wall", "type"};
+  const ContactRecord blank;
+  forEachContactField(blank, [&](const char* name, const auto&, auto uses) {
+    if constexpr ((decltype(uses)::value & kInPacking) != 0) keys.emplace_back(name);
+  });
   for (std::size_t i = 0; i < contacts.size(); ++i) {
-    std::vector<std::string> keys = {"particles", "particle", "wall", "type"};
-    const ContactRecord blank;
-    forEachContactField(blank, [&](const char* name, const auto&, auto uses) {
-      if constexpr ((decltype(uses)::value & kInPacking) != 0) keys.emplace_back(name);
-    });
     const TableReader c(rep_, *contacts[i], indexPath(r.path("contacts"), i), keys, "[[packing.contacts]]");
     ContactRecord sc;
     if (c.has("particles")) {

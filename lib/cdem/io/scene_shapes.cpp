@@ -157,7 +157,7 @@ void SceneParser::readMeshShape(const TableReader& r, ShapeDef& s) {
 }
 
 void SceneParser::readExpectedSize(const toml::node& node, const std::string& path, double& lo,
-                      double& hi) const {
+                                   double& hi) const {
   const auto* a = node.as_array();
   if (!a || a->size() != 2)
     rep_.fail(node.source(),
@@ -206,7 +206,7 @@ PopulationDef SceneParser::readPopulation(const TableReader& r, PopulationDef p)
 }
 
 Distribution SceneParser::readDistribution(const TableReader& r, std::string_view key, Distribution d,
-                              const Range& meanRange) const {
+                                           const Range& meanRange) const {
   const toml::node* n = r.get(key);
   if (!n) return d;
   const auto* t = n->as_table();

@@ -51,10 +51,6 @@ struct Model {
   double tcMin = 1.0;        ///< smallest binary collision time (s)
   double dt = 0.0;           ///< time step (s)
   std::vector<std::string> warnings;
-
-  const ContactLaw& law(MaterialId a, MaterialId b) const {
-    return laws[static_cast<std::size_t>(a) * materialCount + static_cast<std::size_t>(b)];
-  }
 };
 
 /// Compiles `scene`. Throws InputError, naming the file and the table or key at fault.

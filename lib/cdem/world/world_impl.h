@@ -169,16 +169,11 @@ class WorldImpl {
   std::vector<WallInfo> walls;
   Particles particles;
 
-  /// An insertion still placing particles: its shapes in placement order, how many are
-  /// placed, and its own random stream, so that each batch depends only on the scene.
-  struct Feed {
-    InsertionDef def;
-    MaterialId material = 0;
-    std::vector<std::vector<ShapeId>> groups;
-    std::vector<ShapeId> queue;
+  /// An insertion still placing particles: its plan, and how far it has come.
+  struct Feed : FeedPlan {
+    explicit Feed(FeedPlan plan) : FeedPlan(std::move(plan)) {}
     std::size_t placed = 0;
     int placements = 0;  // placements run so far
-    Random rng{1};
     double nextTime() const { return def.startTime + placements * def.interval; }
     bool done() const { return placed == queue.size(); }
   };

@@ -25,15 +25,7 @@ WorldImpl::WorldImpl(Model model)
     shapeNames.push_back(s.name);
   }
   placeParticles(model);
-  for (FeedPlan& plan : model.feeds) {
-    Feed f;
-    f.def = std::move(plan.def);
-    f.material = plan.material;
-    f.groups = std::move(plan.groups);
-    f.queue = std::move(plan.queue);
-    f.rng = plan.rng;
-    feeds.push_back(std::move(f));
-  }
+  for (FeedPlan& plan : model.feeds) feeds.emplace_back(std::move(plan));
   insertDue();
   broad = std::make_unique<collision::BroadPhase>(lengthScale);
   if (std::all_of(shapes.begin(), shapes.end(),
