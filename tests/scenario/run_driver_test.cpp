@@ -2,7 +2,6 @@
 // run ends, and the step it ends at.
 #include <gtest/gtest.h>
 
-
 #include "cdem/world/run_driver.h"
 #include "cdem/world/world.h"
 
