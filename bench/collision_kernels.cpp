@@ -163,8 +163,12 @@ Cache<PairFixture>& pairFixtures() {
   return cache;
 }
 
+// What a call knows of the pair's last step: nothing, its normal, or its normal and the
+// features kept for the coherence check.
+enum class History { Cold, Warm, Coherent };
+
 void collidePair(benchmark::State& state, const std::string& kindA, const std::string& kindB,
-                 const PairState& ps, bool warm) {
+                 const PairState& ps, History history) {
   PairFixture& f = pairFixtures().get(kindA + "-" + kindB + "/" + ps.name,
                                       [&] { return makePairFixture(kindA, kindB, ps); });
   if (!f.error.empty()) {
@@ -173,23 +177,29 @@ void collidePair(benchmark::State& state, const std::string& kindA, const std::s
   }
   // The guesses change as the loop runs (as last step's normal does); start from the fixture's.
   std::vector<Vec3> guess = f.warmGuess;
+  std::vector<KeptAxis> kept(guess.size());
   const Vec3 zero = Vec3::Zero();
+  const KeptAxis none;
+  const bool warm = history != History::Cold, coherent = history == History::Coherent;
   NarrowPhaseStats stats;
   ContactGeometry g;
   std::int64_t hits = 0;
   std::size_t k = 0;
   for (auto _ : state) {
-    const bool hit = f.np->collide(0, f.a[k], 1, f.b[k], warm ? guess[k] : zero, f.reach, g, stats);
+    const bool hit = f.np->collide(0, f.a[k], 1, f.b[k], warm ? guess[k] : zero, coherent ? kept[k] : none,
+                                   f.reach, g, stats);
     benchmark::DoNotOptimize(hit);
     benchmark::DoNotOptimize(g);
     hits += hit;
-    // As the world keeps it: the last normal, when one was found.
+    // As the world keeps it: the last normal, when one was found, and the kept axis.
     if (warm && g.normal.squaredNorm() > 0.5) guess[k] = g.normal;
+    kept[k] = g.kept;
     k = (k + 1) & (kConfigs - 1);
   }
   state.SetItemsProcessed(state.iterations());
   using benchmark::Counter;
   state.counters["hit"] = Counter(static_cast<double>(hits), Counter::kAvgIterations);
+  state.counters["kept"] = Counter(static_cast<double>(stats.keptAxisAnswers), Counter::kAvgIterations);
   state.counters["gjk"] = Counter(static_cast<double>(stats.gjkCalls), Counter::kAvgIterations);
   state.counters["axis_rejects"] =
       Counter(static_cast<double>(stats.axisRejections), Counter::kAvgIterations);
@@ -216,15 +226,17 @@ void registerNarrowPhase() {
       if (spheres) {
         // Analytic: the guess is not used.
         benchmark::RegisterBenchmark(name.c_str(), [a, b, p](benchmark::State& s) {
-          collidePair(s, a, b, *p, false);
+          collidePair(s, a, b, *p, History::Cold);
         });
         continue;
       }
-      for (bool warm : {false, true})
-        benchmark::RegisterBenchmark((name + (warm ? "/warm" : "/cold")).c_str(),
-                                     [a, b, p, warm](benchmark::State& s) {
-                                       collidePair(s, a, b, *p, warm);
-                                     });
+      const std::pair<History, const char*> histories[] = {
+          {History::Cold, "/cold"}, {History::Warm, "/warm"}, {History::Coherent, "/coherent"}};
+      for (const auto& [history, suffix] : histories) {
+        const History h = history;
+        benchmark::RegisterBenchmark((name + suffix).c_str(),
+                                     [a, b, p, h](benchmark::State& s) { collidePair(s, a, b, *p, h); });
+      }
     }
   }
 }

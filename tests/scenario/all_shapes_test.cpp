@@ -59,7 +59,19 @@ TEST(AllShapes, EveryTypeIsInsertedInItsFractionAndTakesPartInContacts) {
 TEST(AllShapes, StoredContactsAreTheNarrowPhasesAnswers) {
   const SceneDef scene = io::loadScene(std::string(CDEM_SOURCE_DIR) + "/data/scenes/tests/all_shapes.toml");
   World w(scene);
+  w.setThreads(1);  // a pile of 100 gains nothing from a second thread
+  // Until the pile holds both kinds of record, which the comparison needs (a sphere pair
+  // touches by 0.2 s in most piles, not in all).
+  auto spheresTouch = [&] {
+    for (const ContactRecord& c : w.contacts())
+      if (!isWall(c.b) && w.shapes()[w.particles().shape[c.a]].kind == geometry::ShapeKind::Sphere &&
+          w.shapes()[w.particles().shape[c.b]].kind == geometry::ShapeKind::Sphere)
+        return true;
+    return false;
+  };
   while (w.time() < 0.2) w.step();
+  while (w.time() < 0.4 && !spheresTouch())
+    for (int k = 0; k < 200; ++k) w.step();
   double length = std::numeric_limits<double>::infinity();
   for (const auto& s : w.shapes()) length = std::min(length, s.equivalentDiameter);
   const collision::NarrowPhase narrow(w.shapes(), length, scene.contactPoint);

@@ -190,6 +190,9 @@ NarrowPhase::NarrowPhase(const std::vector<geometry::Shape>& shapes, double leng
     edgeArcs_.push_back(shape.kind == geometry::ShapeKind::Polyhedron ? edgeArcs(shape.core)
                                                                        : std::vector<EdgeArc>{});
   }
+  // After the loop: the hulls point into `shapes`, which the caller keeps.
+  for (const geometry::Shape& shape : shapes)
+    hulls_.push_back(shape.kind == geometry::ShapeKind::Polyhedron ? CoherentHull(shape.core) : CoherentHull());
 }
 NarrowPhase::~NarrowPhase() = default;
 
@@ -273,6 +276,14 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
     const bool consistent = n.squaredNorm() > 0.5 &&
                             overlapAlongAxis(a, b, n) <= overlap + kGjkCheckTolerance * lengthScale_;
     if (consistent) {
+      // Cores apart: the features that certify the distance, kept for the next step, and
+      // their exact answer in place of GJK's.
+      if (distance > 0 && keepsAxes(shapeA, shapeB)) {
+        CoreDistance d;
+        out.kept = findKeptAxis(a, hulls_[static_cast<std::size_t>(shapeA)], b,
+                                hulls_[static_cast<std::size_t>(shapeB)], n, keptAxisTolerance(), d);
+        if (out.kept.kind != KeptAxisKind::None) return answerApart(shapeA, a, shapeB, b, d, reach, out);
+      }
       out.normal = n;
       if (overlap <= -reach) return false;
       const Vec3 wa = eig(r.witnesses[0]) * lengthScale_, wb = eig(r.witnesses[1]) * lengthScale_;

@@ -4,6 +4,16 @@
 
 namespace cdem::collision::plane {
 
+AngleBounds angleBounds(double angle) {
+  thread_local double last = -1.0;
+  thread_local AngleBounds bounds{1.0, 0.0};
+  if (angle != last) {
+    bounds = {std::cos(angle), std::sin(angle)};
+    last = angle;
+  }
+  return bounds;
+}
+
 double signedArea(const Polygon& poly) {
   double a = 0;
   for (int i = 0; i < poly.n; ++i) a += cross(poly.p[i], poly.p[(i + 1) % poly.n]);
@@ -127,7 +137,7 @@ bool intersect(const Feature2& a, const Feature2& b, double featureAngle, Region
   const Vec2 b0 = b.poly.p[0], db = b.poly.p[1] - b0;
   const double la = da.norm(), lb = db.norm();
   const double den = cross(da, db);
-  const double sinTol = std::sin(featureAngle);
+  const double sinTol = angleBounds(featureAngle).sin;
   if (std::abs(den) <= sinTol * la * lb) {
     if (std::abs(cross(da, b0 - a0)) > sinTol * (la + lb) * la) return false;
     const double tb0 = da.dot(b0 - a0) / (la * la), tb1 = da.dot(b0 + db - a0) / (la * la);

@@ -10,6 +10,14 @@ namespace cdem::collision::plane {
 
 using Vec2 = Eigen::Vector2d;
 
+/// The cosine and sine of a feature angle. Every contact of a run asks for the same angle
+/// (or the few a deepened crown widens it to), so each thread keeps the last answer: two
+/// transcendental calls per side were a tenth of a face contact's cost.
+struct AngleBounds {
+  double cos, sin;
+};
+AngleBounds angleBounds(double angle);
+
 inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 /// Polygons in the contact plane. A clip of an m-gon by an n-gon has at most m + n vertices.

@@ -124,7 +124,8 @@ SupportFeature supportFeature(const Pose& body, const Vec3& direction, double fe
     return f;
   }
   const Vec3 d = body.orientation.conjugate() * direction;
-  const double cosTol = std::cos(featureAngle), sinTol = std::sin(featureAngle);
+  const plane::AngleBounds bounds = plane::angleBounds(featureAngle);
+  const double cosTol = bounds.cos, sinTol = bounds.sin;
   switch (s.kind) {
     case geometry::ShapeKind::Sphere:
     case geometry::ShapeKind::Ellipsoid:

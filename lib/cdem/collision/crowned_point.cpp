@@ -98,7 +98,8 @@ SupportFeature coreFeature(const Pose& body, const Vec3& direction, double featu
   SupportFeature f;
   const geometry::Shape& s = *body.shape;
   const Vec3 d = body.orientation.conjugate() * direction;
-  const double cosTol = std::cos(featureAngle), sinTol = std::sin(featureAngle);
+  const plane::AngleBounds bounds = plane::angleBounds(featureAngle);
+  const double cosTol = bounds.cos, sinTol = bounds.sin;
   switch (s.kind) {
     case geometry::ShapeKind::Sphere: setPoint(f, body, Vec3::Zero()); break;
     case geometry::ShapeKind::Ellipsoid: setPoint(f, body, s.coreSupport(d)); break;

@@ -23,8 +23,21 @@ bool collideSpheres(const Vec3& xa, double ra, const Vec3& xb, double rb, double
   return true;
 }
 
+bool NarrowPhase::answerApart(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
+                              const CoreDistance& d, double reach, ContactGeometry& out) const {
+  const double ra = a.shape->rounding, rb = b.shape->rounding;
+  const double overlap = ra + rb - d.distance;
+  out.normal = d.normal;
+  if (overlap <= -reach) return false;
+  out.overlap = overlap;
+  // Midpoint of the two rounded surfaces' closest points.
+  out.point = 0.5 * ((d.pointA + ra * d.normal) + (d.pointB - rb * d.normal));
+  if (overlap > 0 || placesPointBeforeTouch(options_.method)) placePoint(shapeA, a, shapeB, b, out);
+  return true;
+}
+
 bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
-                          const Vec3& guess, double reach, ContactGeometry& out,
+                          const Vec3& guess, const KeptAxis& kept, double reach, ContactGeometry& out,
                           NarrowPhaseStats& stats) const {
   out = ContactGeometry{};  // every field is this call's answer
   ++stats.pairsTested;
@@ -38,7 +51,16 @@ bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const P
   const double far = a.shape->boundingRadius + b.shape->boundingRadius + reach;
   bool hit = false;
   if ((b.position - a.position).squaredNorm() < far * far) {
-    if (guess.squaredNorm() > 0.5 && overlapAlongAxis(a, b, guess) <= -reach)
+    CoreDistance d;
+    // Last step's closest features, when they still are: the exact distance, which decides
+    // the reach too.
+    if (kept.kind != KeptAxisKind::None && keepsAxes(shapeA, shapeB) &&
+        checkKeptAxis(a, hulls_[static_cast<std::size_t>(shapeA)], b, hulls_[static_cast<std::size_t>(shapeB)],
+                      kept, keptAxisTolerance(), d)) {
+      ++stats.keptAxisAnswers;
+      out.kept = kept;
+      hit = answerApart(shapeA, a, shapeB, b, d, reach, out);
+    } else if (guess.squaredNorm() > 0.5 && overlapAlongAxis(a, b, guess) <= -reach)
       ++stats.axisRejections;
     else
       hit = collideCores(shapeA, a, shapeB, b, guess, reach, out, stats);

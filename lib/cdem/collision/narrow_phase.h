@@ -4,6 +4,7 @@
 #include <memory>
 #include <vector>
 
+#include "cdem/collision/coherent_axis.h"
 #include "cdem/collision/edge_axes.h"
 #include "cdem/collision/narrow_phase_stats.h"
 #include "cdem/collision/pose.h"
@@ -31,15 +32,33 @@ class NarrowPhase {
   /// force stage sees pairs about to touch. `guess` is last step's normal A->B (or zero):
   /// it is tried first as a separating axis, then warm-starts GJK. When the pair is apart,
   /// out.normal holds the axis to try first next step: the separating direction found, else
-  /// `guess` carried on; zero for two spheres, whose test needs none.
+  /// `guess` carried on; zero for two spheres, whose test needs none. `kept` is last step's
+  /// out.kept (or none): for polytope cores apart, checked before any GJK; out.kept is the
+  /// one to pass next step.
   /// Thread-safe: the counters go to the caller's `stats`.
   bool collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
-               double reach, ContactGeometry& out, NarrowPhaseStats& stats) const;
+               const KeptAxis& kept, double reach, ContactGeometry& out, NarrowPhaseStats& stats) const;
+  /// A pair with nothing kept: as if met for the first time.
+  bool collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
+               double reach, ContactGeometry& out, NarrowPhaseStats& stats) const {
+    return collide(shapeA, a, shapeB, b, guess, KeptAxis{}, reach, out, stats);
+  }
 
  private:
   bool collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
                     const Vec3& guess, double reach, ContactGeometry& out,
                     NarrowPhaseStats& stats) const;
+  /// Whether both shapes are polytopes whose axes are kept (ContactPointOptions::coherence).
+  bool keepsAxes(ShapeId shapeA, ShapeId shapeB) const {
+    return options_.coherence && !hulls_[static_cast<std::size_t>(shapeA)].empty() &&
+           !hulls_[static_cast<std::size_t>(shapeB)].empty();
+  }
+  /// The kept-axis check's rounding allowance (m).
+  double keptAxisTolerance() const { return 1e-9 * lengthScale_; }
+  /// The answer for cores apart by d: false beyond `reach`; else the overlap of the rounded
+  /// bodies, the witness midpoint and the contact point by the options.
+  bool answerApart(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const CoreDistance& d,
+                   double reach, ContactGeometry& out) const;
   /// The candidate separating axes of two polytopes that EPA's answer is checked against:
   /// face normals, and cross products of edge directions (of the edge pairs that make a
   /// face of the Minkowski difference, when there are many: edge_axes.h).
@@ -52,6 +71,8 @@ class NarrowPhase {
   std::vector<std::vector<Vec3>> edgeDirections_;
   /// Per shape, its core's edges with their faces' normals; empty unless a polytope.
   std::vector<std::vector<EdgeArc>> edgeArcs_;
+  /// Per shape, its core for the kept-axis checks; empty unless a polytope.
+  std::vector<CoherentHull> hulls_;
   double lengthScale_;
 };
 

@@ -7,6 +7,7 @@ namespace cdem {
 struct NarrowPhaseStats {
   std::int64_t pairsTested = 0;   ///< candidate pairs after the AABB re-test
   std::int64_t axisRejections = 0;  ///< pairs proven apart by last step's separating axis
+  std::int64_t keptAxisAnswers = 0;  ///< pairs answered by their kept axis, without GJK
   std::int64_t gjkCalls = 0;
   std::int64_t gjkRejected = 0;   ///< GJK said "apart" but the support check disagreed
   std::int64_t epaFallbacks = 0;  ///< cores overlapped: deep contact
@@ -17,6 +18,7 @@ struct NarrowPhaseStats {
   NarrowPhaseStats& operator+=(const NarrowPhaseStats& o) {
     pairsTested += o.pairsTested;
     axisRejections += o.axisRejections;
+    keptAxisAnswers += o.keptAxisAnswers;
     gjkCalls += o.gjkCalls;
     gjkRejected += o.gjkRejected;
     epaFallbacks += o.epaFallbacks;

@@ -53,10 +53,27 @@ struct ContactPointOptions {
   /// At most featureAngle / 4, so that a face is left by its rim when it tilts beyond
   /// featureAngle (the condition for continuity across feature changes).
   double crownAngle = 0.0005;
+  /// Two polytope cores apart keep their closest features from step to step, and a cheap
+  /// check replaces GJK while they hold (collision/coherent_axis.h). Off: GJK every step.
+  bool coherence = true;
 };
 
 /// A body's support feature along a contact normal (see collision/contact_point.h).
 enum class FeatureKind : std::uint8_t { Point, Segment, Face };
+
+/// Which features of two polytope cores apart were closest, so that the next step can check
+/// them instead of running GJK (collision/coherent_axis.h).
+enum class KeptAxisKind : std::uint8_t {
+  None,      ///< nothing kept: GJK next step
+  FaceA,     ///< face `a` of A, and a vertex of B
+  FaceB,     ///< face `b` of B, and a vertex of A
+  EdgeEdge   ///< edge `a` of A across edge `b` of B
+};
+struct KeptAxis {
+  KeptAxisKind kind = KeptAxisKind::None;
+  std::int32_t a = -1;  ///< A's face or edge index in its core, or -1
+  std::int32_t b = -1;  ///< B's face or edge index in its core, or -1
+};
 
 /// Geometry of an overlap from the narrow phase.
 struct ContactGeometry {
@@ -83,6 +100,8 @@ struct ContactGeometry {
   /// where the crown deepens with D so that rocking stays as stiff as the step resolves
   /// (docs/method.md); the spring force is kn D times it, the gradient of kn D^2 / 2.
   double springScale = 1.0;
+  /// The closest features of the cores, when both are polytopes apart and a check holds.
+  KeptAxis kept;
 };
 
 /// What touches, by the two support features: face on face, edge on face, edge across
@@ -155,6 +174,9 @@ void forEachContactField(Record& c, F&& f) {
   f("rocking", g.rocking, kept);
   f("spring_depth", g.springDepth, kept);
   f("spring_scale", g.springScale, kept);
+  f("kept_axis", g.kept.kind, kept);
+  f("kept_a", g.kept.a, kept);
+  f("kept_b", g.kept.b, kept);
   f("tangential_spring", c.tangentialSpring, packed);
   f("rolling_spring", c.rollingSpring, packed);
   f("last_normal", c.lastNormal, kept);

@@ -24,6 +24,7 @@ struct ContactExtras {
   FeatureKind featureA = FeatureKind::Point;
   FeatureKind featureB = FeatureKind::Point;
   bool centroidFallback = false;
+  KeptAxis kept;                      ///< ContactGeometry::kept
 };
 
 /// One pair of the store: the fields of ContactRecord that every contact uses each step.
@@ -68,7 +69,8 @@ struct StoredContact {
 /// (`rolling`) one whose law has rolling resistance.
 inline bool needsExtras(const ContactGeometry& g, bool rolling) {
   return rolling || g.featureA != FeatureKind::Point || g.featureB != FeatureKind::Point ||
-         g.springDepth >= 0 || g.springScale != 1.0 || g.centroidFallback;
+         g.springDepth >= 0 || g.springScale != 1.0 || g.centroidFallback ||
+         g.kept.kind != KeptAxisKind::None;
 }
 
 /// Sets c's geometry and, when it has some, x's part of it.
@@ -83,6 +85,7 @@ inline void setGeometry(const ContactGeometry& g, StoredContact& c, ContactExtra
   x->featureA = g.featureA;
   x->featureB = g.featureB;
   x->centroidFallback = g.centroidFallback;
+  x->kept = g.kept;
 }
 
 /// The record the world hands out; `x` may be null.
@@ -101,6 +104,7 @@ inline ContactRecord toRecord(const StoredContact& c, const ContactExtras* x) {
     r.geometry.featureA = x->featureA;
     r.geometry.featureB = x->featureB;
     r.geometry.centroidFallback = x->centroidFallback;
+    r.geometry.kept = x->kept;
     r.rollingSpring = x->rollingSpring;
   }
   r.tangentialSpring = c.tangentialSpring;

@@ -44,7 +44,7 @@ void SceneParser::readSimulation(const toml::table& t) {
 
 void SceneParser::readContact(const toml::table& t) {
   const TableReader r(rep_, t, "contact",
-                      {"point", "centroid_weight", "feature_angle", "crown_angle"}, "[contact]");
+                      {"point", "centroid_weight", "feature_angle", "crown_angle", "coherence"}, "[contact]");
   ContactPointOptions& o = scene_.contactPoint;
   o.method = static_cast<ContactPointMethod>(
       choice(r, "point", kContactPoints, static_cast<std::size_t>(o.method)));
@@ -54,6 +54,7 @@ void SceneParser::readContact(const toml::table& t) {
   o.featureAngle = r.number("feature_angle", o.featureAngle, leftOpen(0.0, 0.2));
   // A face must be left by its rim before it stops being the support feature.
   o.crownAngle = r.number("crown_angle", o.crownAngle, leftOpen(0.0, 0.25 * o.featureAngle));
+  o.coherence = r.boolean("coherence", o.coherence);
 }
 
 void SceneParser::readSettle(const toml::table& t) {

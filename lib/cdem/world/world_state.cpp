@@ -90,7 +90,7 @@ std::string World::saveState() const {
     w.put(f.rng.state());
   }
   const NarrowPhaseStats& st = m.stats;
-  for (std::int64_t v : {st.pairsTested, st.axisRejections, st.gjkCalls, st.gjkRejected,
+  for (std::int64_t v : {st.pairsTested, st.axisRejections, st.keptAxisAnswers, st.gjkCalls, st.gjkRejected,
                          st.epaFallbacks, st.epaCorrected, st.failures, st.centroidFallbacks})
     w.put(v);
   return out;
@@ -160,7 +160,7 @@ void World::restoreState(const std::string& state) {
     if (f.placed > f.queue.size()) throw Error("checkpoint: an insertion placed more than it holds");
   }
   NarrowPhaseStats st;
-  for (std::int64_t* v : {&st.pairsTested, &st.axisRejections, &st.gjkCalls, &st.gjkRejected,
+  for (std::int64_t* v : {&st.pairsTested, &st.axisRejections, &st.keptAxisAnswers, &st.gjkCalls, &st.gjkRejected,
                           &st.epaFallbacks, &st.epaCorrected, &st.failures, &st.centroidFallbacks})
     *v = r.get<std::int64_t>();
   if (!r.atEnd()) throw Error("checkpoint: unexpected bytes after the state");

@@ -148,8 +148,9 @@ void WorldImpl::narrowPhasePair(ParticleId a, ParticleId b, const StoredRef& old
     rec = &out.contacts.emplace_back(a, b, touch.normal, touch.point, touch.overlap, true);
   } else {
     const Vec3 guess = old.contact ? old.contact->normal : Vec3::Zero();
-    active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b), guess, reach, general,
-                             sum);
+    const KeptAxis kept = old.extras ? old.extras->kept : KeptAxis{};
+    active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b), guess, kept, reach,
+                             general, sum);
     if (!active && !(general.normal.squaredNorm() > 0.5)) return;
     rec = &out.contacts.emplace_back(a, b, general.normal, general.point, general.overlap, active);
     g = &general;

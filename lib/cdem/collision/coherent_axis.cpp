@@ -1,0 +1,166 @@
+#include "cdem/collision/coherent_axis.h"
+
+#include <cmath>
+
+namespace cdem::collision {
+
+CoherentHull::CoherentHull(const geometry::ConvexPolyhedron& core) : core_(&core) {
+  const std::vector<Vec3>& v = core.vertices();
+  rimStart_.push_back(0);
+  for (const geometry::Face& f : core.faces()) {
+    const std::size_t n = f.vertices.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& p = v[static_cast<std::size_t>(f.vertices[i])];
+      const Vec3& q = v[static_cast<std::size_t>(f.vertices[(i + 1) % n])];
+      // Counter-clockwise seen from outside: the face lies to the left of p -> q.
+      const Vec3 m = f.normal.cross(q - p).normalized();
+      rimNormal_.push_back(m);
+      rimOffset_.push_back(m.dot(p));
+    }
+    rimStart_.push_back(static_cast<int>(rimNormal_.size()));
+  }
+}
+
+bool CoherentHull::insideFace(int face, const Vec3& local, double tol) const {
+  const auto f = static_cast<std::size_t>(face);
+  for (int k = rimStart_[f]; k < rimStart_[f + 1]; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (rimNormal_[i].dot(local) < rimOffset_[i] - tol) return false;
+  }
+  return true;
+}
+
+namespace {
+
+// The largest of d . v over the core's vertices (body frame).
+double supportValue(const geometry::ConvexPolyhedron& core, const Vec3& d) {
+  double best = -INFINITY;
+  for (const Vec3& v : core.vertices()) best = std::max(best, d.dot(v));
+  return best;
+}
+
+// Face `face` of B, a vertex of A: n is the face's normal turned towards B.
+bool checkFaceOfB(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb, int face,
+                  double tol, CoreDistance& out) {
+  const geometry::Face& f = hb.core().faces()[static_cast<std::size_t>(face)];
+  const Vec3 n = -(b.orientation * f.normal);
+  const double lowB = n.dot(b.position) - f.offset;  // least n . x over B: the face's plane
+  const Vec3 d = a.orientation.conjugate() * n;
+  const std::vector<Vec3>& va = ha.core().vertices();
+  const double top = supportValue(ha.core(), d);
+  const double gap = lowB - (n.dot(a.position) + top);
+  if (!(gap > tol)) return false;  // touching or overlapping cores: not this check's case
+  // Every vertex of A on its support plane (a whole face for parallel faces): the first
+  // whose foot lies on B's face certifies the distance.
+  for (const Vec3& v : va) {
+    if (d.dot(v) < top - tol) continue;
+    const Vec3 pA = a.position + a.orientation * v;
+    const Vec3 pB = pA + gap * n;
+    if (!hb.insideFace(face, b.orientation.conjugate() * (pB - b.position), tol)) continue;
+    out = CoreDistance{gap, n, pA, pB};
+    return true;
+  }
+  return false;
+}
+
+// Face `face` of A, a vertex of B.
+bool checkFaceOfA(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb, int face,
+                  double tol, CoreDistance& out) {
+  const geometry::Face& f = ha.core().faces()[static_cast<std::size_t>(face)];
+  const Vec3 n = a.orientation * f.normal;
+  const double highA = n.dot(a.position) + f.offset;  // largest n . x over A
+  const Vec3 d = b.orientation.conjugate() * (-n);
+  const std::vector<Vec3>& vb = hb.core().vertices();
+  const double top = supportValue(hb.core(), d);  // -(least n . x over B, from B's centre)
+  const double gap = (n.dot(b.position) - top) - highA;
+  if (!(gap > tol)) return false;
+  for (const Vec3& v : vb) {
+    if (d.dot(v) < top - tol) continue;
+    const Vec3 pB = b.position + b.orientation * v;
+    const Vec3 pA = pB - gap * n;
+    if (!ha.insideFace(face, a.orientation.conjugate() * (pA - a.position), tol)) continue;
+    out = CoreDistance{gap, n, pA, pB};
+    return true;
+  }
+  return false;
+}
+
+// Edge `ea` of A across edge `eb` of B.
+bool checkEdges(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb, int ea, int eb,
+                double tol, CoreDistance& out) {
+  const auto& edgeA = ha.core().edges()[static_cast<std::size_t>(ea)];
+  const auto& edgeB = hb.core().edges()[static_cast<std::size_t>(eb)];
+  const std::vector<Vec3>& va = ha.core().vertices();
+  const std::vector<Vec3>& vb = hb.core().vertices();
+  const Vec3 a0 = a.position + a.orientation * va[static_cast<std::size_t>(edgeA.a)];
+  const Vec3 a1 = a.position + a.orientation * va[static_cast<std::size_t>(edgeA.b)];
+  const Vec3 b0 = b.position + b.orientation * vb[static_cast<std::size_t>(edgeB.a)];
+  const Vec3 b1 = b.position + b.orientation * vb[static_cast<std::size_t>(edgeB.b)];
+  const Vec3 u = a1 - a0, v = b1 - b0;
+  Vec3 n = u.cross(v);
+  const double uu = u.squaredNorm(), vv = v.squaredNorm(), uv = u.dot(v);
+  // Nearly parallel edges make the axis ill-conditioned; a face check covers them.
+  if (!(n.squaredNorm() > 1e-12 * uu * vv)) return false;
+  n.normalize();
+  const Vec3 w = b0 - a0;
+  if (n.dot(w) < 0) n = -n;
+  const double gap = n.dot(w);
+  if (!(gap > tol)) return false;
+  // The lines' closest points, which must lie within both edges.
+  const double den = uu * vv - uv * uv;
+  const double s = (vv * u.dot(w) - uv * v.dot(w)) / den;
+  const double t = (uv * u.dot(w) - uu * v.dot(w)) / den;
+  if (s < 0 || s > 1 || t < 0 || t > 1) return false;
+  // The edges must be the support features along n: no vertex of A beyond a0's plane, none
+  // of B below b0's.
+  if (supportValue(ha.core(), a.orientation.conjugate() * n) > n.dot(a0 - a.position) + tol) return false;
+  if (supportValue(hb.core(), b.orientation.conjugate() * (-n)) > -n.dot(b0 - b.position) + tol) return false;
+  out = CoreDistance{gap, n, a0 + s * u, b0 + t * v};
+  return true;
+}
+
+// The edges of a core at its support vertex along world direction n, as indices into
+// core.edges(): a closest edge ends there.
+int edgesAtSupport(const Pose& p, const geometry::ConvexPolyhedron& core, const Vec3& n, int (&out)[16]) {
+  const int top = core.supportIndex(p.orientation.conjugate() * n);
+  int count = 0;
+  const auto& edges = core.edges();
+  for (std::size_t k = 0; k < edges.size() && count < 16; ++k)
+    if (edges[k].a == top || edges[k].b == top) out[count++] = static_cast<int>(k);
+  return count;
+}
+
+// Proposals need the answer's normal only roughly: the check decides.
+constexpr double kProposalCos = 0.999;
+
+}  // namespace
+
+bool checkKeptAxis(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb,
+                   const KeptAxis& kept, double tol, CoreDistance& out) {
+  switch (kept.kind) {
+    case KeptAxisKind::None: return false;
+    case KeptAxisKind::FaceA: return checkFaceOfA(a, ha, b, hb, kept.a, tol, out);
+    case KeptAxisKind::FaceB: return checkFaceOfB(a, ha, b, hb, kept.b, tol, out);
+    case KeptAxisKind::EdgeEdge: return checkEdges(a, ha, b, hb, kept.a, kept.b, tol, out);
+  }
+  return false;
+}
+
+KeptAxis findKeptAxis(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb,
+                      const Vec3& n, double tol, CoreDistance& out) {
+  KeptAxis k;
+  const int faceB = hb.core().alignedFace(b.orientation.conjugate() * (-n), kProposalCos);
+  if (faceB >= 0 && checkFaceOfB(a, ha, b, hb, faceB, tol, out)) return {KeptAxisKind::FaceB, -1, faceB};
+  const int faceA = ha.core().alignedFace(a.orientation.conjugate() * n, kProposalCos);
+  if (faceA >= 0 && checkFaceOfA(a, ha, b, hb, faceA, tol, out)) return {KeptAxisKind::FaceA, faceA, -1};
+  // GJK's normal is least sure between two edges (it can be off by 1e-3 where they are
+  // nearly parallel): every edge at one support vertex against every edge at the other.
+  int edgesA[16], edgesB[16];
+  const int na = edgesAtSupport(a, ha.core(), n, edgesA), nb = edgesAtSupport(b, hb.core(), -n, edgesB);
+  for (int i = 0; i < na; ++i)
+    for (int j = 0; j < nb; ++j)
+      if (checkEdges(a, ha, b, hb, edgesA[i], edgesB[j], tol, out)) return {KeptAxisKind::EdgeEdge, edgesA[i], edgesB[j]};
+  return k;
+}
+
+}  // namespace cdem::collision
