@@ -6,11 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <utility>
+
+#include <unistd.h>
 
 #include "cdem/io/checkpoint_file.h"
 #include "cdem/io/packing_file.h"
@@ -34,7 +37,7 @@ extern "C" void onStopSignal(int sig) { g_stopSignal = sig; }
 struct RunArgs {
   std::string scenePath;
   std::string outOverride;
-  int threads = 0;
+  int threads = -1;  ///< -1: the scene's
   bool quiet = false;
   std::int64_t checkpointEvery = 0;  // steps; 0: only at the end and when stopped
   std::int64_t logEvery = 0;         // steps between rows of log.csv; 0: no log
@@ -77,7 +80,7 @@ int runCommand(const RunArgs& args) {
   const auto t0 = Clock::now();
   cdem::Model model = cdem::io::compileScene(files.sceneText, scenePath);
   if (!args.outOverride.empty()) model.scene.outputDirectory = args.outOverride;
-  if (args.threads > 0) model.scene.threads = args.threads;
+  if (args.threads >= 0) model.scene.threads = args.threads;
   if (args.endTime > 0) model.scene.endTime = args.endTime;
   std::filesystem::create_directories(model.scene.outputDirectory);
   files.directory = model.scene.outputDirectory;
@@ -267,9 +270,21 @@ int validateCommand(int samples, std::uint64_t seed, const std::string& outDir) 
   return 0;
 }
 
+// OpenMP's threads spin while they wait between parallel regions, and libgomp reads its wait
+// policy once, as the program loads: beside other jobs, a waiting thread spins on the core
+// its partner needs, and a two-thread run crawls (docs/performance.md). Unless the user chose
+// a policy, cdem runs itself again with passive waiting.
+void waitPassivelyUnlessTold(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
+  if (setenv("OMP_WAIT_POLICY", "PASSIVE", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  // Could not run again (no /proc): go on with the default policy.
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  waitPassivelyUnlessTold(argv);
   CLI::App app{"convex-dem: granular DEM for convex particles"};
   app.require_subcommand(1);
 
@@ -278,7 +293,8 @@ int main(int argc, char** argv) {
                                             "the final packing and a checkpoint");
   run->add_option("scene", runArgs.scenePath, "Scene file (TOML)");
   run->add_option("--out", runArgs.outOverride, "Output folder (overrides output.directory)");
-  run->add_option("--threads", runArgs.threads, "Threads (overrides simulation.threads; 0 = all)");
+  run->add_option("--threads", runArgs.threads, "Threads (overrides simulation.threads, default 1; 0 = all cores)")
+      ->check(CLI::Range(0, 1024));
   run->add_flag("--quiet", runArgs.quiet, "No progress line");
   run->add_option("--log-every", runArgs.logEvery,
                   "Steps between rows of log.csv (memory, contact store, energy); 0: no log")

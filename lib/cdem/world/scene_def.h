@@ -249,7 +249,9 @@ struct SceneDef {
 
   double outputInterval = 0.05;  ///< s between frames; 0: first and last only
   std::string outputDirectory = "out";
-  int threads = 0;  ///< 0: OpenMP default
+  /// Threads of the step; 0: all cores. One by default: the step does not yet gain from a
+  /// second thread (docs/performance.md), and a run beside other jobs loses much by it.
+  int threads = 1;
 };
 
 }  // namespace cdem
