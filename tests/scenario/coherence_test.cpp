@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <cstdio>
 #include <limits>
 #include <map>
@@ -14,76 +13,19 @@
 
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/io/scene_file.h"
+#include "cdem/validation/exact_reference.h"
 #include "cdem/world/world.h"
 
 namespace cdem {
 namespace {
 
-// The cores' distance by brute force, from every pair of features that can hold the
-// closest points: each edge of A against each edge of B (which covers vertex against vertex
-// and vertex against edge), and each vertex of one against the inside of each face of the
-// other. Valid for cores apart. Returns the distance; `normal` gets pB - pA, normalised.
-// The closest points of segments [a0, a1] and [b0, b1], not both degenerate: the least of
-// the convex quadratic |a0 + s u - b0 - t v|^2 over the unit square, by clamping s, then t,
-// then s again (the minimiser lies on the edge of the square that the free one leaves).
-void closestOfSegments(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1, Vec3& pa, Vec3& pb) {
-  const Vec3 u = a1 - a0, v = b1 - b0, r = a0 - b0;
-  const double uu = u.squaredNorm(), vv = v.squaredNorm(), uv = u.dot(v), ur = u.dot(r), vr = v.dot(r);
-  const double den = uu * vv - uv * uv;
-  double s = den > 0 ? std::clamp((uv * vr - ur * vv) / den, 0.0, 1.0) : 0.0;
-  double t = (uv * s + vr) / vv;
-  if (t < 0) {
-    t = 0;
-    s = std::clamp(-ur / uu, 0.0, 1.0);
-  } else if (t > 1) {
-    t = 1;
-    s = std::clamp((uv - ur) / uu, 0.0, 1.0);
-  }
-  pa = a0 + s * u;
-  pb = b0 + t * v;
-}
-std::vector<Vec3> worldVertices(const collision::Pose& p) {
-  std::vector<Vec3> v;
-  for (const Vec3& x : p.shape->core.vertices()) v.push_back(p.position + p.orientation * x);
-  return v;
-}
-double bruteDistance(const collision::Pose& a, const collision::Pose& b, Vec3& normal) {
-  const std::vector<Vec3> va = worldVertices(a), vb = worldVertices(b);
-  double best = std::numeric_limits<double>::infinity();
-  auto take = [&](const Vec3& pa, const Vec3& pb) {
-    const double d = (pb - pa).norm();
-    if (d < best) {
-      best = d;
-      normal = (pb - pa) / d;
-    }
-  };
-  for (const auto& ea : a.shape->core.edges())
-    for (const auto& eb : b.shape->core.edges()) {
-      Vec3 pa, pb;
-      closestOfSegments(va[static_cast<std::size_t>(ea.a)], va[static_cast<std::size_t>(ea.b)],
-                        vb[static_cast<std::size_t>(eb.a)], vb[static_cast<std::size_t>(eb.b)], pa, pb);
-      take(pa, pb);
-    }
-  auto vertexOnFaces = [&](const collision::Pose& body, const std::vector<Vec3>& faceVerts,
-                           const std::vector<Vec3>& points, bool pointsOfA) {
-    for (const geometry::Face& f : body.shape->core.faces()) {
-      const Vec3 n = body.orientation * f.normal;
-      const Vec3& o = faceVerts[static_cast<std::size_t>(f.vertices[0])];
-      for (const Vec3& x : points) {
-        const Vec3 foot = x - n.dot(x - o) * n;
-        bool inside = true;
-        for (std::size_t i = 0; i < f.vertices.size() && inside; ++i) {
-          const Vec3& p = faceVerts[static_cast<std::size_t>(f.vertices[i])];
-          const Vec3& q = faceVerts[static_cast<std::size_t>(f.vertices[(i + 1) % f.vertices.size()])];
-          inside = n.cross(q - p).dot(foot - p) >= 0;
-        }
-        if (inside) pointsOfA ? take(x, foot) : take(foot, x);
-      }
-    }
-  };
-  vertexOnFaces(b, vb, va, true);
-  vertexOnFaces(a, va, vb, false);
-  return best;
+// The normal of the cores' closest points by brute force (exact_reference.h: every vertex
+// against every face, every edge against every edge), for cores apart.
+Vec3 bruteNormal(const collision::Pose& a, const collision::Pose& b, double& distance) {
+  const auto [pa, pb] = reference::closestPoints(reference::place(a.shape->core, a.position, a.orientation),
+                                                 reference::place(b.shape->core, b.position, b.orientation));
+  distance = (pb - pa).norm();
+  return (pb - pa) / distance;
 }
 
 struct Deviation {
@@ -159,8 +101,8 @@ TEST(Coherence, KeptAxesGiveTheFullPathsAnswerThroughAPour) {
       // the kept answer must give to rounding.
       if (full.kept.kind == KeptAxisKind::None || (coherent.normal - gjk.normal).norm() > 1e-6 ||
           answered % 64 == 0) {
-        Vec3 n;
-        const double d = bruteDistance(a, b, n);
+        double d;
+        const Vec3 n = bruteNormal(a, b, d);
         ++bruteChecks;
         worstBrute = std::max(worstBrute, (n - coherent.normal).norm());
         EXPECT_LT((n - coherent.normal).norm(), 1e-9) << names;

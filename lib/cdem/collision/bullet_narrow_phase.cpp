@@ -96,17 +96,14 @@ void descendOverlapAxis(const Pose& a, const Pose& b, Vec3& n, double& f) {
 }
 }  // namespace
 
-/// The cores as Bullet convex shapes (makeBulletCore), scaled by 1/lengthScale, and the
-/// radius GJK's core distance is reduced by. The margins matter only to EPA; GJK's distance
-/// is taken between the bare cores.
+/// The cores as Bullet convex shapes (makeBulletCore), scaled by 1/lengthScale. Their
+/// margins (Shape::margin) matter only to EPA; GJK's distance is taken between the bare cores.
 class BulletShapes {
  public:
   BulletShapes(const std::vector<geometry::Shape>& shapes, double lengthScale, bool withPolyhedra) {
     const double s = 1.0 / lengthScale;
     for (const geometry::Shape& shape : shapes) {
       convex_.push_back(makeBulletCore(shape, s));
-      coreRadius_.push_back(shape.kind == geometry::ShapeKind::Sphere ? shape.radius
-                                                                       : shape.rounding);
       // Bullet's polyhedral features (faces for its clipping) on a separate copy of the
       // core, so that GJK sees the same shape whichever contact-point method runs.
       std::unique_ptr<btConvexHullShape> hull;
@@ -122,13 +119,10 @@ class BulletShapes {
   const btConvexPolyhedron* polyhedron(ShapeId id) const {
     return polyhedral_[id] ? polyhedral_[id]->getConvexPolyhedron() : nullptr;
   }
-  /// The rounding radius around the core (m): the radius for spheres.
-  double margin(ShapeId id) const { return coreRadius_[id]; }
 
  private:
   std::vector<std::unique_ptr<btConvexShape>> convex_;
   std::vector<std::unique_ptr<btConvexHullShape>> polyhedral_;
-  std::vector<double> coreRadius_;
 };
 
 namespace {
@@ -187,12 +181,10 @@ NarrowPhase::NarrowPhase(const std::vector<geometry::Shape>& shapes, double leng
       lengthScale_(lengthScale) {
   for (const geometry::Shape& shape : shapes) {
     edgeDirections_.push_back(distinctEdgeDirections(shape));
-    edgeArcs_.push_back(shape.kind == geometry::ShapeKind::Polyhedron ? edgeArcs(shape.core)
-                                                                       : std::vector<EdgeArc>{});
+    const bool polytope = shape.kind == geometry::ShapeKind::Polyhedron;
+    edgeArcs_.push_back(polytope ? edgeArcs(shape.core) : std::vector<EdgeArc>{});
+    hulls_.push_back(polytope ? CoherentHull(shape.core) : CoherentHull());
   }
-  // After the loop: the hulls point into `shapes`, which the caller keeps.
-  for (const geometry::Shape& shape : shapes)
-    hulls_.push_back(shape.kind == geometry::ShapeKind::Polyhedron ? CoherentHull(shape.core) : CoherentHull());
 }
 NarrowPhase::~NarrowPhase() = default;
 
@@ -214,7 +206,7 @@ void NarrowPhase::placePoint(ShapeId shapeA, const Pose& a, ShapeId shapeB, cons
   const btConvexPolyhedron* pb = bullet_->polyhedron(shapeB);
   if (!pa || !pb) return;  // Bullet clips polytope pairs only; others keep the witness
   const double inv = 1.0 / lengthScale_;
-  const double ra = bullet_->margin(shapeA), rb = bullet_->margin(shapeB);
+  const double ra = a.shape->margin(), rb = b.shape->margin();
   ManifoldCollector collector;
   // Bullet's clipping buffers grow on the heap; one pair per thread, reused across calls.
   thread_local btVertexArray work1, work2;
@@ -254,7 +246,7 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
                                NarrowPhaseStats& stats) const {
   const double inv = 1.0 / lengthScale_;
   const btTransform ta = btPose(a, inv), tb = btPose(b, inv);
-  const double ra = bullet_->margin(shapeA), rb = bullet_->margin(shapeB);
+  const double ra = a.shape->margin(), rb = b.shape->margin();
   // GJK works in A's local frame: its search direction points from B to A.
   Vec3 dir = guess.squaredNorm() > 0 ? Vec3(-guess) : Vec3(a.position - b.position);
   if (dir.squaredNorm() == 0) dir = Vec3::UnitX();
@@ -284,15 +276,8 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
                                 hulls_[static_cast<std::size_t>(shapeB)], n, keptAxisTolerance(), d);
         if (out.kept.kind != KeptAxisKind::None) return answerApart(shapeA, a, shapeB, b, d, reach, out);
       }
-      out.normal = n;
-      if (overlap <= -reach) return false;
-      const Vec3 wa = eig(r.witnesses[0]) * lengthScale_, wb = eig(r.witnesses[1]) * lengthScale_;
-      out.normal = n;
-      out.overlap = overlap;
-      // Midpoint of the two rounded surfaces' witness points.
-      out.point = 0.5 * ((wa + ra * n) + (wb - rb * n));
-      if (overlap > 0 || placesPointBeforeTouch(options_.method)) placePoint(shapeA, a, shapeB, b, out);
-      return true;
+      const CoreDistance d{distance, n, eig(r.witnesses[0]) * lengthScale_, eig(r.witnesses[1]) * lengthScale_};
+      return answerApart(shapeA, a, shapeB, b, d, reach, out);
     }
     ++stats.gjkRejected;
   }
@@ -375,7 +360,7 @@ CoreProbe probeBulletCore(const geometry::Shape& shape, double lengthScale, cons
   p.support = eig(core->localGetSupportVertexWithoutMarginNonVirtual(bt(direction))) * lengthScale;
   p.supportWithMargin = eig(core->localGetSupportVertexNonVirtual(bt(direction))) * lengthScale;
   p.margin = core->getMarginNonVirtual() * lengthScale;
-  p.coreRadius = shapes.margin(0);
+  p.coreRadius = shape.margin();
   p.customType = core->getShapeType() == CUSTOM_CONVEX_SHAPE_TYPE;
   return p;
 }

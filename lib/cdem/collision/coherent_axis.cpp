@@ -4,7 +4,7 @@
 
 namespace cdem::collision {
 
-CoherentHull::CoherentHull(const geometry::ConvexPolyhedron& core) : core_(&core) {
+CoherentHull::CoherentHull(const geometry::ConvexPolyhedron& core) {
   const std::vector<Vec3>& v = core.vertices();
   rimStart_.push_back(0);
   for (const geometry::Face& f : core.faces()) {
@@ -39,59 +39,54 @@ double supportValue(const geometry::ConvexPolyhedron& core, const Vec3& d) {
   return best;
 }
 
-// Face `face` of B, a vertex of A: n is the face's normal turned towards B.
-bool checkFaceOfB(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb, int face,
-                  double tol, CoreDistance& out) {
-  const geometry::Face& f = hb.core().faces()[static_cast<std::size_t>(face)];
-  const Vec3 n = -(b.orientation * f.normal);
-  const double lowB = n.dot(b.position) - f.offset;  // least n . x over B: the face's plane
-  const Vec3 d = a.orientation.conjugate() * n;
-  const std::vector<Vec3>& va = ha.core().vertices();
-  const double top = supportValue(ha.core(), d);
-  const double gap = lowB - (n.dot(a.position) + top);
+// Face `face` of one body against a vertex of the other: along the face's outward normal m,
+// the gap from the face's plane to the other body's lowest vertex, which must stand over the
+// face. Sets the gap and both points (on the face, on the vertex).
+bool checkFace(const Pose& owner, const CoherentHull& hull, int face, const Pose& other, double tol,
+               double& gap, Vec3& m, Vec3& onFace, Vec3& onVertex) {
+  const geometry::Face& f = owner.shape->core.faces()[static_cast<std::size_t>(face)];
+  m = owner.orientation * f.normal;
+  const double high = m.dot(owner.position) + f.offset;  // the face's plane, along m
+  const Vec3 d = other.orientation.conjugate() * (-m);
+  const geometry::ConvexPolyhedron& core = other.shape->core;
+  const double top = supportValue(core, d);
+  gap = (m.dot(other.position) - top) - high;
   if (!(gap > tol)) return false;  // touching or overlapping cores: not this check's case
-  // Every vertex of A on its support plane (a whole face for parallel faces): the first
-  // whose foot lies on B's face certifies the distance.
-  for (const Vec3& v : va) {
+  // Every vertex on the other's support plane (a whole face for parallel faces): the first
+  // whose foot lies on the face certifies the distance.
+  for (const Vec3& v : core.vertices()) {
     if (d.dot(v) < top - tol) continue;
-    const Vec3 pA = a.position + a.orientation * v;
-    const Vec3 pB = pA + gap * n;
-    if (!hb.insideFace(face, b.orientation.conjugate() * (pB - b.position), tol)) continue;
-    out = CoreDistance{gap, n, pA, pB};
-    return true;
+    onVertex = other.position + other.orientation * v;
+    onFace = onVertex - gap * m;
+    if (hull.insideFace(face, owner.orientation.conjugate() * (onFace - owner.position), tol)) return true;
   }
   return false;
 }
 
-// Face `face` of A, a vertex of B.
-bool checkFaceOfA(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb, int face,
-                  double tol, CoreDistance& out) {
-  const geometry::Face& f = ha.core().faces()[static_cast<std::size_t>(face)];
-  const Vec3 n = a.orientation * f.normal;
-  const double highA = n.dot(a.position) + f.offset;  // largest n . x over A
-  const Vec3 d = b.orientation.conjugate() * (-n);
-  const std::vector<Vec3>& vb = hb.core().vertices();
-  const double top = supportValue(hb.core(), d);  // -(least n . x over B, from B's centre)
-  const double gap = (n.dot(b.position) - top) - highA;
-  if (!(gap > tol)) return false;
-  for (const Vec3& v : vb) {
-    if (d.dot(v) < top - tol) continue;
-    const Vec3 pB = b.position + b.orientation * v;
-    const Vec3 pA = pB - gap * n;
-    if (!ha.insideFace(face, a.orientation.conjugate() * (pA - a.position), tol)) continue;
-    out = CoreDistance{gap, n, pA, pB};
-    return true;
-  }
-  return false;
+bool checkFaceOfA(const Pose& a, const CoherentHull& ha, const Pose& b, int face, double tol, CoreDistance& out) {
+  double gap;
+  Vec3 m, pA, pB;
+  if (!checkFace(a, ha, face, b, tol, gap, m, pA, pB)) return false;
+  out = CoreDistance{gap, m, pA, pB};
+  return true;
+}
+
+bool checkFaceOfB(const Pose& a, const Pose& b, const CoherentHull& hb, int face, double tol, CoreDistance& out) {
+  double gap;
+  Vec3 m, pB, pA;
+  if (!checkFace(b, hb, face, a, tol, gap, m, pB, pA)) return false;
+  out = CoreDistance{gap, -m, pA, pB};
+  return true;
 }
 
 // Edge `ea` of A across edge `eb` of B.
-bool checkEdges(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb, int ea, int eb,
-                double tol, CoreDistance& out) {
-  const auto& edgeA = ha.core().edges()[static_cast<std::size_t>(ea)];
-  const auto& edgeB = hb.core().edges()[static_cast<std::size_t>(eb)];
-  const std::vector<Vec3>& va = ha.core().vertices();
-  const std::vector<Vec3>& vb = hb.core().vertices();
+bool checkEdges(const Pose& a, const Pose& b, int ea, int eb, double tol, CoreDistance& out) {
+  const geometry::ConvexPolyhedron& coreA = a.shape->core;
+  const geometry::ConvexPolyhedron& coreB = b.shape->core;
+  const auto& edgeA = coreA.edges()[static_cast<std::size_t>(ea)];
+  const auto& edgeB = coreB.edges()[static_cast<std::size_t>(eb)];
+  const std::vector<Vec3>& va = coreA.vertices();
+  const std::vector<Vec3>& vb = coreB.vertices();
   const Vec3 a0 = a.position + a.orientation * va[static_cast<std::size_t>(edgeA.a)];
   const Vec3 a1 = a.position + a.orientation * va[static_cast<std::size_t>(edgeA.b)];
   const Vec3 b0 = b.position + b.orientation * vb[static_cast<std::size_t>(edgeB.a)];
@@ -113,19 +108,21 @@ bool checkEdges(const Pose& a, const CoherentHull& ha, const Pose& b, const Cohe
   if (s < 0 || s > 1 || t < 0 || t > 1) return false;
   // The edges must be the support features along n: no vertex of A beyond a0's plane, none
   // of B below b0's.
-  if (supportValue(ha.core(), a.orientation.conjugate() * n) > n.dot(a0 - a.position) + tol) return false;
-  if (supportValue(hb.core(), b.orientation.conjugate() * (-n)) > -n.dot(b0 - b.position) + tol) return false;
+  if (supportValue(coreA, a.orientation.conjugate() * n) > n.dot(a0 - a.position) + tol) return false;
+  if (supportValue(coreB, b.orientation.conjugate() * (-n)) > -n.dot(b0 - b.position) + tol) return false;
   out = CoreDistance{gap, n, a0 + s * u, b0 + t * v};
   return true;
 }
 
-// The edges of a core at its support vertex along world direction n, as indices into
-// core.edges(): a closest edge ends there.
-int edgesAtSupport(const Pose& p, const geometry::ConvexPolyhedron& core, const Vec3& n, int (&out)[16]) {
+// The edges of a body's core at its support vertex along world direction n, as indices into
+// core.edges(), at most kMaxEdgesAtVertex: a closest edge ends there.
+constexpr int kMaxEdgesAtVertex = 16;
+int edgesAtSupport(const Pose& p, const Vec3& n, int (&out)[kMaxEdgesAtVertex]) {
+  const geometry::ConvexPolyhedron& core = p.shape->core;
   const int top = core.supportIndex(p.orientation.conjugate() * n);
   int count = 0;
   const auto& edges = core.edges();
-  for (std::size_t k = 0; k < edges.size() && count < 16; ++k)
+  for (std::size_t k = 0; k < edges.size() && count < kMaxEdgesAtVertex; ++k)
     if (edges[k].a == top || edges[k].b == top) out[count++] = static_cast<int>(k);
   return count;
 }
@@ -139,9 +136,9 @@ bool checkKeptAxis(const Pose& a, const CoherentHull& ha, const Pose& b, const C
                    const KeptAxis& kept, double tol, CoreDistance& out) {
   switch (kept.kind) {
     case KeptAxisKind::None: return false;
-    case KeptAxisKind::FaceA: return checkFaceOfA(a, ha, b, hb, kept.a, tol, out);
-    case KeptAxisKind::FaceB: return checkFaceOfB(a, ha, b, hb, kept.b, tol, out);
-    case KeptAxisKind::EdgeEdge: return checkEdges(a, ha, b, hb, kept.a, kept.b, tol, out);
+    case KeptAxisKind::FaceA: return checkFaceOfA(a, ha, b, kept.a, tol, out);
+    case KeptAxisKind::FaceB: return checkFaceOfB(a, b, hb, kept.b, tol, out);
+    case KeptAxisKind::EdgeEdge: return checkEdges(a, b, kept.a, kept.b, tol, out);
   }
   return false;
 }
@@ -149,17 +146,17 @@ bool checkKeptAxis(const Pose& a, const CoherentHull& ha, const Pose& b, const C
 KeptAxis findKeptAxis(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb,
                       const Vec3& n, double tol, CoreDistance& out) {
   KeptAxis k;
-  const int faceB = hb.core().alignedFace(b.orientation.conjugate() * (-n), kProposalCos);
-  if (faceB >= 0 && checkFaceOfB(a, ha, b, hb, faceB, tol, out)) return {KeptAxisKind::FaceB, -1, faceB};
-  const int faceA = ha.core().alignedFace(a.orientation.conjugate() * n, kProposalCos);
-  if (faceA >= 0 && checkFaceOfA(a, ha, b, hb, faceA, tol, out)) return {KeptAxisKind::FaceA, faceA, -1};
+  const int faceB = b.shape->core.alignedFace(b.orientation.conjugate() * (-n), kProposalCos);
+  if (faceB >= 0 && checkFaceOfB(a, b, hb, faceB, tol, out)) return {KeptAxisKind::FaceB, -1, faceB};
+  const int faceA = a.shape->core.alignedFace(a.orientation.conjugate() * n, kProposalCos);
+  if (faceA >= 0 && checkFaceOfA(a, ha, b, faceA, tol, out)) return {KeptAxisKind::FaceA, faceA, -1};
   // GJK's normal is least sure between two edges (it can be off by 1e-3 where they are
   // nearly parallel): every edge at one support vertex against every edge at the other.
-  int edgesA[16], edgesB[16];
-  const int na = edgesAtSupport(a, ha.core(), n, edgesA), nb = edgesAtSupport(b, hb.core(), -n, edgesB);
+  int edgesA[kMaxEdgesAtVertex], edgesB[kMaxEdgesAtVertex];
+  const int na = edgesAtSupport(a, n, edgesA), nb = edgesAtSupport(b, -n, edgesB);
   for (int i = 0; i < na; ++i)
     for (int j = 0; j < nb; ++j)
-      if (checkEdges(a, ha, b, hb, edgesA[i], edgesB[j], tol, out)) return {KeptAxisKind::EdgeEdge, edgesA[i], edgesB[j]};
+      if (checkEdges(a, b, edgesA[i], edgesB[j], tol, out)) return {KeptAxisKind::EdgeEdge, edgesA[i], edgesB[j]};
   return k;
 }
 

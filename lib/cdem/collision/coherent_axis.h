@@ -21,20 +21,18 @@
 
 namespace cdem::collision {
 
-/// A polytope core's data for the checks, in its body frame: its faces' edges as half-planes
-/// of the face, and its edges' endpoints.
+/// A polytope core's faces as the checks need them, in its body frame: each face's rim as
+/// half-planes of the face. Empty for other shapes.
 class CoherentHull {
  public:
   CoherentHull() = default;
   explicit CoherentHull(const geometry::ConvexPolyhedron& core);
-  bool empty() const { return core_ == nullptr; }
+  bool empty() const { return rimStart_.empty(); }
   /// Whether `local` (body frame), taken on face `face`'s plane, lies inside the face or
   /// within `tol` (m) of its rim.
   bool insideFace(int face, const Vec3& local, double tol) const;
-  const geometry::ConvexPolyhedron& core() const { return *core_; }
 
  private:
-  const geometry::ConvexPolyhedron* core_ = nullptr;
   /// Face f's rim: sides rimStart_[f] .. rimStart_[f + 1] - 1, each a unit inward normal m
   /// in the face's plane and an offset c, inside where m . x >= c.
   std::vector<int> rimStart_;
@@ -50,7 +48,7 @@ struct CoreDistance {
   Vec3 pointB = Vec3::Zero();  ///< on B's core (m)
 };
 
-/// Checks the kept axis `kept` of polytope cores A and B (hulls ha, hb) at their present
+/// Checks the kept axis `kept` of polytope cores A and B (ha, hb their shapes' hulls) at their present
 /// poses: true, with the distance and closest points in `out`, when its features are still
 /// the closest and the cores are apart. `tol` (m): the rounding allowance of the support
 /// and rim tests, far below any overlap the force law sees.

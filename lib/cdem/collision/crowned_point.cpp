@@ -156,7 +156,7 @@ Side sideOf(const Frame& fr, const Pose& body, const Vec3& direction, const Cont
   Side s;
   s.feature = plane::projectFeature(fr, coreFeature(body, direction, o.featureAngle));
   const geometry::Shape& shape = *body.shape;
-  s.rounding = shape.kind == geometry::ShapeKind::Sphere ? shape.radius : shape.rounding;
+  s.rounding = shape.margin();
   s.crown = crownOf(fr, body, o.crownAngle);
   return s;
 }

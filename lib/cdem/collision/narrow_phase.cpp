@@ -25,7 +25,7 @@ bool collideSpheres(const Vec3& xa, double ra, const Vec3& xb, double rb, double
 
 bool NarrowPhase::answerApart(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
                               const CoreDistance& d, double reach, ContactGeometry& out) const {
-  const double ra = a.shape->rounding, rb = b.shape->rounding;
+  const double ra = a.shape->margin(), rb = b.shape->margin();
   const double overlap = ra + rb - d.distance;
   out.normal = d.normal;
   if (overlap <= -reach) return false;

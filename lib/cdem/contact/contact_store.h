@@ -13,7 +13,8 @@
 namespace cdem {
 
 /// What a contact needs beyond a point contact's state: the face contact's rocking tensor,
-/// spring depth, spring scale and features, and the rolling spring. A sphere bed's contacts have none, so
+/// spring depth, spring scale and features, a polytope pair's kept axis, and the rolling
+/// spring. A sphere bed's contacts have none, so
 /// that its step reads and writes a 168-byte record per contact instead of ContactRecord's
 /// 312: the narrow phase and the force stage of a sphere bed were bound by the record's size.
 struct ContactExtras {

@@ -142,7 +142,7 @@ double Shape::coreDistance(const Vec3& p) const {
 
 bool Shape::contains(const Vec3& p) const {
   if (p.squaredNorm() > boundingRadius * boundingRadius) return false;
-  return coreDistance(p) <= (kind == ShapeKind::Sphere ? radius : rounding);
+  return coreDistance(p) <= margin();
 }
 
 Vec3 Shape::coreSupport(const Vec3& d) const {

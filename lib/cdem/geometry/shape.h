@@ -47,6 +47,9 @@ struct Shape {
   double coreHalfLength = 0.0;
   /// Rounding radius r (m): the margin around the core. 0 for spheres.
   double rounding = 0.0;
+  /// The margin around the core (m): the radius for a sphere, whose core is its centre, the
+  /// rounding for the others.
+  double margin() const { return kind == ShapeKind::Sphere ? radius : rounding; }
   /// Distance (m) from the centroid to the nearest plane of the core's flat faces: a
   /// polyhedron's nearest face, min(coreRadius, coreHalfLength) for a cylinder; 0 otherwise.
   double coreInradius = 0.0;

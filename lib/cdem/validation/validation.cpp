@@ -38,7 +38,6 @@ reference::WorldPolytope coreOf(const Shape& s, const Pose& p) {
   return reference::place(s.core, p.position, p.orientation);
 }
 
-double marginOf(const Shape& s) { return s.kind == ShapeKind::Sphere ? s.radius : s.rounding; }
 
 bool exactKind(const Shape& s) { return s.kind == ShapeKind::Sphere || s.kind == ShapeKind::Polyhedron; }
 
@@ -49,13 +48,13 @@ Answer exactPair(const Shape& sa, const Pose& a, const Shape& sb, const Pose& b)
   Answer out;
   if (!exactKind(sa) || !exactKind(sb)) return out;
   out.available = true;
-  const double margins = marginOf(sa) + marginOf(sb);
+  const double margins = sa.margin() + sb.margin();
   if (sa.kind == ShapeKind::Sphere && sb.kind == ShapeKind::Sphere) {
     const Vec3 d = b.position - a.position;
     out.overlap = margins - d.norm();
     out.normal = d.normalized();
     out.hasPoint = true;
-    out.point = 0.5 * ((a.position + marginOf(sa) * out.normal) + (b.position - marginOf(sb) * out.normal));
+    out.point = 0.5 * ((a.position + sa.margin() * out.normal) + (b.position - sb.margin() * out.normal));
     return out;
   }
   const auto A = coreOf(sa, a), B = coreOf(sb, b);
@@ -69,7 +68,7 @@ Answer exactPair(const Shape& sa, const Pose& a, const Shape& sb, const Pose& b)
   out.overlap = margins - (q - p).norm();
   out.normal = (q - p).normalized();
   out.hasPoint = true;
-  out.point = 0.5 * ((p + marginOf(sa) * out.normal) + (q - marginOf(sb) * out.normal));
+  out.point = 0.5 * ((p + sa.margin() * out.normal) + (q - sb.margin() * out.normal));
   return out;
 }
 
@@ -106,7 +105,7 @@ Answer exactWall(const Shape& s, const Pose& p, bool cylinder, double wallRadius
       at = v;
     }
   }
-  out.overlap = best + marginOf(s);
+  out.overlap = best + s.margin();
   const double rho = planarLength(at.x(), at.y());
   out.normal = cylinder ? Vec3(at.x() / rho, at.y() / rho, 0) : Vec3(-Vec3::UnitZ());
   return out;
