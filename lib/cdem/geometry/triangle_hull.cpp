@@ -5,6 +5,7 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <string>
 #include <utility>
 
 #include "cdem/geometry/exact_orient.h"
@@ -63,35 +64,26 @@ void TriangleHull::build(double eps) {
         i1 = extremes[b];
       }
     }
+  // The point farthest by `distance`, which must exceed eps: else the set is `degenerate`.
+  auto farthest = [&](auto distance, const char* degenerate) {
+    int index = -1;
+    double far = -1.0;
+    for (int i = 0; i < n; ++i) {
+      const double d = distance(p_[i] - p_[i0]);
+      if (d > far) {
+        far = d;
+        index = i;
+      }
+    }
+    if (far <= eps)
+      throw Error(std::string("convex hull: degenerate point set, all points ") + degenerate +
+                  " (need at least 4 non-coplanar points)");
+    return index;
+  };
   const Vec3 axis = (p_[i1] - p_[i0]).normalized();
-  int i2 = -1;
-  best = -1.0;
-  for (int i = 0; i < n; ++i) {
-    const Vec3 r = p_[i] - p_[i0];
-    const double d = (r - r.dot(axis) * axis).norm();
-    if (d > best) {
-      best = d;
-      i2 = i;
-    }
-  }
-  if (best <= eps)
-    throw Error(
-        "convex hull: degenerate point set, all points collinear (need at least 4 "
-        "non-coplanar points)");
+  int i2 = farthest([&](const Vec3& r) { return (r - r.dot(axis) * axis).norm(); }, "collinear");
   const Vec3 planeNormal = (p_[i1] - p_[i0]).cross(p_[i2] - p_[i0]).normalized();
-  int i3 = -1;
-  best = -1.0;
-  for (int i = 0; i < n; ++i) {
-    const double d = std::abs(planeNormal.dot(p_[i] - p_[i0]));
-    if (d > best) {
-      best = d;
-      i3 = i;
-    }
-  }
-  if (best <= eps)
-    throw Error(
-        "convex hull: degenerate point set, all points coplanar (need at least 4 "
-        "non-coplanar points)");
+  const int i3 = farthest([&](const Vec3& r) { return std::abs(planeNormal.dot(r)); }, "coplanar");
 
   if (orient(p_[i0], p_[i1], p_[i2], p_[i3]) > 0) std::swap(i1, i2);
   // Now i3 is below the triangle (i0, i1, i2).

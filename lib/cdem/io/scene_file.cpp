@@ -25,25 +25,25 @@ SceneParser::SceneParser(const Reporter& rep, const toml::table& root, const std
   scene_.sourceFile = source;
 }
 
+void SceneParser::readEach(const TableReader& top, const char* key,
+                           void (SceneParser::*read)(const toml::table&, std::size_t)) {
+  const auto tables = top.tableArray(key);
+  for (std::size_t i = 0; i < tables.size(); ++i) (this->*read)(*tables[i], i);
+}
+
 SceneDef SceneParser::parse() {
   const TableReader top(rep_, root_, "", kRootKeys, "the scene");
   if (const auto* t = top.subTable("simulation")) readSimulation(*t);
   if (const auto* t = top.subTable("contact")) readContact(*t);
   if (const auto* t = top.subTable("settle")) readSettle(*t);
   if (const auto* t = top.subTable("output")) readOutput(*t);
-  const auto materials = top.tableArray("material");
-  for (std::size_t i = 0; i < materials.size(); ++i) readMaterial(*materials[i], i);
-  const auto interactions = top.tableArray("interaction");
-  for (std::size_t i = 0; i < interactions.size(); ++i) readInteraction(*interactions[i], i);
-  const auto shapes = top.tableArray("shape");
-  for (std::size_t i = 0; i < shapes.size(); ++i) readShape(*shapes[i], i);
+  readEach(top, "material", &SceneParser::readMaterial);
+  readEach(top, "interaction", &SceneParser::readInteraction);
+  readEach(top, "shape", &SceneParser::readShape);
   if (const auto* t = top.subTable("vessel")) readVessel(*t);
-  const auto planes = top.tableArray("plane");
-  for (std::size_t i = 0; i < planes.size(); ++i) readPlane(*planes[i], i);
-  const auto particles = top.tableArray("particle");
-  for (std::size_t i = 0; i < particles.size(); ++i) readParticle(*particles[i], i);
-  const auto insertions = top.tableArray("insertion");
-  for (std::size_t i = 0; i < insertions.size(); ++i) readInsertion(*insertions[i], i);
+  readEach(top, "plane", &SceneParser::readPlane);
+  readEach(top, "particle", &SceneParser::readParticle);
+  readEach(top, "insertion", &SceneParser::readInsertion);
   if (const auto* t = top.subTable("packing")) readPacking(*t);
   return scene_;
 }

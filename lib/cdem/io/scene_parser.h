@@ -74,6 +74,8 @@ class SceneParser {
 
   void readOutput(const toml::table& t);
 
+  /// Calls `read` on each table of the array `key` of the root, with its index.
+  void readEach(const TableReader& top, const char* key, void (SceneParser::*read)(const toml::table&, std::size_t));
   void readMaterial(const toml::table& t, std::size_t i);
 
   void readInteraction(const toml::table& t, std::size_t i);

@@ -158,15 +158,9 @@ void SceneParser::readMeshShape(const TableReader& r, ShapeDef& s) {
 
 void SceneParser::readExpectedSize(const toml::node& node, const std::string& path, double& lo,
                                    double& hi) const {
-  const auto* a = node.as_array();
-  if (!a || a->size() != 2)
-    rep_.fail(node.source(),
-              fmt::format("{}: expected [min, max], the range of the mesh's largest extent "
-                          "in m, got {}",
-                          path, a ? fmt::format("an array of {} elements", a->size())
-                                  : std::string(describeType(node.type()))));
-  lo = readNumber(rep_, (*a)[0], indexPath(path, 0), positive());
-  hi = readNumber(rep_, (*a)[1], indexPath(path, 1), {lo, kInf, true, true});
+  const toml::array& a = readArray(rep_, node, path, 2, "[min, max], the range of the mesh's largest extent in m");
+  lo = readNumber(rep_, a[0], indexPath(path, 0), positive());
+  hi = readNumber(rep_, a[1], indexPath(path, 1), {lo, kInf, true, true});
 }
 
 std::string SceneParser::suggestScale(double rawSize, double scale, double lo, double hi) {

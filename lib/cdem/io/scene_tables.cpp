@@ -104,16 +104,11 @@ void SceneParser::readInteraction(const toml::table& t, std::size_t i) {
   InteractionDef d;
   d.model = static_cast<ContactModelDef>(choice(r, "model", kContactModels, 0));
   const toml::node& pair = r.required("materials");
-  const auto* a = pair.as_array();
-  if (!a || a->size() != 2)
-    rep_.fail(pair.source(),
-              fmt::format("{}: expected an array of 2 material names, e.g. [\"glass\", "
-                          "\"steel\"] (the same name twice for like materials), got {}",
-                          r.path("materials"),
-                          a ? fmt::format("an array of {} elements", a->size())
-                            : std::string(describeType(pair.type()))));
-  d.materialA = materialRef((*a)[0], indexPath(r.path("materials"), 0));
-  d.materialB = materialRef((*a)[1], indexPath(r.path("materials"), 1));
+  const toml::array& a = readArray(rep_, pair, r.path("materials"), 2,
+                                   "an array of 2 material names, e.g. [\"glass\", \"steel\"] (the "
+                                   "same name twice for like materials)");
+  d.materialA = materialRef(a[0], indexPath(r.path("materials"), 0));
+  d.materialB = materialRef(a[1], indexPath(r.path("materials"), 1));
 
   const auto key = pairKey(d.materialA, d.materialB);
   const int line = static_cast<int>(pair.source().begin.line);
@@ -247,15 +242,10 @@ Quat SceneParser::readOrientation(const toml::node& node, const std::string& pat
     const double degrees = r.requiredNumber("angle_deg", anyFinite());
     return Quat(Eigen::AngleAxisd(degrees * kPi / 180.0, axis.normalized()));
   }
-  const auto* a = node.as_array();
-  if (!a || a->size() != 4)
-    rep_.fail(node.source(),
-              fmt::format("{}: expected a quaternion [w, x, y, z] or {{ axis = [x, y, z], "
-                          "angle_deg = ... }}, got {}",
-                          path, a ? fmt::format("an array of {} elements", a->size())
-                                  : std::string(describeType(node.type()))));
+  const toml::array& a =
+      readArray(rep_, node, path, 4, "a quaternion [w, x, y, z] or { axis = [x, y, z], angle_deg = ... }");
   double q[4];
-  for (std::size_t k = 0; k < 4; ++k) q[k] = readNumber(rep_, (*a)[k], indexPath(path, k), anyFinite());
+  for (std::size_t k = 0; k < 4; ++k) q[k] = readNumber(rep_, a[k], indexPath(path, k), anyFinite());
   const Quat quat(q[0], q[1], q[2], q[3]);
   if (!(quat.norm() > 0.0))
     rep_.fail(node.source(), fmt::format("{}: must not be zero", path));

@@ -152,17 +152,22 @@ bool readBool(const Reporter& rep, const toml::node& node, const std::string& pa
   return b->get();
 }
 
+const toml::array& readArray(const Reporter& rep, const toml::node& node, const std::string& path,
+                             std::size_t size, const std::string& what) {
+  const auto* a = node.as_array();
+  if (!a || a->size() != size)
+    rep.fail(node.source(), fmt::format("{}: expected {}, got {}", path, what,
+                                        a ? fmt::format("an array of {} elements", a->size())
+                                          : std::string(describeType(node.type()))));
+  return *a;
+}
+
 Vec3 readVec3(const Reporter& rep, const toml::node& node, const std::string& path,
               const Range& component) {
-  const auto* a = node.as_array();
-  if (!a || a->size() != 3)
-    rep.fail(node.source(),
-             fmt::format("{}: expected an array of 3 numbers [x, y, z], got {}", path,
-                         a ? fmt::format("an array of {} elements", a->size())
-                           : std::string(describeType(node.type()))));
+  const toml::array& a = readArray(rep, node, path, 3, "an array of 3 numbers [x, y, z]");
   Vec3 v;
   for (std::size_t k = 0; k < 3; ++k)
-    v[static_cast<Eigen::Index>(k)] = readNumber(rep, (*a)[k], indexPath(path, k), component);
+    v[static_cast<Eigen::Index>(k)] = readNumber(rep, a[k], indexPath(path, k), component);
   return v;
 }
 

@@ -87,6 +87,10 @@ std::int64_t readInteger(const Reporter& rep, const toml::node& node, const std:
 std::string readString(const Reporter& rep, const toml::node& node, const std::string& path);
 bool readBool(const Reporter& rep, const toml::node& node, const std::string& path);
 Vec3 readVec3(const Reporter& rep, const toml::node& node, const std::string& path, const Range& component);
+/// The node as an array of exactly `size` elements; otherwise fails with
+/// "PATH: expected WHAT, got ..." (the type, or the array's length).
+const toml::array& readArray(const Reporter& rep, const toml::node& node, const std::string& path,
+                             std::size_t size, const std::string& what);
 
 /// One table of the document with its schema: the keys it may hold.
 class TableReader {
