@@ -2,7 +2,14 @@
 
 #include <cmath>
 
+#include "cdem/collision/contact_point.h"
+
 namespace cdem::collision {
+
+namespace {
+// Relative to the length scale; see the GJK check in collideCores.
+constexpr double kGjkCheckTolerance = 1e-3;
+}  // namespace
 
 Vec3 supportWorld(const Pose& p, const Vec3& direction) {
   const Vec3 local = p.orientation.conjugate() * direction;
@@ -22,6 +29,18 @@ bool collideSpheres(const Vec3& xa, double ra, const Vec3& xb, double rb, double
   out.point = t.point;
   return true;
 }
+
+NarrowPhase::NarrowPhase(const std::vector<geometry::Shape>& shapes, double lengthScale,
+                         const ContactPointOptions& options)
+    : detector_(shapes, lengthScale, options.method == ContactPointMethod::BulletManifold),
+      options_(options),
+      lengthScale_(lengthScale) {
+  for (const geometry::Shape& shape : shapes) {
+    axes_.emplace_back(shape);
+    hulls_.push_back(shape.kind == geometry::ShapeKind::Polyhedron ? CoherentHull(shape.core) : CoherentHull());
+  }
+}
+NarrowPhase::~NarrowPhase() = default;
 
 bool NarrowPhase::answerApart(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
                               const CoreDistance& d, double reach, ContactGeometry& out) const {
@@ -68,6 +87,84 @@ bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const P
   // Apart with no separating direction found this step: the guess is still the best start.
   if (!hit && !(out.normal.squaredNorm() > 0.5)) out.normal = guess;
   return hit;
+}
+
+bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
+                               const Vec3& guess, double reach, ContactGeometry& out,
+                               NarrowPhaseStats& stats) const {
+  // Bullet's search direction points from B to A.
+  Vec3 search = guess.squaredNorm() > 0 ? Vec3(-guess) : Vec3(a.position - b.position);
+  if (search.squaredNorm() == 0) search = Vec3::UnitX();
+  ++stats.gjkCalls;
+  const CoreQuery q = detector_.distance(shapeA, a, shapeB, b, search);
+  if (q.answer == CoreAnswer::Apart) {
+    // Check GJK with two support queries: along its normal the bodies must overlap by just
+    // its answer. It is rarely wrong (2 in 1e5 random overlapping box pairs without margin
+    // come back "separated", with normals far off); such answers go to EPA. Over polytopes
+    // the overlap along a direction varies linearly with its angle, so the tolerance
+    // (1e-3 of the size) admits GJK's own normal error and catches only gross failures.
+    const double overlap = a.shape->margin() + b.shape->margin() - q.distance;
+    const bool consistent = q.normal.squaredNorm() > 0.5 &&
+                            overlapAlongAxis(a, b, q.normal) <= overlap + kGjkCheckTolerance * lengthScale_;
+    if (consistent) {
+      // Cores apart: the features that certify the distance, kept for the next step, and
+      // their exact answer in place of GJK's.
+      if (q.distance > 0 && keepsAxes(shapeA, shapeB)) {
+        CoreDistance d;
+        out.kept = findKeptAxis(a, hulls_[static_cast<std::size_t>(shapeA)], b,
+                                hulls_[static_cast<std::size_t>(shapeB)], q.normal, keptAxisTolerance(), d);
+        if (out.kept.kind != KeptAxisKind::None) return answerApart(shapeA, a, shapeB, b, d, reach, out);
+      }
+      return answerApart(shapeA, a, shapeB, b, CoreDistance{q.distance, q.normal, q.pointA, q.pointB}, reach, out);
+    }
+    ++stats.gjkRejected;
+  }
+  return collideDeep(shapeA, a, shapeB, b, guess, search, reach, out, stats);
+}
+
+bool NarrowPhase::collideDeep(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
+                              const Vec3& search, double reach, ContactGeometry& out,
+                              NarrowPhaseStats& stats) const {
+  // A deep contact, beyond the rounding: EPA on the rounded bodies.
+  ++stats.epaFallbacks;
+  const CoreQuery q = detector_.penetration(shapeA, a, shapeB, b, search);
+  if (q.answer == CoreAnswer::Apart) return false;  // EPA's own GJK finds the rounded bodies apart
+  Vec3 n = q.normal;
+  if (!(n.squaredNorm() > 0.5) || !std::isfinite(n.x())) {
+    n = (b.position - a.position).normalized();
+    if (q.answer == CoreAnswer::Indeterminate) ++stats.failures;
+  }
+  n.normalize();
+  // Check EPA's answer: the overlap along its normal from two support queries, and the
+  // candidate separating axes (EPA is known to return a diagonal for aligned faces). Keep the
+  // axis of least overlap: that is the penetration depth.
+  AxisSearch axes{a, b, overlapAlongAxis(a, b, n), n};
+  checkPolytopeAxes(axes_[static_cast<std::size_t>(shapeA)], axes_[static_cast<std::size_t>(shapeB)], axes);
+  if (curvedCore(*a.shape) || curvedCore(*b.shape)) checkCurvedAxes(guess, axes);
+  if (axes.axis != n) ++stats.epaCorrected;
+  if (axes.best <= -reach) return false;
+  out.normal = axes.axis;
+  out.overlap = axes.best;
+  out.point = 0.5 * (supportWorld(a, axes.axis) + supportWorld(b, -axes.axis));
+  if (axes.best > 0 || placesPointBeforeTouch(options_.method)) placePoint(shapeA, a, shapeB, b, out);
+  return true;
+}
+
+void NarrowPhase::placePoint(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
+                             ContactGeometry& out) const {
+  switch (options_.method) {
+    case ContactPointMethod::FaceCentroid:
+      out.centroidFallback = !faceCentroidPoint(a, b, options_, out);
+      return;
+    case ContactPointMethod::Crowned:
+      out.centroidFallback = !crownedPoint(a, b, options_, out);
+      return;
+    case ContactPointMethod::Epa:
+      return;
+    case ContactPointMethod::BulletManifold:
+      detector_.manifoldPoint(shapeA, a, shapeB, b, out);
+      return;
+  }
 }
 
 }  // namespace cdem::collision

@@ -1,11 +1,12 @@
 #pragma once
-// Exact overlap of two rounded convex bodies: analytic where possible, otherwise GJK on the
-// cores with EPA as a checked fallback.
-#include <memory>
+// Exact overlap of two rounded convex bodies: analytic where possible, then kept features
+// (coherent_axis.h), otherwise Bullet's GJK on the cores (core_detector.h) with EPA as a
+// checked fallback (depth_check.h).
 #include <vector>
 
 #include "cdem/collision/coherent_axis.h"
-#include "cdem/collision/edge_axes.h"
+#include "cdem/collision/core_detector.h"
+#include "cdem/collision/depth_check.h"
 #include "cdem/collision/narrow_phase_stats.h"
 #include "cdem/collision/pose.h"
 #include "cdem/common.h"
@@ -14,12 +15,9 @@
 
 namespace cdem::collision {
 
-class BulletShapes;
-struct AxisSearch;
-
 class NarrowPhase {
  public:
-  /// Builds one Bullet core per shape, in units of `lengthScale` (m). Touching pairs get
+  /// Builds one Bullet core per shape (core_detector.h), in units of `lengthScale` (m). Touching pairs get
   /// their contact point by `options` (contact_point.h).
   NarrowPhase(const std::vector<geometry::Shape>& shapes, double lengthScale,
               const ContactPointOptions& options = {});
@@ -59,18 +57,15 @@ class NarrowPhase {
   /// bodies, the witness midpoint and the contact point by the options.
   bool answerApart(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const CoreDistance& d,
                    double reach, ContactGeometry& out) const;
-  /// The candidate separating axes of two polytopes that EPA's answer is checked against:
-  /// face normals, and cross products of edge directions (of the edge pairs that make a
-  /// face of the Minkowski difference, when there are many: edge_axes.h).
-  void checkPolytopeAxes(ShapeId shapeA, ShapeId shapeB, AxisSearch& search) const;
+  /// The cores overlap: EPA's normal, checked against the candidate axes (depth_check.h).
+  bool collideDeep(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
+                   const Vec3& search, double reach, ContactGeometry& out, NarrowPhaseStats& stats) const;
   void placePoint(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
                   ContactGeometry& out) const;
-  std::unique_ptr<BulletShapes> bullet_;
+  CoreDetector detector_;
   ContactPointOptions options_;
-  /// Per shape, its core's distinct edge directions (body frame, unit); empty unless a polytope.
-  std::vector<std::vector<Vec3>> edgeDirections_;
-  /// Per shape, its core's edges with their faces' normals; empty unless a polytope.
-  std::vector<std::vector<EdgeArc>> edgeArcs_;
+  /// Per shape, what its core offers the depth check; empty unless a polytope.
+  std::vector<PolytopeAxes> axes_;
   /// Per shape, its core for the kept-axis checks; empty unless a polytope.
   std::vector<CoherentHull> hulls_;
   double lengthScale_;
