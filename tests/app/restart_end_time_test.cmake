@@ -40,7 +40,7 @@ endif()
 execute_process(COMMAND ${CDEM} run --restart ${OUT}/continued/checkpoint.bin --end-time 0.03
                         --quiet --out ${OUT}/again
                 RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-if(rc EQUAL 0 OR NOT err MATCHES "at t = 0.04 s, not before its end time 0.03 s; give a later one with --end-time")
+if(rc EQUAL 0 OR NOT err MATCHES "at t = 0.040*[0-9]* s, not before its end time 0.03 s; give a later one with --end-time")
   message(FATAL_ERROR "a restart at its end time should be refused (${rc}):\n${err}")
 endif()
 message(STATUS "restarted to 0.04 s: ${steps}, the same particles as the straight run")

@@ -228,5 +228,42 @@ TEST(FlatFaces, LieOnTheRoundedBodysSupportPlanes) {
   }
 }
 
+// The surface mass ratio against closed forms: a sharp cube meets its least mass at a corner
+// pushed along a face's normal, 1 / (1 + m |r x n|^2 / I) = 1 / (1 + (a^2/2) / (a^2/6)) = 1/4;
+// a sharp rod of L x w x w along a side face's normal at a corner, 1 / (1 + 3/2 +
+// 3 L^2 / (L^2 + w^2)). A sphere and a round ellipsoid have no arm: 1.
+TEST(SurfaceMassRatio, ClosedForms) {
+  EXPECT_NEAR(surfaceMassRatio(makeCuboid("cube", Vec3(1, 1, 1), 0.0)), 0.25, 1e-12);
+  const double L = 4, w = 1;
+  EXPECT_NEAR(surfaceMassRatio(makeCuboid("rod", Vec3(L, w, w), 0.0)), 1 / (2.5 + 3 * L * L / (L * L + w * w)), 1e-12);
+  EXPECT_EQ(surfaceMassRatio(makeSphere("ball", 0.3)), 1.0);
+  EXPECT_NEAR(surfaceMassRatio(makeEllipsoid("round", Vec3(0.2, 0.2, 0.2))), 1.0, 1e-12);
+  // Rounding moves mass to the surface and the corners in: a little heavier than sharp.
+  const double rounded = surfaceMassRatio(makeCuboid("cube", Vec3(1, 1, 1)));
+  EXPECT_GT(rounded, 0.25);
+  EXPECT_LT(rounded, 0.27);
+}
+
+// Its brute-force twin for curved bodies: a million random normals.
+TEST(SurfaceMassRatio, CurvedBodiesMatchDenseSampling) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g;
+  for (const Shape& s : {makeEllipsoid("egg", Vec3(0.003, 0.0015, 0.001)), makeCylinder("rod", 0.001, 0.006),
+                         makeCylinder("disc", 0.006, 0.001)}) {
+    const Vec3 j = s.principalMoments / s.volume;
+    double largest = 0;
+    for (int i = 0; i < 1000000; ++i) {
+      const Vec3 n = Vec3(g(rng), g(rng), g(rng)).normalized();
+      const Vec3 arm = s.coreSupport(n).cross(n);
+      largest = std::max(largest, arm.cwiseQuotient(j).dot(arm));
+    }
+    const double dense = 1 / (1 + largest);
+    // The 20 000 spread directions find the same least mass to 1e-3 (the dense search is
+    // itself a lower bound on the maximum it seeks, so the spread one may come out lower).
+    EXPECT_NEAR(surfaceMassRatio(s), dense, 1e-3 * dense) << s.name;
+    EXPECT_LT(surfaceMassRatio(s), 1.0) << s.name;
+  }
+}
+
 }  // namespace
 }  // namespace cdem::geometry

@@ -16,7 +16,7 @@ namespace {
 // the third, while particles fly, collide and slide.
 const std::string kScene = R"(
 [simulation]
-time_step_fraction = 0.025
+time_step = 2.5e-6
 end_time = 1.0
 [[material]]
 name = "glass"

@@ -215,8 +215,60 @@ TEST(ForceLaw, NormalForceIsClampedAtZero) {
   }
 }
 
-// A fixed particle is a support: it does not move, and a ball dropped on it bounces off it
-// with the restitution of a wall (its partner counts as infinitely heavy).
+// A body of edge 1 cm falling at 0.5 m/s, frictionless, on a corner that lies off the
+// vertical through its centre; dt 0: the automatic step.
+SceneDef cornerScene(ShapeType type, double e, double dt) {
+  SceneDef s;
+  s.sourceFile = "test";
+  s.gravity = Vec3::Zero();
+  s.materials = {MaterialDef{"glass", 2500.0}};
+  InteractionDef d;
+  d.materialA = d.materialB = "glass";
+  d.collisionTime = 1e-4;
+  d.restitution = e;
+  d.friction = 0.0;
+  s.interactions.push_back(d);
+  ShapeDef body;
+  body.name = "body";
+  body.type = type;
+  body.edges = Vec3::Constant(0.01);
+  body.edge = 0.01;
+  s.shapes.push_back(body);
+  s.planes.push_back(PlaneDef{Vec3::UnitZ(), Vec3::Zero(), "glass"});
+  s.timeStep = dt;
+  s.endTime = 0.01;
+  const Quat q = Quat(Eigen::AngleAxisd(0.5, Vec3::UnitX())) * Quat(Eigen::AngleAxisd(0.3, Vec3::UnitY()));
+  ParticleDef p;
+  p.shape = "body";
+  p.material = "glass";
+  p.orientation = q;
+  p.velocity = Vec3(0, 0, -0.5);
+  s.particles.push_back(p);
+  {
+    // Place the lowest point 1e-5 m above the plane.
+    World probe(s);
+    const geometry::Shape& shape = probe.shapes()[0];
+    const Vec3 corner = q * shape.support(q.conjugate() * Vec3(0, 0, -1));
+    s.particles[0].position = Vec3(0, 0, 1e-5 - corner.z());
+  }
+  return s;
+}
+
+// The corner's velocity along the normal after the impact, as a fraction of its impact speed.
+double cornerImpact(const SceneDef& s) {
+  World w(s);
+  const Particles& ps = w.particles();
+  bool touched = false;
+  while (w.time() < s.endTime && !(touched && w.contacts().empty())) {
+    w.step();
+    touched = touched || !w.contacts().empty();
+  }
+  EXPECT_TRUE(touched);
+  const geometry::Shape& shape = w.shapes()[0];
+  const Vec3 r = ps.orientation[0] * shape.support(ps.orientation[0].conjugate() * Vec3(0, 0, -1));
+  return (ps.velocity[0] + ps.omegaWorld(0).cross(r)).z() / 0.5;
+}
+
 // A cube falling on a corner that lies off the vertical through its centre: the impact turns
 // it, so the corner meets a body much lighter than the cube. The dashpot, set from that
 // effective mass, gives the corner the restitution e along the normal (frictionless, so
@@ -226,50 +278,44 @@ TEST(ForceLaw, NormalForceIsClampedAtZero) {
 // cube turning during the impact, which changes the corner's arm and so its effective mass.
 TEST(ContactLaw, CornerImpactHasTheRestitutionAtTheCorner) {
   for (double e : {0.3, 0.5, 0.8}) {
-    SceneDef s;
-    s.sourceFile = "test";
-    s.gravity = Vec3::Zero();
-    s.materials = {MaterialDef{"glass", 2500.0}};
-    InteractionDef d;
-    d.materialA = d.materialB = "glass";
-    d.collisionTime = 1e-4;
-    d.restitution = e;
-    d.friction = 0.0;
-    s.interactions.push_back(d);
-    ShapeDef cube;
-    cube.name = "cube";
-    cube.type = ShapeType::Cuboid;
-    cube.edges = Vec3::Constant(0.01);
-    s.shapes.push_back(cube);
-    s.planes.push_back(PlaneDef{Vec3::UnitZ(), Vec3::Zero(), "glass"});
-    s.timeStep = 1e-4 / 50;
-    s.endTime = 0.01;
-    const Quat q = Quat(Eigen::AngleAxisd(0.5, Vec3::UnitX())) * Quat(Eigen::AngleAxisd(0.3, Vec3::UnitY()));
-    const geometry::Shape shape = geometry::makeCuboid("cube", cube.edges);
-    const Vec3 corner = q * shape.support(q.conjugate() * Vec3(0, 0, -1));
-    ParticleDef p;
-    p.shape = "cube";
-    p.material = "glass";
-    p.orientation = q;
-    p.position = Vec3(0, 0, 1e-5 - corner.z());
-    p.velocity = Vec3(0, 0, -0.5);
-    s.particles.push_back(p);
-    World w(s);
-    const Particles& ps = w.particles();
-    // The corner's velocity along the normal, once the contact has ended.
-    bool touched = false;
-    while (w.time() < s.endTime && !(touched && w.contacts().empty())) {
-      w.step();
-      touched = touched || !w.contacts().empty();
-    }
-    ASSERT_TRUE(touched);
-    const Vec3 r = ps.orientation[0] * shape.support(ps.orientation[0].conjugate() * Vec3(0, 0, -1));
-    const double after = (ps.velocity[0] + ps.omegaWorld(0).cross(r)).z();
-    std::printf("e = %.2f: the corner leaves at %.4f of its impact speed\n", e, after / 0.5);
-    EXPECT_NEAR(after / 0.5, e, 0.01) << e;
+    const double after = cornerImpact(cornerScene(ShapeType::Cuboid, e, 1e-4 / 50));
+    std::printf("e = %.2f: the corner leaves at %.4f of its impact speed\n", e, after);
+    EXPECT_NEAR(after, e, 0.01) << e;
   }
 }
 
+// The automatic step is a fraction of the shortest contact, at the least mass a surface
+// point presents: on a plane, a cube's corner meets the contact as 0.26 of the cube (1/4 if
+// sharp), a tetrahedron's as 0.14, so their contacts last sqrt of that of the nominal t_c
+// and the step is 0.05 of that. Their corners keep the restitution of t_c/50 (it hardly
+// depends on the step: within 0.01 up to 0.05 t_c). A sphere's step is 0.05 of its
+// collision time, where the head-on restitution is within 0.005 (0.0011 at the former
+// 0.025 of t_c): that bound sets the fraction.
+TEST(ContactLaw, AutomaticStepResolvesTheShortestContact) {
+  for (ShapeType type : {ShapeType::Cuboid, ShapeType::Tetrahedron})
+    for (double e : {0.3, 0.5, 0.8}) {
+      const SceneDef s = cornerScene(type, e, 0.0);
+      const World w(s);
+      const double ratio = geometry::surfaceMassRatio(w.shapes()[0]);
+      EXPECT_LT(ratio, type == ShapeType::Cuboid ? 0.27 : 0.15);
+      EXPECT_NEAR(w.minCollisionTime(), 1e-4 * std::sqrt(ratio), 1e-12);
+      EXPECT_NEAR(w.timeStep(), 0.05 * w.minCollisionTime(), 1e-18);
+      EXPECT_NEAR(cornerImpact(s), e, 0.01) << (type == ShapeType::Cuboid ? "cube" : "tetrahedron") << ", e = " << e;
+    }
+  SceneDef s = twoMaterialScene(1e-4, 0.5, 0.0);
+  s.timeStep = 0;
+  s.particles = {ball(Vec3::Zero(), Vec3::Zero())};
+  const World w(s);
+  EXPECT_NEAR(w.timeStep(), 0.05 * w.minCollisionTime(), 1e-18);
+  EXPECT_NEAR(w.minCollisionTime(), 1e-4, 1e-12);  // spheres: the nominal time
+  for (double e : {0.1, 0.3, 0.5, 0.7, 0.9})
+    for (double phase : {0.0, 0.25, 0.5, 0.75})
+      EXPECT_NEAR(binaryImpact(e, 1e-4, 20, phase).restitution, e, 0.005) << "e = " << e << ", phase " << phase;
+}
+
+
+// A fixed particle is a support: it does not move, and a ball dropped on it bounces off it
+// with the restitution of a wall (its partner counts as infinitely heavy).
 TEST(ContactLaw, FixedParticleIsAnImmovableSupport) {
   const double tc = 1e-4, e = 0.6;
   SceneDef s = twoMaterialScene(tc, e, 0.0);

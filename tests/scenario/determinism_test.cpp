@@ -29,11 +29,11 @@ TEST(Determinism, SameBitsForOneAndTwoThreadsAndRepeatedRuns) {
 }
 
 // The state hash of the small pour at t = 0.12 s (about 100 grains, spheres and polyhedra
-// with the crowned point, 48 000 steps). When the physics changes on purpose, the commit
+// with the crowned point, 64 776 steps). When the physics changes on purpose, the commit
 // that changes it updates this value and says so; a refactoring must leave it as it is.
 // The hash is of the IEEE bits, so it holds for any build that does not contract or
 // reorder floating-point operations (the project builds with -ffp-contract=off).
-constexpr std::uint64_t kPinnedSmallPourHash = 0xe6b8fffb1ddf9070;
+constexpr std::uint64_t kPinnedSmallPourHash = 0x22d045cccaf768d6;
 
 TEST(Determinism, TheSmallPourKeepsItsPinnedBits) {
   const std::uint64_t hash = runHash(1);

@@ -62,7 +62,9 @@ SceneDef baseScene(double collisionTime, double friction, double restitution) {
   law.restitution = restitution;
   law.friction = friction;
   s.interactions.push_back(law);
+  // A given step, not the automatic one: the suite's cases are set in steps of t_c.
   s.timeStepFraction = kStepFraction;
+  s.timeStep = kStepFraction * collisionTime;
   s.outputInterval = 0;
   return s;
 }

@@ -5,6 +5,7 @@ namespace cdem {
 BuiltLaw buildLaw(const LawSpec& d, const ReferencePair& ref) {
   BuiltLaw out;
   ContactLaw& law = out.law;
+  const double contactMass = ref.contactMass > 0 ? ref.contactMass : ref.mass;
   law.tangentialDampingRatio = d.tangentialDampingRatio;
   law.mu = d.friction;
   law.muRolling = d.rollingFriction;
@@ -14,6 +15,7 @@ BuiltLaw buildLaw(const LawSpec& d, const ReferencePair& ref) {
     law.kn = d.stiffness > 0 ? d.stiffness : stiffnessFromCollisionTime(d.collisionTime, ref.mass, d.restitution);
     law.kt = d.tangentialStiffnessRatio * law.kn;
     out.collisionTime = collisionTime(law.kn, ref.mass, law.beta);
+    out.shortestCollisionTime = collisionTime(law.kn, contactMass, law.beta);
     return out;
   }
   // 1/E* and 1/G*; an infinite modulus (a rigid wall) adds nothing.
@@ -25,6 +27,7 @@ BuiltLaw buildLaw(const LawSpec& d, const ReferencePair& ref) {
                      compliance(d.youngsB, 2 * (2 - nuB) * (1 + nuB)));
   law.alpha = hertzDampingFromRestitution(d.restitution);
   out.collisionTime = hertzCollisionTime(law.eStar, ref.radius, ref.mass, d.impactSpeed);
+  out.shortestCollisionTime = hertzCollisionTime(law.eStar, ref.radius, contactMass, d.impactSpeed);
   return out;
 }
 

@@ -27,11 +27,16 @@ struct LawSpec {
 struct ReferencePair {
   double mass = 1.0;
   double radius = 1.0;
+  /// The least mass a contact of the pair meets (kg): a surface point far from the centres
+  /// presents less than the body's mass (geometry::surfaceMassRatio). 0: `mass`.
+  double contactMass = 0.0;
 };
 
 struct BuiltLaw {
   ContactLaw law;
   double collisionTime = 0.0;  ///< s: the duration of the reference pair's impact
+  /// s: the duration of an impact at the least contact mass, the shortest the step resolves.
+  double shortestCollisionTime = 0.0;
 };
 
 /// The law of `spec` and the collision time it gives the reference pair.

@@ -342,4 +342,37 @@ Shape makeCylinder(const std::string& name, double diameter, double length, doub
   return s;
 }
 
+double surfaceMassRatio(const Shape& shape) {
+  if (shape.kind == ShapeKind::Sphere) return 1.0;
+  // Per unit mass: the principal moments over the volume (both per unit density).
+  const Vec3 inertiaPerMass = shape.principalMoments / shape.volume;
+  // The rounding moves a point along its own normal, which adds nothing to r x n: the
+  // core's support point stands for the surface point of normal n.
+  double largest = 0.0;
+  auto consider = [&](const Vec3& corePoint, const Vec3& n) {
+    const Vec3 arm = corePoint.cross(n);
+    largest = std::max(largest, arm.cwiseQuotient(inertiaPerMass).dot(arm));
+  };
+  if (shape.kind == ShapeKind::Polyhedron)
+    for (const Face& f : shape.core.faces())
+      for (int v : f.vertices) consider(shape.core.vertices()[static_cast<std::size_t>(v)], f.normal);
+  if (shape.kind == ShapeKind::Cylinder)  // a rim point under the side's and the cap's normals
+    for (int i = 0; i < 720; ++i) {
+      const double phi = 2.0 * kPi * i / 720;
+      const Vec3 radial(std::cos(phi), std::sin(phi), 0.0);
+      const Vec3 rim = shape.coreRadius * radial + shape.coreHalfLength * Vec3::UnitZ();
+      consider(rim, radial);
+      consider(rim, Vec3::UnitZ());
+    }
+  // Fibonacci directions: even cover of the sphere, the same for every run.
+  const int count = 20000;
+  for (int i = 0; i < count; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / count, rho = std::sqrt(1.0 - z * z);
+    const double phi = 2.399963229728653 * i;  // the golden angle
+    const Vec3 n(rho * std::cos(phi), rho * std::sin(phi), z);
+    consider(shape.coreSupport(n), n);
+  }
+  return 1.0 / (1.0 + largest);
+}
+
 }  // namespace cdem::geometry

@@ -237,10 +237,18 @@ void Compiler::checkRoom(std::size_t k, const FeedPlan& f) const {
 void Compiler::buildLaws() {
   std::vector<double> lightest(model.materialCount, std::numeric_limits<double>::infinity());
   std::vector<double> smallest(model.materialCount, std::numeric_limits<double>::infinity());
+  // The least mass a point of a body's surface presents, per material: it sets the shortest
+  // contact, which the automatic step resolves.
+  std::vector<double> lightestContact(model.materialCount, std::numeric_limits<double>::infinity());
+  std::vector<double> massRatio(model.shapes.size(), 0.0);  // per shape, computed once
   auto weigh = [&](MaterialId material, ShapeId shape) {
     const auto k = static_cast<std::size_t>(material);
     const geometry::Shape& sh = model.shapes[shape];
-    lightest[k] = std::min(lightest[k], scene.materials[k].density * sh.volume);
+    double& ratio = massRatio[static_cast<std::size_t>(shape)];
+    if (ratio == 0.0) ratio = geometry::surfaceMassRatio(sh);
+    const double mass = scene.materials[k].density * sh.volume;
+    lightest[k] = std::min(lightest[k], mass);
+    lightestContact[k] = std::min(lightestContact[k], ratio * mass);
     smallest[k] = std::min(smallest[k], 0.5 * sh.equivalentDiameter);
   };
   for (const ParticleDef& d : scene.particles) weigh(material(d.material, ""), model.shapeIds.at(d.shape));
@@ -258,12 +266,13 @@ void Compiler::buildLaws() {
       return std::isfinite(x) ? x : (std::isfinite(y) ? y : 1.0);
     };
     const BuiltLaw built = buildLaw(lawSpec(d, scene.materials[a], scene.materials[b], file),
-                                    ReferencePair{pairOf(lightest[a], lightest[b]), pairOf(smallest[a], smallest[b])});
+                                    ReferencePair{pairOf(lightest[a], lightest[b]), pairOf(smallest[a], smallest[b]),
+                                                  pairOf(lightestContact[a], lightestContact[b])});
     for (auto [i, j] : {std::pair{a, b}, std::pair{b, a}}) {
       model.laws[i * model.materialCount + j] = built.law;
       lawDefined[i * model.materialCount + j] = true;
     }
-    pairTc[a * model.materialCount + b] = pairTc[b * model.materialCount + a] = built.collisionTime;
+    pairTc[a * model.materialCount + b] = pairTc[b * model.materialCount + a] = built.shortestCollisionTime;
     model.anyRollingLaw = model.anyRollingLaw || built.law.muRolling > 0;
   }
   // Their collision times bound the time step. A missing law is reported where its first
@@ -306,7 +315,7 @@ void Compiler::chooseTimeStep() {
   model.dt = scene.timeStep > 0 ? scene.timeStep : scene.timeStepFraction * model.tcMin;
   if (scene.timeStep > 0 && scene.timeStep > 0.1 * model.tcMin)
     model.warnings.push_back("time_step " + num(scene.timeStep) + " s is larger than a tenth of the " +
-                       "smallest collision time " + num(model.tcMin) +
+                       "shortest collision time " + num(model.tcMin) +
                        " s: contacts are resolved in fewer than 10 steps and restitution will be wrong");
 }
 

@@ -48,7 +48,9 @@ struct Model {
   bool anyRollingLaw = false;
   std::vector<FeedPlan> feeds;
   double lengthScale = 1.0;  ///< smallest equivalent diameter (m)
-  double tcMin = 1.0;        ///< smallest binary collision time (s)
+  /// Shortest collision time (s): of the lightest pair, at the least mass a point of their
+  /// surfaces presents (a cube's corner: about a quarter of its mass).
+  double tcMin = 1.0;
   double dt = 0.0;           ///< time step (s)
   std::vector<std::string> warnings;
 };

@@ -224,9 +224,11 @@ struct SceneDef {
   std::vector<ParticleDef> particles;  ///< placed before the insertions
   PackingDef packing;                  ///< when the scene is a saved packing
 
-  /// Time step (s); 0 = automatic: timeStepFraction * smallest collision time.
+  /// Time step (s); 0 = automatic: timeStepFraction * shortest collision time (Model::tcMin).
   double timeStep = 0.0;
-  double timeStepFraction = 0.02;  ///< of t_c, for the automatic step
+  /// Of the shortest collision time, for the automatic step. 0.05 gives every contact at least
+  /// 20 steps: for a cube, about the step of 0.025 of its nominal t_c.
+  double timeStepFraction = 0.05;
 
   /// End conditions: the run stops at endTime, or earlier once settled (if enabled).
   double endTime = 1.0;  ///< s
