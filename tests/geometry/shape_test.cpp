@@ -9,6 +9,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include "cdem/geometry/generators.h"
 #include "expect_error.h"
 
 namespace cdem::geometry {
@@ -244,24 +245,53 @@ TEST(SurfaceMassRatio, ClosedForms) {
   EXPECT_LT(rounded, 0.27);
 }
 
-// Its brute-force twin for curved bodies: a million random normals.
-TEST(SurfaceMassRatio, CurvedBodiesMatchDenseSampling) {
+// Its brute-force twin. Polytopes: each vertex's cone of normals sampled by 20 000 random
+// positive mixtures of its faces' normals; the cones' analysis is exact, so no sample may find
+// less mass, and the samples come within 1e-3 of it. Curved bodies: a million random normals,
+// which the 20 000 spread normals match to 1e-3.
+TEST(SurfaceMassRatio, MatchesDenseSampling) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g;
-  for (const Shape& s : {makeEllipsoid("egg", Vec3(0.003, 0.0015, 0.001)), makeCylinder("rod", 0.001, 0.006),
-                         makeCylinder("disc", 0.006, 0.001)}) {
+  PopulationParams sand;
+  sand.count = 3;
+  sand.sizeMean = 1.0;
+  sand.seed = 7;
+  std::vector<Shape> shapes{makeEllipsoid("egg", Vec3(0.003, 0.0015, 0.001)), makeCylinder("rod", 0.001, 0.006),
+                            makeCylinder("disc", 0.006, 0.001), makeRegularTetrahedron("tet", 0.002),
+                            makeCuboid("plate", Vec3(0.003, 0.002, 0.0005))};
+  for (const auto& grain : randomConvexPopulation(sand)) shapes.push_back(makePolyhedron("sand", grain));
+  for (const Shape& s : shapes) {
     const Vec3 j = s.principalMoments / s.volume;
     double largest = 0;
-    for (int i = 0; i < 1000000; ++i) {
-      const Vec3 n = Vec3(g(rng), g(rng), g(rng)).normalized();
-      const Vec3 arm = s.coreSupport(n).cross(n);
+    auto consider = [&](const Vec3& p, const Vec3& n) {
+      const Vec3 arm = p.cross(n);
       largest = std::max(largest, arm.cwiseQuotient(j).dot(arm));
+    };
+    if (s.kind == ShapeKind::Polyhedron) {
+      // Each vertex's cone: its faces' normals and random positive mixtures of them.
+      std::exponential_distribution<double> weight;
+      for (int v = 0; v < static_cast<int>(s.core.vertices().size()); ++v) {
+        const std::vector<int> around = s.core.facesAround(v);
+        const Vec3& p = s.core.vertices()[static_cast<std::size_t>(v)];
+        for (int f : around) consider(p, s.core.faces()[static_cast<std::size_t>(f)].normal);
+        for (int i = 0; i < 20000; ++i) {
+          Vec3 n = Vec3::Zero();
+          for (int f : around) n += weight(rng) * s.core.faces()[static_cast<std::size_t>(f)].normal;
+          consider(p, n.normalized());
+        }
+      }
+    } else {
+      for (int i = 0; i < 1000000; ++i) {
+        const Vec3 n = Vec3(g(rng), g(rng), g(rng)).normalized();
+        consider(s.coreSupport(n), n);
+      }
     }
-    const double dense = 1 / (1 + largest);
-    // The 20 000 spread directions find the same least mass to 1e-3 (the dense search is
-    // itself a lower bound on the maximum it seeks, so the spread one may come out lower).
-    EXPECT_NEAR(surfaceMassRatio(s), dense, 1e-3 * dense) << s.name;
-    EXPECT_LT(surfaceMassRatio(s), 1.0) << s.name;
+    const double dense = 1 / (1 + largest), ratio = surfaceMassRatio(s);
+    if (s.kind == ShapeKind::Polyhedron) {
+      EXPECT_LE(ratio, dense + 1e-12) << s.name;
+    }
+    EXPECT_NEAR(ratio, dense, 1e-3 * dense) << s.name;
+    EXPECT_LT(ratio, 1.0) << s.name;
   }
 }
 

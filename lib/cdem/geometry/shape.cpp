@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
+
 #include "cdem/geometry/curved_mass.h"
 
 namespace cdem::geometry {
@@ -342,20 +344,68 @@ Shape makeCylinder(const std::string& name, double diameter, double length, doub
   return s;
 }
 
+namespace {
+// The largest of q(n) = n^T M n over the arc of the great circle from unit a to unit b
+// (shorter way, not antipodal), ends included.
+double largestOnArc(const Mat3& m, const Vec3& a, const Vec3& b) {
+  const Vec3 c = b - a.dot(b) * a;
+  if (!(c.squaredNorm() > 1e-24)) return std::max(a.dot(m * a), b.dot(m * b));
+  const Vec3 u = c.normalized();  // n(t) = cos t a + sin t u, t in [0, span]
+  const double span = std::atan2(b.dot(u), a.dot(b));
+  const double qa = a.dot(m * a), qu = u.dot(m * u), qau = a.dot(m * u);
+  // q(t) = (qa + qu)/2 + (qa - qu)/2 cos 2t + qau sin 2t: largest at 2t = atan2(qau, (qa - qu)/2).
+  double t = 0.5 * std::atan2(qau, 0.5 * (qa - qu));
+  if (t < 0) t += kPi;  // the maximum recurs every pi
+  double best = std::max(qa, b.dot(m * b));
+  if (t <= span) {
+    const Vec3 n = std::cos(t) * a + std::sin(t) * u;
+    best = std::max(best, n.dot(m * n));
+  }
+  return best;
+}
+}  // namespace
+
 double surfaceMassRatio(const Shape& shape) {
   if (shape.kind == ShapeKind::Sphere) return 1.0;
   // Per unit mass: the principal moments over the volume (both per unit density).
-  const Vec3 inertiaPerMass = shape.principalMoments / shape.volume;
+  const Vec3 inverseInertia = (shape.principalMoments / shape.volume).cwiseInverse();
   // The rounding moves a point along its own normal, which adds nothing to r x n: the
-  // core's support point stands for the surface point of normal n.
-  double largest = 0.0;
-  auto consider = [&](const Vec3& corePoint, const Vec3& n) {
-    const Vec3 arm = corePoint.cross(n);
-    largest = std::max(largest, arm.cwiseQuotient(inertiaPerMass).dot(arm));
+  // core's support point p stands for the surface point of normal n, and with
+  // q = (p x n)^T I^-1 (p x n) m = n^T M(p) n the ratio is 1 / (1 + q).
+  auto form = [&](const Vec3& p) {
+    Mat3 cross;
+    cross << 0, -p.z(), p.y(), p.z(), 0, -p.x(), -p.y(), p.x(), 0;
+    return Mat3(cross.transpose() * inverseInertia.asDiagonal() * cross);
   };
-  if (shape.kind == ShapeKind::Polyhedron)
-    for (const Face& f : shape.core.faces())
-      for (int v : f.vertices) consider(shape.core.vertices()[static_cast<std::size_t>(v)], f.normal);
+  double largest = 0.0;
+  if (shape.kind == ShapeKind::Polyhedron) {
+    // A vertex is the support point of every normal in its cone, the spherical polygon of
+    // its faces' normals. q's largest over the cone lies at a corner, on a side (an edge's
+    // arc between its two faces' normals), or inside at M's top eigenvector: all three are
+    // tried, so this is exact.
+    const auto& vertices = shape.core.vertices();
+    const auto& faces = shape.core.faces();
+    std::vector<Mat3> forms;
+    for (const Vec3& v : vertices) forms.push_back(form(v));
+    for (const auto& e : shape.core.edges()) {
+      const Vec3& l = faces[static_cast<std::size_t>(e.faceLeft)].normal;
+      const Vec3& r = faces[static_cast<std::size_t>(e.faceRight)].normal;
+      for (int v : {e.a, e.b}) largest = std::max(largest, largestOnArc(forms[static_cast<std::size_t>(v)], l, r));
+    }
+    for (std::size_t k = 0; k < vertices.size(); ++k) {
+      const Eigen::SelfAdjointEigenSolver<Mat3> eig(forms[k]);
+      const Vec3 top = eig.eigenvectors().col(2);
+      for (const Vec3& n : {top, Vec3(-top)}) {
+        // Inside the cone when this vertex is the support point along n.
+        const double h = vertices[k].dot(n);
+        const bool inside = std::all_of(vertices.begin(), vertices.end(),
+                                        [&](const Vec3& w) { return w.dot(n) <= h + 1e-12 * (1 + std::abs(h)); });
+        if (inside) largest = std::max(largest, eig.eigenvalues()(2));
+      }
+    }
+    return 1.0 / (1.0 + largest);
+  }
+  auto consider = [&](const Vec3& p, const Vec3& n) { largest = std::max(largest, n.dot(form(p) * n)); };
   if (shape.kind == ShapeKind::Cylinder)  // a rim point under the side's and the cap's normals
     for (int i = 0; i < 720; ++i) {
       const double phi = 2.0 * kPi * i / 720;

@@ -93,10 +93,9 @@ struct Shape {
 /// fraction of the body's mass: min over the surface of 1 / (1 + m (r x n)^T I^-1 (r x n)),
 /// r the point from the centroid, n its outward normal, I the inertia. 1 for a sphere; 1/4
 /// for a sharp cube, at a corner pushed along a face's normal. A contact there oscillates
-/// sqrt of this ratio faster than at the centre. Taken over the normals of 20 000 directions
-/// spread over the sphere and the normals of the flat faces at their boundaries (where a
-/// cube's least lies): every face's normal at each of its vertices, a cylinder's side and cap
-/// normals along its rims. Within 1e-3 of a dense search for every kind.
+/// sqrt of this ratio faster than at the centre. Exact for polytopes (each vertex's cone of
+/// normals: its corners, its sides, its inside); for curved bodies taken over 20 000 spread
+/// normals and a cylinder's side and cap normals along its rims, within 1e-3 of a dense search.
 double surfaceMassRatio(const Shape& shape);
 
 /// Closest point to q on the solid ellipsoid with semi-axes a (q itself when inside):
