@@ -278,5 +278,63 @@ TEST(Hull, DegenerateInputsThrow) {
   expectThrowsWith([] { ConvexPolyhedron::fromPoints(cubeCorners(0, 1), 0.0); }, "tolerance");
 }
 
+// The climb over the edges against its brute-force twin, the scan of every vertex: the same
+// index (the lowest of a flat top) for random directions on hulls of 30 to 400 points on a
+// sphere, and for the exact axes of a 40-sided prism, whose caps and sides are flat tops.
+int scannedSupport(const ConvexPolyhedron& h, const Vec3& d) {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(h.vertices().size()); ++i)
+    if (h.vertices()[static_cast<std::size_t>(i)].dot(d) > h.vertices()[static_cast<std::size_t>(best)].dot(d)) best = i;
+  return best;
+}
+
+TEST(Hull, ClimbFindsTheScansSupportVertex) {
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> g;
+  auto randomUnit = [&] { return Vec3(g(rng), g(rng), g(rng)).normalized(); };
+  for (int n : {30, 76, 400}) {
+    std::vector<Vec3> points;
+    for (int i = 0; i < n; ++i) points.push_back(randomUnit());
+    const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(points);
+    std::uniform_int_distribution<int> vertex(0, static_cast<int>(h.vertices().size()) - 1);
+    for (int k = 0; k < 2000; ++k) {
+      const Vec3 d = randomUnit();
+      const int scanned = scannedSupport(h, d);
+      ASSERT_EQ(h.supportIndex(d), scanned) << n << " points";  // 400: beyond the scan, a climb
+      ASSERT_EQ(h.supportIndexFrom(d, vertex(rng)), scanned) << n << " points";
+      ASSERT_EQ(h.supportIndexFrom(d, scanned), scanned) << n << " points";
+    }
+  }
+  ASSERT_GT(400u, ConvexPolyhedron::kScannedVertices);
+  std::vector<Vec3> prism;
+  for (int i = 0; i < 40; ++i) {
+    const double a = 2 * 3.141592653589793 * i / 40;
+    for (double z : {-0.5, 0.5}) prism.emplace_back(std::cos(a), std::sin(a), z);
+  }
+  const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(prism);
+  ASSERT_EQ(h.vertices().size(), 80u);
+  for (const Vec3& d : {Vec3(Vec3::UnitZ()), Vec3(-Vec3::UnitZ()), Vec3(Vec3::UnitX()), Vec3(-Vec3::UnitY())})
+    for (int start : {0, 17, 79}) EXPECT_EQ(h.supportIndexFrom(d, start), scannedSupport(h, d)) << d.transpose();
+}
+
+// edgesAt lists what a scan of every edge for the vertex would, in the same order.
+TEST(Hull, EdgesAtAVertexAreTheScansEdges) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g;
+  std::vector<Vec3> points;
+  for (int i = 0; i < 60; ++i) points.push_back(Vec3(g(rng), g(rng), g(rng)).normalized());
+  const ConvexPolyhedron h = ConvexPolyhedron::fromPoints(points);
+  std::size_t total = 0;
+  for (int v = 0; v < static_cast<int>(h.vertices().size()); ++v) {
+    std::vector<int> scanned, listed;
+    for (int k = 0; k < static_cast<int>(h.edges().size()); ++k)
+      if (h.edges()[static_cast<std::size_t>(k)].a == v || h.edges()[static_cast<std::size_t>(k)].b == v) scanned.push_back(k);
+    for (int k : h.edgesAt(v)) listed.push_back(k);
+    EXPECT_EQ(listed, scanned) << "vertex " << v;
+    total += listed.size();
+  }
+  EXPECT_EQ(total, 2 * h.edges().size());
+}
+
 }  // namespace
 }  // namespace cdem::geometry

@@ -34,9 +34,11 @@ namespace {
 
 // The largest of d . v over the core's vertices (body frame).
 double supportValue(const geometry::ConvexPolyhedron& core, const Vec3& d) {
-  double best = -INFINITY;
-  for (const Vec3& v : core.vertices()) best = std::max(best, d.dot(v));
-  return best;
+  return d.dot(core.vertices()[static_cast<std::size_t>(core.supportIndex(d))]);
+}
+// The same, climbing from vertex `start`: one vertex's neighbours when it is the top.
+double supportValueFrom(const geometry::ConvexPolyhedron& core, const Vec3& d, int start) {
+  return d.dot(core.vertices()[static_cast<std::size_t>(core.supportIndexFrom(d, start))]);
 }
 
 // Face `face` of one body against a vertex of the other: along the face's outward normal m,
@@ -108,8 +110,9 @@ bool checkEdges(const Pose& a, const Pose& b, int ea, int eb, double tol, CoreDi
   if (s < 0 || s > 1 || t < 0 || t > 1) return false;
   // The edges must be the support features along n: no vertex of A beyond a0's plane, none
   // of B below b0's.
-  if (supportValue(coreA, a.orientation.conjugate() * n) > n.dot(a0 - a.position) + tol) return false;
-  if (supportValue(coreB, b.orientation.conjugate() * (-n)) > -n.dot(b0 - b.position) + tol) return false;
+  if (supportValueFrom(coreA, a.orientation.conjugate() * n, edgeA.a) > n.dot(a0 - a.position) + tol) return false;
+  if (supportValueFrom(coreB, b.orientation.conjugate() * (-n), edgeB.a) > -n.dot(b0 - b.position) + tol)
+    return false;
   out = CoreDistance{gap, n, a0 + s * u, b0 + t * v};
   return true;
 }
@@ -121,9 +124,10 @@ int edgesAtSupport(const Pose& p, const Vec3& n, int (&out)[kMaxEdgesAtVertex]) 
   const geometry::ConvexPolyhedron& core = p.shape->core;
   const int top = core.supportIndex(p.orientation.conjugate() * n);
   int count = 0;
-  const auto& edges = core.edges();
-  for (std::size_t k = 0; k < edges.size() && count < kMaxEdgesAtVertex; ++k)
-    if (edges[k].a == top || edges[k].b == top) out[count++] = static_cast<int>(k);
+  for (int k : core.edgesAt(top)) {
+    if (count == kMaxEdgesAtVertex) break;
+    out[count++] = k;
+  }
   return count;
 }
 

@@ -78,8 +78,8 @@ void polyhedronFeature(SupportFeature& f, const Pose& body, const Vec3& d, doubl
   const Vec3& vTop = verts[static_cast<std::size_t>(top)];
   int other = -1;
   double bestSlope = sinTol;
-  for (const geometry::ConvexPolyhedron::Edge& e : core.edges()) {
-    if (e.a != top && e.b != top) continue;
+  for (int k : core.edgesAt(top)) {
+    const geometry::ConvexPolyhedron::Edge& e = core.edges()[static_cast<std::size_t>(k)];
     const Vec3& v = verts[static_cast<std::size_t>(e.a == top ? e.b : e.a)];
     const double slope = (vTop - v).dot(d) / (v - vTop).norm();
     if (slope <= bestSlope) {

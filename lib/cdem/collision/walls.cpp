@@ -102,15 +102,22 @@ bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, C
     core = farthestCurvedCorePoint(body);
   } else if (shape.kind == geometry::ShapeKind::Polyhedron) {
     margin = shape.rounding;
+    // The farthest vertex chosen through the rotation matrix (cheaper per vertex than the
+    // quaternion), its point then placed as every other body point is.
+    const Mat3 r = body.orientation.toRotationMatrix();
+    const auto& vertices = shape.core.vertices();
     double best = -1;
-    for (const Vec3& v : shape.core.vertices()) {
-      const Vec3 w = x + body.orientation * v;
-      const double rho2 = w.x() * w.x() + w.y() * w.y();
+    std::size_t far = 0;
+    for (std::size_t k = 0; k < vertices.size(); ++k) {
+      const Vec3& v = vertices[k];
+      const double wx = x.x() + r.row(0).dot(v), wy = x.y() + r.row(1).dot(v);
+      const double rho2 = wx * wx + wy * wy;
       if (rho2 > best) {
         best = rho2;
-        core = w;
+        far = k;
       }
     }
+    core = x + body.orientation * vertices[far];
   }
   PointTouch t;
   if (!roundedPointOnCylinder(core, margin, wall, reach, t)) return false;

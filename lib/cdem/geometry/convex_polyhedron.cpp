@@ -52,6 +52,7 @@ ConvexPolyhedron ConvexPolyhedron::fromPoints(const std::vector<Vec3>& points, d
     poly.vertices_ = std::move(r->vertices);
     poly.faces_ = std::move(r->faces);
     poly.edges_ = std::move(r->edges);
+    poly.buildAdjacency();
     return poly;
   }
   throw Error(
@@ -63,6 +64,20 @@ ConvexPolyhedron ConvexPolyhedron::fromPoints(const std::vector<Vec3>& points, d
 void ConvexPolyhedron::buildEdges() {
   if (!collectEdges(faces_, edges_))
     throw Error("convex polyhedron: faces do not form a closed oriented surface");
+  buildAdjacency();
+}
+
+void ConvexPolyhedron::buildAdjacency() {
+  vertexEdgeStart_.assign(vertices_.size() + 1, 0);
+  for (const Edge& e : edges_) {
+    ++vertexEdgeStart_[static_cast<std::size_t>(e.a) + 1];
+    ++vertexEdgeStart_[static_cast<std::size_t>(e.b) + 1];
+  }
+  for (std::size_t v = 0; v < vertices_.size(); ++v) vertexEdgeStart_[v + 1] += vertexEdgeStart_[v];
+  vertexEdges_.assign(static_cast<std::size_t>(vertexEdgeStart_.back()), 0);
+  std::vector<int> fill(vertexEdgeStart_.begin(), vertexEdgeStart_.end() - 1);
+  for (std::size_t k = 0; k < edges_.size(); ++k)
+    for (int v : {edges_[k].a, edges_[k].b}) vertexEdges_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(k);
 }
 
 ConvexPolyhedron ConvexPolyhedron::transformed(const Mat3& rotation,
@@ -129,7 +144,53 @@ int ConvexPolyhedron::alignedFace(const Vec3& direction, double minCos) const {
   return best;
 }
 
+int ConvexPolyhedron::climb(const Vec3& d, int start) const {
+  auto neighbour = [&](int v, int k) {
+    const Edge& e = edges_[static_cast<std::size_t>(k)];
+    return e.a == v ? e.b : e.a;
+  };
+  int at = start;
+  double value = vertices_[static_cast<std::size_t>(start)].dot(d);
+  bool tie = false;
+  for (;;) {
+    int next = -1;
+    double nextValue = value;
+    tie = false;
+    for (int k : edgesAt(at)) {
+      const int w = neighbour(at, k);
+      const double x = vertices_[static_cast<std::size_t>(w)].dot(d);
+      if (x > nextValue) {
+        nextValue = x;
+        next = w;
+      }
+      tie = tie || x == value;
+    }
+    if (next < 0) break;
+    at = next;
+    value = nextValue;
+  }
+  if (!tie) return at;
+  // A flat top (a face or an edge square to d): the lowest index among the tied vertices
+  // joined to this one, as the scan would pick.
+  constexpr int kPlateau = 64;
+  int seen[kPlateau];
+  int count = 0, done = 0, lowest = at;
+  seen[count++] = at;
+  while (done < count) {
+    const int v = seen[done++];
+    for (int k : edgesAt(v)) {
+      const int w = neighbour(v, k);
+      if (vertices_[static_cast<std::size_t>(w)].dot(d) != value) continue;
+      if (std::find(seen, seen + count, w) != seen + count || count == kPlateau) continue;
+      seen[count++] = w;
+      lowest = std::min(lowest, w);
+    }
+  }
+  return lowest;
+}
+
 int ConvexPolyhedron::supportIndex(const Vec3& direction) const {
+  if (vertices_.size() > kScannedVertices) return climb(direction, 0);
   int best = 0;
   double bestValue = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < static_cast<int>(vertices_.size()); ++i) {

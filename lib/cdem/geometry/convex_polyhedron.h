@@ -56,8 +56,27 @@ class ConvexPolyhedron {
   /// Faces that contain vertex `vertex`, in counter-clockwise order seen from outside.
   std::vector<int> facesAround(int vertex) const;
 
-  /// Vertex with the largest projection on `direction` (linear scan; ties: lowest index).
+  /// The edges at a vertex, as indices into edges(), in increasing order.
+  struct EdgeIds {
+    const int* first;
+    const int* last;
+    const int* begin() const { return first; }
+    const int* end() const { return last; }
+  };
+  EdgeIds edgesAt(int vertex) const {
+    const auto v = static_cast<std::size_t>(vertex);
+    return {vertexEdges_.data() + vertexEdgeStart_[v], vertexEdges_.data() + vertexEdgeStart_[v + 1]};
+  }
+
+  /// Vertex with the largest projection on `direction` (ties: lowest index). Up to
+  /// kScannedVertices vertices a linear scan (faster than a climb from an arbitrary vertex
+  /// for the 76 of a sand grain); beyond, a climb over the edges from vertex 0, which on a
+  /// convex polytope ends at the top (a vertex no neighbour of which is higher).
   int supportIndex(const Vec3& direction) const;
+  static constexpr std::size_t kScannedVertices = 128;
+  /// The same by a climb from vertex `start`, whatever the size: a few dot products when
+  /// `start` is at or next to the top (a kept feature's vertex).
+  int supportIndexFrom(const Vec3& direction, int start) const { return climb(direction, start); }
   /// The face whose normal is best aligned with `direction` (unit), if the cosine of the angle
   /// between them is at least `minCos`; else -1 (ties: the last such face).
   int alignedFace(const Vec3& direction, double minCos) const;
@@ -72,9 +91,14 @@ class ConvexPolyhedron {
 
  private:
   void buildEdges();
+  void buildAdjacency();
+  int climb(const Vec3& direction, int start) const;
   std::vector<Vec3> vertices_;
   std::vector<Face> faces_;
   std::vector<Edge> edges_;
+  /// Per vertex its edges: vertexEdges_[vertexEdgeStart_[v] .. vertexEdgeStart_[v + 1]).
+  std::vector<int> vertexEdgeStart_;
+  std::vector<int> vertexEdges_;
 };
 
 }  // namespace cdem::geometry
