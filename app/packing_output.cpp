@@ -89,14 +89,17 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
                    const AnalyzeOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   Model model = io::loadModel(packingPath);
-  const SceneDef& scene = model.scene;
-  if (!scene.vessel.present)
+  if (!model.scene.vessel.present)
     throw InputError(packingPath, 0, 0, "cdem analyze measures a packing in a [vessel]; this "
                                         "scene has none");
-  if (!scene.packing.present)
+  if (!model.scene.packing.present)
     std::cerr << "warning: " << packingPath << " has no [packing] table: analysing the "
               << "scene's initial state, not a settled packing (a run writes packing.toml)\n";
   const World world(std::move(model));
+  const SceneDef& scene = world.scene();
+  const std::string& source = scene.packing.source;
+  const std::string& status = scene.packing.status;
+  const double time = scene.packing.time;
   const analysis::PackingAnalysis a = analysis::analyzePacking(world, options.packing);
   fs::create_directories(outDir);
   const fs::path dir(outDir);
@@ -128,8 +131,7 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
       "  \"radial_profile\": {{ \"distance_from_wall_d\": {}, \"solid_fraction\": {} }},\n"
       "  \"axial_profile\": {{ \"height_d\": {}, \"solid_fraction\": {} }},\n"
       "  \"radial_order\": {},\n  \"coordination_histogram\": {}\n}}\n",
-      io::quoted(packingPath), io::quoted(scene.packing.source), jsonNumber(scene.packing.time),
-      io::quoted(scene.packing.status),
+      io::quoted(packingPath), io::quoted(source), jsonNumber(time), io::quoted(status),
       options.packing.samples, packingSummaryJson(world, a, options.packing, 2),
       jsonList(a.radial.x, jsonNumber), jsonList(a.radial.solidFraction, jsonNumber),
       jsonList(a.axial.x, jsonNumber), jsonList(a.axial.solidFraction, jsonNumber),
@@ -157,9 +159,9 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
   field("cubatic", [&](std::size_t i) { return a.order[i].cubatic; });
   field("distance_from_wall_d", [&](std::size_t i) { return a.order[i].wallDistance / a.meanDiameter; });
   io::writeParticlesVtp((dir / "particles.vtp").string(), world.particles(), world.shapes(),
-                        a.coordination, scene.packing.time, fields);
+                        a.coordination, time, fields);
   io::writeContactsVtp((dir / "contacts.vtp").string(), world.particles(), world.contacts(),
-                       scene.packing.time);
+                       time);
   io::writeWallsVtp((dir / "walls.vtp").string(), scene, world.particles());
 
   std::cerr << fmt::format(
