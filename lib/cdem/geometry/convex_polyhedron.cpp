@@ -190,7 +190,10 @@ int ConvexPolyhedron::climb(const Vec3& d, int start) const {
 }
 
 int ConvexPolyhedron::supportIndex(const Vec3& direction) const {
-  if (vertices_.size() > kScannedVertices) return climb(direction, 0);
+  return vertices_.size() > kScannedVertices ? climb(direction, 0) : scan(direction);
+}
+
+int ConvexPolyhedron::scan(const Vec3& direction) const {
   int best = 0;
   double bestValue = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < static_cast<int>(vertices_.size()); ++i) {

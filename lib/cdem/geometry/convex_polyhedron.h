@@ -74,9 +74,13 @@ class ConvexPolyhedron {
   /// convex polytope ends at the top (a vertex no neighbour of which is higher).
   int supportIndex(const Vec3& direction) const;
   static constexpr std::size_t kScannedVertices = 128;
-  /// The same by a climb from vertex `start`, whatever the size: a few dot products when
-  /// `start` is at or next to the top (a kept feature's vertex).
-  int supportIndexFrom(const Vec3& direction, int start) const { return climb(direction, start); }
+  /// The same by a climb from vertex `start` (a kept feature's vertex): a few dot products
+  /// when it is at or next to the top. Up to kScannedFromVertices vertices (cubes,
+  /// tetrahedra) the scan is cheaper still.
+  int supportIndexFrom(const Vec3& direction, int start) const {
+    return vertices_.size() > kScannedFromVertices ? climb(direction, start) : scan(direction);
+  }
+  static constexpr std::size_t kScannedFromVertices = 16;
   /// The face whose normal is best aligned with `direction` (unit), if the cosine of the angle
   /// between them is at least `minCos`; else -1 (ties: the last such face).
   int alignedFace(const Vec3& direction, double minCos) const;
@@ -93,6 +97,7 @@ class ConvexPolyhedron {
   void buildEdges();
   void buildAdjacency();
   int climb(const Vec3& direction, int start) const;
+  int scan(const Vec3& direction) const;
   std::vector<Vec3> vertices_;
   std::vector<Face> faces_;
   std::vector<Edge> edges_;
