@@ -17,3 +17,4 @@ add_custom_target(cdem_kernels_record
   DEPENDS cdem_kernels
   USES_TERMINAL
   VERBATIM)
+add_subdirectory(peers/bullet)

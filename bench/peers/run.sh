@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the peer-code versions of cdem's benchmark scenes (Debian's LIGGGHTS 3.8 for
-# spheres_10k, Debian's YADE 2023.02a Polyhedra for cubes_2k and tetra_2k) and writes
+# spheres_10k, Debian's YADE 2023.02a Polyhedra for cubes_2k and tetra_2k, Debian's
+# Bullet 3.24 rigid-body solver for bullet_cubes in the bullet mode) and writes
 # one JSON file per run, peers-<code>-<scene>-<threads>t.json, with the particle-steps
 # per second to set beside cdem's own run reports. See README.md in this folder.
 #
@@ -10,9 +11,16 @@
 #                                 pours the scene to BED_TIME, then YADE runs
 #                                 YADE_STEPS from its last frame and cdem CDEM_STEPS
 #                                 from its packing; writes bed-<code>-<scene>-<threads>t.json
+#   bench/peers/run.sh bullet [--with-cdem]
+#                                 Bullet's rigid-body solver (Debian's libbullet-dev) on
+#                                 bullet_cubes: cdem writes the scene's initial state, Bullet
+#                                 runs BULLET_STEPS from it and `cdem analyze` measures its
+#                                 packing; with --with-cdem cdem also runs the scene (1.0 s)
+#                                 and is measured the same way. Writes
+#                                 peers-bullet-bullet_cubes-1t.json (peers-cdem-... with cdem)
 #
 # Settings (environment variables; all optional):
-#   MODE             bounded | full | bed (the first argument does the same)
+#   MODE             bounded | full | bed | bullet (the first argument does the same)
 #   STEPS            steps for every run (bounded mode); else the per-code defaults:
 #   LIGGGHTS_STEPS   default 20000 (bounded), 160000 = 0.8 s (full)
 #   YADE_STEPS       default 5000 (bounded), 480000 = 1.2 s (full)
@@ -30,7 +38,15 @@
 #                    is at rest, so a step costs the same early and late
 #   BED_DIR          bed mode: where the pours are kept (default out/peers-bed); a pour
 #                    already there is reused
-#   CDEM             bed mode: the cdem executable (default build/release/app/cdem)
+#   CDEM             bed and bullet modes: the cdem executable (default build/release/app/cdem)
+#   BULLET_STEPS     bullet mode: Bullet's steps of 1e-4 s (default 10000 = 1.0 s)
+#   BULLET_WITH_CDEM bullet mode: 1 does what --with-cdem does
+#   BULLET_CORE      bullet mode: the core's margins at the wall, the bottom and below the
+#                    top, in cdem's mean equivalent diameters d (default 1.612: two cube
+#                    edges, 4 mm, over d = 2.481 mm)
+#   BULLET_DIR       bullet mode: initial state, packings and analyses (default out/peers-bullet)
+#   BULLET_EXE       bullet mode: the peer executable; default the one in build/release if it
+#                    is there, else built from bench/peers/bullet into BULLET_DIR/build
 #   RESULTS_DIR      default ../results next to this script (the JSON files)
 #   LOG_DIR          default logs/ next to this script (each run's full output)
 set -euo pipefail
@@ -38,12 +54,22 @@ set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 MODE="${1:-${MODE:-bounded}}"
 case "$MODE" in
-  bounded|full|bed) ;;
+  bounded|full|bed|bullet) ;;
   -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "${BASH_SOURCE[0]}"; exit 0 ;;
-  *) echo "run.sh: unknown mode '$MODE' (bounded, full or bed)" >&2; exit 2 ;;
+  *) echo "run.sh: unknown mode '$MODE' (bounded, full, bed or bullet)" >&2; exit 2 ;;
 esac
+BULLET_WITH_CDEM="${BULLET_WITH_CDEM:-0}"
+if [ "$MODE" = bullet ] && [ $# -gt 1 ]; then
+  case "$2" in
+    --with-cdem) BULLET_WITH_CDEM=1 ;;
+    *) echo "run.sh: unknown bullet option '$2' (--with-cdem)" >&2; exit 2 ;;
+  esac
+fi
 
-if [ "$MODE" = bed ]; then
+if [ "$MODE" = bullet ]; then
+  BULLET_STEPS="${BULLET_STEPS:-10000}"
+  BULLET_CORE="${BULLET_CORE:-1.612}"
+elif [ "$MODE" = bed ]; then
   YADE_STEPS="${YADE_STEPS:-40}"
   CDEM_STEPS="${CDEM_STEPS:-4000}"
   YADE_INSERT=frame
@@ -60,6 +86,7 @@ fi
 LIGGGHTS_PARTICLES="${LIGGGHTS_PARTICLES:-${PARTICLES:-10000}}"
 YADE_PARTICLES="${YADE_PARTICLES:-${PARTICLES:-2000}}"
 CODES="${CODES:-liggghts yade}"
+[ "$MODE" != bullet ] || CODES=""  # the bullet mode runs its own pair of codes, below
 YADE_SHAPES="${YADE_SHAPES:-cube tetra}"
 THREADS="${THREADS:-1 2}"
 THERMO="${THERMO:-1000}"
@@ -67,6 +94,8 @@ ROOT="$(cd "$HERE/../.." && pwd)"
 CDEM="${CDEM:-$ROOT/build/release/app/cdem}"
 BED_TIME="${BED_TIME:-0.8}"
 BED_DIR="${BED_DIR:-$ROOT/out/peers-bed}"
+BULLET_DIR="${BULLET_DIR:-$ROOT/out/peers-bullet}"
+[ "$MODE" != bullet ] || BULLET_DIR="$(mkdir -p "$BULLET_DIR" && cd "$BULLET_DIR" && pwd)"
 RESULTS_DIR="${RESULTS_DIR:-$HERE/../results}"
 LOG_DIR="${LOG_DIR:-$HERE/logs}"
 mkdir -p "$RESULTS_DIR" "$LOG_DIR"
@@ -82,6 +111,7 @@ for code in $CODES; do
     *) echo "run.sh: unknown code '$code' (liggghts or yade)" >&2; exit 2 ;;
   esac
 done
+[ "$MODE" != bullet ] || installed libbullet-dev || missing+=(libbullet-dev)
 if [ "${#missing[@]}" -gt 0 ]; then
   as_root=()
   [ "$(id -u)" -eq 0 ] || as_root=(sudo)
@@ -251,6 +281,147 @@ print(json.dumps({"stage_seconds": r["stage_seconds"], "status": r["status"]}))'
     write_json "$RESULTS_DIR/$name.json"
   echo "   $particles particles, $steps steps in $wall s -> $RESULTS_DIR/$name.json"
 }
+
+# ---- bullet mode ----------------------------------------------------------------------
+BULLET_SCENE=bullet_cubes
+
+# rel PATH: PATH relative to the repository, as the JSON files record commands.
+rel() { python3 -c 'import os, sys; print(os.path.relpath(sys.argv[1], sys.argv[2]))' "$1" "$ROOT"; }
+
+# find_bullet_exe: sets BULLET_BIN to BULLET_EXE, to the peer built with cdem, or to one
+# built here with cmake (incremental: a changed rigid_cubes.cpp is rebuilt).
+find_bullet_exe() {
+  BULLET_BIN="${BULLET_EXE:-}"
+  [ -n "$BULLET_BIN" ] && return
+  BULLET_BIN="$ROOT/build/release/bench/peers/bullet/cdem_peer_bullet"
+  [ -x "$BULLET_BIN" ] && return
+  local dir="$BULLET_DIR/build" log="$LOG_DIR/peers-bullet-build.log"
+  echo "== building cdem_peer_bullet in $dir"
+  { cmake -S "$HERE/bullet" -B "$dir" -DCMAKE_BUILD_TYPE=Release &&
+    cmake --build "$dir"; } >"$log" 2>&1 ||
+    { echo "   the build failed; see $log" >&2; exit 1; }
+  BULLET_BIN="$dir/cdem_peer_bullet"
+}
+
+# bullet_analyze PACKING LOG: `cdem analyze` with the same core for both codes; prints the
+# measurement as JSON fields for the result file.
+bullet_analyze() {
+  local packing="$1" out
+  out="$(dirname "$1")/analysis"
+  local args=(analyze "$(rel "$packing")" --wall "$BULLET_CORE" --bottom "$BULLET_CORE"
+              --top "$BULLET_CORE" --no-plots --out "$(rel "$out")")
+  (cd "$ROOT" && "$CDEM" "${args[@]}") >"$2" 2>&1 || return 1
+  python3 - "$out/analysis.json" "cdem ${args[*]}" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))["summary"]
+print(json.dumps({"core_solid_fraction": s["core_solid_fraction"],
+                  "core_standard_error": s["core_standard_error"],
+                  "core_excludes_diameters": s["core_excludes_diameters"],
+                  "overall_solid_fraction": s["overall_solid_fraction"],
+                  "bed_top_m": s["bed_top_m"], "mean_diameter_m": s["mean_diameter_m"],
+                  "mean_coordination": s["mean_coordination"],
+                  "analyze_command": sys.argv[2]}))
+PY
+}
+
+# merge_json FILE FIELDS: adds the JSON object FIELDS to the result file FILE.
+merge_json() {
+  python3 - "$1" "$2" <<'PY'
+import json, sys
+doc = json.load(open(sys.argv[1]))
+doc.update(json.loads(sys.argv[2]))
+with open(sys.argv[1], "w") as f:
+    json.dump(doc, f, indent=2)
+    f.write("\n")
+PY
+}
+
+# run_bullet: the initial state from cdem, Bullet's run from it, and the analysis.
+run_bullet() {
+  local scene="$BULLET_SCENE" name="peers-bullet-$BULLET_SCENE-1t"
+  local init="$BULLET_DIR/initial" log="$LOG_DIR/peers-bullet-$BULLET_SCENE-1t.log"
+  find_bullet_exe
+  # A run of one step (5 us; the automatic step is 6.8 us) writes the placed cubes, at
+  # rest but for that step's fall, as packing.toml.
+  echo "== cdem writes the initial state of $scene to $init"
+  rm -rf "$init"
+  (cd "$ROOT" && "$CDEM" run "data/scenes/bench/$scene.toml" --threads 1 --quiet \
+      --end-time 5e-6 --out "$(rel "$init")") >"$LOG_DIR/peers-bullet-initial.log" 2>&1 ||
+    { echo "   failed; see $LOG_DIR/peers-bullet-initial.log"; failures=$((failures + 1)); return; }
+  local cmd=("$BULLET_BIN" --steps "$BULLET_STEPS" --out "$(rel "$BULLET_DIR/bullet/packing.toml")"
+             --json "$(rel "$RESULTS_DIR/$name.json")" "$(rel "$init/packing.toml")")
+  echo "== Bullet $scene, $BULLET_STEPS steps of 1e-4 s, 1 thread"
+  local rc=0
+  (cd "$ROOT" && "${cmd[@]}") >"$log" 2>&1 || rc=$?
+  # 3: finished, but some cubes ended outside the vessel (the packing is still written).
+  if [ "$rc" -ne 0 ] && [ "$rc" -ne 3 ]; then
+    echo "   failed; see $log"; failures=$((failures + 1)); return
+  fi
+  [ "$rc" -eq 0 ] || { echo "   cubes left the vessel; see $log"; failures=$((failures + 1)); }
+  local measured
+  measured="$(bullet_analyze "$BULLET_DIR/bullet/packing.toml" "$LOG_DIR/peers-bullet-analyze.log")" ||
+    { echo "   cdem analyze failed; see $LOG_DIR/peers-bullet-analyze.log"; failures=$((failures + 1)); return; }
+  merge_json "$RESULTS_DIR/$name.json" "$measured"
+  python3 - "$RESULTS_DIR/$name.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+print(f"   {r['particles']} cubes x {r['steps']} steps: {r['cpu_s']:.1f} s cpu, {r['wall_s']:.1f} s wall, "
+      f"{r['particle_steps_per_s']:.3g} particle-steps/s; core solid fraction "
+      f"{r['core_solid_fraction']:.4f} +- {r['core_standard_error']:.4f} -> {sys.argv[1]}")
+PY
+  [ "$BULLET_WITH_CDEM" != 1 ] || run_cdem_bullet
+}
+
+# run_cdem_bullet: cdem runs the same scene for its whole time and is measured the same way.
+run_cdem_bullet() {
+  local scene="$BULLET_SCENE" name="peers-cdem-$BULLET_SCENE-1t" out="$BULLET_DIR/cdem"
+  local log="$LOG_DIR/$name.log"
+  local args=(run "data/scenes/bench/$scene.toml" --threads 1 --quiet --out "$(rel "$out")")
+  echo "== cdem $scene, its whole 1.0 s, 1 thread (many minutes)"
+  # The process's CPU time (setup included), from the children's resource usage.
+  local cpu
+  cpu="$(cd "$ROOT" && python3 -c '
+import resource, subprocess, sys
+with open(sys.argv[1], "w") as log:
+    rc = subprocess.call(sys.argv[2:], stdout=log, stderr=subprocess.STDOUT)
+u = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(u.ru_utime + u.ru_stime)
+sys.exit(rc)' "$log" "$CDEM" "${args[@]}")" ||
+    { echo "   failed; see $log"; failures=$((failures + 1)); return; }
+  local measured
+  measured="$(bullet_analyze "$out/packing.toml" "$LOG_DIR/peers-cdem-analyze.log")" ||
+    { echo "   cdem analyze failed; see $LOG_DIR/peers-cdem-analyze.log"; failures=$((failures + 1)); return; }
+  local fields
+  fields="$(python3 - "$out/report.json" "$cpu" "$measured" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+extra = {"cpu_s": float(sys.argv[2]), "step_time_s": r["run_wall_s"] / r["run_steps"],
+         "status": r["status"], "largest_overlap_fraction": r["largest_overlap_fraction"],
+         "stage_seconds": r["stage_seconds"]}
+extra.update(json.loads(sys.argv[3]))
+print(r["particles"], r["run_steps"], r["run_wall_s"], r["time_step_s"])
+print(json.dumps(extra))
+PY
+)"
+  local particles steps wall dt
+  read -r particles steps wall dt <<<"$(echo "$fields" | head -n 1)"
+  R_CODE=cdem R_VERSION="$(git -C "$ROOT" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)" \
+  R_PACKAGE="" R_SCENE="$scene" R_PARTICLES="$particles" R_STEPS="$steps" R_THREADS=1 \
+  R_WALL="$wall" R_RATE="$(python3 -c "print($particles * $steps / $wall if $wall > 0 else 0.0)")" \
+  R_DT="$dt" R_MODE="$MODE" R_CPU="$CPU_MODEL" R_NPROC="$NPROC" \
+  R_DATE="$(date -u +%Y-%m-%dT%H:%M:%SZ)" R_COMMAND="cdem ${args[*]}" \
+  R_EXTRA="$(echo "$fields" | tail -n 1)" \
+    write_json "$RESULTS_DIR/$name.json"
+  python3 - "$RESULTS_DIR/$name.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+print(f"   {r['particles']} cubes x {r['steps']} steps: {r['cpu_s']:.1f} s cpu, {r['wall_s']:.1f} s wall, "
+      f"{r['step_time_s'] * 1e3:.2f} ms a step; core solid fraction "
+      f"{r['core_solid_fraction']:.4f} +- {r['core_standard_error']:.4f} -> {sys.argv[1]}")
+PY
+}
+
+[ "$MODE" != bullet ] || run_bullet
 
 for code in $CODES; do
   for threads in $THREADS; do
