@@ -135,7 +135,9 @@ inline void fromRecord(const ContactRecord& r, StoredContact& c, ContactExtras& 
 }
 
 /// One block of the store: its contacts in key order, and the extras they point to.
-struct StoreBlock {
+// A cache line of its own: threads fill neighbouring blocks at once, and every append
+// writes the vectors' ends.
+struct alignas(64) StoreBlock {
   std::vector<StoredContact> contacts;
   std::vector<ContactExtras> extras;
   void clear() {
