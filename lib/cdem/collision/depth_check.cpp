@@ -27,9 +27,12 @@ PolytopeAxes::PolytopeAxes(const geometry::Shape& shape) : edgeDirections(distin
 void checkPolytopeAxes(const PolytopeAxes& axesA, const PolytopeAxes& axesB, AxisSearch& search) {
   const Pose& a = search.a;
   const Pose& b = search.b;
-  for (const Pose* body : {&a, &b})
-    if (body->shape->kind == geometry::ShapeKind::Polyhedron)
-      for (const geometry::Face& f : body->shape->core.faces()) search.tryAxis(body->orientation * f.normal);
+  // A face of the Minkowski difference A - B is a face of A, crossed by B moving along its
+  // outward normal, or a face of B, crossed along the reverse of B's: one way each.
+  if (a.shape->kind == geometry::ShapeKind::Polyhedron)
+    for (const geometry::Face& f : a.shape->core.faces()) search.tryOrientedAxis(a.orientation * f.normal);
+  if (b.shape->kind == geometry::ShapeKind::Polyhedron)
+    for (const geometry::Face& f : b.shape->core.faces()) search.tryOrientedAxis(-(b.orientation * f.normal));
   // Edge against edge: the axes square to an edge of each (needed when two edges cross,
   // where no face normal separates). Only when both are polytopes.
   const auto& ea = axesA.edgeDirections;

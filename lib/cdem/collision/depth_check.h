@@ -42,10 +42,11 @@ struct PolytopeAxes {
   bool empty() const { return edgeDirections.empty(); }
 };
 
-/// Tries the face normals of each polytope core and, when both are polytopes, the cross
-/// products of an edge of each: every pair of distinct directions while there are at most
-/// kScannedEdgePairs of them, else only the pairs that make a face of the Minkowski
-/// difference (edge_axes.h).
+/// Tries the face normals of each polytope core (A's outward, B's inward: the way B would
+/// cross that face of the Minkowski difference) and, when both are polytopes, the cross
+/// products of an edge of each: both ways for every pair of distinct directions while there
+/// are at most kScannedEdgePairs of them, else only the pairs that make a face of the
+/// Minkowski difference, each the one way it faces (edge_axes.h).
 void checkPolytopeAxes(const PolytopeAxes& axesA, const PolytopeAxes& axesB, AxisSearch& search);
 
 /// Pairs of distinct edge directions up to which checkPolytopeAxes tries every cross product:
