@@ -26,6 +26,8 @@ find_package(tomlplusplus REQUIRED)
 
 add_executable(cdem_peer_bullet rigid_cubes.cpp)
 target_include_directories(cdem_peer_bullet SYSTEM PRIVATE ${CDEM_PEER_BULLET_INCLUDE_DIRS})
+# cdem's header-only string escaping, so that the packing it writes reads as cdem's own.
+target_include_directories(cdem_peer_bullet PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../../lib)
 target_compile_options(cdem_peer_bullet PRIVATE ${CDEM_PEER_BULLET_CFLAGS_OTHER}
                        -Wall -Wextra -Wpedantic -Werror)
 target_link_libraries(cdem_peer_bullet PRIVATE ${_cdem_peer_bullet_libs} tomlplusplus::tomlplusplus)

@@ -10,6 +10,7 @@
 // lengths meant for bodies of 0.05 to 10 units; the 2 mm cubes are 2 units, the vessel's
 // radius 20. Files and the JSON result are in SI units.
 #include <btBulletDynamicsCommon.h>
+
 #include <toml++/toml.h>
 
 #include <sched.h>
@@ -36,6 +37,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "cdem/io/quoted.h"  // the escaping cdem writes packings with
 
 // Debian ships Bullet in single and double precision; only the -float64 libraries with
 // BT_USE_DOUBLE_PRECISION agree with each other, and a packing wants doubles.
@@ -501,23 +504,6 @@ std::string num(double x) {
   return s;
 }
 
-std::string quotedText(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += std::string("\\") + c;
-    else if (c == '\n') out += "\\n";
-    else if (c == '\t') out += "\\t";
-    else if (static_cast<unsigned char>(c) < 0x20) {
-      char u[8];
-      std::snprintf(u, sizeof(u), "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-      out += u;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
 std::string vec3(double x, double y, double z) { return "[" + num(x) + ", " + num(y) + ", " + num(z) + "]"; }
 
 std::string firstLine(const std::string& command) {
@@ -769,7 +755,7 @@ void writePacking(const Sim& sim, const Packing& p, const Options& o, double end
     << num(o.dt) << " s\n# from " << p.path << ". `cdem analyze` measures it like one of cdem's "
     << "packings;\n# it holds no contacts (Bullet's are not cdem's springs).\n\n";
   for (const std::string& line : p.tables) s << line << "\n";
-  s << "[packing]\nformat = " << p.format << "\nsource = " << quotedText(p.source.empty() ? p.path : p.source)
+  s << "[packing]\nformat = " << p.format << "\nsource = " << cdem::io::quoted(p.source.empty() ? p.path : p.source)
     << "\ntime = " << num(endTime) << "\nsteps = " << o.steps << "\nstatus = \"end_time\"\n";
   for (std::size_t i = 0; i < sim.bodies.size(); ++i) {
     const btRigidBody& b = *sim.bodies[i];
@@ -779,7 +765,7 @@ void writePacking(const Sim& sim, const Packing& p, const Options& o, double end
     r.normalize();
     const btVector3 v = b.getLinearVelocity() / kMm;
     const btVector3 w = b.getAngularVelocity();
-    s << "\n[[particle]]\nshape = " << quotedText(q.shape) << "\nmaterial = " << quotedText(q.material)
+    s << "\n[[particle]]\nshape = " << cdem::io::quoted(q.shape) << "\nmaterial = " << cdem::io::quoted(q.material)
       << "\nposition = " << vec3(x.x(), x.y(), x.z()) << "\norientation = [" << num(r.w()) << ", " << num(r.x())
       << ", " << num(r.y()) << ", " << num(r.z()) << "]\nvelocity = " << vec3(v.x(), v.y(), v.z())
       << "\nangular_velocity = " << vec3(w.x(), w.y(), w.z()) << "\n";
@@ -849,10 +835,10 @@ int main(int argc, char** argv) {
     for (std::size_t i = 1; i < o.argv.size(); ++i) command += " " + o.argv[i];
     const int version = btGetVersion();
     const std::vector<std::pair<std::string, std::string>> fields = {
-        {"code", quotedText("bullet")},
-        {"version", quotedText("Bullet " + std::to_string(version / 100) + "." + std::to_string(version % 100))},
-        {"package_version", quotedText(firstLine("dpkg-query -W -f='${Version}' libbullet-dev 2>/dev/null"))},
-        {"scene", quotedText(scene)},
+        {"code", cdem::io::quoted("bullet")},
+        {"version", cdem::io::quoted("Bullet " + std::to_string(version / 100) + "." + std::to_string(version % 100))},
+        {"package_version", cdem::io::quoted(firstLine("dpkg-query -W -f='${Version}' libbullet-dev 2>/dev/null"))},
+        {"scene", cdem::io::quoted(scene)},
         {"particles", std::to_string(n)},
         {"steps", std::to_string(o.steps)},
         {"threads", "1"},
@@ -862,16 +848,16 @@ int main(int argc, char** argv) {
         {"particle_steps_per_cpu_s", num(particleSteps / cpu)},
         {"time_step_s", num(o.dt)},
         {"simulated_s", num(static_cast<double>(o.steps) * o.dt)},
-        {"mode", quotedText("bullet")},
-        {"machine", "{\"cpu\": " + quotedText(cpuModel()) + ", \"nproc\": " + std::to_string(processorCount()) + "}"},
-        {"date", quotedText(utcNow())},
-        {"command", quotedText(command)},
+        {"mode", cdem::io::quoted("bullet")},
+        {"machine", "{\"cpu\": " + cdem::io::quoted(cpuModel()) + ", \"nproc\": " + std::to_string(processorCount()) + "}"},
+        {"date", cdem::io::quoted(utcNow())},
+        {"command", cdem::io::quoted(command)},
         {"solver_iterations", std::to_string(o.iterations)},
         {"margin_m", num(marginMm / kMm)},
         {"wall_sides", std::to_string(o.wallSides)},
         {"restitution_velocity_threshold_m_per_s", num(o.restitutionThreshold / kMm)},
         {"split_impulse_depth_m", num(o.splitDepth / kMm)},
-        {"floor", quotedText(o.planeFloor ? "plane" : "box")},
+        {"floor", cdem::io::quoted(o.planeFloor ? "plane" : "box")},
         {"sleeping", o.allowSleep ? "true" : "false"},
         {"setup_wall_s", num(setupWall)},
         {"lost_particles", std::to_string(lostCount)},
@@ -880,16 +866,16 @@ int main(int argc, char** argv) {
         {"contacts", std::to_string(end.manifolds)},
         {"contact_points", std::to_string(end.points)},
         {"deepest_penetration_m", num(deepestSeen.deepest)},
-        {"packing", quotedText(o.output)},
+        {"packing", cdem::io::quoted(o.output)},
     };
     std::string line = "{", pretty = "{\n";
     for (std::size_t i = 0; i < fields.size(); ++i) {
       const std::string sep = i + 1 < fields.size() ? "," : "";
-      line += (i ? ", " : "") + quotedText(fields[i].first) + ": " + fields[i].second;
+      line += (i ? ", " : "") + cdem::io::quoted(fields[i].first) + ": " + fields[i].second;
       std::string value = fields[i].second;
       if (fields[i].first == "machine")  // laid out as the other peers' files have it
-        value = "{\n    \"cpu\": " + quotedText(cpuModel()) + ",\n    \"nproc\": " + std::to_string(processorCount()) + "\n  }";
-      pretty += "  " + quotedText(fields[i].first) + ": " + value + sep + "\n";
+        value = "{\n    \"cpu\": " + cdem::io::quoted(cpuModel()) + ",\n    \"nproc\": " + std::to_string(processorCount()) + "\n  }";
+      pretty += "  " + cdem::io::quoted(fields[i].first) + ": " + value + sep + "\n";
     }
     line += "}";
     pretty += "}\n";
