@@ -41,7 +41,7 @@ build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 demo: build
-	$(BUILD_DIR)/app/cdem run data/scenes/demo.toml --out out/demo
+	$(BUILD_DIR)/app/cdem run data/scenes/demo.toml --out out/demo --overwrite
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)

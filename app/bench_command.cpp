@@ -17,7 +17,7 @@
 #include "build_info.h"
 #include "cdem/io/quoted.h"
 #include "cdem/io/scene_file.h"
-#include "cdem/io/vtk_output.h"
+#include "cdem/io/atomic_file.h"
 #include "cdem/world/run_driver.h"
 #include "cdem/world/world.h"
 #include "report.h"

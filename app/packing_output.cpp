@@ -13,7 +13,7 @@
 #include "cdem/io/quoted.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/io/vtk_frames.h"
-#include "cdem/io/vtk_output.h"
+#include "cdem/io/atomic_file.h"
 
 extern char** environ;
 

@@ -9,8 +9,9 @@
 
 #include "cdem/analysis/packing.h"
 #include "cdem/io/quoted.h"
-#include "cdem/io/vtk_output.h"
+#include "cdem/io/atomic_file.h"
 #include "packing_output.h"
+#include "run_log.h"
 
 namespace cdem::app {
 
@@ -54,7 +55,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       "  \"scene\": {},\n  \"status\": {},\n  \"particles\": {},\n  \"pending_insertions\": {},\n  \"time_s\": {:.6g},\n"
       "  \"steps\": {},\n  \"run_steps\": {},\n  \"time_step_s\": {:.6g},\n  \"settled_at_s\": {},\n"
       "  \"kinetic_energy_J\": {:.6g},\n  \"setup_wall_s\": {:.4g},\n  \"run_wall_s\": {:.4g},\n"
-      "  \"particle_steps_per_s\": {:.6g},\n  \"largest_overlap_fraction\": {:.5f},\n"
+      "  \"particle_steps_per_s\": {:.6g},\n  \"peak_memory_MB\": {:.1f},\n  \"largest_overlap_fraction\": {:.5f},\n"
       "  \"packing\": {},\n"
       "  \"narrow_phase\": {{\n    \"pairs_tested\": {},\n    \"axis_rejections\": {},\n    \"kept_axis_answers\": {},\n    \"gjk_calls\": {},\n    \"gjk_rejected\": {},\n"
       "    \"epa_fallbacks\": {},\n    \"epa_corrected\": {},\n    \"failures\": {},\n"
@@ -63,7 +64,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       io::quoted(scenePath), io::quoted(status), n, world.pendingInsertions(), world.time(), world.stepCount(),
       runSteps, world.timeStep(), settledAt >= 0 ? fmt::format("{:.6g}", settledAt) : "null",
       world.kineticEnergy(), setupSeconds, runSeconds,
-      runSeconds > 0 ? particleSteps / runSeconds : 0.0, extremes.maxOverlap, packing,
+      runSeconds > 0 ? particleSteps / runSeconds : 0.0, peakMegabytes(), extremes.maxOverlap, packing,
       np.pairsTested, np.axisRejections, np.keptAxisAnswers, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures,
       np.centroidFallbacks, stages);
   const std::string path = (std::filesystem::path(scene.outputDirectory) / "report.json").string();

@@ -16,7 +16,7 @@ class RunLog {
   RunLog(const std::string& path, std::int64_t every);
   /// Writes a row if the world's step count is a multiple of `every`.
   void maybeWrite(const World& world, double wallSeconds);
-  /// Writes a row now (the first and the last state).
+  /// Writes a row now (the first and the last state), unless this step has one.
   void write(const World& world, double wallSeconds);
   bool enabled() const { return every_ > 0; }
   const std::string& path() const { return path_; }
@@ -24,10 +24,15 @@ class RunLog {
  private:
   std::string path_;
   std::int64_t every_ = 0;
+  std::int64_t lastStep_ = -1;
   std::ofstream out_;
 };
 
 /// Resident memory of this process now (MB), from /proc/self/statm; 0 if unreadable.
 double residentMegabytes();
+
+/// The most resident memory this process has had (MB), frames written included: VmHWM
+/// from /proc/self/status; 0 if unreadable.
+double peakMegabytes();
 
 }  // namespace cdem::app

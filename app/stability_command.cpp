@@ -14,7 +14,7 @@
 #include "cdem/analysis/limit_suite.h"
 #include "cdem/analysis/stability.h"
 #include "cdem/common.h"
-#include "cdem/io/vtk_output.h"
+#include "cdem/io/atomic_file.h"
 
 namespace cdem::app {
 

@@ -49,4 +49,14 @@ if(CDEM_BUILD_APP)
             -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/small_pour.toml
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_analyze -P ${CMAKE_CURRENT_SOURCE_DIR}/app/analyze_test.cmake)
   set_tests_properties(App.AnalyzeNamesTheRunItMeasures PROPERTIES TIMEOUT 120)
+  # What a run keeps when a file cannot be written, and the folders it writes into.
+  foreach(case WriteFaults FullDisk OutputFolder RoughEdges)
+    string(REGEX REPLACE "([a-z])([A-Z])" "\\1_\\2" file ${case})
+    string(TOLOWER ${file} file)
+    add_test(NAME App.${case}
+      COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app> -DSOURCE=${PROJECT_SOURCE_DIR}
+              -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/write_faults.toml
+              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_${file} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/${file}_test.cmake)
+    set_tests_properties(App.${case} PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  endforeach()
 endif()

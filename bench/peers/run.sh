@@ -258,7 +258,7 @@ run_cdem_bed() {
 import json
 r = json.load(open('$BED_DIR/$scene/report.json'))
 print(repr($CDEM_STEPS * r['time_step_s']))")"
-  local cmd=("$CDEM" run "$BED_DIR/$scene/packing.toml" --threads "$threads" --quiet --end-time "$end" --out "$out")
+  local cmd=("$CDEM" run "$BED_DIR/$scene/packing.toml" --threads "$threads" --quiet --end-time "$end" --out "$out" --overwrite)
   echo "== cdem $scene from the same bed, $CDEM_STEPS steps, $threads thread(s)"
   if ! "${cmd[@]}" >"$log" 2>&1; then
     echo "   failed; see $log"; failures=$((failures + 1)); return

@@ -3,6 +3,7 @@
 # it has already passed is refused with a message that names --end-time.
 # Run by ctest: cmake -DCDEM=... -DSCENE=... -DOUT=... -P restart_end_time_test.cmake
 file(REMOVE_RECURSE ${OUT})
+include(${CMAKE_CURRENT_LIST_DIR}/checks.cmake)
 
 function(run_ok)
   execute_process(COMMAND ${CDEM} run ${ARGN} --quiet --threads 1
@@ -10,17 +11,6 @@ function(run_ok)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "cdem run ${ARGN} failed (${rc}):\n${err}")
   endif()
-endfunction()
-
-# The particles of a packing: every line from the first [[particle]] on.
-function(particles_of file var)
-  file(READ ${file} text)
-  string(FIND "${text}" "[[particle]]" at)
-  if(at LESS 0)
-    message(FATAL_ERROR "${file} lists no particles")
-  endif()
-  string(SUBSTRING "${text}" ${at} -1 tail)
-  set(${var} "${tail}" PARENT_SCOPE)
 endfunction()
 
 run_ok(${SCENE} --end-time 0.02 --out ${OUT}/first)

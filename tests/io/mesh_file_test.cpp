@@ -305,6 +305,14 @@ TEST(MeshFile, NanCoordinate) {
   writeText("v 0 0 0\nv 1 0 0\nv 0 nan 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
             dir.file("nan.obj"));
   expectRefused(dir.file("nan.obj"), {"not a finite number", "nan"});
+  // assimp reads these as finite numbers (NaN as 0), so cdem checks the vertex lines itself.
+  for (const char* bad : {"NaN", "-nan", "INF", "1e999", "0x"}) {
+    writeText(std::string("# a tetrahedron\nv 0 0 0\nv 1 0 0\nv 0 ") + bad +
+                  " 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+              dir.file("bad.obj"));
+    expectRefused(dir.file("bad.obj"),
+                  {"bad.obj", "line 4: vertex 3", std::string("'") + bad + "'", "not a finite number"});
+  }
   TestMesh m = unitCube();
   m.points[5].y() = std::numeric_limits<double>::infinity();
   writeMesh(m, Format::BinaryStl, dir.file("inf.stl"));

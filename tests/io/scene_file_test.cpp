@@ -415,7 +415,10 @@ TEST(SceneFile, OutOfRangeValues) {
   expectError(replaced(kGood, "edges = [0.004, 0.005, 0.006]", "edges = [0.004, -0.005, 0.006]"),
               lineOf(kGood, "edges = [0.004"), {"shape[1].edges[1]", "> 0"});
   expectError(replaced(kGood, "count = 100", "count = 20000000"), lineOf(kGood, "count = 100"),
-              {"insertion[0].count", "[0, 10000000]"});
+              {"insertion[0].count", "[1, 10000000]"});
+  // An insertion of nothing is a slip, not a scene: it used to run silently to end_time.
+  expectError(replaced(kGood, "count = 100", "count = 0"), lineOf(kGood, "count = 100"),
+              {"insertion[0].count", "[1, 10000000]", "got 0"});
   expectError(replaced(kGood, "z_max = 0.15", "z_max = 0.005"), lineOf(kGood, "z_max = 0.15"),
               {"insertion[0].region.z_max", "> 0.01"});
   expectError(replaced(kGood, "rounding = 0.0002", "rounding = 0.001"),

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cdem/io/vtk_frames.h"
+#include "cdem/io/atomic_file.h"
 #include "cdem/io/vtk_output.h"
 #include "cdem/io/vtk_read.h"
 

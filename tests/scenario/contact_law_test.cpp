@@ -124,7 +124,7 @@ TEST(Scenario, FreeFallIsExact) {
   s.gravity = Vec3(0, 0, -9.81);
   const Vec3 x0(0.01, 0.02, 1.0), v0(0.3, -0.1, 2.0);
   s.particles = {ball(x0, v0, Vec3(1.0, 2.0, 3.0))};
-  s.timeStep = 1e-4;
+  s.timeStep = 0.4e-4;
   World w(s);
   for (int k = 0; k < 5000; ++k) w.step();
   const double t = w.time();
@@ -133,6 +133,21 @@ TEST(Scenario, FreeFallIsExact) {
   EXPECT_LT((w.particles().velocity[0] - (v0 + s.gravity * t)).norm(), 1e-12);
   // A sphere spins freely at constant angular velocity.
   EXPECT_LT((w.particles().omegaWorld(0) - Vec3(1.0, 2.0, 3.0)).norm(), 1e-12);
+}
+
+TEST(Scenario, TimeStepBeyondHalfTheCollisionTimeIsRefused) {
+  SceneDef s = twoMaterialScene(1e-4, 0.5, 0.3);
+  s.particles = {ball(Vec3::Zero(), Vec3::Zero())};
+  s.timeStep = 0.49e-4;  // just below the bound: allowed, with the tenth's warning
+  EXPECT_NO_THROW(World{s});
+  s.timeStep = 0.51e-4;
+  try {
+    World w(s);
+    ADD_FAILURE() << "a step of 0.51 t_c was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("simulation.time_step"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("give at most 5e-05 s"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Scenario, TimeStepAboveATenthOfTheCollisionTimeIsWarnedAbout) {

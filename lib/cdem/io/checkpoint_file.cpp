@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "cdem/hash.h"
-#include "cdem/io/vtk_output.h"
+#include "cdem/io/atomic_file.h"
 #include "cdem/world/byte_codec.h"
 
 namespace cdem::io {

@@ -23,6 +23,7 @@
 #include <functional>
 #include <limits>
 #include <queue>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <unordered_map>
@@ -146,6 +147,28 @@ void refuseHugeBinaryStl(const std::string& path, std::uintmax_t bytes) {
     fail(path, tooManyTriangles(count));
 }
 
+/// assimp's OBJ reader turns "nan" or "inf" into a finite number and goes on, so the
+/// vertex lines are checked here first: each coordinate must read as a finite number.
+void refuseNonFiniteObjVertices(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t lineNo = 0, vertex = 0;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t')) continue;
+    ++vertex;
+    std::istringstream fields(line.substr(2));
+    std::string token;
+    for (int axis = 0; axis < 3 && fields >> token; ++axis) {
+      char* end = nullptr;
+      const double x = std::strtod(token.c_str(), &end);
+      if (end == token.c_str() || *end != '\0' || !std::isfinite(x))
+        fail(path, fmt::format("line {}: vertex {} has the coordinate '{}', not a finite number",
+                               lineNo, vertex, token));
+    }
+  }
+}
+
 /// OFF and PLY polygons from our own readers, split into fans (as aiProcess_Triangulate
 /// does; a particle's faces are convex, where a fan is exact).
 RawMesh fromPolygons(detail::PolygonMesh&& polygons) {
@@ -168,6 +191,7 @@ RawMesh fromPolygons(detail::PolygonMesh&& polygons) {
 RawMesh readWithAssimp(const std::string& path, const std::string& ext, const std::string& format,
                        std::uintmax_t bytes, Assimp::Importer& importer) {
   if (ext == ".stl") refuseHugeBinaryStl(path, bytes);
+  if (ext == ".obj") refuseNonFiniteObjVertices(path);
   // Read without post-processing first, so that a file with millions of triangles is
   // refused before welding and triangulation spend time and memory on it.
   const aiScene* scene = importer.ReadFile(path, 0);

@@ -9,7 +9,7 @@
 
 #include "cdem/io/checkpoint_file.h"
 #include "cdem/io/quoted.h"
-#include "cdem/io/vtk_output.h"
+#include "cdem/io/atomic_file.h"
 
 namespace cdem::io {
 

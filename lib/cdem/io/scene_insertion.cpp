@@ -23,7 +23,7 @@ void SceneParser::readInsertion(const toml::table& t, std::size_t i) {
                       "[[insertion]]");
   InsertionDef d;
   const toml::node& countNode = r.required("count");
-  d.count = static_cast<int>(readInteger(rep_, countNode, r.path("count"), 0, kMaxCount));
+  d.count = static_cast<int>(readInteger(rep_, countNode, r.path("count"), 1, kMaxCount));
   d.shapes = readShapeFractions(r);
   const toml::node& materialNode = r.required("material");
   d.material = materialRef(materialNode, r.path("material"));

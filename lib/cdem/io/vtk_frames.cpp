@@ -14,11 +14,9 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 
+#include "cdem/io/atomic_file.h"
 #include "cdem/io/vtk_error_capture.h"
 
 namespace cdem::io {
@@ -66,29 +64,23 @@ void addTime(vtkPolyData* data, double time) {
   data->GetFieldData()->AddArray(t);
 }
 
-/// Writes to `path`.tmp, then renames it over `path`: an interrupted run leaves either the
-/// previous complete file or none, never a truncated one.
+/// VTK composes the file in memory and cdem writes it: VTK's own file path aborts the
+/// process when the disk fills (it frees a buffer twice on the error), and this way every
+/// frame gets the same all-or-nothing write as the other files.
 void writePolyDataAtomic(vtkPolyData* data, const std::string& path) {
-  const std::string tmp = path + ".tmp";
   vtkNew<vtkXMLPolyDataWriter> writer;
   detail::VtkErrorCapture errors;
   errors.watch(writer);
-  writer->SetFileName(tmp.c_str());
+  writer->WriteToOutputStringOn();
   writer->SetInputData(data);
   writer->SetDataModeToBinary();
   writer->SetCompressorTypeToZLib();
   // 64-bit block headers: a frame of a large run can exceed 4 GiB uncompressed.
   writer->SetHeaderTypeToUInt64();
-  if (writer->Write() != 1) {
-    std::remove(tmp.c_str());
-    throw Error(fmt::format("cannot write '{}': {}", path,
+  if (writer->Write() != 1)
+    throw Error(fmt::format("cannot compose '{}': {}", path,
                             errors.any() ? errors.messages() : "VTK writer failed"));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw Error(fmt::format("cannot rename '{}' to '{}': {}", tmp, path, std::strerror(err)));
-  }
+  writeFileAtomic(path, writer->GetOutputString());
 }
 
 /// Two unit vectors that complete `n` (unit) to a right-handed orthonormal basis.
@@ -324,8 +316,9 @@ std::string pvdText(const std::vector<PvdEntry>& entries) {
       "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       "  <Collection>\n";
   for (const PvdEntry& e : entries) {
-    // "{}" prints the shortest text that reads back as the same double.
-    s += fmt::format("    <DataSet timestep=\"{}\" group=\"\" part=\"{}\" file=\"{}\"/>\n",
+    // Twelve digits: a frame's time is its step count times the step, and the last digits
+    // of that product (0.05000000000000001) say nothing a reader needs.
+    s += fmt::format("    <DataSet timestep=\"{:.12g}\" group=\"\" part=\"{}\" file=\"{}\"/>\n",
                      e.time, e.part, xmlEscape(e.file));
   }
   s += "  </Collection>\n</VTKFile>\n";

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include "cdem/io/atomic_file.h"
 #include "cdem/io/vtk_frames.h"
 
 namespace cdem::io {
@@ -45,14 +46,28 @@ void VtkSeriesWriter::writeFrame(const World& world) {
   const std::string prefix = name_ == "series" ? "" : name_ + "_";
   const std::string particlesFile = fmt::format("{}particles_{:06d}.vtp", prefix, frame_);
   const std::string contactsFile = fmt::format("{}contacts_{:06d}.vtp", prefix, frame_);
-  writeParticlesVtp(inDir(particlesFile), world.particles(), world.shapes(),
-                    world.coordinationNumbers(), t);
-  writeContactsVtp(inDir(contactsFile), world.particles(), world.contacts(), t);
-  particleFrames_.emplace_back(t, particlesFile);
-  contactFrames_.emplace_back(t, contactsFile);
+  // A frame is its two files and its line in the .pvd, or nothing: a failed write takes
+  // back the files of the frame already written.
+  std::vector<std::string> written;
+  try {
+    writeParticlesVtp(inDir(particlesFile), world.particles(), world.shapes(),
+                      world.coordinationNumbers(), t);
+    written.push_back(inDir(particlesFile));
+    writeContactsVtp(inDir(contactsFile), world.particles(), world.contacts(), t);
+    written.push_back(inDir(contactsFile));
+    particleFrames_.emplace_back(t, particlesFile);
+    contactFrames_.emplace_back(t, contactsFile);
+    writePvd();
+  } catch (...) {
+    if (particleFrames_.size() > static_cast<std::size_t>(frame_)) {
+      particleFrames_.pop_back();
+      contactFrames_.pop_back();
+    }
+    std::error_code ec;
+    for (const std::string& f : written) std::filesystem::remove(f, ec);
+    throw;
+  }
   ++frame_;
-  // Last, so that the .pvd only ever names files that are complete.
-  writePvd();
 }
 
 void VtkSeriesWriter::writeWalls(const World& world) {

@@ -39,7 +39,4 @@ class VtkSeriesWriter {
   std::vector<std::pair<double, std::string>> contactFrames_;
 };
 
-/// Writes `text` to `path` atomically (temporary file in the same folder, then rename).
-void writeFileAtomic(const std::string& path, const std::string& text);
-
 }  // namespace cdem::io

@@ -313,6 +313,17 @@ void Compiler::buildLaws() {
 
 void Compiler::chooseTimeStep() {
   model.dt = scene.timeStep > 0 ? scene.timeStep : scene.timeStepFraction * model.tcMin;
+  // The same bound as time_step_fraction's: past about 0.6 t_c the explicit integration of a
+  // contact spring diverges, so such a step is an error, not a coarse result.
+  if (scene.timeStep > 0.5 * model.tcMin)
+    throw SceneError(file, "simulation.time_step",
+                     "time_step " + num(scene.timeStep) + " s is more than half the shortest collision time " +
+                         num(model.tcMin) + " s, where the contacts' integration is unstable; give at most " +
+                         num(0.5 * model.tcMin) + " s (a tenth of it or less for accurate collisions), or \"auto\"");
+  if (model.dt >= scene.endTime)
+    throw SceneError(file, "simulation.time_step",
+                     "the time step " + num(model.dt) + " s is not shorter than end_time " + num(scene.endTime) +
+                         " s; give a smaller time_step or a later end_time");
   if (scene.timeStep > 0 && scene.timeStep > 0.1 * model.tcMin)
     model.warnings.push_back("time_step " + num(scene.timeStep) + " s is larger than a tenth of the " +
                        "shortest collision time " + num(model.tcMin) +
