@@ -1,13 +1,14 @@
-cmake_policy(SET CMP0057 NEW)
 # Checks shared by the command-line tests: what a folder holds after a run that could not
 # write a file, and the particles of a packing.
 
 # Fails unless `out` holds no temporary file, every frame the .pvd lists is there and
 # complete, every frame there is listed (a frame is all its files or none), and every file
 # the message `err` names is there.
+# A killed process (pass KILLED) may also leave a temporary file, and the files of the frame
+# it was writing, whole but not yet listed; never a cut file under a final name.
 function(check_kept out err)
   file(GLOB tmps ${out}/*.tmp)
-  if(tmps)
+  if(tmps AND NOT "${ARGN}" STREQUAL "KILLED")
     message(FATAL_ERROR "temporary files left behind: ${tmps}")
   endif()
   set(listed "")
@@ -32,10 +33,24 @@ function(check_kept out err)
       endif()
     endforeach()
   endif()
+  list(LENGTH listed entries)
+  math(EXPR next "${entries} / 3")  # three parts a frame
+  string(LENGTH "00000${next}" digits)
+  math(EXPR from "${digits} - 6")
+  string(SUBSTRING "00000${next}" ${from} 6 next)
   file(GLOB frames RELATIVE ${out} ${out}/*particles_*.vtp ${out}/*contacts_*.vtp)
   foreach(f ${frames})
-    if(NOT f IN_LIST listed)
+    list(FIND listed ${f} at)
+    if(at LESS 0 AND NOT ("${ARGN}" STREQUAL "KILLED" AND f MATCHES "_${next}\\.vtp$"))
       message(FATAL_ERROR "${f} is there but no series lists it: a frame left half-written")
+    endif()
+  endforeach()
+  foreach(f ${frames})
+    file(SIZE ${out}/${f} size)
+    math(EXPR from "${size} - 12")
+    file(READ ${out}/${f} tail OFFSET ${from})
+    if(NOT tail MATCHES "</VTKFile>")
+      message(FATAL_ERROR "${f} is cut short")
     endif()
   endforeach()
   # "  PATH: t = ..." lines of the closing message.

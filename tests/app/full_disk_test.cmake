@@ -48,4 +48,15 @@ execute_process(COMMAND ${CDEM} run --restart ${OUT}/kept/checkpoint.bin --quiet
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the checkpoint kept on the full disk does not restart (${rc}):\n${err2}")
 endif()
+# A read-only folder: the run stops at its first frame with the reason, and names no file.
+file(MAKE_DIRECTORY ${OUT}/readonly)
+execute_process(COMMAND mount -t tmpfs -o ro,size=64k tmpfs ${OUT}/readonly RESULT_VARIABLE mounted)
+if(mounted EQUAL 0)
+  execute_process(COMMAND ${CDEM} run ${SCENE} --out ${OUT}/readonly --quiet
+                  RESULT_VARIABLE rc ERROR_VARIABLE err3 OUTPUT_QUIET)
+  execute_process(COMMAND umount ${OUT}/readonly)
+  if(NOT rc EQUAL 3 OR NOT err3 MATCHES "Read-only file system" OR err3 MATCHES "\n  /[^\n]*: t = ")
+    message(FATAL_ERROR "a read-only folder should stop the run with its reason and name no file (${rc}):\n${err3}")
+  endif()
+endif()
 message(STATUS "the disk filled, the run stopped with exit 3 and said what it kept:\n${err}")

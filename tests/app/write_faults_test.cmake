@@ -59,4 +59,28 @@ particles_of(${OUT}/continued/packing.toml continued)
 if(NOT continued STREQUAL straight)
   message(FATAL_ERROR "the restart from the kept checkpoint ends with other particles than the straight run")
 endif()
+# A run killed (SIGKILL) at random moments while it writes a frame every 2 ms of simulated
+# time: whatever it left is whole, and the series lists only whole frames.
+foreach(after 0.3 0.45 0.6)
+  set(out ${OUT}/killed_${after})
+  execute_process(COMMAND timeout -s KILL ${after} ${CDEM} run ${SCENE} --out ${out} --quiet
+                          --checkpoint-every 50
+                  RESULT_VARIABLE rc ERROR_QUIET OUTPUT_QUIET)
+  if(EXISTS ${out})
+    check_kept(${out} "" KILLED)
+  endif()
+  if(EXISTS ${out}/checkpoint.bin)
+    run_cdem(${out}_restarted rc err --restart ${out}/checkpoint.bin --end-time 0.011)
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "the checkpoint of the run killed after ${after} s does not restart (${rc}):\n${err}")
+    endif()
+  endif()
+endforeach()
+# --overwrite clears what a killed run left, temporaries included.
+run_cdem(${OUT}/killed_0.3 rc err ${SCENE} --end-time 0.002 --overwrite)
+file(GLOB tmps ${OUT}/killed_0.3/*.tmp)
+if(NOT rc EQUAL 0 OR tmps)
+  message(FATAL_ERROR "--overwrite over a killed run (${rc}, left ${tmps}):\n${err}")
+endif()
+
 message(STATUS "every fault stopped the run with exit 3 and kept only whole files; the kept checkpoint restarts bit for bit")
