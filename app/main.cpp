@@ -25,6 +25,7 @@
 #include "bench_command.h"
 #include "packing_output.h"
 #include "report.h"
+#include "shapes_command.h"
 #include "stability_command.h"
 #include "run_log.h"
 
@@ -374,6 +375,9 @@ int main(int argc, char** argv) {
   bench->add_option("--out", benchOptions.outDir, "Folder for the results file");
   bench->add_flag("--quiet", benchOptions.quiet, "No progress line");
 
+  cdem::app::ShapesOptions shapesOptions;
+  CLI::App* shapes = cdem::app::addShapesCommand(app, shapesOptions);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) {
@@ -384,6 +388,7 @@ int main(int argc, char** argv) {
     if (*validate) return validateCommand(samples, seed, validateOut);
     if (*stability) return cdem::app::stabilityCommand(stabilityOptions);
     if (*bench) return cdem::app::benchCommand(benchOptions);
+    if (*shapes) return cdem::app::shapesCommand(shapesOptions);
     if (*analyze) {
       analyzeOptions.plots = !noPlots;
       if (analyzeOut.empty())

@@ -11,6 +11,7 @@
 #include "cdem/io/quoted.h"
 #include "cdem/io/vtk_output.h"
 #include "packing_output.h"
+#include "shapes_command.h"
 
 namespace cdem::app {
 
@@ -55,7 +56,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       "  \"steps\": {},\n  \"run_steps\": {},\n  \"time_step_s\": {:.6g},\n  \"settled_at_s\": {},\n"
       "  \"kinetic_energy_J\": {:.6g},\n  \"setup_wall_s\": {:.4g},\n  \"run_wall_s\": {:.4g},\n"
       "  \"particle_steps_per_s\": {:.6g},\n  \"largest_overlap_fraction\": {:.5f},\n"
-      "  \"packing\": {},\n"
+      "  \"packing\": {},\n  \"shapes\": {},\n"
       "  \"narrow_phase\": {{\n    \"pairs_tested\": {},\n    \"axis_rejections\": {},\n    \"kept_axis_answers\": {},\n    \"gjk_calls\": {},\n    \"gjk_rejected\": {},\n"
       "    \"epa_fallbacks\": {},\n    \"epa_corrected\": {},\n    \"failures\": {},\n"
       "    \"centroid_fallbacks\": {}\n  }},\n"
@@ -64,6 +65,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       runSteps, world.timeStep(), settledAt >= 0 ? fmt::format("{:.6g}", settledAt) : "null",
       world.kineticEnergy(), setupSeconds, runSeconds,
       runSeconds > 0 ? particleSteps / runSeconds : 0.0, extremes.maxOverlap, packing,
+      shapeTableJson(analysis::shapeTable(scene, world.shapes()), 2),
       np.pairsTested, np.axisRejections, np.keptAxisAnswers, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures,
       np.centroidFallbacks, stages);
   const std::string path = (std::filesystem::path(scene.outputDirectory) / "report.json").string();

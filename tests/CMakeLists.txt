@@ -49,4 +49,9 @@ if(CDEM_BUILD_APP)
             -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/small_pour.toml
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_analyze -P ${CMAKE_CURRENT_SOURCE_DIR}/app/analyze_test.cmake)
   set_tests_properties(App.AnalyzeNamesTheRunItMeasures PROPERTIES TIMEOUT 120)
+  add_test(NAME App.ShapesMatchClosedFormsAndTheReport
+    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
+            -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/shapes_report.toml
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_shapes -P ${CMAKE_CURRENT_SOURCE_DIR}/app/shapes_test.cmake)
+  set_tests_properties(App.ShapesMatchClosedFormsAndTheReport PROPERTIES TIMEOUT 120)
 endif()

@@ -150,6 +150,29 @@ void SceneParser::readMeshShape(const TableReader& r, ShapeDef& s) {
   s.type = ShapeType::Polyhedron;
   s.vertices = hull.vertices;
   s.sourceFile = path;
+  MeshQualityDef& q = s.mesh;
+  q.present = true;
+  q.scale = scale;
+  q.triangles = mesh.triangleCount();
+  q.degenerateTriangles = mesh.collapsedTriangles;
+  q.weldTolerance = mesh.weldTolerance;
+  q.parts = mesh.parts;
+  q.misorientedEdges = mesh.misorientedEdges;
+  q.meshVolume = hull.meshVolume;
+  q.hullVolume = hull.hullVolume;
+  q.extent = size;
+  if (expectedNode) {
+    q.units = fmt::format("metres at scale = {}: {:.4g} m across, within expected_size [{}, {}] m",
+                          scale, size, expectedMin, expectedMax);
+  } else {
+    // Without expected_size nothing checks the units: a grain from a micrometre to a metre
+    // across passes as metres; outside that, the likely unit is named.
+    constexpr double kGrainMin = 1e-6, kGrainMax = 1.0;
+    q.units = size >= kGrainMin && size <= kGrainMax
+                  ? fmt::format("unchecked (no expected_size): {:.4g} m across at scale = {}", size, scale)
+                  : fmt::format("doubtful (no expected_size): {:.4g} m across at scale = {}; {}", size,
+                                scale, suggestScale(size / scale, scale, kGrainMin, kGrainMax));
+  }
   const int line = static_cast<int>(fileNode.source().begin.line);
   for (const std::string& w : hull.warnings)
     scene_.warnings.push_back(

@@ -3,6 +3,7 @@
 // from a TOML file; tests and benchmarks may fill it directly.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -75,6 +76,23 @@ struct PopulationDef {
   std::uint64_t seed = 1;
 };
 
+/// What reading a mesh file found (io/mesh_file.h), kept for the shape report.
+struct MeshQualityDef {
+  bool present = false;
+  double scale = 1.0;                ///< file units -> m
+  std::size_t triangles = 0;         ///< after welding
+  /// Triangles dropped because welding made two of their corners one (slivers).
+  std::size_t degenerateTriangles = 0;
+  double weldTolerance = 0.0;        ///< m
+  std::size_t parts = 0;             ///< pieces joined through shared edges
+  std::size_t misorientedEdges = 0;  ///< before the triangles were turned to agree
+  double meshVolume = 0.0;           ///< m^3
+  double hullVolume = 0.0;           ///< m^3, of the convex hull the particle is
+  double extent = 0.0;               ///< largest bounding-box edge (m)
+  /// The units the file seems to be in: checked against expected_size, or a guess.
+  std::string units;
+};
+
 struct ShapeDef {
   std::string name;
   ShapeType type = ShapeType::Sphere;
@@ -95,6 +113,7 @@ struct ShapeDef {
   int facets = 0;
   std::vector<Vec3> vertices;          ///< polyhedron vertices (m), also from a mesh file
   std::string sourceFile;              ///< mesh file the vertices came from, if any
+  MeshQualityDef mesh;                 ///< when from a mesh file
   PopulationDef population;            ///< sand, woodchips
   double rounding = -1.0;              ///< rounding radius (m); -1: the default (1% of the size)
   int line = 0;                        ///< where it was defined (for messages)
