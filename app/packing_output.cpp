@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -68,21 +69,37 @@ std::string packingSummaryJson(const World& world, const analysis::PackingAnalys
   const int particleContacts = static_cast<int>(world.contacts().size()) - wallContacts;
   const analysis::ContactTypes& t = a.contactTypes;
   const std::string pad(static_cast<std::size_t>(indent), ' ');
+  const std::string core =
+      a.coreMeasured
+          ? fmt::format("{{ \"measured\": true, \"solid_fraction\": {}, \"standard_error\": {}, "
+                        "\"radius_m\": {}, \"bottom_m\": {}, \"top_m\": {} }}",
+                        jsonNumber(a.coreSolidFraction), jsonNumber(a.coreStandardError),
+                        jsonNumber(a.coreRadius), jsonNumber(a.coreBottom), jsonNumber(a.coreTop))
+          : fmt::format("{{ \"measured\": false, \"reason\": {} }}", io::quoted(a.coreReason));
+  const std::string byShape = jsonList(a.byShape, [&](const analysis::ShapeMeasures& m) {
+    return fmt::format(
+        "\n{0}    {{ \"shape\": {1}, \"particles\": {2}, \"p2_vertical\": {3}, \"p2_vertical_error\": {4}, "
+        "\"p2_wall\": {5}, \"p2_wall_error\": {6}, \"cubatic\": {7}, \"cubatic_error\": {8}, "
+        "\"mean_coordination\": {9}, \"coordination_error\": {10}, \"wall_contacts_per_particle\": {11} }}",
+        pad, io::quoted(m.shape), m.particles, jsonArray(m.p2Vertical), jsonArray(m.p2VerticalError),
+        jsonArray(m.p2Wall), jsonArray(m.p2WallError), jsonNumber(m.cubatic), jsonNumber(m.cubaticError),
+        jsonNumber(m.meanCoordination), jsonNumber(m.coordinationError), jsonNumber(m.wallContactsPerParticle));
+  });
   return fmt::format(
       "{{\n{0}  \"particles\": {1},\n{0}  \"bed_top_m\": {2:.6g},\n{0}  \"mean_diameter_m\": {3:.6g},\n"
       "{0}  \"overall_solid_fraction\": {4:.5f},\n{0}  \"core_solid_fraction\": {5},\n"
       "{0}  \"core_standard_error\": {6},\n{0}  \"core_excludes_diameters\": "
-      "{{ \"bottom\": {7:g}, \"wall\": {8:g}, \"top\": {9:g} }},\n"
+      "{{ \"bottom\": {7:g}, \"wall\": {8:g}, \"top\": {9:g} }},\n{0}  \"core\": {21},\n"
       "{0}  \"mean_coordination\": {10:.4f},\n{0}  \"wall_contacts_per_particle\": {11:.4f},\n"
       "{0}  \"particle_contacts\": {12},\n{0}  \"wall_contacts\": {13},\n"
       "{0}  \"contact_types\": {{ \"face_face\": {14}, \"edge_face\": {15}, \"edge_edge\": {16}, "
       "\"point\": {17} }},\n{0}  \"p2_vertical\": {18},\n{0}  \"p2_wall\": {19},\n"
-      "{0}  \"cubatic\": {20:.5f}\n{0}}}",
+      "{0}  \"cubatic\": {20:.5f},\n{0}  \"by_shape\": {22}\n{0}}}",
       pad, a.particles, a.bedTop, a.meanDiameter, a.overallSolidFraction,
       jsonNumber(a.coreSolidFraction), jsonNumber(a.coreStandardError), o.bottomExclusion,
       o.wallExclusion, o.topExclusion, a.meanCoordination, a.wallContactsPerParticle,
       particleContacts, wallContacts, t.faceFace, t.edgeFace, t.edgeEdge, t.point,
-      jsonArray(a.p2Vertical), jsonArray(a.p2Wall), a.cubatic);
+      jsonArray(a.p2Vertical), jsonArray(a.p2Wall), a.cubatic, core, byShape);
 }
 
 int analyzeCommand(const std::string& packingPath, const std::string& outDir,
@@ -104,42 +121,68 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
   fs::create_directories(outDir);
   const fs::path dir(outDir);
 
-  // Profiles and distributions as CSV, which the plot script reads.
-  std::string radial = "distance_from_wall_d,solid_fraction\n";
-  for (std::size_t i = 0; i < a.radial.x.size(); ++i)
-    radial += fmt::format("{:.4f},{:.5f}\n", a.radial.x[i], a.radial.solidFraction[i]);
-  std::string axial = "height_d,solid_fraction\n";
-  for (std::size_t i = 0; i < a.axial.x.size(); ++i)
-    axial += fmt::format("{:.4f},{:.5f}\n", a.axial.x[i], a.axial.solidFraction[i]);
+  // Profiles and distributions as CSV, which the plot script reads. A sparse bin stays in,
+  // marked, so that a reader sees what was left out of the plots and why.
+  auto profileCsv = [](const char* x, const analysis::Profile& pr) {
+    std::string out = fmt::format("{},solid_fraction,standard_error,particles,sparse\n", x);
+    for (std::size_t i = 0; i < pr.x.size(); ++i)
+      out += fmt::format("{:.4f},{:.5f},{:.5f},{},{}\n", pr.x[i], pr.solidFraction[i], pr.standardError[i],
+                         pr.particles[i], pr.sparse[i]);
+    return out;
+  };
   std::string order = "distance_from_wall_d,particles,p2_vertical_1,p2_vertical_2,p2_vertical_3,"
-                      "p2_wall_1,p2_wall_2,p2_wall_3\n";
+                      "p2_wall_1,p2_wall_2,p2_wall_3,p2_vertical_1_error,p2_vertical_2_error,"
+                      "p2_vertical_3_error,p2_wall_1_error,p2_wall_2_error,p2_wall_3_error,sparse\n";
+  auto csvNumber = [](double x) { return std::isfinite(x) ? fmt::format("{:.5f}", x) : std::string("nan"); };
   for (const analysis::OrderBin& b : a.orderRadial)
-    order += fmt::format("{:.4f},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f}\n", b.x, b.particles,
-                         b.vertical[0], b.vertical[1], b.vertical[2], b.wall[0], b.wall[1], b.wall[2]);
+    order += fmt::format("{:.4f},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{},{},{},{},{},{},{}\n", b.x,
+                         b.particles, b.vertical[0], b.vertical[1], b.vertical[2], b.wall[0], b.wall[1],
+                         b.wall[2], csvNumber(b.verticalError[0]), csvNumber(b.verticalError[1]),
+                         csvNumber(b.verticalError[2]), csvNumber(b.wallError[0]), csvNumber(b.wallError[1]),
+                         csvNumber(b.wallError[2]), b.sparse ? 1 : 0);
   std::string coordination = "contacts,particles,fraction\n";
   for (std::size_t k = 0; k < a.coordinationHistogram.size(); ++k)
     coordination += fmt::format("{},{},{:.5f}\n", k, a.coordinationHistogram[k],
                                 a.coordinationHistogram[k] / static_cast<double>(std::max(a.particles, 1)));
-  io::writeFileAtomic((dir / "radial_fraction.csv").string(), radial);
-  io::writeFileAtomic((dir / "axial_fraction.csv").string(), axial);
+  io::writeFileAtomic((dir / "radial_fraction.csv").string(), profileCsv("distance_from_wall_d", a.radial));
+  io::writeFileAtomic((dir / "axial_fraction.csv").string(), profileCsv("height_d", a.axial));
   io::writeFileAtomic((dir / "radial_order.csv").string(), order);
   io::writeFileAtomic((dir / "coordination.csv").string(), coordination);
 
+  // The radial profiles span the core's height; without one they are not measured.
+  const std::string radialReason =
+      a.coreHeight() ? "" : "the radial profiles span the core's height, and " + a.coreReason;
+  auto profileJson = [&](const char* x, const analysis::Profile& pr, const std::string& reason) {
+    std::vector<int> sparse(pr.sparse.begin(), pr.sparse.end());
+    return fmt::format("{{ {}\"{}\": {}, \"solid_fraction\": {}, \"standard_error\": {}, "
+                       "\"particles\": {}, \"sparse\": {}, \"sparse_below_particles\": {} }}",
+                       reason.empty() ? "" : fmt::format("\"reason\": {}, ", io::quoted(reason)), x,
+                       jsonList(pr.x, jsonNumber), jsonList(pr.solidFraction, jsonNumber),
+                       jsonList(pr.standardError, jsonNumber),
+                       jsonList(pr.particles, [](int k) { return std::to_string(k); }),
+                       jsonList(sparse, [](int v) { return v ? std::string("true") : std::string("false"); }),
+                       options.packing.minBinParticles);
+  };
+  // The plots' title: the scene the packing came from, else the packing file.
+  const std::string sceneName = fs::path(source.empty() ? packingPath : source).stem().string();
   const std::string json = fmt::format(
-      "{{\n  \"packing\": {},\n  \"source\": {},\n  \"time_s\": {},\n  \"status\": {},\n"
-      "  \"samples\": {},\n  \"summary\": {},\n"
-      "  \"radial_profile\": {{ \"distance_from_wall_d\": {}, \"solid_fraction\": {} }},\n"
-      "  \"axial_profile\": {{ \"height_d\": {}, \"solid_fraction\": {} }},\n"
-      "  \"radial_order\": {},\n  \"coordination_histogram\": {}\n}}\n",
-      io::quoted(packingPath), io::quoted(source), jsonNumber(time), io::quoted(status),
+      "{{\n  \"packing\": {},\n  \"source\": {},\n  \"scene_name\": {},\n  \"time_s\": {},\n"
+      "  \"status\": {},\n  \"samples\": {},\n  \"summary\": {},\n"
+      "  \"radial_profile\": {},\n  \"axial_profile\": {},\n"
+      "  \"radial_order\": {{ {}\"sparse_below_particles\": {}, \"bins\": {} }},\n"
+      "  \"coordination_histogram\": {}\n}}\n",
+      io::quoted(packingPath), io::quoted(source), io::quoted(sceneName), jsonNumber(time), io::quoted(status),
       options.packing.samples, packingSummaryJson(world, a, options.packing, 2),
-      jsonList(a.radial.x, jsonNumber), jsonList(a.radial.solidFraction, jsonNumber),
-      jsonList(a.axial.x, jsonNumber), jsonList(a.axial.solidFraction, jsonNumber),
+      profileJson("distance_from_wall_d", a.radial, radialReason), profileJson("height_d", a.axial, ""),
+      radialReason.empty() ? "" : fmt::format("\"reason\": {}, ", io::quoted(radialReason)),
+      options.packing.minOrderBinParticles,
       jsonList(a.orderRadial,
                [](const analysis::OrderBin& b) {
-                 return fmt::format("{{ \"x\": {}, \"particles\": {}, \"p2_vertical\": {}, "
-                                    "\"p2_wall\": {} }}",
-                                    jsonNumber(b.x), b.particles, jsonArray(b.vertical), jsonArray(b.wall));
+                 return fmt::format("{{ \"x\": {}, \"particles\": {}, \"sparse\": {}, \"p2_vertical\": {}, "
+                                    "\"p2_vertical_error\": {}, \"p2_wall\": {}, \"p2_wall_error\": {} }}",
+                                    jsonNumber(b.x), b.particles, b.sparse ? "true" : "false",
+                                    jsonArray(b.vertical), jsonArray(b.verticalError), jsonArray(b.wall),
+                                    jsonArray(b.wallError));
                }),
       jsonList(a.coordinationHistogram, [](int k) { return std::to_string(k); }));
   io::writeFileAtomic((dir / "analysis.json").string(), json);
@@ -164,17 +207,40 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
                        time);
   io::writeWallsVtp((dir / "walls.vtp").string(), scene, world.particles());
 
+  const std::string core =
+      a.coreMeasured ? fmt::format("core {:.4f} ± {:.4f}", a.coreSolidFraction, a.coreStandardError)
+                     : "core not measured: " + a.coreReason;
   std::cerr << fmt::format(
       "{}: {} particles, d = {:.4g} m, bed top {:.4g} m ({:.1f} d)\n"
-      "  solid fraction: core {} ± {}, overall {:.4f}\n"
+      "  solid fraction: {}; overall {:.4f}\n"
       "  coordination: {:.3f} particle contacts and {:.3f} wall contacts per particle\n"
       "  contacts: {} face-face, {} edge-face, {} edge-edge, {} point\n"
       "  P2 vertical [{:.3f}, {:.3f}, {:.3f}], wall [{:.3f}, {:.3f}, {:.3f}], cubatic {:.3f}\n",
-      packingPath, a.particles, a.meanDiameter, a.bedTop, a.bedTop / a.meanDiameter,
-      jsonNumber(a.coreSolidFraction), jsonNumber(a.coreStandardError), a.overallSolidFraction,
-      a.meanCoordination, a.wallContactsPerParticle, a.contactTypes.faceFace,
+      packingPath, a.particles, a.meanDiameter, a.bedTop, a.bedTop / a.meanDiameter, core,
+      a.overallSolidFraction, a.meanCoordination, a.wallContactsPerParticle, a.contactTypes.faceFace,
       a.contactTypes.edgeFace, a.contactTypes.edgeEdge, a.contactTypes.point, a.p2Vertical[0],
       a.p2Vertical[1], a.p2Vertical[2], a.p2Wall[0], a.p2Wall[1], a.p2Wall[2], a.cubatic);
+  auto pm = [](double x) { return std::isfinite(x) ? fmt::format(" ± {:.3f}", x) : std::string(); };
+  if (a.byShape.size() > 1)
+    for (const analysis::ShapeMeasures& m : a.byShape)
+      std::cerr << fmt::format("  {}: {} particles, coordination {:.3f}{}, P2 vertical [{:.3f}, {:.3f}, {:.3f}], "
+                               "cubatic {:.3f}{}\n",
+                               m.shape, m.particles, m.meanCoordination, pm(m.coordinationError), m.p2Vertical[0],
+                               m.p2Vertical[1], m.p2Vertical[2], m.cubatic, pm(m.cubaticError));
+  if (!radialReason.empty()) {
+    std::cerr << "  radial profiles: not measured (they span the core's height)\n";
+  } else {
+    const auto sparse = std::count(a.radial.sparse.begin(), a.radial.sparse.end(), 1);
+    // The sparse bins are the thin shells near the axis: up to which distance from it.
+    double within = 0;
+    const double radius = scene.vessel.radius / a.meanDiameter;
+    for (std::size_t i = 0; i < a.radial.x.size(); ++i)
+      if (a.radial.sparse[i]) within = std::max(within, radius - a.radial.x[i] + 0.5 * options.packing.binWidth);
+    if (sparse > 0)
+      std::cerr << fmt::format("  radial profile: {} of {} bins, within {:.2f} d of the axis, are reached by fewer "
+                               "than {} particles; marked sparse and left out of the plots\n",
+                               sparse, a.radial.x.size(), within, options.packing.minBinParticles);
+  }
 
   if (options.plots) {
     const fs::path script = executableDir() / "plot_packing.py";

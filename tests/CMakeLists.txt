@@ -47,6 +47,7 @@ if(CDEM_BUILD_APP)
   add_test(NAME App.AnalyzeNamesTheRunItMeasures
     COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
             -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/small_pour.toml
+            -DSHALLOW=${PROJECT_SOURCE_DIR}/data/scenes/tests/shallow_bed.toml
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_analyze -P ${CMAKE_CURRENT_SOURCE_DIR}/app/analyze_test.cmake)
   set_tests_properties(App.AnalyzeNamesTheRunItMeasures PROPERTIES TIMEOUT 120)
   add_test(NAME App.ShapesMatchClosedFormsAndTheReport

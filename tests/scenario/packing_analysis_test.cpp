@@ -196,3 +196,178 @@ TEST(PackingAnalysis, RoundedBodyMembershipIsExact) {
 
 }  // namespace
 }  // namespace cdem
+
+namespace cdem {
+namespace {
+
+// One layer of spheres on the floor is 1 d deep; the core leaves out 2 d at the bottom and
+// 2 d below the top, so there is none, and the analysis says so with the numbers. A column
+// of spheres in a vessel 1.5 d in radius is deep enough but too narrow (2 d at the wall).
+TEST(PackingAnalysis, AShallowOrNarrowBedSaysWhyItHasNoCore) {
+  const double r = 0.005;
+  SceneDef s = vesselScene(0.06, sphere(r));
+  for (int i = -3; i <= 3; ++i) s.particles.push_back(particle(Vec3(i * 2.5 * r, 0, r)));
+  const analysis::PackingAnalysis a = analysis::analyzePacking(World(s));
+  EXPECT_FALSE(a.coreMeasured);
+  EXPECT_TRUE(std::isnan(a.coreSolidFraction));
+  EXPECT_NE(a.coreReason.find("too shallow for a core"), std::string::npos) << a.coreReason;
+  EXPECT_NE(a.coreReason.find("(1.00 d)"), std::string::npos) << a.coreReason;  // the bed's top
+  EXPECT_NE(a.coreReason.find("2 d at the bottom and 2 d below the top"), std::string::npos) << a.coreReason;
+  EXPECT_EQ(a.coreReason.find("narrow"), std::string::npos) << a.coreReason;
+  // The radial profiles span the core's height: not measured, rather than a flat zero.
+  EXPECT_FALSE(a.coreHeight());
+  EXPECT_TRUE(a.radial.x.empty());
+  EXPECT_TRUE(a.orderRadial.empty());
+  EXPECT_FALSE(a.axial.x.empty());
+
+  SceneDef column = vesselScene(3 * r, sphere(r));
+  fillLattice(column, 2 * r, 3 * r, nullptr);
+  ASSERT_EQ(column.particles.size(), 8u);  // the central column only
+  const analysis::PackingAnalysis b = analysis::analyzePacking(World(column));
+  EXPECT_FALSE(b.coreMeasured);
+  EXPECT_TRUE(b.coreHeight());
+  EXPECT_NE(b.coreReason.find("too narrow for a core"), std::string::npos) << b.coreReason;
+  EXPECT_NE(b.coreReason.find("(1.50 d)"), std::string::npos) << b.coreReason;
+  EXPECT_EQ(b.coreReason.find("shallow"), std::string::npos) << b.coreReason;
+  // Eight grains reach no bin 20 times: the whole radial profile is marked sparse.
+  ASSERT_FALSE(b.radial.sparse.empty());
+  for (std::uint8_t f : b.radial.sparse) EXPECT_EQ(f, 1);
+}
+
+// Two shapes side by side: aligned cubes on a lattice, face to face (overlaps of 1 um; the
+// rounded edges of diagonal neighbours stay apart), and spheres of random axes on a lattice,
+// touching their neighbours, the bottom layer the floor. Per shape, the order must equal a
+// brute force over each shape's particles from the orientations placed, the coordination
+// the lattice neighbours (cubes) and the pairs closer than 2 r (spheres), and the cubes'
+// cubatic order is 1 with P2 = (-1/2, -1/2, 1) against the vertical.
+TEST(PackingAnalysis, MixedShapesGiveOrderAndCoordinationPerShape) {
+  const double L = 0.01, r = 0.005, s = L - 1e-6, g = 2 * r - 1e-6;
+  SceneDef scene = vesselScene(0.06, cube(L, -1.0));
+  scene.shapes[0].name = "cube";
+  ShapeDef ball = sphere(r);
+  ball.name = "ball";
+  scene.shapes.push_back(ball);
+  Random rng(11);
+  std::vector<Vec3> cubes, balls;
+  for (int k = 0; k < 2; ++k)
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        ParticleDef c = particle(Vec3(-0.05 + i * s, -0.015 + j * s, 0.02 + k * s));
+        c.shape = "cube";
+        cubes.push_back(c.position);
+        scene.particles.push_back(c);
+        ParticleDef b = particle(Vec3(0.015 + i * g, -0.015 + j * g, r - 1e-6 + k * g), rng.rotation());
+        b.shape = "ball";
+        balls.push_back(b.position);
+        scene.particles.push_back(b);
+      }
+  const World w(scene);
+  const analysis::PackingAnalysis a = analysis::analyzePacking(w);
+  ASSERT_EQ(a.byShape.size(), 2u);
+  EXPECT_EQ(a.byShape[0].shape, "cube");
+  EXPECT_EQ(a.byShape[1].shape, "ball");
+
+  // Brute force, from the scene's own lists.
+  for (std::size_t m = 0; m < 2; ++m) {
+    const std::string name = m == 0 ? "cube" : "ball";
+    const std::vector<Vec3>& xs = m == 0 ? cubes : balls;
+    std::array<double, 3> p2v{}, p2w{};
+    double cubatic = 0, contacts = 0;
+    int n = 0;
+    for (const ParticleDef& p : scene.particles) {
+      if (p.shape != name) continue;
+      const Mat3 axes = p.orientation.toRotationMatrix();
+      const Vec3 radial = Vec3(p.position.x(), p.position.y(), 0).normalized();
+      for (int k = 0; k < 3; ++k) {
+        p2v[static_cast<std::size_t>(k)] += 1.5 * axes(2, k) * axes(2, k) - 0.5;
+        const double c = radial.dot(axes.col(k));
+        p2w[static_cast<std::size_t>(k)] += 1.5 * c * c - 0.5;
+      }
+      cubatic += (axes.array().pow(4).sum() - 1.8) / 1.2;
+      for (const Vec3& y : xs) {
+        const double dist = (y - p.position).norm();
+        if (dist == 0) continue;
+        // Cubes: face neighbours, one spacing apart; spheres: closer than 2 r.
+        contacts += m == 0 ? (std::abs(dist - s) < 1e-9 ? 1 : 0) : (dist < 2 * r ? 1 : 0);
+      }
+      ++n;
+    }
+    const analysis::ShapeMeasures& got = a.byShape[m];
+    ASSERT_EQ(got.particles, n);
+    for (std::size_t k = 0; k < 3; ++k) {
+      EXPECT_NEAR(got.p2Vertical[k], p2v[k] / n, 1e-12) << name;
+      EXPECT_NEAR(got.p2Wall[k], p2w[k] / n, 1e-12) << name;
+    }
+    EXPECT_NEAR(got.cubatic, cubatic / n, 1e-12) << name;
+    EXPECT_NEAR(got.meanCoordination, contacts / n, 1e-12) << name;
+  }
+  // 2 x 4 x 4 face neighbours: 4 x 3 x 2 pairs along each of x and y, 16 along z; 2 x 64 / 32.
+  EXPECT_NEAR(a.byShape[0].meanCoordination, 4.0, 1e-12);
+  EXPECT_NEAR(a.byShape[0].cubatic, 1.0, 1e-12);
+  EXPECT_NEAR(a.byShape[0].p2Vertical[0], -0.5, 1e-12);
+  EXPECT_NEAR(a.byShape[0].p2Vertical[2], 1.0, 1e-12);
+  EXPECT_NEAR(a.byShape[0].cubaticError, 0.0, 1e-12);  // every cube alike
+  EXPECT_NEAR(a.byShape[1].meanCoordination, 4.0, 1e-12);
+  EXPECT_NEAR(a.byShape[0].wallContactsPerParticle, 0.0, 1e-12);  // above the floor
+  EXPECT_NEAR(a.byShape[1].wallContactsPerParticle, 0.5, 1e-12);  // the bottom layer
+  // Random axes: P2 near 0 (spread 0.30 a particle), within 4 standard errors of 32.
+  for (double v : a.byShape[1].p2Vertical) EXPECT_NEAR(v, 0.0, 4 * 0.30 / std::sqrt(32.0));
+  EXPECT_GT(a.byShape[1].cubaticError, 0.0);
+  // Overall is the mean over both.
+  EXPECT_NEAR(a.meanCoordination, 4.0, 1e-12);
+  EXPECT_NEAR(a.cubatic, 0.5 * (a.byShape[0].cubatic + a.byShape[1].cubatic), 1e-12);
+}
+
+// The sampled radial bins near the axis are thin cylinders that few grains reach. On the
+// sphere lattice (8 layers of spacing d) with a core from 2.2 d to 5.8 d, the innermost bin
+// (radius 0.1 d) is reached by the central column's four layers at 2.5 .. 5.5 d only (the
+// next, 0.7 d from the core, and the next columns, 0.9 d from the bin, are beyond a radius),
+// so it is marked; each horizontal slab of the axial profile meets a whole layer, so none is.
+// Every bin's count must match a brute force over all spheres, and each order bin is
+// marked exactly when it holds fewer than 10 centres.
+TEST(PackingAnalysis, NearAxisBinsAreMarkedSparse) {
+  const double r = 0.005, R = 0.06, d = 2 * r;
+  SceneDef s = vesselScene(R, sphere(r));
+  Random rng(5);
+  fillLattice(s, d, R, &rng);
+  analysis::PackingOptions o;
+  o.bottomExclusion = o.topExclusion = 2.2;
+  o.samples = 20000;
+  const World w(s);
+  const analysis::PackingAnalysis a = analysis::analyzePacking(w, o);
+  ASSERT_TRUE(a.coreHeight());
+  ASSERT_FALSE(a.radial.x.empty());
+  EXPECT_EQ(a.radial.particles.back(), 4);
+  EXPECT_EQ(a.radial.sparse.back(), 1);
+  for (std::uint8_t f : a.axial.sparse) EXPECT_EQ(f, 0);
+
+  // Brute force: a sphere reaches a ring when the ring's nearest point, found in 3D by
+  // clamping the radius and the height, lies within r of its centre.
+  const double bin = o.binWidth * a.meanDiameter;
+  EXPECT_NEAR(a.meanDiameter, d, 1e-15);
+  EXPECT_EQ(a.radial.x.size(), 60u);  // R / (0.1 d), no sliver from rounding
+  std::size_t b = 0, marked = 0;
+  for (; b < 60; ++b) {
+    const double r1 = R - static_cast<double>(b) * bin, r0 = std::max(r1 - bin, 0.0);
+    int reach = 0;
+    for (const ParticleDef& p : s.particles) {
+      const Vec3& x = p.position;
+      const double rho = std::hypot(x.x(), x.y());
+      const Vec3 out = rho > 0 ? Vec3(x.x() / rho, x.y() / rho, 0) : Vec3(1, 0, 0);
+      const Vec3 nearest = std::clamp(rho, r0, r1) * out + std::clamp(x.z(), a.coreBottom, a.coreTop) * Vec3::UnitZ();
+      reach += (nearest - x).norm() <= r ? 1 : 0;
+    }
+    ASSERT_LT(b, a.radial.particles.size());
+    EXPECT_EQ(a.radial.particles[b], reach) << "bin " << b;
+    EXPECT_EQ(a.radial.sparse[b], reach < o.minBinParticles ? 1 : 0);
+    marked += a.radial.sparse[b];
+    EXPECT_NEAR(a.radial.standardError[b],
+                std::sqrt(a.radial.solidFraction[b] * (1 - a.radial.solidFraction[b]) / 2000), 1e-12);
+  }
+  EXPECT_GE(marked, 1u);
+  EXPECT_LT(marked, b / 2);  // the thin cylinders near the axis, not the profile
+  for (const analysis::OrderBin& ob : a.orderRadial) EXPECT_EQ(ob.sparse, ob.particles < o.minOrderBinParticles);
+}
+
+}  // namespace
+}  // namespace cdem

@@ -1,10 +1,13 @@
 #include "cdem/analysis/packing.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
 
+#include "cdem/analysis/shape_table.h"
 #include "cdem/collision/pose.h"
 #include "cdem/random.h"
 
@@ -70,6 +73,41 @@ double sampleFraction(const PointLocator& locator, Random& rng, double r0, doubl
 }
 
 double p2(double cosine) { return 1.5 * cosine * cosine - 0.5; }
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Mean and standard error of the mean (s / sqrt(n), NaN below two values) from sums.
+struct Mean {
+  double sum = 0, squares = 0;
+  int n = 0;
+  void add(double x) {
+    sum += x;
+    squares += x * x;
+    ++n;
+  }
+  double mean() const { return n > 0 ? sum / n : 0.0; }
+  double error() const {
+    if (n < 2) return kNaN;
+    const double m = mean();
+    return std::sqrt(std::max(0.0, (squares - n * m * m) / (n - 1)) / n);
+  }
+};
+
+// Why there is no core, in words, or "" when it has room.
+std::string noCoreReason(const PackingAnalysis& a, const PackingOptions& o, double vesselRadius) {
+  const double d = a.meanDiameter;
+  std::string why;
+  if (!a.coreHeight())
+    why = fmt::format("the bed is too shallow for a core: its top is at {:.3g} m ({:.2f} d), and the core "
+                      "leaves out {:g} d at the bottom and {:g} d below the top ({:g} d in all)",
+                      a.bedTop, a.bedTop / d, o.bottomExclusion, o.topExclusion,
+                      o.bottomExclusion + o.topExclusion);
+  if (!(a.coreRadius > 0))
+    why += fmt::format("{}the vessel is too narrow for a core: its radius is {:.3g} m ({:.2f} d), and the "
+                       "core leaves out {:g} d at the wall",
+                       why.empty() ? "" : "; ", vesselRadius, vesselRadius / d, o.wallExclusion);
+  return why;
+}
 }  // namespace
 
 PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
@@ -81,7 +119,10 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
   const double R = scene.vessel.radius;
   PackingAnalysis a;
   a.particles = static_cast<int>(p.size());
-  if (p.size() == 0) return a;
+  if (p.size() == 0) {
+    a.coreReason = "there are no particles";
+    return a;
+  }
 
   // Sizes, the bed's top, and orientational order.
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -114,55 +155,82 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
     a.p2Wall[static_cast<std::size_t>(k)] /= n;
   }
   a.cubatic /= n;
+  // The core, and the height the radial profiles span.
+  const double d = a.meanDiameter;
+  a.coreRadius = R - o.wallExclusion * d;
+  a.coreBottom = o.bottomExclusion * d;
+  a.coreTop = a.bedTop - o.topExclusion * d;
+  a.coreReason = noCoreReason(a, o, R);
+  a.coreMeasured = a.coreReason.empty();
+
   // Order against distance from the wall, by particle centres in the core's height.
-  const double orderBin = o.orderBinWidth * a.meanDiameter;
-  const auto nOrderBins = static_cast<std::size_t>(std::ceil(R / orderBin));
-  a.orderRadial.assign(nOrderBins, OrderBin{});
-  for (std::size_t b = 0; b < nOrderBins; ++b)
-    a.orderRadial[b].x = (static_cast<double>(b) + 0.5) * o.orderBinWidth;
-  const double zLo = o.bottomExclusion * a.meanDiameter, zHi = a.bedTop - o.topExclusion * a.meanDiameter;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.position[i].z() < zLo || p.position[i].z() > zHi) continue;
-    const auto b = std::min(nOrderBins - 1,
-                            static_cast<std::size_t>(std::max(0.0, a.order[i].wallDistance) / orderBin));
-    OrderBin& ob = a.orderRadial[b];
-    for (std::size_t k = 0; k < 3; ++k) {
-      ob.vertical[k] += a.order[i].vertical[k];
-      ob.wall[k] += a.order[i].wall[k];
+  if (a.coreHeight()) {
+    const double orderBin = o.orderBinWidth * d;
+    const auto nOrderBins = static_cast<std::size_t>(std::ceil(R / orderBin));
+    std::vector<std::array<Mean, 6>> sums(nOrderBins);  // vertical 1..3, wall 1..3
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.position[i].z() < a.coreBottom || p.position[i].z() > a.coreTop) continue;
+      const auto b = std::min(nOrderBins - 1,
+                              static_cast<std::size_t>(std::max(0.0, a.order[i].wallDistance) / orderBin));
+      for (std::size_t k = 0; k < 3; ++k) {
+        sums[b][k].add(a.order[i].vertical[k]);
+        sums[b][k + 3].add(a.order[i].wall[k]);
+      }
     }
-    ++ob.particles;
+    a.orderRadial.assign(nOrderBins, OrderBin{});
+    for (std::size_t b = 0; b < nOrderBins; ++b) {
+      OrderBin& ob = a.orderRadial[b];
+      ob.x = (static_cast<double>(b) + 0.5) * o.orderBinWidth;
+      ob.particles = sums[b][0].n;
+      ob.sparse = ob.particles < o.minOrderBinParticles;
+      for (std::size_t k = 0; k < 3; ++k) {
+        ob.vertical[k] = sums[b][k].mean();
+        ob.wall[k] = sums[b][k + 3].mean();
+        ob.verticalError[k] = sums[b][k].error();
+        ob.wallError[k] = sums[b][k + 3].error();
+      }
+    }
   }
-  for (OrderBin& ob : a.orderRadial)
-    for (std::size_t k = 0; k < 3 && ob.particles > 0; ++k) {
-      ob.vertical[k] /= ob.particles;
-      ob.wall[k] /= ob.particles;
-    }
 
   // Solid fractions by sampling, each point tested exactly.
-  const double d = a.meanDiameter;
   const PointLocator locator(world);
   Random rng(o.seed);
   a.overallSolidFraction = sampleFraction(locator, rng, 0, R, 0, a.bedTop, o.samples);
-  const double coreR = R - o.wallExclusion * d;
-  const double coreLo = o.bottomExclusion * d, coreHi = a.bedTop - o.topExclusion * d;
-  if (coreR > 0 && coreHi > coreLo) {
-    a.coreSolidFraction = sampleFraction(locator, rng, 0, coreR, coreLo, coreHi, o.samples);
+  if (a.coreMeasured) {
+    a.coreSolidFraction = sampleFraction(locator, rng, 0, a.coreRadius, a.coreBottom, a.coreTop, o.samples);
     a.coreStandardError =
         std::sqrt(a.coreSolidFraction * (1 - a.coreSolidFraction) / std::max(o.samples, 1));
-  } else {  // a bed too shallow or narrow for a core
-    a.coreSolidFraction = a.coreStandardError = std::numeric_limits<double>::quiet_NaN();
+  } else {
+    a.coreSolidFraction = a.coreStandardError = kNaN;
   }
   const double bin = o.binWidth * d;
   const int perBin = std::max(1000, o.samples / 10);
-  for (double w = 0; w < R; w += bin) {
-    a.radial.x.push_back((w + 0.5 * std::min(bin, R - w)) / d);
-    a.radial.solidFraction.push_back(
-        sampleFraction(locator, rng, std::max(R - w - bin, 0.0), R - w, coreLo, coreHi, perBin));
+  auto addBin = [&](Profile& profile, double x, double r0, double r1, double z0, double z1) {
+    const double phi = sampleFraction(locator, rng, r0, r1, z0, z1, perBin);
+    // A bounding sphere meets the ring r0..r1, z0..z1 when its centre is within its radius
+    // of the ring's cross-section in the (rho, z) half-plane.
+    int reaching = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double rho = planarLength(p.position[i].x(), p.position[i].y()), z = p.position[i].z();
+      const double dr = std::max({r0 - rho, 0.0, rho - r1}), dz = std::max({z0 - z, 0.0, z - z1});
+      reaching += dr * dr + dz * dz <= p.boundingRadius[i] * p.boundingRadius[i] ? 1 : 0;
+    }
+    profile.x.push_back(x / d);
+    profile.solidFraction.push_back(phi);
+    profile.standardError.push_back(std::sqrt(phi * (1 - phi) / perBin));
+    profile.particles.push_back(reaching);
+    profile.sparse.push_back(reaching < o.minBinParticles ? 1 : 0);
+  };
+  // Bins counted, not stepped to the end: a sum of steps that falls short by rounding would
+  // add a sliver of a bin.
+  auto bins = [&](double length) { return static_cast<int>(std::ceil(length / bin - 1e-6)); };
+  for (int k = 0; k < bins(R) && a.coreHeight(); ++k) {
+    const double w = k * bin;
+    addBin(a.radial, w + 0.5 * std::min(bin, R - w), std::max(R - w - bin, 0.0), R - w, a.coreBottom, a.coreTop);
   }
-  for (double z = 0; z < a.bedTop; z += bin) {
-    a.axial.x.push_back((z + 0.5 * std::min(bin, a.bedTop - z)) / d);
-    a.axial.solidFraction.push_back(
-        sampleFraction(locator, rng, 0, R, z, std::min(z + bin, a.bedTop), perBin));
+  for (int k = 0; k < bins(a.bedTop); ++k) {
+    const double z = k * bin;
+    addBin(a.axial, z + 0.5 * std::min(bin, a.bedTop - z), 0, R, z, std::min(z + bin, a.bedTop));
   }
 
   // Coordination, walls apart, and what touches.
@@ -190,6 +258,44 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
   }
   a.meanCoordination /= n;
   a.wallContactsPerParticle = wallContacts / n;
+
+  // The same measures per [[shape]] table.
+  const std::vector<std::size_t> defOf = shapeDefinitions(scene, world.shapes().size());
+  struct Sums {
+    std::array<Mean, 6> p2;  // vertical 1..3, wall 1..3
+    Mean cubatic, coordination;
+    int wallContacts = 0;
+  };
+  std::vector<Sums> sums(scene.shapes.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Sums& t = sums[defOf[static_cast<std::size_t>(p.shape[i])]];
+    for (std::size_t k = 0; k < 3; ++k) {
+      t.p2[k].add(a.order[i].vertical[k]);
+      t.p2[k + 3].add(a.order[i].wall[k]);
+    }
+    t.cubatic.add(a.order[i].cubatic);
+    t.coordination.add(a.coordination[i]);
+    t.wallContacts += a.wallContacts[i];
+  }
+  for (std::size_t k = 0; k < sums.size(); ++k) {
+    const Sums& t = sums[k];
+    if (t.cubatic.n == 0) continue;
+    ShapeMeasures m;
+    m.shape = scene.shapes[k].name;
+    m.particles = t.cubatic.n;
+    for (std::size_t j = 0; j < 3; ++j) {
+      m.p2Vertical[j] = t.p2[j].mean();
+      m.p2VerticalError[j] = t.p2[j].error();
+      m.p2Wall[j] = t.p2[j + 3].mean();
+      m.p2WallError[j] = t.p2[j + 3].error();
+    }
+    m.cubatic = t.cubatic.mean();
+    m.cubaticError = t.cubatic.error();
+    m.meanCoordination = t.coordination.mean();
+    m.coordinationError = t.coordination.error();
+    m.wallContactsPerParticle = static_cast<double>(t.wallContacts) / m.particles;
+    a.byShape.push_back(m);
+  }
   return a;
 }
 

@@ -4,6 +4,7 @@
 // coordination numbers split by contact type.
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "cdem/world/world.h"
@@ -26,12 +27,28 @@ struct PackingOptions {
   /// for the default.
   int samples = 100000;
   std::uint64_t seed = 1;
+  /// A profile bin reached by fewer particles than this is marked sparse. Its solid is the
+  /// slices of those particles, so its fraction is an average of that many pieces and is
+  /// uncertain by about sqrt(phi (1 - phi) / n), 0.11 for 20: as large as the wall's own
+  /// oscillation beyond its first peak. Near the axis the radial bins are thin cylinders a
+  /// few grains reach (about 6 in a core 4.6 d high), and their fraction says where those
+  /// grains happen to lie (0.93 there), not how the packing fills that radius. The sampling
+  /// error (Profile::standardError) does not show this: it counts points, not grains.
+  int minBinParticles = 20;
+  /// An order bin with fewer particle centres than this is marked sparse: P2 of random axes
+  /// has a spread of 0.30 a particle, so fewer than 10 leave its mean uncertain by > 0.1.
+  int minOrderBinParticles = 10;
 };
 
 /// A profile of solid fraction against a coordinate in units of d.
 struct Profile {
   std::vector<double> x;              ///< bin centres (distance from the wall, or height), / d
   std::vector<double> solidFraction;  ///< exact volumes by sampling, per bin
+  std::vector<double> standardError;  ///< of the sampling, sqrt(phi (1 - phi) / N)
+  /// Particles reaching into the bin (their bounding spheres meet it).
+  std::vector<int> particles;
+  /// 1 where particles < PackingOptions::minBinParticles (kept, but marked).
+  std::vector<std::uint8_t> sparse;
 };
 
 /// Counts of touching particle-particle contacts by the features that touch.
@@ -50,7 +67,21 @@ struct ParticleOrder {
 struct OrderBin {
   double x = 0;  ///< bin centre, distance from the wall / d
   std::array<double, 3> vertical{}, wall{};
+  /// Standard errors of the means, s / sqrt(n); NaN for fewer than 2 particles.
+  std::array<double, 3> verticalError{}, wallError{};
   int particles = 0;
+  bool sparse = true;  ///< fewer than PackingOptions::minOrderBinParticles
+};
+
+/// Order and coordination of the particles of one [[shape]] table (a population's members
+/// together), with the standard errors of the means (s / sqrt(n); NaN for one particle).
+struct ShapeMeasures {
+  std::string shape;  ///< the [[shape]] table's name
+  int particles = 0;
+  std::array<double, 3> p2Vertical{}, p2Wall{}, p2VerticalError{}, p2WallError{};
+  double cubatic = 0, cubaticError = 0;
+  double meanCoordination = 0, coordinationError = 0;
+  double wallContactsPerParticle = 0;
 };
 
 struct PackingAnalysis {
@@ -60,6 +91,14 @@ struct PackingAnalysis {
   double overallSolidFraction = 0;  ///< in the vessel up to the bed top
   double coreSolidFraction = 0;     ///< NaN when the bed is too small to hold a core
   double coreStandardError = 0;     ///< of the core estimate, sqrt(phi (1 - phi) / N)
+  /// The core: radius and heights (m), from the options' exclusions. It is measured when it
+  /// has room; otherwise `coreReason` says in words why not (too shallow, too narrow).
+  double coreRadius = 0, coreBottom = 0, coreTop = 0;
+  bool coreMeasured = false;
+  std::string coreReason;
+  /// The radial profiles (solid fraction, order) span the core's height: none when the
+  /// bed is too shallow for it.
+  bool coreHeight() const { return coreTop > coreBottom; }
   Profile radial;  ///< against distance from the wall (up to the axis), in the height of the core
   Profile axial;   ///< against height, over the whole cross-section
   /// P2 = <(3 cos^2 - 1) / 2> of each axis of the shape's frame (polyhedra: principal axes,
@@ -79,8 +118,10 @@ struct PackingAnalysis {
   std::vector<int> wallContacts;     ///< per particle
   std::vector<ParticleOrder> order;  ///< per particle
   /// P2 profiles against distance from the wall, over the core's height (bins of
-  /// orderBinWidth); empty bins hold zeros and particles = 0.
+  /// orderBinWidth); empty bins hold zeros and particles = 0; none without a core height.
   std::vector<OrderBin> orderRadial;
+  /// Per [[shape]] table with particles, in the scene's order.
+  std::vector<ShapeMeasures> byShape;
 };
 
 /// Analyses the world's current state. Throws cdem::Error without a cylindrical vessel.

@@ -35,15 +35,20 @@ bool isPopulation(const ShapeDef& d) { return d.type == ShapeType::Sand || d.typ
 
 }  // namespace
 
-std::vector<ShapeRow> shapeTable(const SceneDef& scene, const std::vector<geometry::Shape>& shapes) {
-  // The definition each built shape came from: compileModel builds them in the scene's
-  // order, a population's members one after another.
+std::vector<std::size_t> shapeDefinitions(const SceneDef& scene, std::size_t shapeCount) {
+  // compileModel builds the shapes in the scene's order, a population's members one after
+  // another.
   std::vector<std::size_t> defOf;
   for (std::size_t k = 0; k < scene.shapes.size(); ++k) {
     const ShapeDef& d = scene.shapes[k];
     defOf.insert(defOf.end(), isPopulation(d) ? static_cast<std::size_t>(d.population.count) : 1, k);
   }
-  if (defOf.size() != shapes.size()) throw Error("internal: the shapes do not match the scene's [[shape]] tables");
+  if (defOf.size() != shapeCount) throw Error("internal: the shapes do not match the scene's [[shape]] tables");
+  return defOf;
+}
+
+std::vector<ShapeRow> shapeTable(const SceneDef& scene, const std::vector<geometry::Shape>& shapes) {
+  const std::vector<std::size_t> defOf = shapeDefinitions(scene, shapes.size());
 
   // Which materials each shape is used with: a name is a shape's own, or a population's,
   // which stands for all its members.

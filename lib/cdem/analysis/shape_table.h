@@ -42,6 +42,10 @@ struct ShapeRow {
   MeshQualityDef mesh;
 };
 
+/// The [[shape]] table (index into SceneDef::shapes) each built shape came from: a
+/// population's members share theirs. Throws cdem::Error if `shapeCount` does not match.
+std::vector<std::size_t> shapeDefinitions(const SceneDef& scene, std::size_t shapeCount);
+
 /// One row per shape (population members each), in ShapeId order. `shapes` are the scene's
 /// shapes as built (Model::shapes, World::shapes).
 std::vector<ShapeRow> shapeTable(const SceneDef& scene, const std::vector<geometry::Shape>& shapes);
