@@ -21,6 +21,8 @@
 #include "bench_command.h"
 #include "packing_output.h"
 #include "run_command.h"
+#include "report.h"
+#include "shapes_command.h"
 #include "stability_command.h"
 
 namespace {
@@ -163,6 +165,9 @@ int main(int argc, char** argv) {
   bench->add_option("--out", benchOptions.outDir, "Folder for the results file");
   bench->add_flag("--quiet", benchOptions.quiet, "No progress line");
 
+  cdem::app::ShapesOptions shapesOptions;
+  CLI::App* shapes = cdem::app::addShapesCommand(app, shapesOptions);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -181,6 +186,7 @@ int main(int argc, char** argv) {
     if (*validate) return validateCommand(samples, seed, validateOut);
     if (*stability) return cdem::app::stabilityCommand(stabilityOptions);
     if (*bench) return cdem::app::benchCommand(benchOptions);
+    if (*shapes) return cdem::app::shapesCommand(shapesOptions);
     if (*analyze) {
       analyzeOptions.plots = !noPlots;
       if (analyzeOut.empty())

@@ -47,6 +47,7 @@ if(CDEM_BUILD_APP)
   add_test(NAME App.AnalyzeNamesTheRunItMeasures
     COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
             -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/small_pour.toml
+            -DSHALLOW=${PROJECT_SOURCE_DIR}/data/scenes/tests/shallow_bed.toml
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_analyze -P ${CMAKE_CURRENT_SOURCE_DIR}/app/analyze_test.cmake)
   set_tests_properties(App.AnalyzeNamesTheRunItMeasures PROPERTIES TIMEOUT 120)
   # What a run keeps when a file cannot be written, and the folders it writes into.
@@ -59,4 +60,9 @@ if(CDEM_BUILD_APP)
               -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_${file} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/${file}_test.cmake)
     set_tests_properties(App.${case} PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED:")
   endforeach()
+  add_test(NAME App.ShapesMatchClosedFormsAndTheReport
+    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
+            -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/shapes_report.toml
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_shapes -P ${CMAKE_CURRENT_SOURCE_DIR}/app/shapes_test.cmake)
+  set_tests_properties(App.ShapesMatchClosedFormsAndTheReport PROPERTIES TIMEOUT 120)
 endif()
