@@ -149,6 +149,9 @@ int main(int argc, char** argv) {
                       "Sample points per solid-fraction estimate (standard error <= 0.5/sqrt(N))")
       ->check(CLI::Range(1000, 100000000));
   analyze->add_option("--seed", analyzeOptions.packing.seed, "Seed of the sample points");
+  analyze->add_option("--threads", analyzeOptions.packing.threads,
+                      "Threads testing the sample points (default 1; 0 = all cores; the same answer on any)")
+      ->check(CLI::Range(0, 1024));
   analyze->add_flag("--no-plots", noPlots, "CSV, JSON and ParaView files only");
 
   cdem::app::BenchOptions benchOptions;

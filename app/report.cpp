@@ -25,7 +25,8 @@ std::string packingJson(const World& world, const SceneDef& scene) {
     return fmt::format("{{\n    \"particle_contacts\": {},\n    \"wall_contacts\": {}\n  }}",
                        static_cast<int>(world.contacts().size()) - wallContacts, wallContacts);
   }
-  const analysis::PackingOptions options;
+  analysis::PackingOptions options;
+  options.threads = scene.threads;  // the run's own
   return packingSummaryJson(world, analysis::analyzePacking(world, options), options, 2);
 }
 

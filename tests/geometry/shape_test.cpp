@@ -162,6 +162,34 @@ TEST(Shape, SupportMatchesBruteForce) {
   }
 }
 
+// contains() decides most polytope points by the face planes alone; its brute-force twin is
+// the exact distance to the core against the rounding, for every point.
+TEST(Shape, ContainsMatchesTheExactDistance) {
+  PopulationParams sand;
+  sand.count = 2;
+  sand.sizeMean = 1.0;
+  sand.seed = 11;
+  std::vector<Shape> shapes{makeCuboid("cube", Vec3(1.0, 1.0, 1.0), 0.08), makeRegularTetrahedron("tet", 1.0),
+                            makePolyhedron("rock", randomPoints(23, 40), 0.05)};
+  for (const auto& grain : randomConvexPopulation(sand)) shapes.push_back(makePolyhedron("sand", grain));
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const Shape& s : shapes) {
+    int in = 0, shell = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const Vec3 p = s.boundingRadius * Vec3(u(rng), u(rng), u(rng));
+      const double d = s.coreDistance(p);
+      ASSERT_EQ(s.contains(p), p.norm() <= s.boundingRadius && d <= s.margin()) << s.name << " at " << p.transpose();
+      in += s.contains(p) ? 1 : 0;
+      shell += d > 0 && d <= s.margin() ? 1 : 0;
+    }
+    // Both answers, and points in the rounding's shell (the exact path), were tried.
+    EXPECT_GT(in, 100) << s.name;
+    EXPECT_LT(in, 19900) << s.name;
+    EXPECT_GT(shell, 10) << s.name;
+  }
+}
+
 TEST(Shape, InvalidInputsThrowWithHints) {
   const double nan = std::nan("");
   const double inf = std::numeric_limits<double>::infinity();

@@ -123,6 +123,16 @@ TEST(PackingAnalysis, SpheresOnACubicLatticeFillPiOverSix) {
   o.samples = 200000;
   const analysis::PackingAnalysis a = analysis::analyzePacking(w, o);
 
+  // The sample points are drawn in one sequence and counted as integers: two threads give
+  // the same numbers, bit for bit.
+  analysis::PackingOptions two = o;
+  two.threads = 2;
+  const analysis::PackingAnalysis b = analysis::analyzePacking(w, two);
+  EXPECT_EQ(b.overallSolidFraction, a.overallSolidFraction);
+  EXPECT_EQ(b.coreSolidFraction, a.coreSolidFraction);
+  EXPECT_EQ(b.radial.solidFraction, a.radial.solidFraction);
+  EXPECT_EQ(b.axial.solidFraction, a.axial.solidFraction);
+
   const double d = 2 * r, coreR = R - o.wallExclusion * d;
   const double z0 = o.bottomExclusion * d, z1 = a.bedTop - o.topExclusion * d;
   double solid = 0;

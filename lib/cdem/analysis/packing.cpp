@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -58,17 +60,20 @@ class PointLocator {
 };
 
 // Solid fraction of the cylindrical shell rho in [r0, r1], z in [z0, z1], from n uniform
-// random points.
+// random points, drawn in order and then tested on `threads` threads (0: all cores).
 double sampleFraction(const PointLocator& locator, Random& rng, double r0, double r1, double z0,
-                      double z1, int n) {
+                      double z1, int n, int threads) {
   if (!(r1 > r0) || !(z1 > z0) || n <= 0) return 0.0;
-  int inside = 0;
-  for (int k = 0; k < n; ++k) {
+  std::vector<Vec3> points(static_cast<std::size_t>(n));
+  for (Vec3& x : points) {
     const double rho = std::sqrt(rng.uniform(r0 * r0, r1 * r1));
     const double phi = rng.uniform(0, 2 * kPi);
-    const Vec3 x(rho * std::cos(phi), rho * std::sin(phi), rng.uniform(z0, z1));
-    inside += locator.solid(x) ? 1 : 0;
+    x = Vec3(rho * std::cos(phi), rho * std::sin(phi), rng.uniform(z0, z1));
   }
+  const int nt = threads > 0 ? threads : omp_get_num_procs();
+  std::int64_t inside = 0;
+#pragma omp parallel for schedule(static) num_threads(nt) reduction(+ : inside) if (nt > 1 && n >= 4096)
+  for (int k = 0; k < n; ++k) inside += locator.solid(points[static_cast<std::size_t>(k)]) ? 1 : 0;
   return static_cast<double>(inside) / n;
 }
 
@@ -195,9 +200,9 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
   // Solid fractions by sampling, each point tested exactly.
   const PointLocator locator(world);
   Random rng(o.seed);
-  a.overallSolidFraction = sampleFraction(locator, rng, 0, R, 0, a.bedTop, o.samples);
+  a.overallSolidFraction = sampleFraction(locator, rng, 0, R, 0, a.bedTop, o.samples, o.threads);
   if (a.coreMeasured) {
-    a.coreSolidFraction = sampleFraction(locator, rng, 0, a.coreRadius, a.coreBottom, a.coreTop, o.samples);
+    a.coreSolidFraction = sampleFraction(locator, rng, 0, a.coreRadius, a.coreBottom, a.coreTop, o.samples, o.threads);
     a.coreStandardError =
         std::sqrt(a.coreSolidFraction * (1 - a.coreSolidFraction) / std::max(o.samples, 1));
   } else {
@@ -206,7 +211,7 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
   const double bin = o.binWidth * d;
   const int perBin = std::max(1000, o.samples / 10);
   auto addBin = [&](Profile& profile, double x, double r0, double r1, double z0, double z1) {
-    const double phi = sampleFraction(locator, rng, r0, r1, z0, z1, perBin);
+    const double phi = sampleFraction(locator, rng, r0, r1, z0, z1, perBin, o.threads);
     // A bounding sphere meets the ring r0..r1, z0..z1 when its centre is within its radius
     // of the ring's cross-section in the (rho, z) half-plane.
     int reaching = 0;

@@ -38,6 +38,9 @@ struct PackingOptions {
   /// An order bin with fewer particle centres than this is marked sparse: P2 of random axes
   /// has a spread of 0.30 a particle, so fewer than 10 leave its mean uncertain by > 0.1.
   int minOrderBinParticles = 10;
+  /// Threads testing the sample points (0: all cores). Any count gives the same answer: the
+  /// points are drawn in one sequence and counted as integers.
+  int threads = 1;
 };
 
 /// A profile of solid fraction against a coordinate in units of d.

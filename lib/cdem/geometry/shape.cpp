@@ -144,6 +144,15 @@ double Shape::coreDistance(const Vec3& p) const {
 
 bool Shape::contains(const Vec3& p) const {
   if (p.squaredNorm() > boundingRadius * boundingRadius) return false;
+  if (kind == ShapeKind::Polyhedron) {
+    // The distance to a convex polytope is at least the largest height over its face
+    // planes, and 0 when none is positive: only a point in the rounding's shell needs the
+    // exact distance, which scans every edge (a packing's analysis tests a million points).
+    double height = -std::numeric_limits<double>::infinity();
+    for (const Face& f : core.faces()) height = std::max(height, f.normal.dot(p) - f.offset);
+    if (height <= 0) return true;
+    if (height > margin()) return false;
+  }
   return coreDistance(p) <= margin();
 }
 
