@@ -41,7 +41,14 @@ target_link_libraries(cdem_validation PUBLIC cdem_collision PRIVATE cdem_bullet 
 
 # Scene files, meshes and ParaView output. Only this library links VTK.
 file(GLOB CDEM_IO_SOURCES CONFIGURE_DEPENDS cdem/io/*.cpp)
-add_library(cdem_io STATIC ${CDEM_IO_SOURCES})
+# The ParaView script a run writes beside compact frames stays a Python file of its own;
+# configure_file puts its text into a C++ string.
+file(READ cdem/io/paraview_view.py CDEM_VIEW_SCRIPT)
+configure_file(cdem/io/paraview_view_script.cpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/paraview_view_script.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS cdem/io/paraview_view.py)
+add_library(cdem_io STATIC ${CDEM_IO_SOURCES}
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/paraview_view_script.cpp)
 target_link_libraries(cdem_io PUBLIC cdem
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt assimp::assimp
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML cdem_warnings)

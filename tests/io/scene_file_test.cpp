@@ -38,6 +38,7 @@ min_time = 0.25
 [output]
 interval = 0.1
 directory = "results/run1"
+surfaces = "full"
 
 [[material]]
 name = "glass"
@@ -173,6 +174,7 @@ TEST(SceneFile, GoodSceneFillsEveryField) {
   EXPECT_DOUBLE_EQ(s.settleMinTime, 0.25);
   EXPECT_DOUBLE_EQ(s.outputInterval, 0.1);
   EXPECT_EQ(s.outputDirectory, "results/run1");
+  EXPECT_EQ(s.outputSurfaces, SurfaceOutput::Full);
 
   ASSERT_EQ(s.materials.size(), 2u);
   EXPECT_EQ(s.materials[0].name, "glass");
@@ -305,6 +307,20 @@ TEST(SceneFile, ContactPointMethodIsReadAndChecked) {
               {"contact.point", "did you mean 'face_centroid'?", "face_centroid, epa, bullet_manifold"});
   expectError(replaced(kGood, "feature_angle = 0.02", "feature_angle = 0.5"),
               lineOf(kGood, "feature_angle = 0.02"), {"contact.feature_angle"});
+}
+
+TEST(SceneFile, OutputSurfacesAreCompactByDefaultAndChecked) {
+  EXPECT_EQ(parseScene(replaced(kGood, "surfaces = \"full\"\n", ""), "test.toml").outputSurfaces,
+            SurfaceOutput::Compact);
+  EXPECT_EQ(parseScene(replaced(kGood, "surfaces = \"full\"", "surfaces = \"compact\""), "test.toml")
+                .outputSurfaces,
+            SurfaceOutput::Compact);
+  expectError(replaced(kGood, "surfaces = \"full\"", "surfaces = \"compcat\""),
+              lineOf(kGood, "surfaces = \"full\""),
+              {"output.surfaces", "unknown value 'compcat'", "did you mean 'compact'?",
+               "valid: compact, full"});
+  expectError(replaced(kGood, "surfaces = \"full\"", "surfaces = true"),
+              lineOf(kGood, "surfaces = \"full\""), {"output.surfaces", "expected a string"});
 }
 
 TEST(SceneFile, CrownAngleIsReadAndCheckedAgainstTheFeatureAngle) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -142,6 +144,146 @@ TEST(VtkFrames, ParticlesBadShapeIdThrows) {
   particles.shape[1] = 7;
   EXPECT_THROW(writeParticlesVtp((dir / "p.vtp").string(), particles, testShapes(), {}, 0.0),
                Error);
+}
+
+TEST(VtkFrames, CompactParticlesRoundTrip) {
+  const fs::path dir = freshDir("compact");
+  const std::string path = (dir / "particles.vtp").string();
+  const Particles particles = testParticles();
+  writeParticlePointsVtp(path, particles, testShapes().size(), {3, 1, 0}, 0.25,
+                         {{"order", {0.5, -1.0, 2.0}}});
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  const std::string text = readText(path);
+  EXPECT_NE(text.find("format=\"binary\""), std::string::npos);
+  EXPECT_NE(text.find("vtkZLibDataCompressor"), std::string::npos);
+
+  const VtpContents c = readVtp(path);
+  ASSERT_EQ(c.points.size(), 3u);
+  ASSERT_EQ(c.cells, 3);  // one vertex each, so that ParaView's Threshold can pick them
+  EXPECT_EQ(c.cellSizes, (std::vector<int>{1, 1, 1}));
+  // Single precision: 0.02 m to within half an ulp of a float, 9e-10 m.
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_NEAR((c.points[i] - particles.position[i]).norm(), 0.0, 1e-9) << i;
+  EXPECT_TRUE(c.cellData.empty());
+
+  const auto& pd = c.pointData;
+  EXPECT_EQ(pd.at("id").values, (std::vector<double>{0, 1, 2}));
+  EXPECT_EQ(pd.at("shape").values, (std::vector<double>{0, 1, 0}));
+  EXPECT_EQ(pd.at("coordination").values, (std::vector<double>{3, 1, 0}));
+  // w x y z: a quarter turn about z is (cos 45 deg, 0, 0, sin 45 deg).
+  const VtpArray& q = pd.at("orientation");
+  ASSERT_EQ(q.components, 4);
+  const double h = std::sqrt(0.5);
+  const std::vector<double> expectQ = {1, 0, 0, 0, h, 0, 0, h, h, 0, 0, h};
+  for (std::size_t k = 0; k < expectQ.size(); ++k) EXPECT_NEAR(q.values[k], expectQ[k], 1e-7) << k;
+  EXPECT_NEAR(pd.at("bounding_radius").values[1], 0.0018, 1e-10);
+  const VtpArray& v = pd.at("velocity");
+  ASSERT_EQ(v.components, 3);
+  EXPECT_EQ(v.values[0], 1);
+  EXPECT_EQ(v.values[2], 3);
+  EXPECT_EQ(v.values[3], -1);
+  // World frame, as in the full frame: body x turned a quarter about z is world y.
+  const VtpArray& w = pd.at("angular_velocity");
+  EXPECT_NEAR(w.values[3 + 0], 0.0, 1e-7);
+  EXPECT_NEAR(w.values[3 + 1], 1.0, 1e-7);
+  EXPECT_NEAR(w.values[2], 5.0, 1e-7);
+  EXPECT_EQ(pd.at("order").values, (std::vector<double>{0.5, -1.0, 2.0}));
+  EXPECT_EQ(c.fieldData.at("TimeValue").values[0], 0.25);
+
+  Particles bad = particles;
+  bad.shape[2] = 2;
+  EXPECT_THROW(writeParticlePointsVtp(path, bad, testShapes().size(), {}, 0.0), Error);
+  EXPECT_THROW(writeParticlePointsVtp(path, particles, 2, {}, 0.0, {{"order", {1.0}}}), Error);
+}
+
+TEST(VtkFrames, ShapesRoundTrip) {
+  const fs::path dir = freshDir("shapes");
+  std::vector<geometry::Shape> shapes = testShapes();
+  shapes[0].volume = 1.5e-9;
+  shapes[1].volume = 2.5e-9;
+  const std::string path = (dir / "shapes.vtp").string();
+  writeShapesVtp(path, shapes);
+  const VtpContents c = readVtp(path);
+  ASSERT_EQ(c.points.size(), 4u + 6u);
+  ASSERT_EQ(c.cells, 4 + 8);
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(c.points[k], shapes[0].surface.points[k]);  // double
+  for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(c.points[4 + k], shapes[1].surface.points[k]);
+  const VtpArray& s = c.cellData.at("shape");
+  const VtpArray& v = c.cellData.at("volume");
+  for (std::size_t k = 0; k < 12; ++k) {
+    EXPECT_EQ(s.values[k], k < 4 ? 0 : 1) << k;
+    EXPECT_EQ(v.values[k], k < 4 ? 1.5e-9 : 2.5e-9) << k;
+  }
+}
+
+/// Particles in a 0.1 m box, turned at random, moving and spinning at random: close to the
+/// worst case for compression, since their fields have no order to exploit.
+Particles randomParticles(std::size_t n, int shapes, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> box(-0.05, 0.05), unit(-1.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  Particles p;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Quat q = Quat(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized();
+    addParticle(p, static_cast<ShapeId>(i % static_cast<std::size_t>(shapes)),
+                Vec3(box(rng), box(rng), box(rng)), q, 0.3 * Vec3(unit(rng), unit(rng), unit(rng)),
+                50.0 * Vec3(unit(rng), unit(rng), unit(rng)));
+  }
+  return p;
+}
+
+// The geometry ParaView's glyphs draw from a compact frame (each shape's surface from
+// shapes.vtp, turned by the frame's quaternion and moved to its point) is the full frame's.
+TEST(VtkFrames, CompactGlyphsAreTheFullSurfaces) {
+  const fs::path dir = freshDir("compact_twin");
+  const std::vector<geometry::Shape> shapes = testShapes();
+  const Particles particles = randomParticles(500, 2, 11);
+  writeParticlesVtp((dir / "full.vtp").string(), particles, shapes, {}, 0.0);
+  writeParticlePointsVtp((dir / "compact.vtp").string(), particles, shapes.size(), {}, 0.0);
+  writeShapesVtp((dir / "shapes.vtp").string(), shapes);
+  const VtpContents full = readVtp((dir / "full.vtp").string());
+  const VtpContents compact = readVtp((dir / "compact.vtp").string());
+  const VtpContents surfaces = readVtp((dir / "shapes.vtp").string());
+
+  // Each shape's points in shapes.vtp, from its cells' shape field.
+  std::vector<std::vector<Vec3>> shapePoints(shapes.size());
+  std::size_t base = 0;
+  for (std::size_t s = 0; s < shapes.size(); ++s) {
+    shapePoints[s].assign(surfaces.points.begin() + static_cast<std::ptrdiff_t>(base),
+                          surfaces.points.begin() + static_cast<std::ptrdiff_t>(base + shapes[s].surface.points.size()));
+    base += shapes[s].surface.points.size();
+  }
+  const VtpArray& q = compact.pointData.at("orientation");
+  const VtpArray& shapeOf = compact.pointData.at("shape");
+  double worst = 0.0;
+  std::size_t fullPoint = 0;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const Quat qi(q.values[4 * i], q.values[4 * i + 1], q.values[4 * i + 2], q.values[4 * i + 3]);
+    const Mat3 r = qi.normalized().toRotationMatrix();
+    for (const Vec3& local : shapePoints[static_cast<std::size_t>(shapeOf.values[i])]) {
+      ASSERT_LT(fullPoint, full.points.size());
+      worst = std::max(worst, (r * local + compact.points[i] - full.points[fullPoint++]).norm());
+    }
+  }
+  EXPECT_EQ(fullPoint, full.points.size());
+  // Both files round to float once: a coordinate up to 0.05 m is off by at most half an ulp
+  // (1.9e-9 m) in each, and the float quaternion turns a 1.7 mm point by ~1e-10 m more.
+  EXPECT_LT(worst, 1e-8);
+  std::cout << "compact glyphs vs full surfaces: largest difference " << worst << " m\n";
+}
+
+// The budget: at most 100 bytes per particle and frame, with every field filled.
+TEST(VtkFrames, CompactFrameIsUnder100BytesPerParticle) {
+  const fs::path dir = freshDir("compact_size");
+  constexpr std::size_t kCount = 4000;
+  const Particles particles = randomParticles(kCount, 3, 5);
+  std::vector<int> coordination(kCount);
+  for (std::size_t i = 0; i < kCount; ++i) coordination[i] = static_cast<int>((i * 7) % 11);
+  const std::string path = (dir / "particles.vtp").string();
+  writeParticlePointsVtp(path, particles, 3, coordination, 0.05);
+  const double perParticle = static_cast<double>(fs::file_size(path)) / kCount;
+  std::cout << "compact frame: " << perParticle << " bytes per particle\n";
+  EXPECT_LE(perParticle, 100.0);
 }
 
 TEST(VtkFrames, ContactsRoundTrip) {

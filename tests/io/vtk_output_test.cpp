@@ -1,6 +1,7 @@
 // VtkSeriesWriter on a running World: two frames of a tiny pour, read back with VTK.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -70,7 +71,9 @@ TEST(VtkSeriesWriter, TwoFramesOfATinyWorld) {
   const fs::path dir = fs::path(CDEM_BINARY_DIR) / "test_output" / "io" / "series";
   fs::remove_all(dir);
 
-  World world(tinyScene());
+  SceneDef scene = tinyScene();
+  scene.outputSurfaces = SurfaceOutput::Full;
+  World world(scene);
   VtkSeriesWriter writer(dir.string(), "tiny");
   writer.writeFrame(world);
   for (int k = 0; k < 20; ++k) world.step();
@@ -109,6 +112,56 @@ TEST(VtkSeriesWriter, TwoFramesOfATinyWorld) {
 
   for (const auto& entry : fs::directory_iterator(dir))
     EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
+  // The glyphing files belong to compact frames only.
+  EXPECT_FALSE(fs::exists(dir / "shapes.vtp"));
+  EXPECT_FALSE(fs::exists(dir / "tiny_view.py"));
+}
+
+// The default: particles as points carrying the world's state, each shape's surface once,
+// and the script that glyphs them.
+TEST(VtkSeriesWriter, CompactFramesHoldTheWorldsState) {
+  const fs::path dir = fs::path(CDEM_BINARY_DIR) / "test_output" / "io" / "compact_series";
+  fs::remove_all(dir);
+  World world(tinyScene());
+  ASSERT_EQ(world.scene().outputSurfaces, SurfaceOutput::Compact);
+  VtkSeriesWriter writer(dir.string(), "series");
+  writer.writeFrame(world);
+  for (int k = 0; k < 50; ++k) world.step();
+  writer.writeFrame(world);
+
+  const Particles& p = world.particles();
+  ASSERT_EQ(p.size(), 6u);
+  const VtpContents frame = readVtp((dir / "particles_000001.vtp").string());
+  ASSERT_EQ(frame.points.size(), p.size());
+  EXPECT_EQ(frame.cells, 6);
+  const VtpArray& q = frame.pointData.at("orientation");
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    // Floats: half an ulp of 0.02 m is 9e-10 m, of a quaternion component 3e-8.
+    EXPECT_LT((frame.points[i] - p.position[i]).norm(), 2e-9) << i;
+    EXPECT_EQ(frame.pointData.at("id").values[i], static_cast<double>(i));
+    EXPECT_EQ(frame.pointData.at("shape").values[i], p.shape[i]);
+    const Quat& qi = p.orientation[i];
+    const double expect[4] = {qi.w(), qi.x(), qi.y(), qi.z()};
+    for (std::size_t c = 0; c < 4; ++c) EXPECT_NEAR(q.values[4 * i + c], expect[c], 1e-7) << i;
+    EXPECT_NEAR(frame.pointData.at("velocity").values[3 * i + 2], p.velocity[i].z(),
+                1e-7 * (1 + std::abs(p.velocity[i].z())));
+  }
+  EXPECT_DOUBLE_EQ(frame.fieldData.at("TimeValue").values[0], world.time());
+
+  const VtpContents shapes = readVtp((dir / "shapes.vtp").string());
+  std::int64_t triangles = 0;
+  for (const auto& s : world.shapes()) triangles += static_cast<std::int64_t>(s.surface.triangles.size());
+  EXPECT_EQ(shapes.cells, triangles);
+  EXPECT_EQ(shapes.cellData.at("volume").values.front(), world.shapes()[0].volume);
+  EXPECT_EQ(shapes.cellData.at("volume").values.back(), world.shapes().back().volume);
+
+  // The script names this series, and the .pvd the frames as before.
+  const std::string script = readText(dir / "view.py");
+  EXPECT_NE(script.find("SERIES = \"series.pvd\""), std::string::npos);
+  EXPECT_EQ(script.find("__SERIES_PVD__"), std::string::npos);
+  const std::string pvd = readText(writer.pvdPath());
+  EXPECT_EQ(countOf(pvd, "part=\"0\""), 2u) << pvd;
+  EXPECT_EQ(pvd.find("shapes.vtp"), std::string::npos);
 }
 
 }  // namespace

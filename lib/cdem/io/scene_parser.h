@@ -30,6 +30,7 @@ inline const std::vector<std::string> kRootKeys = {"simulation", "contact", "set
 inline const std::vector<std::string> kContactPoints = {"face_centroid", "epa", "bullet_manifold", "crowned"};
 inline const std::vector<std::string> kCentroidWeights = {"depth", "area"};
 inline const std::vector<std::string> kContactModels = {"linear", "hertz_mindlin"};
+inline const std::vector<std::string> kSurfaceOutputs = {"compact", "full"};  // SurfaceOutput order
 inline const std::vector<std::string> kInsertionModes = {"all", "batches", "stream"};
 inline const std::vector<std::string> kContactTypes = {"face_face", "edge_face", "edge_edge", "point"};
 inline const std::vector<std::string> kShapeTypes = {"sphere",   "cuboid", "tetrahedron",

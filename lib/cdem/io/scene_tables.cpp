@@ -67,9 +67,11 @@ void SceneParser::readSettle(const toml::table& t) {
 }
 
 void SceneParser::readOutput(const toml::table& t) {
-  const TableReader r(rep_, t, "output", {"interval", "directory"}, "[output]");
+  const TableReader r(rep_, t, "output", {"interval", "directory", "surfaces"}, "[output]");
   scene_.outputInterval = r.number("interval", scene_.outputInterval, nonNegative());
   scene_.outputDirectory = r.string("directory", scene_.outputDirectory);
+  scene_.outputSurfaces = static_cast<SurfaceOutput>(
+      choice(r, "surfaces", kSurfaceOutputs, static_cast<std::size_t>(scene_.outputSurfaces)));
 }
 
 void SceneParser::readMaterial(const toml::table& t, std::size_t i) {

@@ -6,8 +6,10 @@
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
+#include <vtkFloatArray.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
+#include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
@@ -172,6 +174,109 @@ void writeParticlesVtp(const std::string& path, const Particles& particles,
   cd->AddArray(coord);
   for (const auto& a : extraArrays) cd->AddArray(a);
   addTime(data, time);
+  writePolyDataAtomic(data, path);
+}
+
+void writeParticlePointsVtp(const std::string& path, const Particles& particles,
+                            std::size_t shapeCount, const std::vector<int>& coordination,
+                            double time, const std::vector<ParticleField>& extra) {
+  const std::size_t n = particles.size();
+  for (const ParticleField& f : extra)
+    if (f.values.size() != n)
+      throw Error(fmt::format("field '{}' has {} values for {} particles", f.name, f.values.size(), n));
+  const auto count = static_cast<vtkIdType>(n);
+  const auto floats = [&](const char* name, int components) {
+    auto a = vtkSmartPointer<vtkFloatArray>::New();
+    a->SetName(name);
+    a->SetNumberOfComponents(components);
+    a->SetNumberOfTuples(count);
+    return a;
+  };
+  auto points = floatPoints(count);
+  vtkNew<vtkCellArray> verts;
+  verts->AllocateExact(count, count);
+  auto id = intArray("id", count);
+  auto shape = intArray("shape", count);
+  auto orientation = floats("orientation", 4);
+  auto radius = floats("bounding_radius", 1);
+  auto velocity = floats("velocity", 3);
+  auto omega = floats("angular_velocity", 3);
+  auto coord = intArray("coordination", count);
+  std::vector<vtkSmartPointer<vtkFloatArray>> extraArrays;
+  for (const ParticleField& f : extra) extraArrays.push_back(floats(f.name.c_str(), 1));
+
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto pid = static_cast<ParticleId>(i);
+    const auto k = static_cast<vtkIdType>(i);
+    const ShapeId s = particles.shape[i];
+    if (s < 0 || static_cast<std::size_t>(s) >= shapeCount)
+      throw Error(fmt::format("particle {} has shape id {}, but there are {} shapes", i, s,
+                              shapeCount));
+    setPoint(points, k, particles.position[i]);
+    verts->InsertNextCell(1, &k);
+    id->SetValue(k, pid);
+    shape->SetValue(k, s);
+    const Quat q = particles.orientation[i].normalized();
+    orientation->SetTuple4(k, q.w(), q.x(), q.y(), q.z());
+    radius->SetValue(k, static_cast<float>(particles.boundingRadius[i]));
+    const Vec3& v = particles.velocity[i];
+    velocity->SetTuple3(k, v.x(), v.y(), v.z());
+    const Vec3 w = particles.omegaWorld(pid);
+    omega->SetTuple3(k, w.x(), w.y(), w.z());
+    coord->SetValue(k, i < coordination.size() ? coordination[i] : 0);
+    for (std::size_t f = 0; f < extra.size(); ++f)
+      extraArrays[f]->SetValue(k, static_cast<float>(extra[f].values[i]));
+  }
+
+  vtkNew<vtkPolyData> data;
+  data->SetPoints(points);
+  data->SetVerts(verts);
+  vtkPointData* pd = data->GetPointData();
+  pd->AddArray(id);
+  pd->AddArray(shape);
+  pd->AddArray(orientation);
+  pd->AddArray(radius);
+  pd->AddArray(velocity);
+  pd->AddArray(omega);
+  pd->AddArray(coord);
+  for (const auto& a : extraArrays) pd->AddArray(a);
+  addTime(data, time);
+  writePolyDataAtomic(data, path);
+}
+
+void writeShapesVtp(const std::string& path, const std::vector<geometry::Shape>& shapes) {
+  vtkIdType nPoints = 0, nCells = 0;
+  for (const geometry::Shape& s : shapes) {
+    nPoints += static_cast<vtkIdType>(s.surface.points.size());
+    nCells += static_cast<vtkIdType>(s.surface.triangles.size());
+  }
+  // Double precision: written once, and the glyphs should carry no rounding of their own.
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(nPoints);
+  vtkNew<vtkCellArray> polys;
+  polys->AllocateExact(nCells, 3 * nCells);
+  auto shape = intArray("shape", nCells);
+  auto volume = doubleArray("volume", 1, nCells);
+  vtkIdType pointBase = 0, cell = 0;
+  for (std::size_t s = 0; s < shapes.size(); ++s) {
+    const geometry::TriangleMesh& mesh = shapes[s].surface;
+    for (std::size_t k = 0; k < mesh.points.size(); ++k)
+      setPoint(points, pointBase + static_cast<vtkIdType>(k), mesh.points[k]);
+    for (const auto& tri : mesh.triangles) {
+      const vtkIdType ids[3] = {pointBase + tri[0], pointBase + tri[1], pointBase + tri[2]};
+      polys->InsertNextCell(3, ids);
+      shape->SetValue(cell, static_cast<int>(s));
+      volume->SetValue(cell, shapes[s].volume);
+      ++cell;
+    }
+    pointBase += static_cast<vtkIdType>(mesh.points.size());
+  }
+  vtkNew<vtkPolyData> data;
+  data->SetPoints(points);
+  data->SetPolys(polys);
+  data->GetCellData()->AddArray(shape);
+  data->GetCellData()->AddArray(volume);
   writePolyDataAtomic(data, path);
 }
 

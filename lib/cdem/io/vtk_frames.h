@@ -30,6 +30,27 @@ void writeParticlesVtp(const std::string& path, const Particles& particles,
                        const std::vector<int>& coordination, double time,
                        const std::vector<ParticleField>& extra = {});
 
+/// The compact frame: each particle as one vertex cell at its centre (m), with point fields
+/// id, shape (index into `shapes`), orientation (unit quaternion w, x, y, z, principal frame
+/// -> world: the order of ParaView's "3D Glyphs" in its Quaternion mode), bounding_radius
+/// (m), velocity (m/s), angular_velocity (rad/s, world frame), coordination (as in
+/// writeParticlesVtp) and `extra`. Real values are single precision, as the frame is for
+/// looking at; ids stay integers. With writeShapesVtp, a glyph of shape s turned by
+/// `orientation` and moved to the point is that particle's surface in writeParticlesVtp.
+/// Throws cdem::Error if a shape id or a field's length is wrong, or writing fails.
+void writeParticlePointsVtp(const std::string& path, const Particles& particles,
+                            std::size_t shapeCount, const std::vector<int>& coordination,
+                            double time, const std::vector<ParticleField>& extra = {});
+
+/// Every shape's surface in its principal frame (m), once per run, for the glyphs of the
+/// compact frames: triangles with cell fields shape (the index) and volume (m^3, of the body
+/// itself rather than of its inscribed tessellation).
+void writeShapesVtp(const std::string& path, const std::vector<geometry::Shape>& shapes);
+
+/// The ParaView script written beside compact frames (cdem/io/paraview_view.py): it opens
+/// `pvdFile` (relative to the script's folder) and shows each particle as its shape.
+std::string paraviewViewScript(const std::string& pvdFile);
+
 /// Touching contacts as line cells: between the two centres, or for a wall (b >= kWallBase)
 /// from the particle centre to the contact point. Cell fields: force (N, on B),
 /// normal_force (N, force . normal, > 0 when pushing apart) and overlap (m).

@@ -12,6 +12,7 @@ namespace cdem::io {
 namespace {
 
 constexpr const char* kWallsFile = "walls.vtp";
+constexpr const char* kShapesFile = "shapes.vtp";
 
 // ParaView's convention for multi-part collections: the same part number at every
 // timestep is one object whose file changes over time.
@@ -36,17 +37,29 @@ VtkSeriesWriter::VtkSeriesWriter(const std::string& directory, const std::string
 }
 
 void VtkSeriesWriter::writeFrame(const World& world) {
-  if (!wallsWritten_) writeWalls(world);
   const auto inDir = [&](const std::string& file) {
     return (std::filesystem::path(directory_) / file).string();
   };
-  const double t = world.time();
   // A second series in the same folder (a restarted run) gets its own frame files.
   const std::string prefix = name_ == "series" ? "" : name_ + "_";
+  const bool compact = world.scene().outputSurfaces == SurfaceOutput::Compact;
+  if (!wallsWritten_) {
+    writeWalls(world);
+    // The shapes do not change either; the script needs them and the .pvd's name.
+    if (compact) {
+      writeShapesVtp(inDir(kShapesFile), world.shapes());
+      writeFileAtomic(inDir(prefix + "view.py"), paraviewViewScript(name_ + ".pvd"));
+    }
+  }
+  const double t = world.time();
   const std::string particlesFile = fmt::format("{}particles_{:06d}.vtp", prefix, frame_);
   const std::string contactsFile = fmt::format("{}contacts_{:06d}.vtp", prefix, frame_);
-  writeParticlesVtp(inDir(particlesFile), world.particles(), world.shapes(),
-                    world.coordinationNumbers(), t);
+  if (compact)
+    writeParticlePointsVtp(inDir(particlesFile), world.particles(), world.shapes().size(),
+                           world.coordinationNumbers(), t);
+  else
+    writeParticlesVtp(inDir(particlesFile), world.particles(), world.shapes(),
+                      world.coordinationNumbers(), t);
   writeContactsVtp(inDir(contactsFile), world.particles(), world.contacts(), t);
   particleFrames_.emplace_back(t, particlesFile);
   contactFrames_.emplace_back(t, contactsFile);

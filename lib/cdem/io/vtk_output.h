@@ -11,8 +11,14 @@ namespace cdem::io {
 ///   walls.vtp                 the vessel and plane walls (once)
 /// (frame files carry the series name as a prefix, NAME_particles_NNNNNN.vtp, unless the
 /// name is "series")
-///   particles_NNNNNN.vtp      particle surfaces in world coordinates, with cell fields
-///                             id, shape, velocity, angular_velocity, coordination
+///   particles_NNNNNN.vtp      [output] surfaces = "compact" (the default): one point per
+///                             particle, with point fields id, shape, orientation (w x y z),
+///                             bounding_radius, velocity, angular_velocity, coordination;
+///                             "full": particle surfaces in world coordinates, with cell
+///                             fields id, shape, velocity, angular_velocity, coordination
+///   shapes.vtp, view.py       compact only, once: each shape's surface in its principal
+///                             frame, and the ParaView script that glyphs the particles
+///                             with them (view.py is NAME_view.py like the frames)
 ///   contacts_NNNNNN.vtp       touching contacts as lines between the two centres, with
 ///                             force, normal_force, overlap (walls: to the contact point)
 ///   <name>.pvd                the series, rewritten after each frame

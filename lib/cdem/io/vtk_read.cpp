@@ -8,6 +8,7 @@
 #include <vtkFieldData.h>
 #include <vtkIdList.h>
 #include <vtkNew.h>
+#include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkXMLPolyDataReader.h>
@@ -67,6 +68,7 @@ VtpContents readVtp(const std::string& path) {
     out.cellSizes.push_back(static_cast<int>(ids->GetNumberOfIds()));
   }
   out.cellData = copyArrays(data->GetCellData());
+  out.pointData = copyArrays(data->GetPointData());
   out.fieldData = copyArrays(data->GetFieldData());
   return out;
 }

@@ -10,7 +10,7 @@
 
 namespace cdem::io {
 
-/// A cell data array: `components` values per cell, cell-major.
+/// A data array: `components` values per cell (or point), cell-major.
 struct VtpArray {
   int components = 0;
   std::vector<double> values;
@@ -22,6 +22,7 @@ struct VtpContents {
   std::int64_t cells = 0;                    ///< polygons + lines + vertices + strips
   std::vector<int> cellSizes;                ///< points per cell, in cell order
   std::map<std::string, VtpArray> cellData;  ///< by array name
+  std::map<std::string, VtpArray> pointData; ///< by array name, one tuple per point
   std::map<std::string, VtpArray> fieldData; ///< by array name (e.g. TimeValue)
 };
 

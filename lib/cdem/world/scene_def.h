@@ -100,6 +100,9 @@ struct ShapeDef {
   int line = 0;                        ///< where it was defined (for messages)
 };
 
+/// How the particles of a frame are written ([output] surfaces).
+enum class SurfaceOutput { Compact, Full };
+
 /// A cylindrical vessel: axis along z, flat bottom at z = 0, open top.
 struct VesselDef {
   bool present = false;
@@ -251,6 +254,10 @@ struct SceneDef {
 
   double outputInterval = 0.05;  ///< s between frames; 0: first and last only
   std::string outputDirectory = "out";
+  /// How frames draw the particles: Compact writes them as points with an orientation and
+  /// each shape's surface once, for glyphing in ParaView (about 1/70 of the bytes); Full
+  /// writes every particle's surface in every frame, for tools that cannot glyph.
+  SurfaceOutput outputSurfaces = SurfaceOutput::Compact;
   /// Threads of the step; 0: all cores. One by default: the step does not yet gain from a
   /// second thread (docs/performance.md), and a run beside other jobs loses much by it.
   int threads = 1;
