@@ -5,10 +5,15 @@ ASAN_DIR   ?= build/asan
 JOBS       ?= $(shell nproc)
 CMAKE_ARGS ?=
 
-# Debian packages the build, the tests and the plots need.
+# Debian packages the build, the tests and the plots need (paraview, xvfb and xauth: the
+# test that runs ParaView's pvbatch on compact frames, in an X server of its own).
 DEB_PACKAGES := cmake make g++ pkg-config libbullet-dev libeigen3-dev \
   libassimp-dev libvtk9-dev libgtest-dev libbenchmark-dev \
-  libtomlplusplus-dev libcli11-dev libfmt-dev python3-matplotlib
+  libtomlplusplus-dev libcli11-dev libfmt-dev python3-matplotlib \
+  paraview xvfb xauth
+# pvbatch's Python modules, Debian's python3-paraview, conflict with python3-vtk9, which
+# libvtk9-dev needs: they are unpacked here (tests/CMakeLists.txt looks here) instead.
+PARAVIEW_PYTHON_DIR := build/paraview-python
 
 FUZZ_DIR     ?= build/fuzz
 FUZZ_SECONDS ?= 60
@@ -33,6 +38,14 @@ deps:
 	  echo "Installing missing Debian packages:$$missing"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
 	else echo "All Debian packages present."; fi
+	@if [ ! -d $(PARAVIEW_PYTHON_DIR)/usr ]; then \
+	  v=$$(dpkg-query -W -f='$${Version}' paraview 2>/dev/null); tmp=$$(mktemp -d); \
+	  if (cd $$tmp && apt-get download -qq python3-paraview=$$v 2>/dev/null); then \
+	    dpkg-deb -x $$tmp/python3-paraview_*.deb $(PARAVIEW_PYTHON_DIR) && \
+	    echo "Unpacked python3-paraview $$v into $(PARAVIEW_PYTHON_DIR)"; \
+	  else echo "python3-paraview could not be downloaded: the ParaView test will be skipped"; fi; \
+	  rm -rf $$tmp; \
+	fi
 
 configure: deps
 	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release -DCDEM_WERROR=ON $(CMAKE_ARGS)

@@ -49,4 +49,15 @@ if(CDEM_BUILD_APP)
             -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/small_pour.toml
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_analyze -P ${CMAKE_CURRENT_SOURCE_DIR}/app/analyze_test.cmake)
   set_tests_properties(App.AnalyzeNamesTheRunItMeasures PROPERTIES TIMEOUT 120)
+  # ParaView's own view of compact frames (pvbatch, off screen); skipped without ParaView.
+  set(CDEM_PARAVIEW_PYTHON "${PROJECT_SOURCE_DIR}/build/paraview-python/usr/lib/python3/dist-packages"
+    CACHE PATH "ParaView's Python modules for pvbatch (make deps unpacks Debian's python3-paraview there)")
+  add_test(NAME App.ParaViewDrawsCompactFramesAsTheFullSurfaces
+    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
+            -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/glyph_view.toml
+            -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/app/paraview_check.py
+            -DPARAVIEW_PYTHON=${CDEM_PARAVIEW_PYTHON}
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_paraview_view -P ${CMAKE_CURRENT_SOURCE_DIR}/app/paraview_view_test.cmake)
+  set_tests_properties(App.ParaViewDrawsCompactFramesAsTheFullSurfaces PROPERTIES TIMEOUT 300
+    SKIP_REGULAR_EXPRESSION "SKIPPED:")
 endif()
