@@ -40,7 +40,8 @@ deps:
 	else echo "All Debian packages present."; fi
 	@if [ ! -d $(PARAVIEW_PYTHON_DIR)/usr ]; then \
 	  v=$$(dpkg-query -W -f='$${Version}' paraview 2>/dev/null); tmp=$$(mktemp -d); \
-	  if (cd $$tmp && apt-get download -qq python3-paraview=$$v 2>/dev/null); then \
+	  get() { (cd $$tmp && apt-get download -qq python3-paraview=$$v 2>/dev/null); }; \
+	  if get || { apt-get update -qq && get; }; then \
 	    dpkg-deb -x $$tmp/python3-paraview_*.deb $(PARAVIEW_PYTHON_DIR) && \
 	    echo "Unpacked python3-paraview $$v into $(PARAVIEW_PYTHON_DIR)"; \
 	  else echo "python3-paraview could not be downloaded: the ParaView test will be skipped"; fi; \

@@ -93,7 +93,7 @@ def show_series(folder=None, series=SERIES, view=None, color_by="velocity"):
         for _, _, _, display in out["glyphs"]:
             ColorBy(display, ("POINTS", color_by))
         if out["glyphs"]:
-            color_range_of_last_frame(out, color_by)
+            color_range_of_series(out, color_by)
             out["glyphs"][0][3].SetScalarBarVisibility(view, True)
     if paths(CONTACTS):
         out["contacts"] = XMLPolyDataReader(registrationName="contacts", FileName=paths(CONTACTS))
@@ -112,15 +112,19 @@ def frame_times(source):
     return [times] if isinstance(times, (int, float)) else list(times or [])
 
 
-def color_range_of_last_frame(shown, color_by):
-    """Fixes the colour scale to `color_by`'s range in the last frame, so that the first
-    frames (often at rest) do not set it."""
-    last = (frame_times(shown["particles"]) or [0.0])[-1]
-    shown["particles"].UpdatePipeline(last)
-    low, high = shown["particles"].PointData[color_by].GetRange(-1)  # -1: the magnitude
-    lut = GetColorTransferFunction(color_by)
-    lut.AutomaticRescaleRangeMode = "Never"
-    lut.RescaleTransferFunction(low, high if high > low else low + 1.0)
+def color_range_of_series(shown, color_by):
+    """Fixes the colour scale to `color_by`'s range over the first and the last frame, rather
+    than the first alone (often at rest); a field without spread there is left to ParaView."""
+    times = frame_times(shown["particles"]) or [0.0]
+    low, high = float("inf"), float("-inf")
+    for t in (times[0], times[-1]):
+        shown["particles"].UpdatePipeline(t)
+        a, b = shown["particles"].PointData[color_by].GetRange(-1)  # -1: the magnitude
+        low, high = min(low, a), max(high, b)
+    if high > low:
+        lut = GetColorTransferFunction(color_by)
+        lut.AutomaticRescaleRangeMode = "Never"
+        lut.RescaleTransferFunction(low, high)
 
 
 def main(argv):
