@@ -255,7 +255,7 @@ struct SceneDef {
   double outputInterval = 0.05;  ///< s between frames; 0: first and last only
   std::string outputDirectory = "out";
   /// How frames draw the particles: Compact writes them as points with an orientation and
-  /// each shape's surface once, for glyphing in ParaView (about 1/70 of the bytes); Full
+  /// each shape's surface once, for glyphing in ParaView (1/108 of the bytes for spheres); Full
   /// writes every particle's surface in every frame, for tools that cannot glyph.
   SurfaceOutput outputSurfaces = SurfaceOutput::Compact;
   /// Threads of the step; 0: all cores. One by default: the step does not yet gain from a
