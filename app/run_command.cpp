@@ -48,8 +48,8 @@ bool isRunOutput(std::string name) {
   if (endsWith(name, ".tmp")) name.resize(name.size() - 4);
   for (const char* f : kResultFiles)
     if (name == f) return true;
-  if (name == "walls.vtp" || name == "log.csv") return true;
-  if (startsWith(name, "series_from_step_") && endsWith(name, ".pvd")) return true;
+  if (name == "walls.vtp" || name == "shapes.vtp" || name == "log.csv" || name == "view.py") return true;
+  if (startsWith(name, "series_from_step_") && (endsWith(name, ".pvd") || endsWith(name, "_view.py"))) return true;
   if (startsWith(name, "log_from_step_") && endsWith(name, ".csv")) return true;
   return endsWith(name, ".vtp") &&
          (name.find("particles_") != std::string::npos || name.find("contacts_") != std::string::npos);

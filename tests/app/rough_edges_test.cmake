@@ -40,8 +40,8 @@ if(NOT last_err MATCHES "simulation.time_step: time_step 1 s is more than half t
   message(FATAL_ERROR "an unstable time step should be refused for what it is:\n${last_err}")
 endif()
 
-# The scene ends on a frame (10 ms, a frame every 2 ms), with a log row every step.
-execute_process(COMMAND ${CDEM} run ${SCENE} --out ${OUT}/run --log-every 1 --progress-every 0.05
+# Progress into a file, a line every 10 ms of a run of about a second.
+execute_process(COMMAND ${CDEM} run ${SCENE} --out ${OUT}/progress --end-time 0.04 --progress-every 0.01
                 RESULT_VARIABLE rc ERROR_FILE ${OUT}/stderr.txt OUTPUT_QUIET)
 file(READ ${OUT}/stderr.txt err)
 if(NOT rc EQUAL 0)
@@ -50,10 +50,17 @@ endif()
 if(err MATCHES "\r")
   message(FATAL_ERROR "progress into a file must not rewrite its line with carriage returns")
 endif()
-string(REGEX MATCHALL "\n  t = [0-9.]+ of 0.01 s \\( *[0-9.]+ %\\) +[0-9]+ steps/s  ETA [0-9]+:[0-9][0-9]  E_kin = [^\n]*contacts +[0-9]+\n" lines "${err}")
+string(REGEX MATCHALL "\n  t = [0-9.]+ of 0.04 s \\( *[0-9.]+ %\\) +[0-9]+ steps/s  ETA [0-9]+:[0-9][0-9]  E_kin = [^\n]*contacts +[0-9]+\n" lines "${err}")
 list(LENGTH lines shown)
 if(shown LESS 2)
-  message(FATAL_ERROR "expected a progress line every 0.05 s of a run of about a second:\n${err}")
+  message(FATAL_ERROR "expected a progress line every 0.01 s of a run of about a second:\n${err}")
+endif()
+
+# The scene ends on a frame (10 ms, a frame every 2 ms), with a log row every step.
+execute_process(COMMAND ${CDEM} run ${SCENE} --out ${OUT}/run --log-every 1 --quiet
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the run failed (${rc}):\n${err}")
 endif()
 
 file(READ ${OUT}/run/series.pvd pvd)

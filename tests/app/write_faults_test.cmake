@@ -18,12 +18,26 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the run without faults failed (${rc}):\n${err}")
 endif()
 
+# The scene writes full surfaces; its compact copy writes points, shapes.vtp and view.py.
+file(READ ${SCENE} text)
+string(REPLACE "surfaces = \"full\"" "surfaces = \"compact\"" text "${text}")
+set(COMPACT ${OUT}/compact.toml)
+file(WRITE ${COMPACT} "${text}")
+
 # Frames 0 and 3 (the first and one mid-run), the walls, the series, and each file of the end.
 foreach(target walls.vtp particles_000000 contacts_000000 particles_000003 contacts_000003
-               series.pvd checkpoint.bin packing.toml report.json)
-  set(out ${OUT}/fail_${target})
+               series.pvd checkpoint.bin packing.toml report.json
+               compact/shapes.vtp compact/view.py compact/particles_000000 compact/particles_000003)
+  set(scene ${SCENE})
+  if(target MATCHES "^compact/")
+    set(scene ${COMPACT})
+    string(REPLACE "compact/" "" target ${target})
+    set(out ${OUT}/fail_compact_${target})
+  else()
+    set(out ${OUT}/fail_${target})
+  endif()
   execute_process(COMMAND ${CMAKE_COMMAND} -E env CDEM_FAIL_WRITES=${target}
-                          ${CDEM} run ${SCENE} --out ${out} --quiet --checkpoint-every 500
+                          ${CDEM} run ${scene} --out ${out} --quiet --checkpoint-every 500
                   RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
   if(NOT rc EQUAL 3)
     message(FATAL_ERROR "${target}: expected exit 3, got ${rc}:\n${err}")
