@@ -1,4 +1,4 @@
-# A run on a disk that fills up (a 640 kB tmpfs, mounted here; the test needs root and is
+# A run on a disk that fills up (a 512 kB tmpfs, mounted here; the test needs root and is
 # skipped otherwise): the run stops with exit 3 instead of crashing, names only files that
 # are there, leaves no temporary or half-written file, and what it kept restarts.
 # Run by ctest: cmake -DCDEM=... -DSCENE=... -DOUT=... -P full_disk_test.cmake
@@ -11,8 +11,8 @@ if(NOT uid STREQUAL "0")
   message(STATUS "SKIPPED: mounting a small tmpfs needs root")
   return()
 endif()
-# Six frames of this scene take about 870 kB, its checkpoint 30 kB: the disk fills mid-run.
-execute_process(COMMAND mount -t tmpfs -o size=640k tmpfs ${disk} RESULT_VARIABLE mounted ERROR_VARIABLE why)
+# Six frames of this scene take about 660 kB, its checkpoint 30 kB: the disk fills mid-run.
+execute_process(COMMAND mount -t tmpfs -o size=512k tmpfs ${disk} RESULT_VARIABLE mounted ERROR_VARIABLE why)
 if(NOT mounted EQUAL 0)
   message(STATUS "SKIPPED: cannot mount a tmpfs here: ${why}")
   return()
@@ -43,7 +43,7 @@ if(problem)
   message(FATAL_ERROR "${problem}\n${err}")
 endif()
 
-execute_process(COMMAND ${CDEM} run --restart ${OUT}/kept/checkpoint.bin --quiet
+execute_process(COMMAND ${CDEM} run --restart ${OUT}/kept/checkpoint.bin --end-time 0.012 --quiet
                 RESULT_VARIABLE rc ERROR_VARIABLE err2 OUTPUT_QUIET)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the checkpoint kept on the full disk does not restart (${rc}):\n${err2}")

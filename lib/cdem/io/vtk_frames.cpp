@@ -75,7 +75,10 @@ void writePolyDataAtomic(vtkPolyData* data, const std::string& path) {
   errors.watch(writer);
   writer->WriteToOutputStringOn();
   writer->SetInputData(data);
-  writer->SetDataModeToBinary();
+  // Appended raw: the compressed blocks as bytes after the XML, not base64 text within it
+  // (a third larger).
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
   writer->SetCompressorTypeToZLib();
   // 64-bit block headers: a frame of a large run can exceed 4 GiB uncompressed.
   writer->SetHeaderTypeToUInt64();

@@ -1,7 +1,7 @@
 #pragma once
 // The files of a ParaView time series, one function each. VtkSeriesWriter puts them
 // together for a running World; they take plain state so that they can also be used
-// (and tested) without one. Every .vtp is binary and zlib-compressed, and is written to a
+// (and tested) without one. Every .vtp is zlib-compressed appended raw binary, written to a
 // temporary name and renamed, so a reader never sees half a file.
 #include <string>
 #include <vector>
