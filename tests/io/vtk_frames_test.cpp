@@ -99,9 +99,10 @@ TEST(VtkFrames, ParticlesRoundTrip) {
   writeParticlesVtp(path, particles, testShapes(), {3, 1, 0}, 0.25);
   EXPECT_FALSE(fs::exists(path + ".tmp"));
 
-  // Binary and compressed, as the header says.
+  // Compressed appended raw binary, as the header says.
   const std::string text = readText(path);
-  EXPECT_NE(text.find("format=\"binary\""), std::string::npos);
+  EXPECT_NE(text.find("format=\"appended\""), std::string::npos);
+  EXPECT_NE(text.find("<AppendedData encoding=\"raw\">"), std::string::npos);
   EXPECT_NE(text.find("vtkZLibDataCompressor"), std::string::npos);
 
   const VtpContents c = readVtp(path);
@@ -155,7 +156,7 @@ TEST(VtkFrames, CompactParticlesRoundTrip) {
                          {{"order", {0.5, -1.0, 2.0}}});
   EXPECT_FALSE(fs::exists(path + ".tmp"));
   const std::string text = readText(path);
-  EXPECT_NE(text.find("format=\"binary\""), std::string::npos);
+  EXPECT_NE(text.find("<AppendedData encoding=\"raw\">"), std::string::npos);
   EXPECT_NE(text.find("vtkZLibDataCompressor"), std::string::npos);
 
   const VtpContents c = readVtp(path);
