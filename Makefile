@@ -42,7 +42,7 @@ deps:
 	  v=$$(dpkg-query -W -f='$${Version}' paraview 2>/dev/null); tmp=$$(mktemp -d); \
 	  get() { (cd $$tmp && apt-get download -qq python3-paraview=$$v 2>/dev/null); }; \
 	  if get || { apt-get update -qq && get; }; then \
-	    dpkg-deb -x $$tmp/python3-paraview_*.deb $(PARAVIEW_PYTHON_DIR) && \
+	    mkdir -p $(PARAVIEW_PYTHON_DIR) && dpkg-deb -x $$tmp/python3-paraview_*.deb $(PARAVIEW_PYTHON_DIR) && \
 	    echo "Unpacked python3-paraview $$v into $(PARAVIEW_PYTHON_DIR)"; \
 	  else echo "python3-paraview could not be downloaded: the ParaView test will be skipped"; fi; \
 	  rm -rf $$tmp; \
