@@ -188,7 +188,7 @@ class Progress {
   Progress(bool quiet, double every, const World& world, double endTime)
       : quiet_(quiet), tty_(isatty(STDERR_FILENO) == 1),
         every_(std::chrono::duration<double>(every > 0 ? every : tty_ ? 0.5 : 10.0)), endTime_(endTime),
-        start_(Clock::now()), last_(start_), startTime_(world.time()), stepsLast_(world.stepCount()) {}
+        last_(Clock::now()), stepsLast_(world.stepCount()) {}
 
   void maybeShow(const World& world) {
     if (quiet_) return;
@@ -196,11 +196,10 @@ class Progress {
     if (now - last_ < every_) return;
     const double rate = static_cast<double>(world.stepCount() - stepsLast_) /
                         std::chrono::duration<double>(now - last_).count();
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double done = world.time() - startTime_;
-    const double left = endTime_ - world.time();
-    // From the mean rate so far; a run that settles ends before it.
-    const std::string eta = done > 0 ? clockText(elapsed * left / done) : "?";
+    // From the latest rate: a pour slows as its contacts grow, so the mean rate so far
+    // promises too early an end. A run that settles ends before it.
+    const double stepsLeft = (endTime_ - world.time()) / world.timeStep();
+    const std::string eta = rate > 0 ? clockText(stepsLeft / rate) : "?";
     std::cerr << fmt::format("{}  t = {:.4f} of {:g} s ({:4.1f} %)  {:>8.0f} steps/s  ETA {}  "
                              "E_kin = {:.3e} J  contacts {:>6}{}",
                              tty_ ? "\r" : "", world.time(), endTime_, 100.0 * world.time() / endTime_,
@@ -221,8 +220,7 @@ class Progress {
   bool quiet_, tty_;
   std::chrono::duration<double> every_;
   double endTime_;
-  Clock::time_point start_, last_;
-  double startTime_;
+  Clock::time_point last_;
   std::int64_t stepsLast_;
   bool shown_ = false;
 };
