@@ -1,6 +1,7 @@
 #include "cdem/analysis/shape_table.h"
 
 #include <algorithm>
+#include <unordered_map>
 
 namespace cdem::analysis {
 
@@ -50,16 +51,21 @@ std::vector<std::size_t> shapeDefinitions(const SceneDef& scene, std::size_t sha
 std::vector<ShapeRow> shapeTable(const SceneDef& scene, const std::vector<geometry::Shape>& shapes) {
   const std::vector<std::size_t> defOf = shapeDefinitions(scene, shapes.size());
 
-  // Which materials each shape is used with: a name is a shape's own, or a population's,
-  // which stands for all its members.
+  // Which materials each shape is used with. A particle or insertion names a built shape, or
+  // a population's [[shape]] table, which stands for all its members.
+  std::unordered_map<std::string, std::size_t> shapeByName, defByName;
+  for (std::size_t i = 0; i < shapes.size(); ++i) shapeByName.emplace(shapes[i].name, i);
+  for (std::size_t k = 0; k < scene.shapes.size(); ++k) defByName.emplace(scene.shapes[k].name, k);
   std::vector<std::vector<std::string>> used(shapes.size());
+  auto add = [&](std::size_t i, const std::string& material) {
+    std::vector<std::string>& m = used[i];
+    if (std::find(m.begin(), m.end(), material) == m.end()) m.push_back(material);
+  };
   auto use = [&](const std::string& shape, const std::string& material) {
-    for (std::size_t i = 0; i < shapes.size(); ++i) {
-      const std::string& n = shapes[i].name;
-      const bool member = n.size() > shape.size() && n.compare(0, shape.size(), shape) == 0 && n[shape.size()] == '#';
-      std::vector<std::string>& m = used[i];
-      if ((n == shape || member) && std::find(m.begin(), m.end(), material) == m.end()) m.push_back(material);
-    }
+    if (const auto it = shapeByName.find(shape); it != shapeByName.end()) return add(it->second, material);
+    if (const auto d = defByName.find(shape); d != defByName.end())
+      for (std::size_t i = 0; i < shapes.size(); ++i)
+        if (defOf[i] == d->second) add(i, material);
   };
   for (const ParticleDef& p : scene.particles) use(p.shape, p.material);
   for (const InsertionDef& f : scene.insertions)

@@ -66,9 +66,10 @@ void addTime(vtkPolyData* data, double time) {
   data->GetFieldData()->AddArray(t);
 }
 
-/// VTK composes the file in memory and cdem writes it: VTK's own file path aborts the
-/// process when the disk fills (it frees a buffer twice on the error), and this way every
-/// frame gets the same all-or-nothing write as the other files.
+/// VTK composes the file in memory and cdem writes it: VTK's own file path aborted the
+/// process when the disk filled (free(): invalid pointer, in its error path after the
+/// failed write), and this way every frame gets the same all-or-nothing write as the other
+/// files.
 void writePolyDataAtomic(vtkPolyData* data, const std::string& path) {
   vtkNew<vtkXMLPolyDataWriter> writer;
   detail::VtkErrorCapture errors;
@@ -83,9 +84,24 @@ void writePolyDataAtomic(vtkPolyData* data, const std::string& path) {
   // 64-bit block headers: a frame of a large run can exceed 4 GiB uncompressed.
   writer->SetHeaderTypeToUInt64();
   if (writer->Write() != 1)
-    throw Error(fmt::format("cannot compose '{}': {}", path,
-                            errors.any() ? errors.messages() : "VTK writer failed"));
+    throw WriteError(path, fmt::format("cannot compose '{}': {}", path,
+                                       errors.any() ? errors.messages() : "VTK writer failed"));
   writeFileAtomic(path, writer->GetOutputString());
+}
+
+/// Both particle writers' inputs: one value of each extra field a particle, and shape ids
+/// that name a shape.
+void checkParticleInput(const Particles& particles, std::size_t shapeCount,
+                        const std::vector<ParticleField>& extra) {
+  const std::size_t n = particles.size();
+  for (const ParticleField& f : extra)
+    if (f.values.size() != n)
+      throw Error(fmt::format("field '{}' has {} values for {} particles", f.name, f.values.size(), n));
+  for (std::size_t i = 0; i < n; ++i) {
+    const ShapeId s = particles.shape[i];
+    if (s < 0 || static_cast<std::size_t>(s) >= shapeCount)
+      throw Error(fmt::format("particle {} has shape id {}, but there are {} shapes", i, s, shapeCount));
+  }
 }
 
 /// Two unit vectors that complete `n` (unit) to a right-handed orthonormal basis.
@@ -108,15 +124,10 @@ void writeParticlesVtp(const std::string& path, const Particles& particles,
                        const std::vector<int>& coordination, double time,
                        const std::vector<ParticleField>& extra) {
   const std::size_t n = particles.size();
-  for (const ParticleField& f : extra)
-    if (f.values.size() != n)
-      throw Error(fmt::format("field '{}' has {} values for {} particles", f.name, f.values.size(), n));
+  checkParticleInput(particles, shapes.size(), extra);
   vtkIdType nPoints = 0, nCells = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const ShapeId s = particles.shape[i];
-    if (s < 0 || static_cast<std::size_t>(s) >= shapes.size())
-      throw Error(fmt::format("particle {} has shape id {}, but there are {} shapes", i, s,
-                              shapes.size()));
     nPoints += static_cast<vtkIdType>(shapes[s].surface.points.size());
     nCells += static_cast<vtkIdType>(shapes[s].surface.triangles.size());
   }
@@ -176,9 +187,7 @@ void writeParticlePointsVtp(const std::string& path, const Particles& particles,
                             std::size_t shapeCount, const std::vector<int>& coordination,
                             double time, const std::vector<ParticleField>& extra) {
   const std::size_t n = particles.size();
-  for (const ParticleField& f : extra)
-    if (f.values.size() != n)
-      throw Error(fmt::format("field '{}' has {} values for {} particles", f.name, f.values.size(), n));
+  checkParticleInput(particles, shapeCount, extra);
   const auto count = static_cast<vtkIdType>(n);
   const auto floats = [&](const char* name, int components) {
     auto a = vtkSmartPointer<vtkFloatArray>::New();
@@ -204,9 +213,6 @@ void writeParticlePointsVtp(const std::string& path, const Particles& particles,
     const auto pid = static_cast<ParticleId>(i);
     const auto k = static_cast<vtkIdType>(i);
     const ShapeId s = particles.shape[i];
-    if (s < 0 || static_cast<std::size_t>(s) >= shapeCount)
-      throw Error(fmt::format("particle {} has shape id {}, but there are {} shapes", i, s,
-                              shapeCount));
     setPoint(points, k, particles.position[i]);
     verts->InsertNextCell(1, &k);
     id->SetValue(k, pid);
