@@ -178,8 +178,10 @@ void collidePair(benchmark::State& state, const std::string& kindA, const std::s
   // The guesses change as the loop runs (as last step's normal does); start from the fixture's.
   std::vector<Vec3> guess = f.warmGuess;
   std::vector<KeptAxis> kept(guess.size());
+  std::vector<SupportHint> support(guess.size());
   const Vec3 zero = Vec3::Zero();
   const KeptAxis none;
+  const SupportHint scratch;
   const bool warm = history != History::Cold, coherent = history == History::Coherent;
   NarrowPhaseStats stats;
   ContactGeometry g;
@@ -187,13 +189,14 @@ void collidePair(benchmark::State& state, const std::string& kindA, const std::s
   std::size_t k = 0;
   for (auto _ : state) {
     const bool hit = f.np->collide(0, f.a[k], 1, f.b[k], warm ? guess[k] : zero, coherent ? kept[k] : none,
-                                   f.reach, g, stats);
+                                   coherent ? support[k] : scratch, f.reach, g, stats);
     benchmark::DoNotOptimize(hit);
     benchmark::DoNotOptimize(g);
     hits += hit;
     // As the world keeps it: the last normal, when one was found, and the kept axis.
     if (warm && g.normal.squaredNorm() > 0.5) guess[k] = g.normal;
     kept[k] = g.kept;
+    support[k] = g.support;
     k = (k + 1) & (kConfigs - 1);
   }
   state.SetItemsProcessed(state.iterations());

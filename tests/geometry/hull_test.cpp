@@ -317,6 +317,107 @@ TEST(Hull, ClimbFindsTheScansSupportVertex) {
     for (int start : {0, 17, 79}) EXPECT_EQ(h.supportIndexFrom(d, start), scannedSupport(h, d)) << d.transpose();
 }
 
+// The hulls the fast paths serve: sand-like (76 points on a sphere), an elongated grain, a
+// thin plate, a 40-sided prism (flat tops) and a cube (few vertices, the scans themselves).
+std::vector<ConvexPolyhedron> testHulls() {
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> g;
+  std::vector<ConvexPolyhedron> hulls;
+  std::vector<Vec3> round, long_, plate, prism;
+  for (int i = 0; i < 76; ++i) round.push_back(Vec3(g(rng), g(rng), g(rng)).normalized());
+  for (int i = 0; i < 60; ++i) long_.push_back(Vec3(g(rng), g(rng), g(rng)).normalized().cwiseProduct(Vec3(3, 1, 0.8)));
+  for (int i = 0; i < 50; ++i) plate.push_back(Vec3(g(rng), g(rng), g(rng)).normalized().cwiseProduct(Vec3(1, 1, 0.1)));
+  for (int i = 0; i < 40; ++i) {
+    const double a = 2 * kPi * i / 40;
+    for (double z : {-0.5, 0.5}) prism.emplace_back(std::cos(a), std::sin(a), z);
+  }
+  for (const auto* points : {&round, &long_, &plate, &prism}) hulls.push_back(ConvexPolyhedron::fromPoints(*points));
+  hulls.push_back(ConvexPolyhedron::fromPoints(cubeCorners(-1, 1)));
+  return hulls;
+}
+
+// Directions at random and within small angles of each face normal, where faces are found.
+std::vector<Vec3> testDirections(const ConvexPolyhedron& h, std::mt19937_64& rng) {
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> angle(0.0, 0.1);
+  std::vector<Vec3> ds;
+  for (int k = 0; k < 500; ++k) ds.push_back(Vec3(g(rng), g(rng), g(rng)).normalized());
+  for (const Face& f : h.faces()) {
+    ds.push_back(f.normal);
+    for (int k = 0; k < 8; ++k) {
+      const Vec3 side = f.normal.cross(Vec3(g(rng), g(rng), g(rng))).normalized();
+      const double a = angle(rng);
+      ds.push_back((std::cos(a) * f.normal + std::sin(a) * side).normalized());
+    }
+  }
+  return ds;
+}
+
+// alignedFaceAt searches only the faces near the support vertex's cone: the same face as
+// the scan of every face, for feature angles within its bound and beyond (where it scans).
+TEST(Hull, AlignedFaceAtTheSupportVertexIsTheScansFace) {
+  std::mt19937_64 rng(3);
+  long faces = 0, total = 0;
+  for (const ConvexPolyhedron& h : testHulls())
+    for (const Vec3& d : testDirections(h, rng)) {
+      const int top = h.supportIndex(d);
+      for (double a : {0.001, 0.01, 0.03, ConvexPolyhedron::kNearFaceAngle, 0.08}) {
+        const int scanned = h.alignedFace(d, std::cos(a));
+        ASSERT_EQ(h.alignedFaceAt(d, std::cos(a), top), scanned) << h.vertices().size() << " vertices, angle " << a;
+        faces += scanned >= 0;
+        ++total;
+      }
+    }
+  // Not vacuous: about half the trials end on a face.
+  EXPECT_GT(faces, total / 4);
+  EXPECT_LT(faces, total);
+}
+
+// The walk over the edges finds every vertex at or above the floor, as a scan does.
+TEST(Hull, VerticesAboveAreTheScansVertices) {
+  std::mt19937_64 rng(4);
+  for (const ConvexPolyhedron& h : testHulls())
+    for (const Vec3& d : testDirections(h, rng)) {
+      const int top = h.supportIndex(d);
+      const double high = h.vertices()[static_cast<std::size_t>(top)].dot(d);
+      for (double below : {0.0, 1e-9, 1e-3, 0.1, 0.6}) {
+        std::vector<int> scanned;
+        for (int v = 0; v < static_cast<int>(h.vertices().size()); ++v)
+          if (h.vertices()[static_cast<std::size_t>(v)].dot(d) >= high - below) scanned.push_back(v);
+        int found[256];
+        const int n = h.verticesAbove(d, top, high - below, found, 256);
+        ASSERT_GE(n, 1);
+        EXPECT_EQ(std::vector<int>(found, found + n), scanned) << h.vertices().size() << " vertices, " << below;
+        if (n > 1) {
+          EXPECT_EQ(h.verticesAbove(d, top, high - below, found, n - 1), -1);
+        }
+      }
+    }
+}
+
+// The box's extents by a climb from any vertex equal the scan's to the bit, flat sides
+// (turns by right angles) included.
+TEST(Hull, RotatedExtentIsTheScansToTheBit) {
+  std::mt19937_64 rng(6);
+  std::normal_distribution<double> g;
+  std::vector<Mat3> turns{Mat3::Identity(), Eigen::AngleAxisd(kPi / 2, Vec3::UnitZ()).toRotationMatrix(),
+                          Eigen::AngleAxisd(kPi / 4, Vec3::UnitX()).toRotationMatrix()};
+  for (int k = 0; k < 300; ++k)
+    turns.push_back(Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix());
+  for (const ConvexPolyhedron& h : testHulls()) {
+    std::uniform_int_distribution<int> vertex(-1, static_cast<int>(h.vertices().size()) - 1);
+    for (const Mat3& R : turns)
+      for (int axis = 0; axis < 3; ++axis)
+        for (double sign : {1.0, -1.0}) {
+          double scanned = -std::numeric_limits<double>::infinity();
+          for (const Vec3& v : h.vertices()) scanned = std::max(scanned, sign * (R * v)[axis]);
+          int start = vertex(rng);
+          ASSERT_EQ(h.rotatedExtent(R, axis, sign, start, 1e-12), scanned);
+          ASSERT_EQ(h.rotatedExtent(R, axis, sign, start, 1e-12), scanned);  // from its own answer
+        }
+  }
+}
+
 // edgesAt lists what a scan of every edge for the vertex would, in the same order.
 TEST(Hull, EdgesAtAVertexAreTheScansEdges) {
   std::mt19937_64 rng(5);

@@ -32,51 +32,67 @@ bool CoherentHull::insideFace(int face, const Vec3& local, double tol) const {
 
 namespace {
 
-// The largest of d . v over the core's vertices (body frame).
-double supportValue(const geometry::ConvexPolyhedron& core, const Vec3& d) {
-  return d.dot(core.vertices()[static_cast<std::size_t>(core.supportIndex(d))]);
-}
-// The same, climbing from vertex `start`: one vertex's neighbours when it is the top.
+// The largest of d . v over the core's vertices (body frame), climbing from vertex `start`:
+// one vertex's neighbours when it is the top.
 double supportValueFrom(const geometry::ConvexPolyhedron& core, const Vec3& d, int start) {
   return d.dot(core.vertices()[static_cast<std::size_t>(core.supportIndexFrom(d, start))]);
 }
 
 // Face `face` of one body against a vertex of the other: along the face's outward normal m,
 // the gap from the face's plane to the other body's lowest vertex, which must stand over the
-// face. Sets the gap and both points (on the face, on the vertex).
+// face. Sets the gap and both points (on the face, on the vertex). `vertex` is where the
+// search for that vertex starts (-1: anywhere), and becomes the vertex found.
 bool checkFace(const Pose& owner, const CoherentHull& hull, int face, const Pose& other, double tol,
-               double& gap, Vec3& m, Vec3& onFace, Vec3& onVertex) {
+               std::int32_t& vertex, double& gap, Vec3& m, Vec3& onFace, Vec3& onVertex) {
   const geometry::Face& f = owner.shape->core.faces()[static_cast<std::size_t>(face)];
   m = owner.orientation * f.normal;
   const double high = m.dot(owner.position) + f.offset;  // the face's plane, along m
   const Vec3 d = other.orientation.conjugate() * (-m);
   const geometry::ConvexPolyhedron& core = other.shape->core;
-  const double top = supportValue(core, d);
+  const std::vector<Vec3>& verts = core.vertices();
+  const int topIndex = vertex >= 0 && static_cast<std::size_t>(vertex) < verts.size()
+                           ? core.supportIndexFrom(d, vertex)
+                           : core.supportIndex(d);
+  vertex = topIndex;
+  const double top = d.dot(verts[static_cast<std::size_t>(topIndex)]);
   gap = (m.dot(other.position) - top) - high;
   if (!(gap > tol)) return false;  // touching or overlapping cores: not this check's case
-  // Every vertex on the other's support plane (a whole face for parallel faces): the first
-  // whose foot lies on the face certifies the distance.
-  for (const Vec3& v : core.vertices()) {
-    if (d.dot(v) < top - tol) continue;
-    onVertex = other.position + other.orientation * v;
+  // Every vertex on the other's support plane (a whole face for parallel faces), lowest
+  // index first: the first whose foot lies on the face certifies the distance.
+  auto certifies = [&](int k) {
+    onVertex = other.position + other.orientation * verts[static_cast<std::size_t>(k)];
     onFace = onVertex - gap * m;
-    if (hull.insideFace(face, owner.orientation.conjugate() * (onFace - owner.position), tol)) return true;
+    return hull.insideFace(face, owner.orientation.conjugate() * (onFace - owner.position), tol);
+  };
+  constexpr int kPlane = 64;
+  int onPlane[kPlane];
+  const int n = verts.size() > geometry::ConvexPolyhedron::kScannedFromVertices
+                    ? core.verticesAbove(d, topIndex, top - tol, onPlane, kPlane)
+                    : -1;  // a few vertices: the scan below is cheaper
+  if (n >= 0) {
+    for (int i = 0; i < n; ++i)
+      if (certifies(onPlane[i])) return true;
+    return false;
   }
+  for (std::size_t k = 0; k < verts.size(); ++k)
+    if (d.dot(verts[k]) >= top - tol && certifies(static_cast<int>(k))) return true;
   return false;
 }
 
-bool checkFaceOfA(const Pose& a, const CoherentHull& ha, const Pose& b, int face, double tol, CoreDistance& out) {
+bool checkFaceOfA(const Pose& a, const CoherentHull& ha, const Pose& b, int face, double tol,
+                  std::int32_t& vertexB, CoreDistance& out) {
   double gap;
   Vec3 m, pA, pB;
-  if (!checkFace(a, ha, face, b, tol, gap, m, pA, pB)) return false;
+  if (!checkFace(a, ha, face, b, tol, vertexB, gap, m, pA, pB)) return false;
   out = CoreDistance{gap, m, pA, pB};
   return true;
 }
 
-bool checkFaceOfB(const Pose& a, const Pose& b, const CoherentHull& hb, int face, double tol, CoreDistance& out) {
+bool checkFaceOfB(const Pose& a, const Pose& b, const CoherentHull& hb, int face, double tol,
+                  std::int32_t& vertexA, CoreDistance& out) {
   double gap;
   Vec3 m, pB, pA;
-  if (!checkFace(b, hb, face, a, tol, gap, m, pB, pA)) return false;
+  if (!checkFace(b, hb, face, a, tol, vertexA, gap, m, pB, pA)) return false;
   out = CoreDistance{gap, -m, pA, pB};
   return true;
 }
@@ -137,11 +153,11 @@ constexpr double kProposalCos = 0.999;
 }  // namespace
 
 bool checkKeptAxis(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb,
-                   const KeptAxis& kept, double tol, CoreDistance& out) {
+                   KeptAxis& kept, double tol, CoreDistance& out) {
   switch (kept.kind) {
     case KeptAxisKind::None: return false;
-    case KeptAxisKind::FaceA: return checkFaceOfA(a, ha, b, kept.a, tol, out);
-    case KeptAxisKind::FaceB: return checkFaceOfB(a, b, hb, kept.b, tol, out);
+    case KeptAxisKind::FaceA: return checkFaceOfA(a, ha, b, kept.a, tol, kept.b, out);
+    case KeptAxisKind::FaceB: return checkFaceOfB(a, b, hb, kept.b, tol, kept.a, out);
     case KeptAxisKind::EdgeEdge: return checkEdges(a, b, kept.a, kept.b, tol, out);
   }
   return false;
@@ -150,10 +166,12 @@ bool checkKeptAxis(const Pose& a, const CoherentHull& ha, const Pose& b, const C
 KeptAxis findKeptAxis(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb,
                       const Vec3& n, double tol, CoreDistance& out) {
   KeptAxis k;
+  std::int32_t vertex = -1;
   const int faceB = b.shape->core.alignedFace(b.orientation.conjugate() * (-n), kProposalCos);
-  if (faceB >= 0 && checkFaceOfB(a, b, hb, faceB, tol, out)) return {KeptAxisKind::FaceB, -1, faceB};
+  if (faceB >= 0 && checkFaceOfB(a, b, hb, faceB, tol, vertex, out)) return {KeptAxisKind::FaceB, vertex, faceB};
+  vertex = -1;
   const int faceA = a.shape->core.alignedFace(a.orientation.conjugate() * n, kProposalCos);
-  if (faceA >= 0 && checkFaceOfA(a, ha, b, faceA, tol, out)) return {KeptAxisKind::FaceA, faceA, -1};
+  if (faceA >= 0 && checkFaceOfA(a, ha, b, faceA, tol, vertex, out)) return {KeptAxisKind::FaceA, faceA, vertex};
   // GJK's normal is least sure between two edges (it can be off by 1e-3 where they are
   // nearly parallel): every edge at one support vertex against every edge at the other.
   int edgesA[kMaxEdgesAtVertex], edgesB[kMaxEdgesAtVertex];

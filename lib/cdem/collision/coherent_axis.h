@@ -51,9 +51,11 @@ struct CoreDistance {
 /// Checks the kept axis `kept` of polytope cores A and B (ha, hb their shapes' hulls) at their present
 /// poses: true, with the distance and closest points in `out`, when its features are still
 /// the closest and the cores are apart. `tol` (m): the rounding allowance of the support
-/// and rim tests, far below any overlap the force law sees.
+/// and rim tests, far below any overlap the force law sees. A face check's vertex in `kept`
+/// is where its search starts, and becomes the vertex found (the answer does not depend on
+/// it).
 bool checkKeptAxis(const Pose& a, const CoherentHull& ha, const Pose& b, const CoherentHull& hb,
-                   const KeptAxis& kept, double tol, CoreDistance& out);
+                   KeptAxis& kept, double tol, CoreDistance& out);
 
 /// The kept axis that certifies the cores' distance, proposed from an answer's normal n
 /// (A -> B, from GJK): a face of B, a face of A or an edge of each, each checked as

@@ -60,11 +60,18 @@ void cylinderFeature(SupportFeature& f, const Pose& body, const Vec3& d, double 
 
 // A polyhedron core's feature along body-frame direction d: the best-aligned face within the
 // feature angle; otherwise, from the support vertex, the edge closest to the support plane
-// if it is within the angle; otherwise that vertex.
-void polyhedronFeature(SupportFeature& f, const Pose& body, const Vec3& d, double cosTol, double sinTol) {
+// if it is within the angle; otherwise that vertex. `top` is last step's support vertex
+// (or -1), and becomes this step's: the search climbs from it to the same answer.
+void polyhedronFeature(SupportFeature& f, const Pose& body, const Vec3& d, double cosTol, double sinTol,
+                       int& top) {
   const geometry::ConvexPolyhedron& core = body.shape->core;
   const std::vector<Vec3>& verts = core.vertices();
-  const int best = core.alignedFace(d, cosTol);
+  // A few vertices and faces: scanning them is cheaper than the climb and its face list.
+  const bool climbs = verts.size() > geometry::ConvexPolyhedron::kScannedFromVertices;
+  if (climbs)
+    top = top >= 0 && static_cast<std::size_t>(top) < verts.size() ? core.supportIndexFrom(d, top)
+                                                                    : core.supportIndex(d);
+  const int best = climbs ? core.alignedFaceAt(d, cosTol, top) : core.alignedFace(d, cosTol);
   if (best >= 0) {
     const geometry::Face& face = core.faces()[static_cast<std::size_t>(best)];
     if (static_cast<int>(face.vertices.size()) <= SupportFeature::kMaxPoints) {
@@ -74,7 +81,7 @@ void polyhedronFeature(SupportFeature& f, const Pose& body, const Vec3& d, doubl
       return;
     }
   }
-  const int top = core.supportIndex(d);
+  if (!climbs) top = core.supportIndex(d);
   const Vec3& vTop = verts[static_cast<std::size_t>(top)];
   int other = -1;
   double bestSlope = sinTol;
@@ -94,7 +101,7 @@ void polyhedronFeature(SupportFeature& f, const Pose& body, const Vec3& d, doubl
 // The support feature of a body's core (no rounding) in world direction `direction`. Unlike
 // supportFeature, several faces meeting at shallow angles never make one patch: the feature
 // is always part of the body's surface, which the crown's continuity needs.
-SupportFeature coreFeature(const Pose& body, const Vec3& direction, double featureAngle) {
+SupportFeature coreFeature(const Pose& body, const Vec3& direction, double featureAngle, int& top) {
   SupportFeature f;
   const geometry::Shape& s = *body.shape;
   const Vec3 d = body.orientation.conjugate() * direction;
@@ -104,7 +111,7 @@ SupportFeature coreFeature(const Pose& body, const Vec3& direction, double featu
     case geometry::ShapeKind::Sphere: setPoint(f, body, Vec3::Zero()); break;
     case geometry::ShapeKind::Ellipsoid: setPoint(f, body, s.coreSupport(d)); break;
     case geometry::ShapeKind::Cylinder: cylinderFeature(f, body, d, cosTol, sinTol); break;
-    case geometry::ShapeKind::Polyhedron: polyhedronFeature(f, body, d, cosTol, sinTol); break;
+    case geometry::ShapeKind::Polyhedron: polyhedronFeature(f, body, d, cosTol, sinTol, top); break;
   }
   return f;
 }
@@ -152,9 +159,10 @@ struct Side {
   Crown crown;
 };
 
-Side sideOf(const Frame& fr, const Pose& body, const Vec3& direction, const ContactPointOptions& o) {
+Side sideOf(const Frame& fr, const Pose& body, const Vec3& direction, const ContactPointOptions& o,
+            int& top) {
   Side s;
-  s.feature = plane::projectFeature(fr, coreFeature(body, direction, o.featureAngle));
+  s.feature = plane::projectFeature(fr, coreFeature(body, direction, o.featureAngle, top));
   const geometry::Shape& shape = *body.shape;
   s.rounding = shape.margin();
   s.crown = crownOf(fr, body, o.crownAngle);
@@ -379,8 +387,8 @@ ContactPointOptions forDepth(const ContactPointOptions& o, double depth, double 
 bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& given, ContactGeometry& g) {
   const ContactPointOptions options = forDepth(given, g.overlap, pairRho(crownRho(*a.shape), crownRho(*b.shape)));
   const Frame fr(g.point, g.normal);
-  const Side sa = sideOf(fr, a, g.normal, options);
-  const Side sb = sideOf(fr, b, -g.normal, options);
+  const Side sa = sideOf(fr, a, g.normal, options, g.support.a);
+  const Side sb = sideOf(fr, b, -g.normal, options, g.support.b);
   g.featureA = sa.feature.kind;
   g.featureB = sb.feature.kind;
   const bool pointA = sa.feature.kind == FeatureKind::Point;
@@ -420,7 +428,7 @@ bool crownedPointOnWall(const Pose& body, const Vec3& wallPoint, const ContactPo
     return true;
   }
   const Frame fr(g.point, g.normal);
-  const Side sa = sideOf(fr, body, g.normal, options);
+  const Side sa = sideOf(fr, body, g.normal, options, g.support.a);
   g.featureA = sa.feature.kind;
   // The wall: the plane through wallPoint, uncrowned and unbounded, so the touching region
   // is the body's feature itself.

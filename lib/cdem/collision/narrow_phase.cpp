@@ -56,9 +56,10 @@ bool NarrowPhase::answerApart(ShapeId shapeA, const Pose& a, ShapeId shapeB, con
 }
 
 bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
-                          const Vec3& guess, const KeptAxis& kept, double reach, ContactGeometry& out,
-                          NarrowPhaseStats& stats) const {
+                          const Vec3& guess, const KeptAxis& kept, const SupportHint& support, double reach,
+                          ContactGeometry& out, NarrowPhaseStats& stats) const {
   out = ContactGeometry{};  // every field is this call's answer
+  out.support = support;
   ++stats.pairsTested;
   const bool sphereA = a.shape->kind == geometry::ShapeKind::Sphere;
   const bool sphereB = b.shape->kind == geometry::ShapeKind::Sphere;
@@ -73,11 +74,12 @@ bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const P
     CoreDistance d;
     // Last step's closest features, when they still are: the exact distance, which decides
     // the reach too.
-    if (kept.kind != KeptAxisKind::None && keepsAxes(shapeA, shapeB) &&
+    KeptAxis held = kept;
+    if (held.kind != KeptAxisKind::None && keepsAxes(shapeA, shapeB) &&
         checkKeptAxis(a, hulls_[static_cast<std::size_t>(shapeA)], b, hulls_[static_cast<std::size_t>(shapeB)],
-                      kept, keptAxisTolerance(), d)) {
+                      held, keptAxisTolerance(), d)) {
       ++stats.keptAxisAnswers;
-      out.kept = kept;
+      out.kept = held;
       hit = answerApart(shapeA, a, shapeB, b, d, reach, out);
     } else if (guess.squaredNorm() > 0.5 && overlapAlongAxis(a, b, guess) <= -reach)
       ++stats.axisRejections;

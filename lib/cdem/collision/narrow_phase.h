@@ -32,14 +32,16 @@ class NarrowPhase {
   /// out.normal holds the axis to try first next step: the separating direction found, else
   /// `guess` carried on; zero for two spheres, whose test needs none. `kept` is last step's
   /// out.kept (or none): for polytope cores apart, checked before any GJK; out.kept is the
-  /// one to pass next step.
+  /// one to pass next step. `support` is last step's out.support: where the contact point's
+  /// feature search starts (the answer is the same from anywhere).
   /// Thread-safe: the counters go to the caller's `stats`.
   bool collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
-               const KeptAxis& kept, double reach, ContactGeometry& out, NarrowPhaseStats& stats) const;
+               const KeptAxis& kept, const SupportHint& support, double reach, ContactGeometry& out,
+               NarrowPhaseStats& stats) const;
   /// A pair with nothing kept: as if met for the first time.
   bool collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
                double reach, ContactGeometry& out, NarrowPhaseStats& stats) const {
-    return collide(shapeA, a, shapeB, b, guess, KeptAxis{}, reach, out, stats);
+    return collide(shapeA, a, shapeB, b, guess, KeptAxis{}, SupportHint{}, reach, out, stats);
   }
 
  private:

@@ -8,7 +8,9 @@ namespace cdem::collision {
 
 bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, ContactGeometry& out,
                   const ContactPointOptions& options) {
-  out = ContactGeometry{};  // every field is this call's answer
+  const SupportHint support = out.support;  // where the feature search starts
+  out = ContactGeometry{};  // every other field is this call's answer
+  out.support = support;
   const Vec3& n = wall.normal;
   // Quick rejection: the body lies entirely on the free side.
   if (outOfReach(body.position, body.shape->boundingRadius, wall, reach)) return false;
@@ -89,7 +91,9 @@ Vec3 farthestCurvedCorePoint(const Pose& body) {
 
 bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, ContactGeometry& out,
                      const ContactPointOptions& options) {
-  out = ContactGeometry{};  // every field is this call's answer
+  const SupportHint support = out.support;  // where the feature search starts
+  out = ContactGeometry{};  // every other field is this call's answer
+  out.support = support;
   const geometry::Shape& shape = *body.shape;
   const Vec3& x = body.position;
   if (outOfReach(x, shape.boundingRadius, wall, reach)) return false;

@@ -44,7 +44,9 @@ inline bool roundedPointOnCylinder(const Vec3& core, double margin, const Cylind
 /// Contact of a body (A) with a plane (B): the deepest point is the support point
 /// against the plane normal. Normal points from the body into the wall.
 /// False beyond a gap of `reach` (m); the overlap may be negative down to -reach. A touching
-/// contact's point is placed by `options` (the face-centroid point by default).
+/// contact's point is placed by `options` (the face-centroid point by default). out.support
+/// is read as where the feature search starts (ContactGeometry::support); every other field
+/// of `out` is the answer.
 bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, ContactGeometry& out,
                   const ContactPointOptions& options = {});
 
@@ -53,7 +55,7 @@ bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, Contact
 /// by a vertex scan); for a sphere it is analytic; for an ellipsoid or cylinder core it is
 /// found by an ascent over support points (to 1e-12 in direction), plus the rounding.
 /// The contact point is placed against the wall's tangent plane at the deepest point, which
-/// is exact for a vessel much wider than the particle.
+/// is exact for a vessel much wider than the particle. out.support as for collidePlane.
 bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, ContactGeometry& out,
                      const ContactPointOptions& options = {});
 

@@ -65,14 +65,21 @@ enum class FeatureKind : std::uint8_t { Point, Segment, Face };
 /// them instead of running GJK (collision/coherent_axis.h).
 enum class KeptAxisKind : std::uint8_t {
   None,      ///< nothing kept: GJK next step
-  FaceA,     ///< face `a` of A, and a vertex of B
-  FaceB,     ///< face `b` of B, and a vertex of A
+  FaceA,     ///< face `a` of A, and vertex `b` of B
+  FaceB,     ///< face `b` of B, and vertex `a` of A
   EdgeEdge   ///< edge `a` of A across edge `b` of B
 };
 struct KeptAxis {
   KeptAxisKind kind = KeptAxisKind::None;
-  std::int32_t a = -1;  ///< A's face or edge index in its core, or -1
-  std::int32_t b = -1;  ///< B's face or edge index in its core, or -1
+  std::int32_t a = -1;  ///< A's face, edge or vertex index in its core, or -1
+  std::int32_t b = -1;  ///< B's face, edge or vertex index in its core, or -1
+};
+
+/// The support vertices of the two cores that the contact point's feature search found last
+/// step: this step's searches climb from them (the answer does not depend on them).
+struct SupportHint {
+  std::int32_t a = -1;  ///< a vertex index of A's core, or -1: search from scratch
+  std::int32_t b = -1;  ///< the same for B
 };
 
 /// Geometry of an overlap from the narrow phase.
@@ -102,6 +109,8 @@ struct ContactGeometry {
   double springScale = 1.0;
   /// The closest features of the cores, when both are polytopes apart and a check holds.
   KeptAxis kept;
+  /// In: where the feature search starts; out: the support vertices it found.
+  SupportHint support;
 };
 
 /// What touches, by the two support features: face on face, edge on face, edge across
@@ -177,6 +186,8 @@ void forEachContactField(Record& c, F&& f) {
   f("kept_axis", g.kept.kind, kept);
   f("kept_a", g.kept.a, kept);
   f("kept_b", g.kept.b, kept);
+  f("support_a", g.support.a, kept);
+  f("support_b", g.support.b, kept);
   f("tangential_spring", c.tangentialSpring, packed);
   f("rolling_spring", c.rollingSpring, packed);
   f("last_normal", c.lastNormal, kept);

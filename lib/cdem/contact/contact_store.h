@@ -26,6 +26,7 @@ struct ContactExtras {
   FeatureKind featureB = FeatureKind::Point;
   bool centroidFallback = false;
   KeptAxis kept;                      ///< ContactGeometry::kept
+  SupportHint support;                ///< ContactGeometry::support
 };
 
 /// One pair of the store: the fields of ContactRecord that every contact uses each step.
@@ -87,6 +88,7 @@ inline void setGeometry(const ContactGeometry& g, StoredContact& c, ContactExtra
   x->featureB = g.featureB;
   x->centroidFallback = g.centroidFallback;
   x->kept = g.kept;
+  x->support = g.support;
 }
 
 /// The record the world hands out; `x` may be null.
@@ -106,6 +108,7 @@ inline ContactRecord toRecord(const StoredContact& c, const ContactExtras* x) {
     r.geometry.featureB = x->featureB;
     r.geometry.centroidFallback = x->centroidFallback;
     r.geometry.kept = x->kept;
+    r.geometry.support = x->support;
     r.rollingSpring = x->rollingSpring;
   }
   r.tangentialSpring = c.tangentialSpring;

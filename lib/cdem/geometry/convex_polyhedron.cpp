@@ -78,6 +78,55 @@ void ConvexPolyhedron::buildAdjacency() {
   std::vector<int> fill(vertexEdgeStart_.begin(), vertexEdgeStart_.end() - 1);
   for (std::size_t k = 0; k < edges_.size(); ++k)
     for (int v : {edges_[k].a, edges_[k].b}) vertexEdges_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(k);
+  buildNearFaces();
+}
+
+// A direction d whose support vertex is v lies in v's cone of normals, the cone spanned by
+// the normals of v's faces, and so within r of their mean direction c, r being the widest
+// angle from c to one of them (a cap narrower than a hemisphere is convex). A face within
+// angle a of d is then within r + a of c. The slack covers rounding in the normals and in
+// the support vertex; a cone too wide for the cap keeps every face.
+void ConvexPolyhedron::buildNearFaces() {
+  constexpr double kSlack = 1e-6;  // rad
+  std::vector<std::vector<int>> incident(vertices_.size());
+  for (std::size_t f = 0; f < faces_.size(); ++f)
+    for (int v : faces_[f].vertices) incident[static_cast<std::size_t>(v)].push_back(static_cast<int>(f));
+  nearFaceStart_.assign(1, 0);
+  nearFaces_.clear();
+  for (const std::vector<int>& around : incident) {
+    Vec3 c = Vec3::Zero();
+    for (int f : around) c += faces_[static_cast<std::size_t>(f)].normal;
+    double r = M_PI;
+    if (c.norm() > 1e-12) {
+      c.normalize();
+      r = 0;
+      for (int f : around)
+        r = std::max(r, std::acos(std::clamp(c.dot(faces_[static_cast<std::size_t>(f)].normal), -1.0, 1.0)));
+    }
+    const double reach = r + kNearFaceAngle + kSlack;
+    const bool all = r + kSlack >= 0.5 * M_PI || reach >= M_PI;
+    for (std::size_t f = 0; f < faces_.size(); ++f)
+      if (all || c.dot(faces_[f].normal) >= std::cos(reach)) nearFaces_.push_back(static_cast<int>(f));
+    nearFaceStart_.push_back(static_cast<int>(nearFaces_.size()));
+  }
+}
+
+int ConvexPolyhedron::alignedFaceAt(const Vec3& direction, double minCos, int top) const {
+  if (!(minCos >= std::cos(kNearFaceAngle)) || top < 0 ||
+      static_cast<std::size_t>(top) + 1 >= nearFaceStart_.size())
+    return alignedFace(direction, minCos);
+  int best = -1;
+  double bestDot = minCos;
+  const auto v = static_cast<std::size_t>(top);
+  for (int k = nearFaceStart_[v]; k < nearFaceStart_[v + 1]; ++k) {
+    const int f = nearFaces_[static_cast<std::size_t>(k)];
+    const double c = faces_[static_cast<std::size_t>(f)].normal.dot(direction);
+    if (c >= bestDot) {
+      bestDot = c;
+      best = f;
+    }
+  }
+  return best;
 }
 
 ConvexPolyhedron ConvexPolyhedron::transformed(const Mat3& rotation,
@@ -187,6 +236,44 @@ int ConvexPolyhedron::climb(const Vec3& d, int start) const {
     }
   }
   return lowest;
+}
+
+int ConvexPolyhedron::verticesAbove(const Vec3& direction, int top, double floor, int* out,
+                                    int capacity) const {
+  if (capacity < 1) return -1;
+  int count = 0, done = 0;
+  out[count++] = top;
+  while (done < count) {
+    const int v = out[done++];
+    for (int k : edgesAt(v)) {
+      const Edge& e = edges_[static_cast<std::size_t>(k)];
+      const int w = e.a == v ? e.b : e.a;
+      if (vertices_[static_cast<std::size_t>(w)].dot(direction) < floor) continue;
+      if (std::find(out, out + count, w) != out + count) continue;
+      if (count == capacity) return -1;
+      out[count++] = w;
+    }
+  }
+  std::sort(out, out + count);
+  return count;
+}
+
+double ConvexPolyhedron::rotatedExtent(const Mat3& R, int k, double sign, int& start, double margin) const {
+  const Vec3 axis = sign * R.row(k).transpose();
+  const int top = start >= 0 && static_cast<std::size_t>(start) < vertices_.size() ? supportIndexFrom(axis, start)
+                                                                                  : supportIndex(axis);
+  start = top;
+  const double value = sign * (R * vertices_[static_cast<std::size_t>(top)])[k];
+  bool clear = true;
+  for (int e : edgesAt(top)) {
+    const Edge& edge = edges_[static_cast<std::size_t>(e)];
+    const int w = edge.a == top ? edge.b : edge.a;
+    clear = clear && sign * (R * vertices_[static_cast<std::size_t>(w)])[k] < value - margin;
+  }
+  if (clear) return value;
+  double best = -std::numeric_limits<double>::infinity();
+  for (const Vec3& v : vertices_) best = std::max(best, sign * (R * v)[k]);
+  return best;
 }
 
 int ConvexPolyhedron::supportIndex(const Vec3& direction) const {

@@ -81,9 +81,25 @@ class ConvexPolyhedron {
     return vertices_.size() > kScannedFromVertices ? climb(direction, start) : scan(direction);
   }
   static constexpr std::size_t kScannedFromVertices = 16;
+  /// The vertices v with direction . v >= floor, found by a walk over the edges from `top`,
+  /// which must be one of them (a support vertex along `direction`): on a convex polytope
+  /// they are joined by edges among themselves. Written to `out` in increasing order;
+  /// returns their count, or -1 when there are more than `capacity`.
+  int verticesAbove(const Vec3& direction, int top, double floor, int* out, int capacity) const;
+  /// The largest sign (R v)[k] over the vertices v (R a rotation, sign +1 or -1), to the bit
+  /// as a scan of them all gives it, by a climb along sign R's row k from vertex `start`
+  /// (-1: a scan), which becomes the vertex found. `margin` (m) bounds the rounding of a
+  /// product: a top is the scan's when every neighbour lies lower by more (the vertices
+  /// near the top are joined to it on a convex polytope); otherwise the scan decides.
+  double rotatedExtent(const Mat3& R, int k, double sign, int& start, double margin) const;
   /// The face whose normal is best aligned with `direction` (unit), if the cosine of the angle
   /// between them is at least `minCos`; else -1 (ties: the last such face).
   int alignedFace(const Vec3& direction, double minCos) const;
+  /// The same answer, from the faces that can lie within kNearFaceAngle of a direction
+  /// whose support vertex is `top` (supportIndex's answer): those whose normal lies within
+  /// that angle of `top`'s cone of normals. A full scan when the angle of `minCos` is wider.
+  int alignedFaceAt(const Vec3& direction, double minCos, int top) const;
+  static constexpr double kNearFaceAngle = 0.05;  // rad
   Vec3 support(const Vec3& direction) const { return vertices_[supportIndex(direction)]; }
 
   /// Largest distance (m) of a vertex from `centre`.
@@ -96,6 +112,7 @@ class ConvexPolyhedron {
  private:
   void buildEdges();
   void buildAdjacency();
+  void buildNearFaces();
   int climb(const Vec3& direction, int start) const;
   int scan(const Vec3& direction) const;
   std::vector<Vec3> vertices_;
@@ -104,6 +121,10 @@ class ConvexPolyhedron {
   /// Per vertex its edges: vertexEdges_[vertexEdgeStart_[v] .. vertexEdgeStart_[v + 1]).
   std::vector<int> vertexEdgeStart_;
   std::vector<int> vertexEdges_;
+  /// Per vertex the faces alignedFaceAt searches, in increasing order:
+  /// nearFaces_[nearFaceStart_[v] .. nearFaceStart_[v + 1]).
+  std::vector<int> nearFaceStart_;
+  std::vector<int> nearFaces_;
 };
 
 }  // namespace cdem::geometry

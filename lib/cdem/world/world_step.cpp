@@ -7,7 +7,7 @@
 
 namespace cdem {
 
-collision::Aabb WorldImpl::tightBox(ParticleId i) const {
+collision::Aabb WorldImpl::tightBox(ParticleId i, std::array<std::int32_t, 6>& extremes) const {
   const geometry::Shape& s = shapes[particles.shape[i]];
   const Vec3& x = particles.position[i];
   if (s.kind == geometry::ShapeKind::Sphere) {
@@ -24,15 +24,24 @@ collision::Aabb WorldImpl::tightBox(ParticleId i) const {
     }
     return box;
   }
-  // The core's vertices turned into the world once: cheaper than six support queries.
   const Mat3 R = particles.orientation[i].toRotationMatrix();
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (const Vec3& v : s.core.vertices()) {
-    const Vec3 w = R * v;
-    lo = lo.cwiseMin(w);
-    hi = hi.cwiseMax(w);
-  }
   const Vec3 r = Vec3::Constant(s.rounding);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  if (s.core.vertices().size() <= geometry::ConvexPolyhedron::kScannedFromVertices) {
+    // A few vertices turned into the world once: cheaper than six support queries.
+    for (const Vec3& v : s.core.vertices()) {
+      const Vec3 w = R * v;
+      lo = lo.cwiseMin(w);
+      hi = hi.cwiseMax(w);
+    }
+    return collision::Aabb{x + lo - r, x + hi + r};
+  }
+  // Many vertices (sand, woodchips): six climbs from last step's extremes.
+  const double margin = 1e-12 * s.boundingRadius;
+  for (int k = 0; k < 3; ++k) {
+    hi[k] = s.core.rotatedExtent(R, k, 1.0, extremes[static_cast<std::size_t>(2 * k)], margin);
+    lo[k] = -s.core.rotatedExtent(R, k, -1.0, extremes[static_cast<std::size_t>(2 * k + 1)], margin);
+  }
   return collision::Aabb{x + lo - r, x + hi + r};
 }
 
@@ -78,14 +87,19 @@ void WorldImpl::stageBroadPhase() {
     sphereList->update(particles.position, particles.boundingRadius, skin, reach);
     return;
   }
-  // Tree updates stay serial: Debian's Bullet is not thread-safe.
+  // The boxes on every thread; the tree updates stay serial: Debian's Bullet is not
+  // thread-safe.
   const Vec3 grow = Vec3::Constant(0.5 * reach);
-  for (std::size_t i = 0; i < particles.size(); ++i) {
-    collision::Aabb box = tightBox(static_cast<ParticleId>(i));
-    box.lo -= grow;
-    box.hi += grow;
-    broad->update(static_cast<ParticleId>(i), box, skin);
-  }
+  boxes.resize(particles.size());
+  boxExtremes.resize(particles.size(), BoxExtremes{-1, -1, -1, -1, -1, -1});
+  forParticleBlocks([&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      boxes[i] = tightBox(static_cast<ParticleId>(i), boxExtremes[i]);
+      boxes[i].lo -= grow;
+      boxes[i].hi += grow;
+    }
+  });
+  for (std::size_t i = 0; i < particles.size(); ++i) broad->update(static_cast<ParticleId>(i), boxes[i], skin);
   broad->pairs(boxPairs);
 }
 
@@ -149,8 +163,9 @@ void WorldImpl::narrowPhasePair(ParticleId a, ParticleId b, const StoredRef& old
   } else {
     const Vec3 guess = old.contact ? old.contact->normal : Vec3::Zero();
     const KeptAxis kept = old.extras ? old.extras->kept : KeptAxis{};
-    active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b), guess, kept, reach,
-                             general, sum);
+    const SupportHint support = old.extras ? old.extras->support : SupportHint{};
+    active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b), guess, kept, support,
+                             reach, general, sum);
     if (!active && !(general.normal.squaredNorm() > 0.5)) return;
     rec = &out.contacts.emplace_back(a, b, general.normal, general.point, general.overlap, active);
     g = &general;
@@ -337,6 +352,7 @@ ContactExtras* WorldImpl::wallGeometry(ParticleId p, const WallInfo& wall, const
     return nullptr;
   }
   ContactGeometry geometry;
+  geometry.support = x.support;
   const Pose pose = poseOf(p);
   c.active = wall.kind == WallInfo::Kind::Plane
                  ? collision::collidePlane(pose, plane, reach, geometry, scene.contactPoint)
