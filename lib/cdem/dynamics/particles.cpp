@@ -26,6 +26,30 @@ ParticleId Particles::add(ShapeId s, MaterialId m, double massKg, const Vec3& mo
   return id;
 }
 
+namespace {
+
+// Every array of two stores, once, side by side: reserve and copyFrom must not miss one.
+template <class F>
+void forEachArray(Particles& p, const Particles& q, F&& f) {
+  f(p.position, q.position), f(p.velocity, q.velocity), f(p.velocityHalf, q.velocityHalf);
+  f(p.orientation, q.orientation), f(p.omegaBody, q.omegaBody), f(p.omegaBodyHalf, q.omegaBodyHalf);
+  f(p.force, q.force), f(p.torque, q.torque), f(p.shape, q.shape), f(p.material, q.material);
+  f(p.mass, q.mass), f(p.inertiaBody, q.inertiaBody), f(p.boundingRadius, q.boundingRadius);
+  f(p.fixed, q.fixed);
+}
+// A field added to Particles must be added to forEachArray too.
+static_assert(sizeof(Particles) == 14 * sizeof(std::vector<double>), "forEachArray lists every array");
+
+}  // namespace
+
+void Particles::reserve(std::size_t n) {
+  forEachArray(*this, *this, [n](auto& v, const auto&) { v.reserve(n); });
+}
+
+void Particles::copyFrom(const Particles& other) {
+  forEachArray(*this, other, [](auto& v, const auto& o) { v.assign(o.begin(), o.end()); });
+}
+
 std::uint64_t Particles::stateHash() const {
   Fnv1a h;
   for (std::size_t i = 0; i < size(); ++i) {

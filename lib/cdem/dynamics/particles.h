@@ -42,6 +42,12 @@ struct Particles {
   /// equal for two runs exactly when their trajectories agree to the last bit (in practice).
   std::uint64_t stateHash() const;
 
+  /// Room for n particles in every array: adding up to n never moves their storage.
+  void reserve(std::size_t n);
+  /// Makes this store hold `other`'s particles, in the storage it has where there is room
+  /// (World::restoreState keeps views of the arrays valid so).
+  void copyFrom(const Particles& other);
+
   /// Appends a particle at rest-free state; returns its id.
   ParticleId add(ShapeId s, MaterialId m, double massKg, const Vec3& moments, double rBound,
                  const Vec3& x, const Quat& q, const Vec3& v, const Vec3& omegaWorldInit);

@@ -37,6 +37,9 @@ class World {
   /// Smallest binary collision time in the scene (s).
   double minCollisionTime() const;
 
+  /// Its arrays have room for every particle the scene places (by hand and by insertion)
+  /// from the start: their storage stays where it is while the world lives, through
+  /// insertions and restoreState (the Python module's arrays are views of it).
   const Particles& particles() const;
   const std::vector<geometry::Shape>& shapes() const;
   const std::vector<WallInfo>& walls() const;
@@ -79,7 +82,8 @@ class World {
   /// these bytes by restoreState continues bit for bit as this one would.
   std::string saveState() const;
   /// Throws cdem::Error if `state` does not belong to a world of this scene (counts of
-  /// walls, shapes or insertions differ) or is truncated; the world is then unchanged.
+  /// walls, shapes or insertions differ, or it holds more particles than the scene places)
+  /// or is truncated; the world is then unchanged.
   void restoreState(const std::string& state);
 
   /// For tests: direct access to the state (e.g. to set up initial conditions).

@@ -168,6 +168,9 @@ class WorldImpl {
   bool anyRollingLaw = false;
   std::vector<WallInfo> walls;
   Particles particles;
+  /// Every particle the scene places, by hand and by its insertions: the particle arrays
+  /// have room for them from the start, so that their storage never moves.
+  std::size_t particleRoom = 0;
 
   /// An insertion still placing particles: its plan, and how far it has come.
   struct Feed : FeedPlan {

@@ -26,6 +26,9 @@ WorldImpl::WorldImpl(Model model)
   }
   placeParticles(model);
   for (FeedPlan& plan : model.feeds) feeds.emplace_back(std::move(plan));
+  particleRoom = particles.size();
+  for (const Feed& f : feeds) particleRoom += f.queue.size();
+  particles.reserve(particleRoom);
   insertDue();
   broad = std::make_unique<collision::BroadPhase>(lengthScale);
   if (std::all_of(shapes.begin(), shapes.end(),

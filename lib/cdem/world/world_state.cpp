@@ -114,6 +114,9 @@ void World::restoreState(const std::string& state) {
                   "files of the original run, or start a new run from its packing.toml");
   Particles p;
   const std::size_t n = r.count(kParticleBytes);
+  if (n > m.particleRoom)
+    throw Error("checkpoint: it holds " + std::to_string(n) + " particles, more than the " +
+                std::to_string(m.particleRoom) + " this scene places");
   for (std::size_t i = 0; i < n; ++i) {
     p.position.push_back(r.vec3());
     p.velocity.push_back(r.vec3());
@@ -167,7 +170,7 @@ void World::restoreState(const std::string& state) {
   // All read and checked: now replace.
   m.time = time;
   m.steps = steps;
-  m.particles = std::move(p);
+  m.particles.copyFrom(p);
   StoreBlock store;
   for (const ContactRecord& c : contacts) store.append(c);
   m.store.assign(std::move(store));
