@@ -1,15 +1,12 @@
 #pragma once
-// A packing's analysis as files: JSON (the summary in every run report, and in full from
-// `cdem analyze`), CSV profiles, ParaView fields on the particles, and PNG plots.
+// `cdem analyze`: a packing's analysis as files: analysis.json (made by
+// analysis/packing_json.h, which the run report and the Python module share), CSV
+// profiles, ParaView fields on the particles, and PNG plots.
 #include <string>
 
 #include "cdem/analysis/packing.h"
 
 namespace cdem::app {
-
-/// The scalar measures as a JSON object, indented for nesting at `indent` spaces.
-std::string packingSummaryJson(const World& world, const analysis::PackingAnalysis& a,
-                               const analysis::PackingOptions& o, int indent);
 
 struct AnalyzeOptions {
   analysis::PackingOptions packing;

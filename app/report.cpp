@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "cdem/analysis/packing.h"
+#include "cdem/analysis/packing_json.h"
 #include "cdem/io/quoted.h"
 #include "cdem/io/atomic_file.h"
 #include "packing_output.h"
@@ -27,7 +28,7 @@ std::string packingJson(const World& world, const SceneDef& scene) {
   }
   analysis::PackingOptions options;
   options.threads = scene.threads;  // the run's own
-  return packingSummaryJson(world, analysis::analyzePacking(world, options), options, 2);
+  return analysis::packingSummaryJson(world, analysis::analyzePacking(world, options), options, 2);
 }
 
 }  // namespace
