@@ -40,6 +40,36 @@ if(CDEM_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The Python module (app/python) needs pybind11 and an interpreter with numpy: Debian's,
+# since python3-numpy installs for it, while a python3 earlier on PATH (pyenv, a virtual
+# environment) may lack it.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module NumPy QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(pybind11_FOUND AND NOT CDEM_FUZZ)
+  set(cdem_python_default ON)
+else()
+  set(cdem_python_default OFF)
+endif()
+option(CDEM_BUILD_PYTHON "Build the Python module cdem (pybind11)" ${cdem_python_default})
+if(CDEM_BUILD_PYTHON AND NOT pybind11_FOUND)
+  message(FATAL_ERROR "CDEM_BUILD_PYTHON needs pybind11 and Python 3 with numpy "
+                      "(Debian: pybind11-dev python3-dev python3-numpy)")
+elseif(NOT CDEM_BUILD_PYTHON AND NOT pybind11_FOUND AND NOT CDEM_FUZZ)
+  message(STATUS "Python module skipped: pybind11 or Python 3 with numpy not found "
+                 "(Debian: pybind11-dev python3-dev python3-numpy; make deps installs them)")
+endif()
+if(CDEM_BUILD_PYTHON)
+  # The extension links the static libraries. -fno-semantic-interposition: nothing
+  # interposes their functions, so -fPIC need not stop GCC from inlining them.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 find_package(PkgConfig REQUIRED)
 # Debian ships Bullet in both precisions. Only the float64 libraries with
 # BT_USE_DOUBLE_PRECISION are consistent; FindBullet finds only float.
@@ -62,6 +92,9 @@ target_link_libraries(cdem_bullet INTERFACE BulletCollision-float64 LinearMath-f
 add_subdirectory(lib)
 if(CDEM_BUILD_APP)
   add_subdirectory(app)
+endif()
+if(CDEM_BUILD_PYTHON)
+  add_subdirectory(app/python)
 endif()
 if(CDEM_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -11,6 +11,9 @@ DEB_PACKAGES := cmake make g++ pkg-config libbullet-dev libeigen3-dev \
   libassimp-dev libvtk9-dev libgtest-dev libbenchmark-dev \
   libtomlplusplus-dev libcli11-dev libfmt-dev python3-matplotlib \
   paraview xvfb xauth
+# The Python module (app/python) and its tests: pybind11 for the bindings, Python's headers,
+# and numpy for the particle arrays.
+DEB_PACKAGES += pybind11-dev python3-dev python3-numpy
 # pvbatch's Python modules, Debian's python3-paraview, conflict with python3-vtk9, which
 # libvtk9-dev needs: they are unpacked here (tests/CMakeLists.txt looks here) instead.
 PARAVIEW_PYTHON_DIR := build/paraview-python

@@ -77,3 +77,28 @@ if(CDEM_BUILD_APP)
   set_tests_properties(App.ParaViewDrawsCompactFramesAsTheFullSurfaces PROPERTIES TIMEOUT 300
     SKIP_REGULAR_EXPRESSION "SKIPPED:")
 endif()
+
+# The Python module (app/python), with the interpreter it was built for, from the build tree.
+if(CDEM_BUILD_PYTHON)
+  set(python_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "PYTHONDONTWRITEBYTECODE=1"
+    "OMP_NUM_THREADS=1" "OMP_WAIT_POLICY=PASSIVE" "CDEM_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/python")
+  if(CDEM_BUILD_APP)
+    list(APPEND python_env "CDEM=$<TARGET_FILE:cdem_app>")
+  endif()
+  if(CDEM_SANITIZE)
+    # The interpreter is not built with ASan: its runtime must be loaded first. Python's own
+    # allocations at exit are not leaks of ours.
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND python_env "LD_PRELOAD=${asan_runtime}" "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+  # The module, and docs/papers/friction_sweep.py in a quick form.
+  foreach(case Module:test_cdem.py FrictionSweep:test_friction_sweep.py)
+    string(REPLACE ":" ";" case ${case})
+    list(GET case 0 name)
+    list(GET case 1 file)
+    add_test(NAME Python.${name}
+      COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python -p ${file})
+    set_tests_properties(Python.${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "${python_env}")
+  endforeach()
+endif()
