@@ -2,6 +2,7 @@ file(GLOB CDEM_APP_SOURCES CONFIGURE_DEPENDS *.cpp)
 add_executable(cdem_app ${CDEM_APP_SOURCES})
 set_target_properties(cdem_app PROPERTIES OUTPUT_NAME cdem)
 target_link_libraries(cdem_app PRIVATE cdem cdem_io cdem_analysis cdem_validation CLI11::CLI11 fmt::fmt cdem_build_info cdem_warnings)
-# cdem analyze runs this script from beside the executable to draw its plots.
+# cdem analyze and cdem sweep run these scripts from beside the executable to draw their plots.
 configure_file(plot_packing.py ${CMAKE_CURRENT_BINARY_DIR}/plot_packing.py COPYONLY)
+configure_file(plot_sweep.py ${CMAKE_CURRENT_BINARY_DIR}/plot_sweep.py COPYONLY)
 

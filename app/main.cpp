@@ -24,6 +24,7 @@
 #include "report.h"
 #include "shapes_command.h"
 #include "stability_command.h"
+#include "sweep_command.h"
 
 namespace {
 
@@ -171,6 +172,9 @@ int main(int argc, char** argv) {
   cdem::app::ShapesOptions shapesOptions;
   CLI::App* shapes = cdem::app::addShapesCommand(app, shapesOptions);
 
+  cdem::app::SweepOptions sweepOptions;
+  CLI::App* sweep = cdem::app::addSweepCommand(app, sweepOptions);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -190,6 +194,7 @@ int main(int argc, char** argv) {
     if (*stability) return cdem::app::stabilityCommand(stabilityOptions);
     if (*bench) return cdem::app::benchCommand(benchOptions);
     if (*shapes) return cdem::app::shapesCommand(shapesOptions);
+    if (*sweep) return cdem::app::sweepCommand(sweepOptions);
     if (*analyze) {
       analyzeOptions.plots = !noPlots;
       if (analyzeOut.empty())

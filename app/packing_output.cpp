@@ -37,16 +37,17 @@ std::string jsonList(const std::vector<T>& xs, F&& item) {
   return out + "]";
 }
 
-/// Folder of the running executable, where the build puts plot_packing.py beside it.
+}  // namespace
+
 fs::path executableDir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   return ec ? fs::path() : exe.parent_path();
 }
 
-/// Debian's interpreter first: python3-matplotlib installs for it, while a python3 earlier
-/// on PATH (a virtual environment, pyenv) may lack matplotlib. Run without a shell, so
-/// that no path needs quoting.
+// Debian's interpreter first: python3-matplotlib installs for it, while a python3 earlier
+// on PATH (a virtual environment, pyenv) may lack matplotlib. Run without a shell, so
+// that no path needs quoting.
 int runPlots(const fs::path& script, const fs::path& dir) {
   for (const char* python : {"/usr/bin/python3", "python3"}) {
     if (python[0] == '/' && !fs::exists(python)) continue;
@@ -59,8 +60,6 @@ int runPlots(const fs::path& script, const fs::path& dir) {
   }
   return 1;
 }
-
-}  // namespace
 
 std::string packingSummaryJson(const World& world, const analysis::PackingAnalysis& a,
                                const analysis::PackingOptions& o, int indent) {

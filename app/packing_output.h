@@ -1,6 +1,7 @@
 #pragma once
 // A packing's analysis as files: JSON (the summary in every run report, and in full from
 // `cdem analyze`), CSV profiles, ParaView fields on the particles, and PNG plots.
+#include <filesystem>
 #include <string>
 
 #include "cdem/analysis/packing.h"
@@ -10,6 +11,12 @@ namespace cdem::app {
 /// The scalar measures as a JSON object, indented for nesting at `indent` spaces.
 std::string packingSummaryJson(const World& world, const analysis::PackingAnalysis& a,
                                const analysis::PackingOptions& o, int indent);
+
+/// Folder of the running executable, where the build puts the plot scripts beside it.
+std::filesystem::path executableDir();
+
+/// Runs `python3 script dir` (Debian's interpreter first); 0 if it succeeded.
+int runPlots(const std::filesystem::path& script, const std::filesystem::path& dir);
 
 struct AnalyzeOptions {
   analysis::PackingOptions packing;

@@ -65,6 +65,16 @@ if(CDEM_BUILD_APP)
             -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/shapes_report.toml
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_shapes -P ${CMAKE_CURRENT_SOURCE_DIR}/app/shapes_test.cmake)
   set_tests_properties(App.ShapesMatchClosedFormsAndTheReport PROPERTIES TIMEOUT 120)
+  add_test(NAME App.SweepRunsEachCaseOnceAndGathersTheResults
+    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
+            -DSTUDY=${PROJECT_SOURCE_DIR}/data/scenes/tests/sweep/study.toml
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_sweep -P ${CMAKE_CURRENT_SOURCE_DIR}/app/sweep_test.cmake)
+  set_tests_properties(App.SweepRunsEachCaseOnceAndGathersTheResults PROPERTIES TIMEOUT 120)
+  add_test(NAME App.PaperStudiesMakeThePaperScenes
+    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app> -DPAPERS=${PROJECT_SOURCE_DIR}/data/scenes/papers
+            -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/app/same_scenes.py
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_paper_studies -P ${CMAKE_CURRENT_SOURCE_DIR}/app/paper_studies_test.cmake)
+  set_tests_properties(App.PaperStudiesMakeThePaperScenes PROPERTIES TIMEOUT 120 SKIP_REGULAR_EXPRESSION "SKIPPED:")
   # ParaView's own view of compact frames (pvbatch, off screen); skipped without ParaView.
   set(CDEM_PARAVIEW_PYTHON "${PROJECT_SOURCE_DIR}/build/paraview-python/usr/lib/python3/dist-packages"
     CACHE PATH "ParaView's Python modules for pvbatch (make deps unpacks Debian's python3-paraview there)")

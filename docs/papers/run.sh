@@ -1,24 +1,28 @@
 #!/bin/sh
-# Runs the reproduction scenes of data/scenes/papers and analyses each packing:
-#   docs/papers/run.sh [NAME ...]     (from the project root; default: all, in this order)
-# ParaView series and packings go to out/papers/NAME/; the analysis (JSON, CSV, PNG) and
-# the run's report to docs/papers/NAME/. docs/papers/summarize.py then makes the tables
-# and charts of docs/papers.md.
+# Runs the reproduction studies of data/scenes/papers/studies with `cdem sweep` and keeps
+# each case's analysis in docs/papers/NAME/, NAME being its scene in data/scenes/papers:
+#   docs/papers/run.sh [STUDY ...]   (from the project root; default: all three, in this order)
+# Runs, packings and the studies' results.csv, summary.csv and charts go to
+# out/papers/STUDY/; calling it again continues what did not finish (docs/sweeps.md).
+# docs/papers/summarize.py then makes the tables and charts of docs/papers.md.
 set -e
 CDEM=${CDEM:-build/release/app/cdem}
-THREADS=${THREADS:-2}
-ALL="zhao_tetra_mu0.3 zhao_tetra_mu0 zhao_tetra_mu0.7 zhao_tetra_mu0.1 zhao_tetra_mu0.5
-zhao_tetra_mu0.2 spheres seelen_cuboid_1 seelen_cuboid_0.5 seelen_cuboid_2
-seelen_cylinder_0.9 seelen_cylinder_0.5 seelen_cylinder_2 seelen_ellipsoid_0.6
-seelen_ellipsoid_1.8 seelen_ellipsoid_0.4 seelen_ellipsoid_3 seelen_sand zhao_tetra_e0.5
-zhao_tetra_h0.5 zhao_tetra_e1 seelen_woodchips zhao_tetra_h2"
-for name in ${@:-$ALL}; do
-  echo "== $name"
-  # A run that stops (exit 3) still leaves its last good state; analyse it and go on, the
-  # report's status says what happened.
-  $CDEM run "data/scenes/papers/$name.toml" --threads "$THREADS" --quiet || echo "== $name: stopped"
-  $CDEM analyze "out/papers/$name/packing.toml" --out "docs/papers/$name"
-  cp "out/papers/$name/report.json" "docs/papers/$name/run_report.json"
-  # The commit of the sources the run was made from (its contact law), for the table.
-  git describe --always --dirty --abbrev=7 > "docs/papers/$name/made_with.txt" 2>/dev/null || true
+JOBS=${JOBS:-2}
+for study in ${@:-zhao_friction zhao_shape seelen_shapes}; do
+  echo "== $study"
+  # A case that stops (exit 3) is analysed at its last good state and the others go on;
+  # its status in results.csv says what happened.
+  "$CDEM" sweep "data/scenes/papers/studies/$study.toml" --out "out/papers/$study" --jobs "$JOBS" ||
+    echo "== $study: not every case finished"
+  for dir in out/papers/"$study"/runs/*; do
+    [ -f "$dir/analysis/analysis.json" ] || continue
+    # zhao_tetra__mu=0.3 -> zhao_tetra_mu0.3, seelen__shape=cuboid_1 -> seelen_cuboid_1.
+    name=$(basename "$dir" | sed -e 's/__shape=/_/' -e 's/__\([a-z]*\)=/_\1/' -e 's/^seelen_spheres$/spheres/')
+    mkdir -p "docs/papers/$name"
+    cp "$dir"/analysis/*.json "$dir"/analysis/*.csv "docs/papers/$name/"
+    cp "$dir"/analysis/*.png "docs/papers/$name/" 2>/dev/null || true
+    cp "$dir/report.json" "docs/papers/$name/run_report.json"
+    # The commit of the sources the run was made from (its contact law), for the table.
+    git describe --always --dirty --abbrev=7 > "docs/papers/$name/made_with.txt" 2>/dev/null || true
+  done
 done

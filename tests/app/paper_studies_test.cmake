@@ -1,0 +1,42 @@
+# The studies of data/scenes/papers/studies make the scenes of data/scenes/papers key for
+# key (but output.directory): the papers' results come from the same scenes either way.
+# Skipped without python3 (3.11, for tomllib). Run by ctest:
+# cmake -DCDEM=... -DPAPERS=data/scenes/papers -DCHECK=same_scenes.py -DOUT=... -P paper_studies_test.cmake
+file(REMOVE_RECURSE ${OUT})
+execute_process(COMMAND /usr/bin/python3 -c "import tomllib" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+if(NOT rc EQUAL 0)
+  message(STATUS "SKIPPED: no /usr/bin/python3 with tomllib")
+  return()
+endif()
+set(compared 0)
+foreach(study zhao_friction zhao_shape seelen_shapes)
+  execute_process(COMMAND ${CDEM} sweep ${PAPERS}/studies/${study}.toml --out ${OUT}/${study} --slurm
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "cdem sweep ${study} --slurm failed (${rc}):\n${err}")
+  endif()
+  file(GLOB scenes ${OUT}/${study}/runs/*/scene.toml)
+  foreach(scene ${scenes})
+    get_filename_component(dir ${scene} DIRECTORY)
+    get_filename_component(case ${dir} NAME)
+    # The case's name as docs/papers/run.sh maps it to the scene's.
+    string(REGEX REPLACE "__shape=" "_" name ${case})
+    string(REGEX REPLACE "__([a-z]+)=" "_\\1" name ${name})
+    string(REGEX REPLACE "^seelen_spheres$" "spheres" name ${name})
+    if(NOT EXISTS ${PAPERS}/${name}.toml)
+      message(FATAL_ERROR "${study}: case ${case} has no scene ${PAPERS}/${name}.toml")
+    endif()
+    execute_process(COMMAND /usr/bin/python3 ${CHECK} ${scene} ${PAPERS}/${name}.toml
+                    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "${study}: ${out}")
+    endif()
+    math(EXPR compared "${compared} + 1")
+  endforeach()
+endforeach()
+file(GLOB papers ${PAPERS}/*.toml)
+list(LENGTH papers all)
+if(NOT compared EQUAL all)
+  message(FATAL_ERROR "the studies make ${compared} scenes, data/scenes/papers holds ${all}")
+endif()
+message(STATUS "${compared} scenes, each the same as its hand-written one")
