@@ -24,16 +24,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// Folder of the running executable, where the build puts plot_packing.py beside it.
+}  // namespace
+
 fs::path executableDir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   return ec ? fs::path() : exe.parent_path();
 }
 
-/// Debian's interpreter first: python3-matplotlib installs for it, while a python3 earlier
-/// on PATH (a virtual environment, pyenv) may lack matplotlib. Run without a shell, so
-/// that no path needs quoting.
+// Debian's interpreter first: python3-matplotlib installs for it, while a python3 earlier
+// on PATH (a virtual environment, pyenv) may lack matplotlib. Run without a shell, so
+// that no path needs quoting.
 int runPlots(const fs::path& script, const fs::path& dir) {
   for (const char* python : {"/usr/bin/python3", "python3"}) {
     if (python[0] == '/' && !fs::exists(python)) continue;
@@ -47,7 +48,6 @@ int runPlots(const fs::path& script, const fs::path& dir) {
   return 1;
 }
 
-}  // namespace
 
 int analyzeCommand(const std::string& packingPath, const std::string& outDir,
                    const AnalyzeOptions& options) {

@@ -2,11 +2,18 @@
 // `cdem analyze`: a packing's analysis as files: analysis.json (made by
 // analysis/packing_json.h, which the run report and the Python module share), CSV
 // profiles, ParaView fields on the particles, and PNG plots.
+#include <filesystem>
 #include <string>
 
 #include "cdem/analysis/packing.h"
 
 namespace cdem::app {
+
+/// Folder of the running executable, where the build puts the plot scripts beside it.
+std::filesystem::path executableDir();
+
+/// Runs `python3 script dir` (Debian's interpreter first); 0 if it succeeded.
+int runPlots(const std::filesystem::path& script, const std::filesystem::path& dir);
 
 struct AnalyzeOptions {
   analysis::PackingOptions packing;
