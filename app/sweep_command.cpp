@@ -31,6 +31,7 @@
 #include "cdem/io/quoted.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/io/toml_schema.h"
+#include "cdem/io/toml_writer.h"
 #include "packing_output.h"
 
 extern char** environ;
@@ -51,83 +52,6 @@ std::string readText(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-// ---------------------------------------------------------------------------------------
-// TOML out: in the order the base scene had, numbers in their shortest exact form (toml++'s
-// own printer sorts the keys and writes 0.1 as 0.10000000000000001).
-
-std::string tomlFloat(double x) {
-  if (std::isnan(x)) return "nan";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  std::string s = fmt::format("{}", x);
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
-}
-
-// Keys in the order of the file they came from; keys put in afterwards go last.
-template <class Table>
-std::vector<std::pair<std::string, const toml::node*>> inFileOrder(const Table& t) {
-  std::vector<std::tuple<std::uint32_t, std::uint32_t, std::string, const toml::node*>> keys;
-  for (const auto& [k, v] : t) {
-    const auto& b = k.source().begin;
-    keys.emplace_back(b.line ? b.line : ~0u, b.column, std::string(k.str()), &v);
-  }
-  std::stable_sort(keys.begin(), keys.end(), [](const auto& a, const auto& b) {
-    return std::tie(std::get<0>(a), std::get<1>(a)) < std::tie(std::get<0>(b), std::get<1>(b));
-  });
-  std::vector<std::pair<std::string, const toml::node*>> out;
-  for (auto& k : keys) out.emplace_back(std::get<2>(k), std::get<3>(k));
-  return out;
-}
-
-std::string inlineValue(const toml::node& n) {
-  if (const auto* s = n.as_string()) return io::quoted(s->get());
-  if (const auto* i = n.as_integer()) return fmt::format("{}", i->get());
-  if (const auto* f = n.as_floating_point()) return tomlFloat(f->get());
-  if (const auto* b = n.as_boolean()) return b->get() ? "true" : "false";
-  if (const auto* a = n.as_array()) {
-    std::string out = "[";
-    for (std::size_t i = 0; i < a->size(); ++i) out += (i ? ", " : "") + inlineValue((*a)[i]);
-    return out + "]";
-  }
-  if (const auto* t = n.as_table()) {
-    std::string out = "{";
-    bool first = true;
-    for (const auto& [k, v] : inFileOrder(*t)) {
-      out += fmt::format("{} {} = {}", first ? "" : ",", schema::displayKey(k), inlineValue(*v));
-      first = false;
-    }
-    return out + (first ? "}" : " }");
-  }
-  std::ostringstream s;  // dates and times, which scenes do not use
-  n.visit([&](const auto& v) { s << v; });
-  return s.str();
-}
-
-bool isSection(const toml::node& n) { return n.is_table() && !n.as_table()->is_inline(); }
-bool isSectionArray(const toml::node& n) {
-  const auto* a = n.as_array();
-  return a && !a->empty() && a->is_array_of_tables() &&
-         std::any_of(a->begin(), a->end(), [](const toml::node& e) { return isSection(e); });
-}
-
-void emitTable(const toml::table& t, const std::string& prefix, std::string& out) {
-  const auto keys = inFileOrder(t);
-  for (const auto& [k, v] : keys)
-    if (!isSection(*v) && !isSectionArray(*v)) out += fmt::format("{} = {}\n", schema::displayKey(k), inlineValue(*v));
-  for (const auto& [k, v] : keys) {
-    const std::string path = prefix.empty() ? schema::displayKey(k) : prefix + "." + schema::displayKey(k);
-    if (isSection(*v)) {
-      out += fmt::format("\n[{}]\n", path);
-      emitTable(*v->as_table(), path, out);
-    } else if (isSectionArray(*v)) {
-      for (const toml::node& e : *v->as_array()) {
-        out += fmt::format("\n[[{}]]\n", path);
-        emitTable(*e.as_table(), path, out);
-      }
-    }
-  }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -288,7 +212,7 @@ struct Case {
 std::string valueLabel(const toml::node& n) {
   if (const auto* s = n.as_string()) return s->get();
   if (n.is_table() || n.is_array()) return "";
-  return inlineValue(n);
+  return io::tomlInline(n);
 }
 
 // Letters, digits and ._+- stay: a case's name is a folder's name, typed in a shell.
@@ -339,7 +263,7 @@ class StudyReader {
       rep_.fail(params ? params->source() : root.source(),
                 "the study varies nothing: give [parameters] with at least one key path and its values, "
                 "e.g. \"interaction[0].friction\" = [0.1, 0.3]");
-    for (const auto& [key, node] : inFileOrder(*params)) {
+    for (const auto& [key, node] : io::inFileOrder(*params)) {
       const auto it = params->find(key);
       if (node->is_table() && !node->as_table()->contains("from"))
         s.axes.push_back(group(key, *node->as_table(), "parameters." + schema::displayKey(key)));
@@ -387,7 +311,7 @@ class StudyReader {
     if (fileSafe(name) != name)
       rep_.fail(t.source(), fmt::format("{}: the name '{}' must be letters, digits and . _ + - only", where, name));
     const toml::node* labels = nullptr;
-    for (const auto& [k, v] : inFileOrder(t)) {
+    for (const auto& [k, v] : io::inFileOrder(t)) {
       if (k == "labels") {
         labels = v;
         continue;
@@ -598,7 +522,7 @@ void assign(toml::table& root, const std::string& path, const toml::node& value)
     }
     i = end;
   }
-  const bool section = isSection(*node);
+  const bool section = node->is_table() && !node->as_table()->is_inline();  // keeps its form
   value.visit([&](const auto& v) {
     using T = std::decay_t<decltype(v)>;
     T copy = v;
@@ -626,7 +550,7 @@ void anchorMeshes(toml::table& scene, const fs::path& baseFolder) {
 std::string caseSetting(const Axis& a, std::size_t step) {
   std::string out;
   for (std::size_t k = 0; k < a.keys.size(); ++k)
-    out += fmt::format("{}{} = {}", k ? "\n#   " : "", a.keys[k], inlineValue(a.values[k][step]));
+    out += fmt::format("{}{} = {}", k ? "\n#   " : "", a.keys[k], io::tomlInline(a.values[k][step]));
   return out;
 }
 
@@ -663,7 +587,7 @@ std::vector<Case> makeCases(const Study& s, const std::string& outDir) {
       scene.insert_or_assign("output", toml::table{{"directory", runDir.string()}});
     c.sceneText = fmt::format("# Case {} of the study {} (cdem sweep):\n# the scene {} with{}\n", c.name,
                               s.path, s.basePath, settings);
-    emitTable(scene, "", c.sceneText);
+    io::appendToml(c.sceneText, scene);
     cases.push_back(std::move(c));
   }
   return cases;
@@ -736,7 +660,7 @@ std::vector<std::string> runArgs(const Study& s, const CaseFiles& f, bool restar
     a.insert(a.end(), {(f.dir / "scene.toml").string(), "--out", f.dir.string(), "--overwrite"});
   }
   a.insert(a.end(), {"--threads", std::to_string(s.run.threads)});
-  if (s.run.endTime > 0) a.insert(a.end(), {"--end-time", tomlFloat(s.run.endTime)});
+  if (s.run.endTime > 0) a.insert(a.end(), {"--end-time", io::tomlNumber(s.run.endTime)});
   if (s.run.checkpointEvery > 0) a.insert(a.end(), {"--checkpoint-every", std::to_string(s.run.checkpointEvery)});
   return a;
 }
@@ -745,9 +669,9 @@ std::vector<std::string> analyzeArgs(const Study& s, const CaseFiles& f) {
   std::vector<std::string> a = {"analyze", (f.dir / "packing.toml").string(), "--out", (f.dir / "analysis").string(),
                                 "--threads", std::to_string(s.run.threads)};
   if (s.run.samples > 0) a.insert(a.end(), {"--samples", std::to_string(s.run.samples)});
-  if (s.run.bottom >= 0) a.insert(a.end(), {"--bottom", tomlFloat(s.run.bottom)});
-  if (s.run.wall >= 0) a.insert(a.end(), {"--wall", tomlFloat(s.run.wall)});
-  if (s.run.top >= 0) a.insert(a.end(), {"--top", tomlFloat(s.run.top)});
+  if (s.run.bottom >= 0) a.insert(a.end(), {"--bottom", io::tomlNumber(s.run.bottom)});
+  if (s.run.wall >= 0) a.insert(a.end(), {"--wall", io::tomlNumber(s.run.wall)});
+  if (s.run.top >= 0) a.insert(a.end(), {"--top", io::tomlNumber(s.run.top)});
   if (s.run.analysisSeed >= 0) a.insert(a.end(), {"--seed", std::to_string(s.run.analysisSeed)});
   if (!s.run.plots) a.push_back("--no-plots");
   return a;

@@ -10,6 +10,7 @@
 #include "cdem/io/checkpoint_file.h"
 #include "cdem/io/quoted.h"
 #include "cdem/io/atomic_file.h"
+#include "cdem/io/toml_writer.h"
 
 namespace cdem::io {
 
@@ -17,82 +18,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A small TOML writer. toml++'s own formatter writes floats either with 17 digits
-// (0.0050000000000000001) or rounded to 6; fmt's shortest round-trip form keeps both the
-// file readable and the values exact.
-std::string number(double x) {
-  if (std::isnan(x)) return "nan";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  std::string s = fmt::format("{}", x);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
+std::string vec(const Vec3& v) {
+  return fmt::format("[{}, {}, {}]", tomlNumber(v.x()), tomlNumber(v.y()), tomlNumber(v.z()));
 }
-
-std::string key(const std::string& k) {
-  const bool bare = !k.empty() && std::all_of(k.begin(), k.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-  });
-  return bare ? k : quoted(k);
-}
-
-std::string vec(const Vec3& v) { return fmt::format("[{}, {}, {}]", number(v.x()), number(v.y()), number(v.z())); }
 // A contact field of the packing file (cdem/contact/contact.h lists them).
-std::string text(double x) { return number(x); }
+std::string text(double x) { return tomlNumber(x); }
 std::string text(const Vec3& v) { return vec(v); }
-
-std::string inlineValue(const toml::node& n);
-
-std::string inlineTable(const toml::table& t) {
-  std::string out = "{ ";
-  bool first = true;
-  for (const auto& [k, v] : t) {
-    out += fmt::format("{}{} = {}", first ? "" : ", ", key(std::string(k.str())), inlineValue(v));
-    first = false;
-  }
-  return out + (first ? "}" : " }");
-}
-
-std::string inlineValue(const toml::node& n) {
-  if (const auto* t = n.as_table()) return inlineTable(*t);
-  if (const auto* a = n.as_array()) {
-    std::string out = "[";
-    for (std::size_t i = 0; i < a->size(); ++i) out += (i ? ", " : "") + inlineValue((*a)[i]);
-    return out + "]";
-  }
-  if (const auto* s = n.as_string()) return quoted(s->get());
-  if (const auto* i = n.as_integer()) return fmt::format("{}", i->get());
-  if (const auto* f = n.as_floating_point()) return number(f->get());
-  if (const auto* b = n.as_boolean()) return b->get() ? "true" : "false";
-  // Dates and times have no meaning in a scene; the scene reader refuses them anyway.
-  throw Error("packing: a scene value of an unexpected type (date or time)");
-}
-
-bool isTableArray(const toml::node& n) { return n.is_array_of_tables() && !n.as_array()->empty(); }
-
-/// Plain keys first, then sub-tables as [path.key], then arrays of tables as [[path.key]].
-/// At the root every table gets a header, inline or not: the file is written table after
-/// table, and a plain key after a header would belong to that header's table.
-void emitTable(std::string& out, const toml::table& t, const std::string& path) {
-  const bool root = path.empty();
-  auto asHeader = [&](const toml::node& v) {
-    return v.is_table() && (root || !v.as_table()->is_inline());
-  };
-  for (const auto& [k, v] : t)
-    if (!asHeader(v) && !isTableArray(v))
-      out += fmt::format("{} = {}\n", key(std::string(k.str())), inlineValue(v));
-  for (const auto& [k, v] : t) {
-    const std::string sub = (path.empty() ? "" : path + ".") + key(std::string(k.str()));
-    if (asHeader(v)) {
-      out += fmt::format("\n[{}]\n", sub);
-      emitTable(out, *v.as_table(), sub);
-    } else if (isTableArray(v)) {
-      for (const auto& e : *v.as_array()) {
-        out += fmt::format("\n[[{}]]\n", sub);
-        emitTable(out, *e.as_table(), sub);
-      }
-    }
-  }
-}
 
 }  // namespace
 
@@ -143,15 +74,15 @@ void writePacking(const World& world, const std::string& scenePath, const std::s
     if (!n) continue;
     toml::table one;
     one.insert(k, *n);
-    emitTable(out, one, "");
+    appendToml(out, one);
     rest.erase(k);
   }
-  emitTable(out, rest, "");
+  appendToml(out, rest);
 
   const Particles& p = world.particles();
   const SceneDef& def = world.scene();
   out += fmt::format("\n[packing]\nformat = {}\nsource = {}\ntime = {}\nsteps = {}\nstatus = {}\n",
-                     kPackingFormat, quoted(scenePath), number(world.time()), world.stepCount(),
+                     kPackingFormat, quoted(scenePath), tomlNumber(world.time()), world.stepCount(),
                      quoted(meta.status));
   // Particles an interrupted run had still to insert are not carried on: say so.
   if (world.pendingInsertions() > 0)
@@ -163,7 +94,7 @@ void writePacking(const World& world, const std::string& scenePath, const std::s
         "\n[[particle]]\nshape = {}\nmaterial = {}\nposition = {}\norientation = [{}, {}, {}, {}]\n",
         quoted(world.shapes()[static_cast<std::size_t>(p.shape[i])].name),
         quoted(def.materials[static_cast<std::size_t>(p.material[i])].name), vec(p.position[i]),
-        number(q.w()), number(q.x()), number(q.y()), number(q.z()));
+        tomlNumber(q.w()), tomlNumber(q.x()), tomlNumber(q.y()), tomlNumber(q.z()));
     if (p.fixed[i]) out += "fixed = true\n";
     else
       out += fmt::format("velocity = {}\nangular_velocity = {}\n", vec(p.velocity[i]),
