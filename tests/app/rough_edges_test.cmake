@@ -26,6 +26,13 @@ expect_exit(2 "an empty scene" run ${OUT}/empty.toml --out ${OUT}/empty)
 if(NOT last_err MATCHES "empty.toml.*the scene has no particles")
   message(FATAL_ERROR "an empty scene should be refused for having no particles:\n${last_err}")
 endif()
+# With a short end time the automatic step of an empty scene (it has no contact to step
+# by) must not be what the message is about.
+file(WRITE ${OUT}/short.toml "[simulation]\nend_time = 0.01\n")
+expect_exit(2 "a scene with no particles and a short end time" run ${OUT}/short.toml --out ${OUT}/short)
+if(NOT last_err MATCHES "short.toml.*the scene has no particles")
+  message(FATAL_ERROR "a scene with no particles should be refused for that:\n${last_err}")
+endif()
 string(REPLACE "count = 30" "count = 0" zero "${scene}")
 file(WRITE ${OUT}/zero.toml "${zero}")
 expect_exit(2 "count = 0" run ${OUT}/zero.toml --out ${OUT}/zero)

@@ -320,7 +320,9 @@ void Compiler::chooseTimeStep() {
                      "time_step " + num(scene.timeStep) + " s is more than half the shortest collision time " +
                          num(model.tcMin) + " s, where the contacts' integration is unstable; give at most " +
                          num(0.5 * model.tcMin) + " s (a tenth of it or less for accurate collisions), or \"auto\"");
-  if (model.dt >= scene.endTime)
+  // A scene without particles has no collision time to step by; the run refuses it as empty.
+  const bool empty = scene.particles.empty() && scene.insertions.empty();
+  if (!empty && model.dt >= scene.endTime)
     throw SceneError(file, "simulation.time_step",
                      "the time step " + num(model.dt) + " s is not shorter than end_time " + num(scene.endTime) +
                          " s; give a smaller time_step or a later end_time");
