@@ -96,11 +96,14 @@ if(CDEM_BUILD_PYTHON)
     list(APPEND python_env "CDEM=$<TARGET_FILE:cdem_app>")
   endif()
   if(CDEM_SANITIZE)
-    # The interpreter is not built with ASan: its runtime must be loaded first. Python's own
-    # allocations at exit are not leaks of ours.
+    # The interpreter is not built with ASan: its runtime must be loaded first, and the C++
+    # runtime with it, or ASan finds no __cxa_throw to intercept (the interpreter does not
+    # link libstdc++). Python's own allocations at exit are not leaks of ours.
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                     OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND python_env "LD_PRELOAD=${asan_runtime}" "ASAN_OPTIONS=detect_leaks=0")
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                    OUTPUT_VARIABLE cxx_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND python_env "LD_PRELOAD=${asan_runtime}:${cxx_runtime}" "ASAN_OPTIONS=detect_leaks=0")
   endif()
   # The module, and docs/papers/friction_sweep.py in a quick form.
   foreach(case Module:test_cdem.py FrictionSweep:test_friction_sweep.py)
