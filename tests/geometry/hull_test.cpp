@@ -395,29 +395,6 @@ TEST(Hull, VerticesAboveAreTheScansVertices) {
     }
 }
 
-// The box's extents by a climb from any vertex equal the scan's to the bit, flat sides
-// (turns by right angles) included.
-TEST(Hull, RotatedExtentIsTheScansToTheBit) {
-  std::mt19937_64 rng(6);
-  std::normal_distribution<double> g;
-  std::vector<Mat3> turns{Mat3::Identity(), Eigen::AngleAxisd(kPi / 2, Vec3::UnitZ()).toRotationMatrix(),
-                          Eigen::AngleAxisd(kPi / 4, Vec3::UnitX()).toRotationMatrix()};
-  for (int k = 0; k < 300; ++k)
-    turns.push_back(Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix());
-  for (const ConvexPolyhedron& h : testHulls()) {
-    std::uniform_int_distribution<int> vertex(-1, static_cast<int>(h.vertices().size()) - 1);
-    for (const Mat3& R : turns)
-      for (int axis = 0; axis < 3; ++axis)
-        for (double sign : {1.0, -1.0}) {
-          double scanned = -std::numeric_limits<double>::infinity();
-          for (const Vec3& v : h.vertices()) scanned = std::max(scanned, sign * (R * v)[axis]);
-          int start = vertex(rng);
-          ASSERT_EQ(h.rotatedExtent(R, axis, sign, start, 1e-12), scanned);
-          ASSERT_EQ(h.rotatedExtent(R, axis, sign, start, 1e-12), scanned);  // from its own answer
-        }
-  }
-}
-
 // edgesAt lists what a scan of every edge for the vertex would, in the same order.
 TEST(Hull, EdgesAtAVertexAreTheScansEdges) {
   std::mt19937_64 rng(5);

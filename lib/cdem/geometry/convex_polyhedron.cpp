@@ -258,24 +258,6 @@ int ConvexPolyhedron::verticesAbove(const Vec3& direction, int top, double floor
   return count;
 }
 
-double ConvexPolyhedron::rotatedExtent(const Mat3& R, int k, double sign, int& start, double margin) const {
-  const Vec3 axis = sign * R.row(k).transpose();
-  const int top = start >= 0 && static_cast<std::size_t>(start) < vertices_.size() ? supportIndexFrom(axis, start)
-                                                                                  : supportIndex(axis);
-  start = top;
-  const double value = sign * (R * vertices_[static_cast<std::size_t>(top)])[k];
-  bool clear = true;
-  for (int e : edgesAt(top)) {
-    const Edge& edge = edges_[static_cast<std::size_t>(e)];
-    const int w = edge.a == top ? edge.b : edge.a;
-    clear = clear && sign * (R * vertices_[static_cast<std::size_t>(w)])[k] < value - margin;
-  }
-  if (clear) return value;
-  double best = -std::numeric_limits<double>::infinity();
-  for (const Vec3& v : vertices_) best = std::max(best, sign * (R * v)[k]);
-  return best;
-}
-
 int ConvexPolyhedron::supportIndex(const Vec3& direction) const {
   return vertices_.size() > kScannedVertices ? climb(direction, 0) : scan(direction);
 }

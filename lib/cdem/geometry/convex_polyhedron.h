@@ -86,12 +86,6 @@ class ConvexPolyhedron {
   /// they are joined by edges among themselves. Written to `out` in increasing order;
   /// returns their count, or -1 when there are more than `capacity`.
   int verticesAbove(const Vec3& direction, int top, double floor, int* out, int capacity) const;
-  /// The largest sign (R v)[k] over the vertices v (R a rotation, sign +1 or -1), to the bit
-  /// as a scan of them all gives it, by a climb along sign R's row k from vertex `start`
-  /// (-1: a scan), which becomes the vertex found. `margin` (m) bounds the rounding of a
-  /// product: a top is the scan's when every neighbour lies lower by more (the vertices
-  /// near the top are joined to it on a convex polytope); otherwise the scan decides.
-  double rotatedExtent(const Mat3& R, int k, double sign, int& start, double margin) const;
   /// The face whose normal is best aligned with `direction` (unit), if the cosine of the angle
   /// between them is at least `minCos`; else -1 (ties: the last such face).
   int alignedFace(const Vec3& direction, double minCos) const;

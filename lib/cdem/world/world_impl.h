@@ -4,7 +4,6 @@
 // Not part of the library's interface.
 #include <omp.h>
 
-#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -90,11 +89,7 @@ class WorldImpl {
     return collision::Pose{&shapes[static_cast<std::size_t>(particles.shape[i])],
                            particles.position[i], particles.orientation[i]};
   }
-  /// The box of particle i's rounded body. `extremes`: where the climbs for its six sides
-  /// start (a many-vertex hull's), and the vertices they found; the box does not depend on
-  /// them.
-  using BoxExtremes = std::array<std::int32_t, 6>;
-  collision::Aabb tightBox(ParticleId i, BoxExtremes& extremes) const;
+  collision::Aabb tightBox(ParticleId i) const;
   /// Valid from the start of the force stage to the end of the step's forces.
   Vec3 contactVelocity(ParticleId i, const Vec3& point) const {
     return particles.velocity[i] + omegaWorld[i].cross(point - particles.position[i]);
@@ -207,7 +202,6 @@ class WorldImpl {
   std::unique_ptr<collision::NarrowPhase> narrow;
   std::vector<collision::ParticlePair> boxPairs;  // the tree's candidates, when it has them
   std::vector<collision::Aabb> boxes;             // this step's, grown by half the reach
-  std::vector<BoxExtremes> boxExtremes;           // per particle, for tightBox
   // Each particle's angular velocity in the world frame, rotated once per step for all its
   // contacts (a contact used it four times, a quaternion rotation each).
   std::vector<Vec3> omegaWorld;

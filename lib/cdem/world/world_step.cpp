@@ -7,7 +7,7 @@
 
 namespace cdem {
 
-collision::Aabb WorldImpl::tightBox(ParticleId i, std::array<std::int32_t, 6>& extremes) const {
+collision::Aabb WorldImpl::tightBox(ParticleId i) const {
   const geometry::Shape& s = shapes[particles.shape[i]];
   const Vec3& x = particles.position[i];
   if (s.kind == geometry::ShapeKind::Sphere) {
@@ -24,24 +24,16 @@ collision::Aabb WorldImpl::tightBox(ParticleId i, std::array<std::int32_t, 6>& e
     }
     return box;
   }
+  // The core's vertices turned into the world once: cheaper than six support queries, and
+  // than six climbs over a sand grain's 76 vertices (a scan vectorises, a climb branches).
   const Mat3 R = particles.orientation[i].toRotationMatrix();
-  const Vec3 r = Vec3::Constant(s.rounding);
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  if (s.core.vertices().size() <= geometry::ConvexPolyhedron::kScannedFromVertices) {
-    // A few vertices turned into the world once: cheaper than six support queries.
-    for (const Vec3& v : s.core.vertices()) {
-      const Vec3 w = R * v;
-      lo = lo.cwiseMin(w);
-      hi = hi.cwiseMax(w);
-    }
-    return collision::Aabb{x + lo - r, x + hi + r};
+  for (const Vec3& v : s.core.vertices()) {
+    const Vec3 w = R * v;
+    lo = lo.cwiseMin(w);
+    hi = hi.cwiseMax(w);
   }
-  // Many vertices (sand, woodchips): six climbs from last step's extremes.
-  const double margin = 1e-12 * s.boundingRadius;
-  for (int k = 0; k < 3; ++k) {
-    hi[k] = s.core.rotatedExtent(R, k, 1.0, extremes[static_cast<std::size_t>(2 * k)], margin);
-    lo[k] = -s.core.rotatedExtent(R, k, -1.0, extremes[static_cast<std::size_t>(2 * k + 1)], margin);
-  }
+  const Vec3 r = Vec3::Constant(s.rounding);
   return collision::Aabb{x + lo - r, x + hi + r};
 }
 
@@ -91,10 +83,9 @@ void WorldImpl::stageBroadPhase() {
   // thread-safe.
   const Vec3 grow = Vec3::Constant(0.5 * reach);
   boxes.resize(particles.size());
-  boxExtremes.resize(particles.size(), BoxExtremes{-1, -1, -1, -1, -1, -1});
   forParticleBlocks([&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      boxes[i] = tightBox(static_cast<ParticleId>(i), boxExtremes[i]);
+      boxes[i] = tightBox(static_cast<ParticleId>(i));
       boxes[i].lo -= grow;
       boxes[i].hi += grow;
     }
