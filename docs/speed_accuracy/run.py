@@ -360,17 +360,27 @@ def core_pour_scene(collision_time, quick, seed=3):
     wide, in two batches; the bed is about 7 d deep, so it has a core. The safety stop on
     overlaps is lifted to 0.5 so that the soft end of the sweep is measured, not stopped.
     The quick version pours 120 spheres (no core: the overall solid fraction is used)."""
+    scene = pour_scene(quick, materials(collision_time=collision_time, rolling_friction=0.05),
+                       {"name": "ball", "type": "sphere", "radius": 0.002},
+                       {"radius": 0.016, "height": 0.1, "material": "steel"},
+                       {"count": 400, "region": {"radius": 0.015, "z_min": 0.03, "z_max": 0.09},
+                        "batches": 2, "seed": seed},
+                       {"count": 120, "region": {"radius": 0.015, "z_min": 0.005, "z_max": 0.04}})
+    return scene
+
+
+def pour_scene(quick, laws, shape, vessel, insertion, quick_insertion):
+    """A pour of one shape of glass in batches 0.05 s apart, run until settled (at most
+    1.5 s; the quick version 0.6 s, one batch, `quick_insertion`'s count and region)."""
     scene = {"simulation": simulation(0.6 if quick else 1.5, 0.05, max_overlap=0.5),
-             "settle": {"energy_ratio": 1e-4, "speed_ratio": 0.02, "min_time": 0.2}}
-    scene.update(materials(collision_time=collision_time, rolling_friction=0.05))
-    scene["shape"] = [{"name": "ball", "type": "sphere", "radius": 0.002}]
-    scene["vessel"] = {"radius": 0.016, "height": 0.1, "material": "steel"}
-    ins = {"count": 400, "shapes": "ball", "material": "glass",
-           "region": {"radius": 0.015, "z_min": 0.03, "z_max": 0.09}, "mode": "batches",
-           "batches": 2, "interval": 0.05, "seed": seed}
+             "settle": {"energy_ratio": 1e-4, "speed_ratio": 0.02, "min_time": 0.1 if quick else 0.2}}
+    scene.update(laws)
+    scene["shape"] = [shape]
+    scene["vessel"] = vessel
+    ins = {"shapes": shape["name"], "material": "glass", "mode": "batches", "interval": 0.05}
+    ins.update(insertion)
     if quick:
-        ins.update(count=120, batches=1, region={"radius": 0.015, "z_min": 0.005, "z_max": 0.04})
-        scene["settle"]["min_time"] = 0.1
+        ins.update(quick_insertion, batches=1)
     scene["insertion"] = [ins]
     return scene
 
@@ -385,19 +395,13 @@ def cube_pour_scene(collision_time, quick, seed=3, coherence=True):
     same laws as core_pour but no rolling friction: a cube does not roll, so it needs none
     to come to rest. coherence = False gives GJK every step, the code before contact
     coherence. The quick version pours 100 cubes (no core)."""
-    scene = {"simulation": simulation(0.6 if quick else 1.5, 0.05, max_overlap=0.5),
-             "settle": {"energy_ratio": 1e-4, "speed_ratio": 0.02, "min_time": 0.2}}
-    scene.update(materials(collision_time=collision_time))
-    scene["shape"] = [{"name": "cube", "type": "cuboid", "edges": [CUBE_EDGE] * 3}]
+    scene = pour_scene(quick, materials(collision_time=collision_time),
+                       {"name": "cube", "type": "cuboid", "edges": [CUBE_EDGE] * 3},
+                       {"radius": 0.014, "height": 0.12, "material": "steel"},
+                       {"count": 300, "region": {"radius": 0.011, "z_min": 0.02, "z_max": 0.1},
+                        "batches": 3, "seed": seed},
+                       {"count": 100, "region": {"radius": 0.011, "z_min": 0.005, "z_max": 0.1}})
     scene["contact"] = {"coherence": coherence}
-    scene["vessel"] = {"radius": 0.014, "height": 0.12, "material": "steel"}
-    ins = {"count": 300, "shapes": "cube", "material": "glass",
-           "region": {"radius": 0.011, "z_min": 0.02, "z_max": 0.1}, "mode": "batches",
-           "batches": 3, "interval": 0.05, "seed": seed}
-    if quick:
-        ins.update(count=100, batches=1, region={"radius": 0.011, "z_min": 0.005, "z_max": 0.1})
-        scene["settle"]["min_time"] = 0.1
-    scene["insertion"] = [ins]
     return scene
 
 
