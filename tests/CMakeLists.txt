@@ -32,60 +32,38 @@ cdem_test_suite(dynamics_tests dynamics cdem)
 cdem_test_suite(scenario_tests scenario cdem cdem_io cdem_analysis)
 cdem_test_suite(io_tests io cdem cdem_io)
 
-# The command line: what a stopped run leaves behind, and its restart.
+# The command line, each case a script under app/ driving the cdem binary:
+# App.NAME runs app/SCRIPT_test.cmake with -DCDEM, -DOUT (its own folder) and the given
+# -D arguments; a script that prints SKIPPED: has nothing to run on (no root, no ParaView).
+function(cdem_app_test name script timeout)
+  add_test(NAME App.${name}
+    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app> ${ARGN}
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_${script} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/${script}_test.cmake)
+  set_tests_properties(App.${name} PROPERTIES TIMEOUT ${timeout} SKIP_REGULAR_EXPRESSION "SKIPPED:")
+endfunction()
+
 if(CDEM_BUILD_APP)
-  add_test(NAME App.StoppedRunKeepsTheLastGoodStepAndRestartsFromIt
-    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
-            -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/overlap_stop.toml
-            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_run_stop -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_stop_test.cmake)
-  set_tests_properties(App.StoppedRunKeepsTheLastGoodStepAndRestartsFromIt PROPERTIES TIMEOUT 120)
-  add_test(NAME App.RestartRunsOnToAGivenEndTimeAsOneRunWould
-    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
-            -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/small_pour.toml
-            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_restart_end_time -P ${CMAKE_CURRENT_SOURCE_DIR}/app/restart_end_time_test.cmake)
-  set_tests_properties(App.RestartRunsOnToAGivenEndTimeAsOneRunWould PROPERTIES TIMEOUT 120)
-  add_test(NAME App.AnalyzeNamesTheRunItMeasures
-    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
-            -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/small_pour.toml
-            -DSHALLOW=${PROJECT_SOURCE_DIR}/data/scenes/tests/shallow_bed.toml
-            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_analyze -P ${CMAKE_CURRENT_SOURCE_DIR}/app/analyze_test.cmake)
-  set_tests_properties(App.AnalyzeNamesTheRunItMeasures PROPERTIES TIMEOUT 120)
+  set(scenes ${PROJECT_SOURCE_DIR}/data/scenes)
+  # What a stopped run leaves behind, and its restart.
+  cdem_app_test(StoppedRunKeepsTheLastGoodStepAndRestartsFromIt run_stop 120 -DSCENE=${scenes}/tests/overlap_stop.toml)
+  cdem_app_test(RestartRunsOnToAGivenEndTimeAsOneRunWould restart_end_time 120 -DSCENE=${scenes}/tests/small_pour.toml)
+  cdem_app_test(AnalyzeNamesTheRunItMeasures analyze 120 -DSCENE=${scenes}/tests/small_pour.toml
+                -DSHALLOW=${scenes}/tests/shallow_bed.toml)
   # What a run keeps when a file cannot be written, and the folders it writes into.
   foreach(case WriteFaults FullDisk OutputFolder RoughEdges)
     string(REGEX REPLACE "([a-z])([A-Z])" "\\1_\\2" file ${case})
     string(TOLOWER ${file} file)
-    add_test(NAME App.${case}
-      COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app> -DSOURCE=${PROJECT_SOURCE_DIR}
-              -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/write_faults.toml
-              -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_${file} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/${file}_test.cmake)
-    set_tests_properties(App.${case} PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+    cdem_app_test(${case} ${file} 300 -DSOURCE=${PROJECT_SOURCE_DIR} -DSCENE=${scenes}/tests/write_faults.toml)
   endforeach()
-  add_test(NAME App.ShapesMatchClosedFormsAndTheReport
-    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
-            -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/shapes_report.toml
-            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_shapes -P ${CMAKE_CURRENT_SOURCE_DIR}/app/shapes_test.cmake)
-  set_tests_properties(App.ShapesMatchClosedFormsAndTheReport PROPERTIES TIMEOUT 120)
-  add_test(NAME App.SweepRunsEachCaseOnceAndGathersTheResults
-    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
-            -DSTUDY=${PROJECT_SOURCE_DIR}/data/scenes/tests/sweep/study.toml
-            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_sweep -P ${CMAKE_CURRENT_SOURCE_DIR}/app/sweep_test.cmake)
-  set_tests_properties(App.SweepRunsEachCaseOnceAndGathersTheResults PROPERTIES TIMEOUT 120)
-  add_test(NAME App.PaperStudiesMakeThePaperScenes
-    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app> -DPAPERS=${PROJECT_SOURCE_DIR}/data/scenes/papers
-            -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/app/same_scenes.py
-            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_paper_studies -P ${CMAKE_CURRENT_SOURCE_DIR}/app/paper_studies_test.cmake)
-  set_tests_properties(App.PaperStudiesMakeThePaperScenes PROPERTIES TIMEOUT 120 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  cdem_app_test(ShapesMatchClosedFormsAndTheReport shapes 120 -DSCENE=${scenes}/tests/shapes_report.toml)
+  cdem_app_test(SweepRunsEachCaseOnceAndGathersTheResults sweep 120 -DSTUDY=${scenes}/tests/sweep/study.toml)
+  cdem_app_test(PaperStudiesMakeThePaperScenes paper_studies 120 -DPAPERS=${scenes}/papers
+                -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/app/same_scenes.py)
   # ParaView's own view of compact frames (pvbatch, off screen); skipped without ParaView.
   set(CDEM_PARAVIEW_PYTHON "${PROJECT_SOURCE_DIR}/build/paraview-python/usr/lib/python3/dist-packages"
     CACHE PATH "ParaView's Python modules for pvbatch (make deps unpacks Debian's python3-paraview there)")
-  add_test(NAME App.ParaViewDrawsCompactFramesAsTheFullSurfaces
-    COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app>
-            -DSCENE=${PROJECT_SOURCE_DIR}/data/scenes/tests/glyph_view.toml
-            -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/app/paraview_check.py
-            -DPARAVIEW_PYTHON=${CDEM_PARAVIEW_PYTHON}
-            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_paraview_view -P ${CMAKE_CURRENT_SOURCE_DIR}/app/paraview_view_test.cmake)
-  set_tests_properties(App.ParaViewDrawsCompactFramesAsTheFullSurfaces PROPERTIES TIMEOUT 300
-    SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  cdem_app_test(ParaViewDrawsCompactFramesAsTheFullSurfaces paraview_view 300 -DSCENE=${scenes}/tests/glyph_view.toml
+                -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/app/paraview_check.py -DPARAVIEW_PYTHON=${CDEM_PARAVIEW_PYTHON})
 endif()
 
 # The Python module (app/python), with the interpreter it was built for, from the build tree.

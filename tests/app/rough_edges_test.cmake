@@ -14,6 +14,14 @@ function(expect_exit code what)
   set(last_err "${err}" PARENT_SCOPE)
 endfunction()
 
+# A bad input: exit 2, with a message that says what is wrong (matches `pattern`).
+function(expect_refused what pattern)
+  expect_exit(2 "${what}" ${ARGN})
+  if(NOT last_err MATCHES "${pattern}")
+    message(FATAL_ERROR "${what} should be refused for what it is:\n${last_err}")
+  endif()
+endfunction()
+
 expect_exit(1 "no subcommand")
 expect_exit(1 "cdem run with neither scene nor restart" run)
 expect_exit(1 "an unknown option" run ${SCENE} --no-such-option)
@@ -22,30 +30,20 @@ expect_exit(0 "--help" run --help)
 
 file(READ ${SCENE} scene)
 file(WRITE ${OUT}/empty.toml "")
-expect_exit(2 "an empty scene" run ${OUT}/empty.toml --out ${OUT}/empty)
-if(NOT last_err MATCHES "empty.toml.*the scene has no particles")
-  message(FATAL_ERROR "an empty scene should be refused for having no particles:\n${last_err}")
-endif()
+expect_refused("an empty scene" "empty.toml.*the scene has no particles" run ${OUT}/empty.toml --out ${OUT}/empty)
 # With a short end time the automatic step of an empty scene (it has no contact to step
 # by) must not be what the message is about.
 file(WRITE ${OUT}/short.toml "[simulation]\nend_time = 0.01\n")
-expect_exit(2 "a scene with no particles and a short end time" run ${OUT}/short.toml --out ${OUT}/short)
-if(NOT last_err MATCHES "short.toml.*the scene has no particles")
-  message(FATAL_ERROR "a scene with no particles should be refused for that:\n${last_err}")
-endif()
+expect_refused("a scene with no particles and a short end time" "short.toml.*the scene has no particles"
+               run ${OUT}/short.toml --out ${OUT}/short)
 string(REPLACE "count = 30" "count = 0" zero "${scene}")
 file(WRITE ${OUT}/zero.toml "${zero}")
-expect_exit(2 "count = 0" run ${OUT}/zero.toml --out ${OUT}/zero)
-if(NOT last_err MATCHES "zero.toml:[0-9]+:[0-9]+: insertion\\[0\\].count")
-  message(FATAL_ERROR "count = 0 should be refused with its line:\n${last_err}")
-endif()
+expect_refused("count = 0" "zero.toml:[0-9]+:[0-9]+: insertion\\[0\\].count" run ${OUT}/zero.toml --out ${OUT}/zero)
 string(REPLACE "time_step = \"auto\"" "time_step = 1.0" coarse "${scene}")
 string(REPLACE "end_time = 0.01" "end_time = 0.4" coarse "${coarse}")
 file(WRITE ${OUT}/coarse.toml "${coarse}")
-expect_exit(2 "time_step = 1" run ${OUT}/coarse.toml --out ${OUT}/coarse)
-if(NOT last_err MATCHES "simulation.time_step: time_step 1 s is more than half the shortest collision time")
-  message(FATAL_ERROR "an unstable time step should be refused for what it is:\n${last_err}")
-endif()
+expect_refused("time_step = 1" "simulation.time_step: time_step 1 s is more than half the shortest collision time"
+               run ${OUT}/coarse.toml --out ${OUT}/coarse)
 
 # Progress into a file, a line every 10 ms of a run of about a second.
 execute_process(COMMAND ${CDEM} run ${SCENE} --out ${OUT}/progress --end-time 0.04 --progress-every 0.01
