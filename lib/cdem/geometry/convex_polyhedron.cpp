@@ -112,7 +112,8 @@ void ConvexPolyhedron::buildNearFaces() {
 }
 
 int ConvexPolyhedron::alignedFaceAt(const Vec3& direction, double minCos, int top) const {
-  if (!(minCos >= std::cos(kNearFaceAngle)) || top < 0 ||
+  static const double kNearFaceCos = std::cos(kNearFaceAngle);
+  if (!(minCos >= kNearFaceCos) || top < 0 ||
       static_cast<std::size_t>(top) + 1 >= nearFaceStart_.size())
     return alignedFace(direction, minCos);
   int best = -1;
