@@ -89,6 +89,10 @@ target_include_directories(cdem_bullet SYSTEM INTERFACE ${BULLET_INCLUDE_DIRS})
 target_link_directories(cdem_bullet INTERFACE ${BULLET_LIBRARY_DIRS})
 target_link_libraries(cdem_bullet INTERFACE BulletCollision-float64 LinearMath-float64)
 
+# ParaView's Python modules for pvbatch and `cdem view` (make deps unpacks Debian's
+# python3-paraview there: it conflicts with python3-vtk9, which libvtk9-dev needs).
+set(CDEM_PARAVIEW_PYTHON "${PROJECT_SOURCE_DIR}/build/paraview-python/usr/lib/python3/dist-packages"
+  CACHE PATH "ParaView's Python modules for pvbatch and cdem view")
 add_subdirectory(lib)
 if(CDEM_BUILD_APP)
   add_subdirectory(app)

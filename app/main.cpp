@@ -16,7 +16,9 @@
 
 #include <unistd.h>
 
+#include "build_info.h"
 #include "cdem/io/atomic_file.h"
+#include "cdem/io/did_you_mean.h"
 #include "cdem/validation/validation.h"
 #include "bench_command.h"
 #include "packing_output.h"
@@ -25,6 +27,7 @@
 #include "shapes_command.h"
 #include "stability_command.h"
 #include "sweep_command.h"
+#include "view_command.h"
 
 namespace {
 
@@ -66,12 +69,42 @@ void waitPassivelyUnlessTold(char** argv) {
   // Could not run again (no /proc): go on with the default policy.
 }
 
+std::string versionText() {
+  return fmt::format("cdem {} (commit {}, {} build)", CDEM_VERSION, CDEM_COMMIT[0] ? CDEM_COMMIT : "unknown",
+                     CDEM_BUILD_TYPE[0] ? CDEM_BUILD_TYPE : "default");
+}
+
+// A misspelt command or option: the nearest one the command knows, as the scene reader does
+// for a misspelt key.
+bool suggestNearMiss(const CLI::App& app) {
+  const CLI::App* command = nullptr;
+  for (const CLI::App* sub : app.get_subcommands()) command = sub;
+  std::vector<std::string> names;
+  if (command) {
+    for (const CLI::Option* o : command->get_options())
+      for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+  } else {
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+  }
+  for (const std::string& w : app.remaining(true)) {
+    if ((w.rfind("--", 0) == 0) != (command != nullptr)) continue;
+    const std::string word = w.substr(0, w.find('='));
+    const std::string hint = cdem::io::didYouMean(word, names);
+    if (hint.empty()) continue;
+    std::cerr << fmt::format("error: {} '{}' is not known{}\n",
+                             command ? "cdem " + command->get_name() + ": the option" : "the command", word, hint);
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   waitPassivelyUnlessTold(argv);
   CLI::App app{"convex-dem: granular DEM for convex particles"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", versionText());
 
   cdem::app::RunArgs runArgs;
   CLI::App* run = app.add_subcommand("run", "Run a scene; write a ParaView series, a report, "
@@ -88,7 +121,11 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", runArgs.overwrite,
                 "Replace the results of another run in the output folder (refused without it)");
   run->add_option("--log-every", runArgs.logEvery,
-                  "Steps between rows of log.csv (memory, contact store, energy); 0: no log")
+                  "Steps between rows of log.csv (memory, contact store, the energy ledger); 0: no log")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--contact-work", runArgs.contactWorkWindow,
+                  "Seconds of each window of the contact-work diagnostic: contact_work.csv lists the "
+                  "contacts that put energy into the bodies over each window; 0: off")
       ->check(CLI::NonNegativeNumber);
   run->add_option("--checkpoint-every", runArgs.checkpointEvery,
                   "Write checkpoint.bin every N steps (always at the end and when stopped)")
@@ -123,6 +160,10 @@ int main(int argc, char** argv) {
                         "The near-limit suite's collision times (s)")
       ->delimiter(',')
       ->check(CLI::PositiveNumber);
+  stability->add_option("--steps-per-collision", stabilityOptions.stepsPerCollision,
+                        "The near-limit suite's step is t_c / N (default: t_c / 50, the towers the "
+                        "automatic step)")
+      ->check(CLI::Range(1, 100000));
   stability->add_option("--methods", stabilityOptions.methods,
                         "Contact-point methods to run (default: all)")
       ->delimiter(',');
@@ -175,9 +216,16 @@ int main(int argc, char** argv) {
   cdem::app::SweepOptions sweepOptions;
   CLI::App* sweep = cdem::app::addSweepCommand(app, sweepOptions);
 
+  cdem::app::ViewOptions viewOptions;
+  CLI::App* view = cdem::app::addViewCommand(app, viewOptions);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (suggestNearMiss(app)) {
+      std::cerr << "Run with --help for more information.\n";
+      return 1;
+    }
     // CLI11's own codes (100 and up) are not the ones the README promises: 0 for --help, 1.
     return app.exit(e) == 0 ? 0 : 1;
   }
@@ -195,6 +243,7 @@ int main(int argc, char** argv) {
     if (*bench) return cdem::app::benchCommand(benchOptions);
     if (*shapes) return cdem::app::shapesCommand(shapesOptions);
     if (*sweep) return cdem::app::sweepCommand(sweepOptions);
+    if (*view) return cdem::app::viewCommand(viewOptions);
     if (*analyze) {
       analyzeOptions.plots = !noPlots;
       if (analyzeOut.empty())

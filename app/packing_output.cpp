@@ -35,13 +35,16 @@ fs::path executableDir() {
 // Debian's interpreter first: python3-matplotlib installs for it, while a python3 earlier
 // on PATH (a virtual environment, pyenv) may lack matplotlib. Run without a shell, so
 // that no path needs quoting.
-int runPlots(const fs::path& script, const fs::path& dir) {
+int runPlots(const fs::path& script, const fs::path& dir, const std::vector<std::string>& extra) {
   for (const char* python : {"/usr/bin/python3", "python3"}) {
     if (python[0] == '/' && !fs::exists(python)) continue;
-    std::string a0 = python, a1 = script.string(), a2 = dir.string();
-    char* argv[] = {a0.data(), a1.data(), a2.data(), nullptr};
+    std::vector<std::string> words = {python, script.string(), dir.string()};
+    words.insert(words.end(), extra.begin(), extra.end());
+    std::vector<char*> argv;
+    for (std::string& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
     pid_t pid = 0;
-    if (posix_spawnp(&pid, python, nullptr, nullptr, argv, environ) != 0) continue;
+    if (posix_spawnp(&pid, python, nullptr, nullptr, argv.data(), environ) != 0) continue;
     int status = 0;
     if (waitpid(pid, &status, 0) == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0) return 0;
   }
@@ -77,14 +80,18 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
   };
   std::string order = "distance_from_wall_d,particles,p2_vertical_1,p2_vertical_2,p2_vertical_3,"
                       "p2_wall_1,p2_wall_2,p2_wall_3,p2_vertical_1_error,p2_vertical_2_error,"
-                      "p2_vertical_3_error,p2_wall_1_error,p2_wall_2_error,p2_wall_3_error,sparse\n";
+                      "p2_vertical_3_error,p2_wall_1_error,p2_wall_2_error,p2_wall_3_error,sparse,order,order_error,"
+                      "mechanical_coordination,mechanical_coordination_error,contacts,fabric_anisotropy,"
+                      "fabric_anisotropy_error\n";
   auto csvNumber = [](double x) { return std::isfinite(x) ? fmt::format("{:.5f}", x) : std::string("nan"); };
   for (const analysis::OrderBin& b : a.orderRadial)
-    order += fmt::format("{:.4f},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{},{},{},{},{},{},{}\n", b.x,
-                         b.particles, b.vertical[0], b.vertical[1], b.vertical[2], b.wall[0], b.wall[1],
+    order += fmt::format("{:.4f},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                         b.x, b.particles, b.vertical[0], b.vertical[1], b.vertical[2], b.wall[0], b.wall[1],
                          b.wall[2], csvNumber(b.verticalError[0]), csvNumber(b.verticalError[1]),
                          csvNumber(b.verticalError[2]), csvNumber(b.wallError[0]), csvNumber(b.wallError[1]),
-                         csvNumber(b.wallError[2]), b.sparse ? 1 : 0);
+                         csvNumber(b.wallError[2]), b.sparse ? 1 : 0, csvNumber(b.order), csvNumber(b.orderError),
+                         csvNumber(b.mechanicalCoordination), csvNumber(b.mechanicalCoordinationError), b.contacts,
+                         csvNumber(b.anisotropy), csvNumber(b.anisotropyError));
   std::string coordination = "contacts,particles,fraction\n";
   for (std::size_t k = 0; k < a.coordinationHistogram.size(); ++k)
     coordination += fmt::format("{},{},{:.5f}\n", k, a.coordinationHistogram[k],
@@ -93,6 +100,10 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
   io::writeFileAtomic((dir / "axial_fraction.csv").string(), profileCsv("height_d", a.axial));
   io::writeFileAtomic((dir / "radial_order.csv").string(), order);
   io::writeFileAtomic((dir / "coordination.csv").string(), coordination);
+  std::string forces = "force_over_mean,density\n";
+  for (std::size_t k = 0; k < a.fabric.forceBins.size(); ++k)
+    forces += fmt::format("{:.3f},{:.6g}\n", a.fabric.forceBins[k], a.fabric.forceDensity[k]);
+  io::writeFileAtomic((dir / "normal_forces.csv").string(), forces);
 
   const std::string radialReason = analysis::radialProfileReason(a);
   const std::string json = analysis::analysisJson(world, a, options.packing, packingPath);
@@ -132,12 +143,28 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
       a.contactTypes.edgeFace, a.contactTypes.edgeEdge, a.contactTypes.point, a.p2Vertical[0],
       a.p2Vertical[1], a.p2Vertical[2], a.p2Wall[0], a.p2Wall[1], a.p2Wall[2], a.cubatic);
   auto pm = [](double x) { return std::isfinite(x) ? fmt::format(" ± {:.3f}", x) : std::string(); };
-  if (a.byShape.size() > 1)
-    for (const analysis::ShapeMeasures& m : a.byShape)
-      std::cerr << fmt::format("  {}: {} particles, coordination {:.3f}{}, P2 vertical [{:.3f}, {:.3f}, {:.3f}], "
-                               "cubatic {:.3f}{}\n",
-                               m.shape, m.particles, m.meanCoordination, pm(m.coordinationError), m.p2Vertical[0],
-                               m.p2Vertical[1], m.p2Vertical[2], m.cubatic, pm(m.cubaticError));
+  const analysis::ContactFabric& f = a.fabric;
+  std::cerr << fmt::format("  load-bearing: {:.3f}{} contacts per particle without the {:.1f} % rattlers (< {} "
+                           "contacts); fabric anisotropy {:.3f}{}, eigenvalues [{:.3f}, {:.3f}, {:.3f}]; normal "
+                           "forces: mean {:.3g} N, spread {:.3f} of it\n",
+                           f.mechanicalCoordination, pm(f.mechanicalCoordinationError), 100.0 * f.rattlerFraction,
+                           analysis::loadBearingContacts(scene), f.anisotropy, pm(f.anisotropyError), f.eigenvalues(0), f.eigenvalues(1),
+                           f.eigenvalues(2), f.meanNormalForce, f.forceSpread);
+  for (const analysis::ShapeMeasures& m : a.byShape)
+    std::cerr << fmt::format("  {}: {} particles, coordination {:.3f}{}, P2 vertical [{:.3f}, {:.3f}, {:.3f}], "
+                             "{}{}\n",
+                             m.shape, m.particles, m.meanCoordination, pm(m.coordinationError), m.p2Vertical[0],
+                             m.p2Vertical[1], m.p2Vertical[2],
+                             m.orderKind == analysis::OrderKind::None
+                                 ? std::string("no axis to order")
+                                 : fmt::format("{} order {:.3f}", analysis::orderKindName(m.orderKind), m.order),
+                             m.orderKind == analysis::OrderKind::None ? "" : pm(m.orderError));
+  const analysis::BedState& st = a.state;
+  std::cerr << fmt::format("  at rest: {} (kinetic energy {:.2g} of sum(m g d), below {:.2g}; largest speed {:.2g} "
+                           "sqrt(g d), below {:.2g}){}\n",
+                           st.settled ? "yes" : "no", st.energyRatio, st.energyLimit, st.speedRatio, st.speedLimit,
+                           st.runStatus.empty() ? "" : "; the run ended " + st.runStatus);
+  if (!st.warning.empty()) std::cerr << "warning: " << st.warning << "\n";
   if (!radialReason.empty()) {
     std::cerr << "  radial profiles: not measured (they span the core's height)\n";
   } else {

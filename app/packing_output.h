@@ -4,6 +4,7 @@
 // profiles, ParaView fields on the particles, and PNG plots.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "cdem/analysis/packing.h"
 
@@ -12,8 +13,9 @@ namespace cdem::app {
 /// Folder of the running executable, where the build puts the plot scripts beside it.
 std::filesystem::path executableDir();
 
-/// Runs `python3 script dir` (Debian's interpreter first); 0 if it succeeded.
-int runPlots(const std::filesystem::path& script, const std::filesystem::path& dir);
+/// Runs `python3 script dir extra...` (Debian's interpreter first); 0 if it succeeded.
+int runPlots(const std::filesystem::path& script, const std::filesystem::path& dir,
+             const std::vector<std::string>& extra = {});
 
 struct AnalyzeOptions {
   analysis::PackingOptions packing;

@@ -43,6 +43,12 @@ def main(folder):
     summary = doc.get("summary", {})
     core = summary.get("core", {})
     title = doc.get("scene_name") or os.path.basename(os.path.dirname(os.path.abspath(folder))) or folder
+    # Whether the bed was at rest, on every figure: a still-moving bed's measures are marked.
+    state = summary.get("state", {})
+    if state:
+        title += (" (at rest)" if summary.get("settled") else
+                  f" (NOT AT REST: kinetic energy {state.get('kinetic_energy_ratio', float('nan')):.2g} of "
+                  f"sum m g d, limit {state.get('energy_ratio_limit', float('nan')):.2g})")
     radial_reason = doc.get("radial_profile", {}).get("reason")
 
     radial, radial_left = dense(read(os.path.join(folder, "radial_fraction.csv")))

@@ -31,6 +31,20 @@ std::string packingJson(const World& world, const SceneDef& scene) {
   return analysis::packingSummaryJson(world, analysis::analyzePacking(world, options), options, 2);
 }
 
+// The energy ledger's terms (J), as world.energy() gives them.
+std::string energyJson(const EnergyLedger& e) {
+  const ContactEnergy& c = e.contacts;
+  return fmt::format(
+      "{{\n    \"kinetic\": {:.9g},\n    \"potential\": {:.9g},\n    \"elastic_normal\": {:.9g},\n"
+      "    \"elastic_tangential\": {:.9g},\n    \"elastic_rolling\": {:.9g},\n    \"normal_dashpot\": {:.9g},\n"
+      "    \"tangential_dashpot\": {:.9g},\n    \"friction\": {:.9g},\n    \"rocking_dashpot\": {:.9g},\n"
+      "    \"rolling\": {:.9g},\n    \"local_damping\": {:.9g},\n    \"external_work\": {:.9g},\n"
+      "    \"inserted\": {:.9g},\n    \"residual\": {:.9g}\n  }}",
+      e.kinetic, e.potential, c.normalElastic, c.tangentialElastic, c.rollingElastic, c.normalDashpot,
+      c.tangentialDashpot, c.friction, c.rocking, c.rolling, e.localDamping, e.externalWork, e.inserted,
+      e.residual);
+}
+
 }  // namespace
 
 std::string stageSecondsJson(const StepProfile& profile, const std::string& indent) {
@@ -59,7 +73,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       "  \"steps\": {},\n  \"run_steps\": {},\n  \"time_step_s\": {:.6g},\n  \"settled_at_s\": {},\n"
       "  \"kinetic_energy_J\": {:.6g},\n  \"setup_wall_s\": {:.4g},\n  \"run_wall_s\": {:.4g},\n"
       "  \"particle_steps_per_s\": {:.6g},\n  \"peak_memory_MB\": {:.1f},\n  \"largest_overlap_fraction\": {:.5f},\n"
-      "  \"packing\": {},\n  \"shapes\": {},\n"
+      "  \"energy_J\": {},\n  \"packing\": {},\n  \"shapes\": {},\n"
       "  \"narrow_phase\": {{\n    \"pairs_tested\": {},\n    \"axis_rejections\": {},\n    \"kept_axis_answers\": {},\n    \"gjk_calls\": {},\n    \"gjk_rejected\": {},\n"
       "    \"epa_fallbacks\": {},\n    \"epa_corrected\": {},\n    \"failures\": {},\n"
       "    \"centroid_fallbacks\": {}\n  }},\n"
@@ -67,7 +81,8 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       io::quoted(scenePath), io::quoted(status), n, world.pendingInsertions(), world.time(), world.stepCount(),
       runSteps, world.timeStep(), settledAt >= 0 ? fmt::format("{:.6g}", settledAt) : "null",
       world.kineticEnergy(), setupSeconds, runSeconds,
-      runSeconds > 0 ? particleSteps / runSeconds : 0.0, peakMegabytes(), extremes.maxOverlap, packing,
+      runSeconds > 0 ? particleSteps / runSeconds : 0.0, peakMegabytes(), extremes.maxOverlap,
+      energyJson(world.energy()), packing,
       shapeTableJson(analysis::shapeTable(scene, world.shapes()), 2),
       np.pairsTested, np.axisRejections, np.keptAxisAnswers, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures,
       np.centroidFallbacks, stages);

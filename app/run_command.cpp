@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -48,9 +49,12 @@ bool isRunOutput(std::string name) {
   if (endsWith(name, ".tmp")) name.resize(name.size() - 4);
   for (const char* f : kResultFiles)
     if (name == f) return true;
-  if (name == "walls.vtp" || name == "shapes.vtp" || name == "log.csv" || name == "view.py") return true;
+  if (name == "walls.vtp" || name == "shapes.vtp" || name == "log.csv" || name == "view.py" ||
+      name == "contact_work.csv")
+    return true;
   if (startsWith(name, "series_from_step_") && (endsWith(name, ".pvd") || endsWith(name, "_view.py"))) return true;
-  if (startsWith(name, "log_from_step_") && endsWith(name, ".csv")) return true;
+  if ((startsWith(name, "log_from_step_") || startsWith(name, "contact_work_from_step_")) && endsWith(name, ".csv"))
+    return true;
   return endsWith(name, ".vtp") &&
          (name.find("particles_") != std::string::npos || name.find("contacts_") != std::string::npos);
 }
@@ -266,6 +270,28 @@ void notePackingClock(const SceneDef& scene, const std::string& scenePath) {
                            scenePath, scene.packing.time, scene.packing.steps, how);
 }
 
+// The world, with an insertion that finds no room at the start reported at its line.
+World* makeWorld(Model model, const RunFiles& files, std::unique_ptr<World>& made) {
+  try {
+    made = std::make_unique<World>(std::move(model));
+  } catch (const SceneError& e) {
+    io::throwAtKey(e, files.sceneText, files.scenePath);
+  }
+  return made.get();
+}
+
+// What a failed step says; an insertion that found no room, at its line in the scene.
+std::string stepError(const std::exception& e, const RunFiles& files) {
+  if (const auto* scene = dynamic_cast<const SceneError*>(&e)) {
+    try {
+      io::throwAtKey(*scene, files.sceneText, files.scenePath);
+    } catch (const InputError& located) {
+      return located.what();
+    }
+  }
+  return e.what();
+}
+
 }  // namespace
 
 int runCommand(const RunArgs& args) {
@@ -275,10 +301,11 @@ int runCommand(const RunArgs& args) {
   // Set-up: the scene compiled (its shapes built once), then the world made from it.
   const auto t0 = Clock::now();
   Model model = io::compileScene(files.sceneText, scenePath);
+  std::unique_ptr<World> made;
   if (args.threads >= 0) model.scene.threads = args.threads;
   if (args.endTime > 0) model.scene.endTime = args.endTime;
   model.scene.outputDirectory = outputFolderFor(args, model.scene.outputDirectory);
-  World world(std::move(model));
+  World& world = *makeWorld(std::move(model), files, made);
   const SceneDef& scene = world.scene();
   world.setThreads(scene.threads);
   if (!args.restartPath.empty()) world.restoreState(input.restart.state);
@@ -316,6 +343,12 @@ int runCommand(const RunArgs& args) {
               (restarted ? fmt::format("log_from_step_{}.csv", world.stepCount()) : std::string("log.csv")))
                  .string(),
              args.logEvery);
+  ContactWorkLog workLog((fs::path(files.directory) / (restarted ? fmt::format("contact_work_from_step_{}.csv",
+                                                                                world.stepCount())
+                                                                    : std::string("contact_work.csv")))
+                             .string(),
+                         args.contactWorkWindow);
+  if (args.contactWorkWindow > 0) world.watchContactWork(args.contactWorkWindow);
   const double interval = scene.outputInterval > 0 ? scene.outputInterval : scene.endTime;
   double nextFrame = (std::floor(world.time() / interval + 1e-9) + 1) * interval;
   std::signal(SIGINT, onStopSignal);
@@ -362,6 +395,7 @@ int runCommand(const RunArgs& args) {
   hooks.afterStep = [&] {
     extremes.maxOverlap = std::max(extremes.maxOverlap, world.maxOverlapRatio());
     log.maybeWrite(world, runSeconds());
+    workLog.maybeWrite(world);
     if (world.time() >= nextFrame - 0.5 * world.timeStep()) {
       writer.writeFrame(world);
       nextFrame += interval;
@@ -399,7 +433,8 @@ int runCommand(const RunArgs& args) {
     return keepWhatFits(e.what(), false);
   } catch (const std::exception& e) {
     progress.finish();
-    std::cerr << "error: " << e.what() << "\n";
+    const std::string why = stepError(e, files);
+    std::cerr << "error: " << why << "\n";
     // Back to the last good state. It may be up to keepEvery steps old; replaying from it to
     // the step before the failure is exact (the run is deterministic), so the files hold the
     // last good step. Every frame already written came from a step that passed its checks.
@@ -409,7 +444,7 @@ int runCommand(const RunArgs& args) {
     } catch (const std::exception&) {
       world.restoreState(lastGood);
     }
-    return keepWhatFits(e.what(), true);
+    return keepWhatFits(why, true);
   }
   progress.finish();
   const double wall = runSeconds();

@@ -14,6 +14,9 @@ struct RunArgs {
   bool overwrite = false;            ///< replace another run's results in the output folder
   std::int64_t checkpointEvery = 0;  ///< steps; 0: only at the end and when stopped
   std::int64_t logEvery = 0;         ///< steps between rows of log.csv; 0: no log
+  /// s: the contact-work diagnostic's window (World::watchContactWork), into contact_work.csv;
+  /// 0: off
+  double contactWorkWindow = 0;
   std::string restartPath;
   double endTime = 0;  ///< s; 0: the scene's simulation.end_time
 };

@@ -28,6 +28,24 @@ class RunLog {
   std::ofstream out_;
 };
 
+/// `cdem run --contact-work S`: after every window of S seconds, a row for each contact that
+/// put energy into the bodies over it (World::contactWork), the largest first, at most
+/// kRows a window.
+class ContactWorkLog {
+ public:
+  static constexpr std::size_t kRows = 50;
+  /// No file is opened when `window` is 0.
+  ContactWorkLog(const std::string& path, double window);
+  /// Writes the rows of a window that closed since the last call.
+  void maybeWrite(const World& world);
+
+ private:
+  std::string path_;
+  double window_ = 0.0;
+  double lastEnd_ = -1.0;
+  std::ofstream out_;
+};
+
 /// Resident memory of this process now (MB), from /proc/self/statm; 0 if unreadable.
 double residentMegabytes();
 

@@ -63,12 +63,14 @@ std::string shapeTableJson(const std::vector<analysis::ShapeRow>& rows, int inde
         "{0}\n{1}  {{\n{2}\"name\": {3},\n{2}\"type\": {4},\n{2}\"kind\": {5},\n{2}\"volume_m3\": {6},\n"
         "{2}\"centroid_m\": {7},\n{2}\"principal_moments_per_mass_m2\": {8},\n"
         "{2}\"principal_axes\": [{9}, {10}, {11}],\n{2}\"rounding_m\": {12},\n"
-        "{2}\"bounding_radius_m\": {13},\n{2}\"equivalent_diameter_m\": {14},\n{2}\"vertices\": {15},\n"
+        "{2}\"bounding_radius_m\": {13},\n{2}\"equivalent_diameter_m\": {14},\n{2}\"extents_m\": {20},\n"
+        "{2}\"elongation\": {21},\n{2}\"flatness\": {22},\n{2}\"vertices\": {15},\n"
         "{2}\"faces\": {16},\n{2}\"surface_mass_ratio\": {17},\n{2}\"materials\": {18},\n{2}\"mesh\": {19}\n{1}  }}",
         k ? "," : "", pad, in, io::quoted(r.name), io::quoted(r.type), io::quoted(r.kind), num(r.volume),
         vec(r.centroid), vec(r.momentsPerMass), vec(r.axes.col(0)), vec(r.axes.col(1)), vec(r.axes.col(2)),
         num(r.rounding), num(r.boundingRadius), num(r.equivalentDiameter), countText(r.vertices),
-        countText(r.faces), num(r.surfaceMassRatio), materials, meshJson(r, in));
+        countText(r.faces), num(r.surfaceMassRatio), materials, meshJson(r, in), vec(r.extents), num(r.elongation),
+        num(r.flatness));
   }
   return out + (rows.empty() ? "]" : "\n" + pad + "]");
 }
@@ -78,16 +80,24 @@ int shapesCommand(const ShapesOptions& options) {
   for (const std::string& w : model.scene.warnings) std::cerr << "warning: " << w << "\n";
   const std::vector<analysis::ShapeRow> rows = analysis::shapeTable(model.scene, model.shapes);
 
-  std::cout << fmt::format("{:<16} {:<11} {:<10} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>9} {:>7} {:>6}\n",
+  std::cout << fmt::format("{:<16} {:<11} {:<10} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9} {:>9} {:>6} {:>6} {:>9} "
+                           "{:>7} {:>4}\n",
                            "shape", "type", "kind", "V (m^3)", "I1/m", "I2/m", "I3/m (m^2)", "rounding",
-                           "R_bound", "d_eq (m)", "vert/face", "m_surf", "mats");
+                           "R_bound", "d_eq (m)", "I/L", "S/I", "core v/f", "m_surf", "mats");
   for (const analysis::ShapeRow& r : rows)
     std::cout << fmt::format("{:<16} {:<11} {:<10} {:>10.4g} {:>10.4g} {:>10.4g} {:>10.4g} {:>9.3g} {:>9.4g} {:>9.4g} "
-                             "{:>9} {:>7.4f} {:>6}\n",
+                             "{:>6.3f} {:>6.3f} {:>9} {:>7.4f} {:>4}\n",
                              r.name, r.type, r.kind, r.volume, r.momentsPerMass.x(), r.momentsPerMass.y(),
-                             r.momentsPerMass.z(), r.rounding, r.boundingRadius, r.equivalentDiameter,
-                             r.vertices < 0 ? "curved" : fmt::format("{}/{}", r.vertices, r.faces),
+                             r.momentsPerMass.z(), r.rounding, r.boundingRadius, r.equivalentDiameter, r.elongation,
+                             r.flatness, r.vertices < 0 ? "curved" : fmt::format("{}/{}", r.vertices, r.faces),
                              r.surfaceMassRatio, r.materials.size());
+  std::cout << "V: volume; I1/m..I3/m: principal moments per unit mass; R_bound: bounding radius about the "
+               "centroid;\nd_eq: diameter of the sphere of the same volume; I/L (elongation) and S/I (flatness): "
+               "ratios of the extents\nalong the principal axes, S <= I <= L; core v/f: vertices and faces of the "
+               "polytope the rounding is swept\nover (a mesh's convex hull, moved in by the rounding: cut corners "
+               "can add vertices); m_surf: the least\nfraction of the mass a surface point presents to a contact "
+               "(1 for a sphere, 1/4 for a sharp cube's corner),\nwhich sets the shortest contact; mats: materials "
+               "used with it.\n";
   // The frames and the masses, for the shapes that have them.
   for (const analysis::ShapeRow& r : rows) {
     if (!r.centroid.isZero() || !r.axes.isIdentity(1e-12)) {

@@ -39,6 +39,7 @@ const char* expectationName(LimitExpectation e) {
     case LimitExpectation::Slide: return "slide";
     case LimitExpectation::Settle: return "settle";
     case LimitExpectation::Conserve: return "conserve";
+    case LimitExpectation::Rest: return "rest";
   }
   return "?";
 }
@@ -66,9 +67,10 @@ std::vector<ContactPointOptions> selectedMethods(const std::vector<std::string>&
   return out;
 }
 
-// The near-limit suite and, charted beside it, the hard landings.
+// The near-limit suite, its towers and, charted beside them, the hard landings.
 std::vector<LimitCase> limitCases() {
   std::vector<LimitCase> cases = limitSuite();
+  for (LimitCase& c : towerCases()) cases.push_back(std::move(c));
   for (LimitCase& c : impactCases()) cases.push_back(std::move(c));
   return cases;
 }
@@ -178,7 +180,7 @@ int limitSuiteRuns(const StabilityOptions& o, const std::vector<ContactPointOpti
                            "method", "t_c", "ok", "drift", "tilt°", "motion", "energy", "us/c", "why");
   forEachJob(jobs.size(), o.jobs, [&](std::size_t k) {
     Job& j = jobs[k];
-    j.r = runLimitCase(j.c, j.method, j.tc);
+    j.r = runLimitCase(j.c, j.method, j.tc, o.stepsPerCollision);
     const std::lock_guard<std::mutex> lock(print);
     std::cout << fmt::format("{:<20} {:<19} {:>7.1e} {:>4} {:>9.2e} {:>8.3f} {:>8.2e} {:>8.2e} {:>7.2f}  {}\n",
                              j.c.name, methodName(j.method), j.tc, j.r.passed ? "yes" : "NO", j.r.drift,

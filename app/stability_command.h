@@ -13,6 +13,8 @@ struct StabilityOptions {
   std::vector<std::string> methods;                ///< empty: every method
   std::vector<std::string> cases;                  ///< names or name prefixes; empty: all
   int jobs = 1;                                    ///< cases run at once
+  /// The near-limit suite's step, t_c / this; 0: each case's own (runLimitCase)
+  int stepsPerCollision = 0;
 };
 
 /// Runs the suites; writes stability.csv (the comfortable suite) and limits.csv (the

@@ -32,6 +32,7 @@
 #include "cdem/io/scene_file.h"
 #include "cdem/io/toml_schema.h"
 #include "cdem/io/toml_writer.h"
+#include "cdem/world/world.h"
 #include "packing_output.h"
 
 extern char** environ;
@@ -456,7 +457,7 @@ class StudyReader {
         std::vector<std::string> keys;
         for (const auto& [k, v] : *t) keys.emplace_back(k.str());
         fail(fmt::format("the base scene {} has no key '{}' in {}; its keys there: {}{}", base(), key,
-                         walked.empty() ? "its top level" : walked, schema::join(keys), schema::didYouMean(key, keys)));
+                         walked.empty() ? "its top level" : walked, schema::join(keys), io::didYouMean(key, keys)));
       }
       node = next;
       walked += (walked.empty() ? "" : ".") + key;
@@ -585,20 +586,28 @@ std::vector<Case> makeCases(const Study& s, const std::string& outDir) {
       output->insert_or_assign("directory", runDir.string());
     else
       scene.insert_or_assign("output", toml::table{{"directory", runDir.string()}});
+    // Absolute paths, so that the same study makes the same case files from any folder.
     c.sceneText = fmt::format("# Case {} of the study {} (cdem sweep):\n# the scene {} with{}\n", c.name,
-                              s.path, s.basePath, settings);
+                              fs::absolute(s.path).lexically_normal().string(),
+                              fs::absolute(s.basePath).lexically_normal().string(), settings);
     io::appendToml(c.sceneText, scene);
     cases.push_back(std::move(c));
   }
   return cases;
 }
 
-// The scene reader checks every case before anything is written or run.
+// The scene reader checks every case, and its world is made (the placement at the start that
+// `cdem run` makes), before anything is written or run.
 void validateCases(const Study& s, const std::vector<Case>& cases, const std::string& outDir) {
   for (const Case& c : cases) {
     const std::string scenePath = (fs::path(outDir) / "runs" / c.name / "scene.toml").string();
     try {
-      io::compileScene(c.sceneText, scenePath);
+      Model model = io::compileScene(c.sceneText, scenePath);
+      try {
+        const World world(std::move(model));
+      } catch (const SceneError& e) {
+        io::throwAtKey(e, c.sceneText, scenePath);
+      }
     } catch (const InputError& e) {
       std::string what = e.what();
       const std::string prefix = e.file() + (e.line() > 0 ? ":" + std::to_string(e.line()) : "") +
@@ -964,7 +973,15 @@ void writeSlurm(const Study& s, const SweepOptions& o, const fs::path& outDir, c
 const char* const kReportColumns[] = {"time_s", "settled_at_s", "steps", "run_wall_s", "particle_steps_per_s",
                                       "largest_overlap_fraction", "peak_memory_MB"};
 
-int collect(const Study& s, const fs::path& outDir, const std::vector<Case>& cases, bool charts) {
+std::vector<std::string> chartArguments(const std::vector<std::string>& measures) {
+  if (measures.empty()) return {};
+  std::string list;
+  for (const std::string& m : measures) list += (list.empty() ? "" : ",") + m;
+  return {"--measures", list};
+}
+
+int collect(const Study& s, const fs::path& outDir, const std::vector<Case>& cases, bool charts,
+            const std::vector<std::string>& chartMeasures) {
   struct Row {
     std::string status;
     std::map<std::string, double> values;
@@ -985,11 +1002,24 @@ int collect(const Study& s, const fs::path& outDir, const std::vector<Case>& cas
       if (const JsonValue* v = jsonGet(report, c); v && v->isNumber) r.values[c] = v->number;
     r.analysed = !analysis.empty();
     // Every scalar of the summary: the same names as analysis.json's, "p2_vertical[0]" as
-    // p2_vertical_1 (axis 1, as the analysis calls them); per-shape measures stay in the JSON.
+    // p2_vertical_1 (axis 1, as the analysis calls them). The tables that repeat the top
+    // level's scalars (core, state, fabric) and the per-shape measures stay in the JSON, but
+    // for a bed of one shape its order parameter (order, order_error), and whether the bed
+    // was at rest (settled: 1 or 0).
     for (const auto& [key, v] : analysis) {
+      if (key == "summary.settled") {
+        r.values["settled"] = v.text == "true" ? 1.0 : 0.0;
+        if (std::find(measures.begin(), measures.end(), "settled") == measures.end()) measures.push_back("settled");
+        continue;
+      }
+      std::string flat = key;
+      const bool oneShape = jsonGet(analysis, "summary.by_shape[1].shape") == nullptr;
+      if (oneShape && (key == "summary.by_shape[0].order" || key == "summary.by_shape[0].order_error"))
+        flat = "summary." + key.substr(key.rfind('.') + 1);
       // A measure not taken (null: a bed without a core) keeps its column, empty.
-      if (key.rfind("summary.", 0) != 0 || key.rfind("summary.by_shape", 0) == 0 || !(v.isNumber || v.isNull)) continue;
-      std::string name = key.substr(8);
+      const bool nested = flat.find('.', 8) != std::string::npos && flat.rfind("summary.contact_types.", 0) != 0;
+      if (flat.rfind("summary.", 0) != 0 || nested || !(v.isNumber || v.isNull)) continue;
+      std::string name = flat.substr(8);
       const auto open = name.find('[');
       if (open != std::string::npos)
         name = name.substr(0, open) + "_" + std::to_string(std::stoi(name.substr(open + 1)) + 1);
@@ -1034,7 +1064,18 @@ int collect(const Study& s, const fs::path& outDir, const std::vector<Case>& cas
   std::string summary;
   for (std::size_t j : groupAxes) summary += csvField(s.axes[j].name) + ",";
   summary += "count";
-  for (const std::string& m : measures) summary += "," + m + "_mean," + m + "_std";
+  // A measure with its own sampling error in each case (the core's solid fraction, the
+  // load-bearing coordination, ...) also gets that of the mean over the seeds,
+  // sqrt(sum of their squares) / n: apart from the seeds' spread, which holds it too.
+  auto samplingOf = [&](const std::string& m) {
+    for (const std::string& e : {m + "_error", m == "core_solid_fraction" ? std::string("core_standard_error") : ""})
+      if (!e.empty() && std::find(measures.begin(), measures.end(), e) != measures.end()) return e;
+    return std::string();
+  };
+  for (const std::string& m : measures) {
+    summary += "," + m + "_mean," + m + "_std";
+    if (!samplingOf(m).empty()) summary += "," + m + "_sampling";
+  }
   summary += "\n";
   for (const std::vector<std::size_t>& g : groups) {
     for (std::size_t j : groupAxes) summary += csvField(s.axes[j].labels[cases[g.front()].step[j]]) + ",";
@@ -1049,6 +1090,16 @@ int collect(const Study& s, const fs::path& outDir, const std::vector<Case>& cas
       for (double x : xs) var += (x - mean) * (x - mean);
       summary += xs.empty() ? "," : fmt::format(",{:.6g}", mean);
       summary += xs.size() < 2 ? "," : fmt::format(",{:.6g}", std::sqrt(var / static_cast<double>(xs.size() - 1)));
+      if (const std::string e = samplingOf(m); !e.empty()) {
+        double squares = 0;
+        std::size_t n = 0;
+        for (std::size_t k : g)
+          if (const auto it = rows[k].values.find(e); it != rows[k].values.end() && std::isfinite(it->second)) {
+            squares += it->second * it->second;
+            ++n;
+          }
+        summary += n == 0 ? "," : fmt::format(",{:.6g}", std::sqrt(squares) / static_cast<double>(n));
+      }
     }
     summary += "\n";
   }
@@ -1059,11 +1110,20 @@ int collect(const Study& s, const fs::path& outDir, const std::vector<Case>& cas
     std::cerr << fmt::format("not finished ({}):\n", missing.size());
     for (const std::string& m : missing) std::cerr << "  " << m << "\n";
   }
+  // A bed analysed while still moving: its measures are not those of a packing.
+  std::vector<std::string> moving;
+  for (std::size_t k = 0; k < cases.size(); ++k)
+    if (const auto it = rows[k].values.find("settled"); it != rows[k].values.end() && it->second == 0.0)
+      moving.push_back(cases[k].name);
+  if (!moving.empty()) {
+    std::cerr << fmt::format("warning: not at rest when analysed ({}; results.csv: settled = 0):\n", moving.size());
+    for (const std::string& m : moving) std::cerr << "  " << m << "\n";
+  }
   if (charts && !groups.empty()) {
     const fs::path script = executableDir() / "plot_sweep.py";
     if (!fs::exists(script))
       std::cerr << "warning: plot_sweep.py is not beside the cdem executable; no charts\n";
-    else if (runPlots(script, outDir) != 0)
+    else if (runPlots(script, outDir, chartArguments(chartMeasures)) != 0)
       std::cerr << "warning: the charts need python3 with matplotlib (Debian: python3-matplotlib); "
                    "the CSV files are written\n";
     else
@@ -1089,15 +1149,20 @@ CLI::App* addSweepCommand(CLI::App& app, SweepOptions& o) {
   c->add_option("--slurm-partition", o.slurmPartition, "Partition in slurm.sh (default: the cluster's)");
   c->add_flag("--collect", o.collect, "Gather the cases that finished into the CSV files and charts; run nothing");
   c->add_flag("--no-charts", o.noCharts, "CSV files only");
+  c->add_option("--measures", o.chartMeasures,
+                "Measures to chart, as results.csv names them (default: core_solid_fraction, "
+                "mean_coordination, mechanical_coordination, fabric_anisotropy and order)")
+      ->delimiter(',');
   return c;
 }
 
 int sweepCommand(const SweepOptions& o) {
   StudyReader reader(o.studyPath);
   Study s = reader.read();
-  const fs::path outDir = o.outDir.empty() ? fs::path(s.outDir) : fs::path(o.outDir);
+  // Absolute from here on: each case runs in this folder, and its scene names its own.
+  const fs::path outDir = fs::absolute(o.outDir.empty() ? fs::path(s.outDir) : fs::path(o.outDir)).lexically_normal();
   const std::vector<Case> cases = makeCases(s, outDir.string());
-  if (o.collect) return collect(s, outDir, cases, !o.noCharts);
+  if (o.collect) return collect(s, outDir, cases, !o.noCharts, o.chartMeasures);
   validateCases(s, cases, outDir.string());
   // A case's folder holds the results of its scene: a study edited since must not mix them.
   std::error_code ec;
@@ -1128,7 +1193,7 @@ int sweepCommand(const SweepOptions& o) {
     return 0;
   }
   const Outcome r = runCases(s, outDir, cases, o.jobs);
-  const int collected = collect(s, outDir, cases, !o.noCharts);
+  const int collected = collect(s, outDir, cases, !o.noCharts, o.chartMeasures);
   if (r.interrupted) {
     std::cerr << "interrupted: the runs saved their state; the same command continues them\n";
     return 4;

@@ -4,6 +4,7 @@
 // this same executable as separate processes (or by a Slurm job array), and the results
 // are gathered into CSV files and charts. The format is in docs/sweeps.md.
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -16,6 +17,7 @@ struct SweepOptions {
   bool slurm = false;  ///< write the scenes and slurm.sh, run nothing
   bool collect = false;  ///< gather the finished cases into the CSV files and charts only
   bool noCharts = false;
+  std::vector<std::string> chartMeasures;  ///< "": the physical measures (plot_sweep.py)
   std::string slurmTime = "24:00:00";
   std::string slurmMem = "2G";
   std::string slurmPartition;

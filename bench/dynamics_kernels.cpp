@@ -41,6 +41,7 @@ struct ContactSet {
   std::vector<ContactKinematics> kinematics;
   std::vector<Vec3> xa, xb, omegaA, omegaB;
   std::vector<Vec3> tangentialSpring, rollingSpring;
+  std::vector<double> twistingSpring;
 };
 
 // Glass on glass as the test scenes have it: t_c = 1e-4 s, e = 0.3, mu = 0.4.
@@ -82,11 +83,12 @@ ContactSet makeContacts() {
     const Vec3 xb = xa + (d - g.overlap) * g.normal;
     g.point = xa + (0.5 * d - 0.5 * g.overlap) * g.normal;
     if (k % 2 == 0) {
-      // A face contact: it has a rocking matrix and a spring depth of its own.
+      // A crowned face contact: a rocking matrix, and the crown's rocking radius (a cube's
+      // circumradius over the crown angle).
       g.featureA = g.featureB = FeatureKind::Face;
       const Mat3 tangent = Mat3::Identity() - g.normal * g.normal.transpose();
       g.rocking = (d * d / 50) * tangent;
-      g.springDepth = std::max(g.overlap, 0.0);
+      g.rockingRadius = 0.87 * d / 1e-4;
     }
     c.geometry.push_back(g);
     const Vec3 v = 0.05 * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
@@ -97,6 +99,7 @@ ContactSet makeContacts() {
     c.omegaB.push_back(5 * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)));
     c.tangentialSpring.push_back(Vec3::Zero());
     c.rollingSpring.push_back(Vec3::Zero());
+    c.twistingSpring.push_back(0.0);
   }
   return c;
 }
@@ -114,7 +117,7 @@ void forceOnly(benchmark::State& state, const ContactLaw& law) {
 }
 
 // Everything the force stage does per contact: the force, the dashpot against rocking,
-// rolling resistance, and the torques about both centres.
+// rolling resistance, twisting friction, and the torques about both centres.
 void forceAndTorques(benchmark::State& state, const ContactLaw& law) {
   ContactSet c = makeContacts();
   for (auto _ : state) {
@@ -122,11 +125,14 @@ void forceAndTorques(benchmark::State& state, const ContactLaw& law) {
       const ContactGeometry& g = c.geometry[k];
       const ContactKinematics& kin = c.kinematics[k];
       const Vec3 f = contactForce(law, g, kin, kDt, c.tangentialSpring[k]);
-      const Vec3 rocking = rockingTorque(law, g, kin, c.omegaB[k] - c.omegaA[k]);
-      const Vec3 rolling = rollingTorque(law, g, kin, c.omegaA[k] - c.omegaB[k],
-                                         f.dot(g.normal), kDt, c.rollingSpring[k]);
-      Vec3 torqueA = (g.point - c.xa[k]).cross(-f) - rocking + rolling;
-      Vec3 torqueB = (g.point - c.xb[k]).cross(f) + rocking - rolling;
+      const double fn = f.dot(g.normal);
+      const Vec3 rocking = rockingTorque(law, g.rocking, g.rockingRadius, 1e-7, fn, g.overlap, g.springDepth, kin,
+                                         c.omegaB[k] - c.omegaA[k], 1e-8 / kDt);
+      const Vec3 rolling = rollingTorque(law, g, kin, c.omegaA[k] - c.omegaB[k], fn, kDt, c.rollingSpring[k]);
+      const Vec3 twisting = twistingTorque(law, g.normal, g.overlap, g.springDepth, g.rocking.trace(), kin,
+                                           c.omegaA[k] - c.omegaB[k], fn, kDt, c.twistingSpring[k]);
+      Vec3 torqueA = (g.point - c.xa[k]).cross(-f) - rocking + rolling + twisting;
+      Vec3 torqueB = (g.point - c.xb[k]).cross(f) + rocking - rolling - twisting;
       benchmark::DoNotOptimize(torqueA);
       benchmark::DoNotOptimize(torqueB);
     }

@@ -62,7 +62,7 @@ target_link_libraries(cdem_analysis PUBLIC cdem cdem_io PRIVATE fmt::fmt cdem_wa
 set(CDEM_BUILD_INFO_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 add_custom_target(cdem_build_info_header
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CDEM_BUILD_INFO_DIR}/build_info.h
-          -DBUILD_TYPE=${CMAKE_BUILD_TYPE} -P ${CMAKE_CURRENT_SOURCE_DIR}/build_info.cmake
+          -DBUILD_TYPE=${CMAKE_BUILD_TYPE} -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/build_info.cmake
   BYPRODUCTS ${CDEM_BUILD_INFO_DIR}/build_info.h
   VERBATIM)
 add_library(cdem_build_info INTERFACE)

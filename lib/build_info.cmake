@@ -12,12 +12,12 @@ function(cdem_git_commit var source_dir)
   set(${var} "${commit}" PARENT_SCOPE)
 endfunction()
 
-# Run as a script (cmake -DSOURCE_DIR=... -DOUT=... -DBUILD_TYPE=... -P build_info.cmake) at
-# every build: writes OUT, a header with CDEM_COMMIT and CDEM_BUILD_TYPE. The file is
+# Run as a script (cmake -DSOURCE_DIR=... -DOUT=... -DBUILD_TYPE=... -DVERSION=... -P build_info.cmake) at
+# every build: writes OUT, a header with CDEM_VERSION, CDEM_COMMIT and CDEM_BUILD_TYPE. The file is
 # rewritten only when its text changes, so an unchanged commit rebuilds nothing.
 if(CMAKE_SCRIPT_MODE_FILE STREQUAL CMAKE_CURRENT_LIST_FILE AND DEFINED OUT)
   cdem_git_commit(commit ${SOURCE_DIR})
-  set(text "#pragma once\n#define CDEM_COMMIT \"${commit}\"\n#define CDEM_BUILD_TYPE \"${BUILD_TYPE}\"\n")
+  set(text "#pragma once\n#define CDEM_VERSION \"${VERSION}\"\n#define CDEM_COMMIT \"${commit}\"\n#define CDEM_BUILD_TYPE \"${BUILD_TYPE}\"\n")
   if(EXISTS ${OUT})
     file(READ ${OUT} old)
   endif()

@@ -55,13 +55,14 @@ if(CDEM_BUILD_APP)
     string(TOLOWER ${file} file)
     cdem_app_test(${case} ${file} 300 -DSOURCE=${PROJECT_SOURCE_DIR} -DSCENE=${scenes}/tests/write_faults.toml)
   endforeach()
+  cdem_app_test(ReadmeFirstSceneIsTheSceneFileAndComesToRest readme_scene 900 -DSOURCE=${PROJECT_SOURCE_DIR})
   cdem_app_test(ShapesMatchClosedFormsAndTheReport shapes 120 -DSCENE=${scenes}/tests/shapes_report.toml)
-  cdem_app_test(SweepRunsEachCaseOnceAndGathersTheResults sweep 120 -DSTUDY=${scenes}/tests/sweep/study.toml)
+  # CROWDED: a count the region's fill estimate lets pass but random placement cannot place.
+  cdem_app_test(SweepRunsEachCaseOnceAndGathersTheResults sweep 180 -DSTUDY=${scenes}/tests/sweep/study.toml
+                -DCROWDED=26)
   cdem_app_test(PaperStudiesMakeThePaperScenes paper_studies 120 -DPAPERS=${scenes}/papers
                 -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/app/same_scenes.py)
   # ParaView's own view of compact frames (pvbatch, off screen); skipped without ParaView.
-  set(CDEM_PARAVIEW_PYTHON "${PROJECT_SOURCE_DIR}/build/paraview-python/usr/lib/python3/dist-packages"
-    CACHE PATH "ParaView's Python modules for pvbatch (make deps unpacks Debian's python3-paraview there)")
   cdem_app_test(ParaViewDrawsCompactFramesAsTheFullSurfaces paraview_view 300 -DSCENE=${scenes}/tests/glyph_view.toml
                 -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/app/paraview_check.py -DPARAVIEW_PYTHON=${CDEM_PARAVIEW_PYTHON})
 endif()

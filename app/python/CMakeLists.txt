@@ -13,7 +13,7 @@ set_target_properties(cdem_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CDEM_PYTHON_PACKAGE_DIR})
 target_link_libraries(cdem_python PRIVATE cdem cdem_io cdem_analysis cdem_warnings)
 
-set(CDEM_PYTHON_SOURCES cdem/__init__.py cdem/_toml.py)
+set(CDEM_PYTHON_SOURCES cdem/__init__.py cdem/__init__.pyi cdem/py.typed cdem/_toml.py)
 foreach(f ${CDEM_PYTHON_SOURCES})
   configure_file(${f} ${PROJECT_BINARY_DIR}/python/${f} COPYONLY)
 endforeach()

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -250,6 +251,36 @@ py::array_t<T> scalarCopy(std::size_t m, F&& f) {
   return a;
 }
 
+// A contact field's array of M rows: (M,) for numbers (uint8 for kinds), (M, 3) for vectors,
+// (M, 3, 3) for tensors.
+template <class T>
+py::array fieldArray(std::size_t m) {
+  const auto rows = static_cast<py::ssize_t>(m);
+  if constexpr (std::is_same_v<T, Vec3>) return py::array_t<double>({rows, py::ssize_t{3}});
+  else if constexpr (std::is_same_v<T, Mat3>) return py::array_t<double>({rows, py::ssize_t{3}, py::ssize_t{3}});
+  else if constexpr (std::is_enum_v<T>) return py::array_t<std::uint8_t>(rows);
+  else return py::array_t<T>(rows);
+}
+
+template <class T>
+void setRow(py::array& a, std::size_t i, const T& v) {
+  const auto row = static_cast<py::ssize_t>(i);
+  if constexpr (std::is_same_v<T, Vec3>) {
+    auto r = a.mutable_unchecked<double, 2>();
+    for (py::ssize_t k = 0; k < 3; ++k) r(row, k) = v[k];
+  } else if constexpr (std::is_same_v<T, Mat3>) {
+    auto r = a.mutable_unchecked<double, 3>();
+    for (py::ssize_t j = 0; j < 3; ++j)
+      for (py::ssize_t k = 0; k < 3; ++k) r(row, j, k) = v(j, k);
+  } else if constexpr (std::is_enum_v<T>) {
+    a.mutable_unchecked<std::uint8_t, 1>()(row) = static_cast<std::uint8_t>(v);
+  } else {
+    a.mutable_unchecked<T, 1>()(row) = v;
+  }
+}
+
+// The touching contacts: every field of the contact schema (forEachContactField) as an array,
+// the bodies in the module's convention (b = -1 and `wall` for a wall) and the contact's type.
 py::dict contactArrays(PyWorld& w) {
   const InUse inUse(w);
   const std::vector<ContactRecord>& cs = w.world->contacts();
@@ -258,15 +289,23 @@ py::dict contactArrays(PyWorld& w) {
   d["a"] = scalarCopy<std::int32_t>(m, [&](std::size_t i) { return cs[i].a; });
   d["b"] = scalarCopy<std::int32_t>(m, [&](std::size_t i) { return isWall(cs[i].b) ? -1 : cs[i].b; });
   d["wall"] = scalarCopy<std::int32_t>(m, [&](std::size_t i) { return isWall(cs[i].b) ? cs[i].b - kWallBase : -1; });
-  d["point"] = vec3Copy(m, [&](std::size_t i) { return cs[i].geometry.point; });
-  d["normal"] = vec3Copy(m, [&](std::size_t i) { return cs[i].geometry.normal; });
-  d["overlap"] = scalarCopy<double>(m, [&](std::size_t i) { return cs[i].geometry.overlap; });
-  d["force"] = vec3Copy(m, [&](std::size_t i) { return cs[i].force; });
-  d["torque_a"] = vec3Copy(m, [&](std::size_t i) { return cs[i].torqueA; });
-  d["torque_b"] = vec3Copy(m, [&](std::size_t i) { return cs[i].torqueB; });
-  d["tangential_spring"] = vec3Copy(m, [&](std::size_t i) { return cs[i].tangentialSpring; });
   d["type"] = scalarCopy<std::uint8_t>(
       m, [&](std::size_t i) { return static_cast<std::uint8_t>(contactType(cs[i].geometry)); });
+  auto skipped = [](const char* name) {
+    return std::strcmp(name, "key") == 0 || std::strcmp(name, "a") == 0 || std::strcmp(name, "b") == 0;
+  };
+  std::vector<std::pair<const char*, py::array>> arrays;
+  const ContactRecord blank;
+  forEachContactField(blank, [&](const char* name, const auto& field, auto) {
+    if (!skipped(name)) arrays.emplace_back(name, fieldArray<std::decay_t<decltype(field)>>(m));
+  });
+  for (std::size_t i = 0; i < m; ++i) {
+    std::size_t k = 0;
+    forEachContactField(cs[i], [&](const char* name, const auto& field, auto) {
+      if (!skipped(name)) setRow(arrays[k++].second, i, field);
+    });
+  }
+  for (auto& [name, a] : arrays) d[name] = a;
   return d;
 }
 
@@ -502,6 +541,64 @@ PYBIND11_MODULE(_core, m) {
                              "Translational plus rotational kinetic energy (J).")
       .def_property_readonly("potential_energy", [](const PyWorld& w) { return w.world->potentialEnergy(); },
                              "Gravitational potential energy -sum m g . x (J), zero at the origin.")
+      .def_property_readonly("energy",
+                             [](const PyWorld& w) {
+                               const EnergyLedger e = w.world->energy();
+                               py::dict d;
+                               d["kinetic"] = e.kinetic;
+                               d["potential"] = e.potential;
+                               d["elastic_normal"] = e.contacts.normalElastic;
+                               d["elastic_tangential"] = e.contacts.tangentialElastic;
+                               d["elastic_rolling"] = e.contacts.rollingElastic;
+                               d["normal_dashpot"] = e.contacts.normalDashpot;
+                               d["tangential_dashpot"] = e.contacts.tangentialDashpot;
+                               d["friction"] = e.contacts.friction;
+                               d["rocking_dashpot"] = e.contacts.rocking;
+                               d["rolling"] = e.contacts.rolling;
+                               d["local_damping"] = e.localDamping;
+                               d["external_work"] = e.externalWork;
+                               d["inserted"] = e.inserted;
+                               d["elastic"] = e.elastic();
+                               d["dissipated"] = e.dissipated();
+                               d["residual"] = e.residual;
+                               return d;
+                             },
+                             "The energy ledger now (J), a dict: kinetic, potential, the springs' elastic "
+                             "energy, what each loss dissipated since the start, the outside work, the "
+                             "inserted energy, and the residual of the balance (docs/method.md).")
+      .def("watch_contact_work",
+           [](PyWorld& w, double seconds) {
+             if (seconds < 0) throw py::value_error("the window must be >= 0 s (0: off)");
+             const InUse inUse(w);
+             w.world->watchContactWork(seconds);
+           },
+           py::arg("seconds"),
+           "watch_contact_work(seconds): from now on, each contact's work, held energy and loss are "
+           "summed over windows of `seconds` (0: off); contact_work gives the last whole window's.")
+      .def_property_readonly(
+          "contact_work",
+          [](PyWorld& w) {
+            const InUse inUse(w);
+            const World::ContactWorkWindow& win = w.world->contactWork();
+            const std::vector<ContactWork>& cs = win.contacts;
+            const std::size_t rows = cs.size();
+            py::dict d;
+            d["start"] = win.start;
+            d["end"] = win.end;
+            d["a"] = scalarCopy<std::int32_t>(rows, [&](std::size_t i) { return cs[i].a; });
+            d["b"] = scalarCopy<std::int32_t>(rows, [&](std::size_t i) { return isWall(cs[i].b) ? -1 : cs[i].b; });
+            d["wall"] = scalarCopy<std::int32_t>(rows, [&](std::size_t i) { return isWall(cs[i].b) ? cs[i].b - kWallBase : -1; });
+            d["work"] = scalarCopy<double>(rows, [&](std::size_t i) { return cs[i].work; });
+            d["held"] = scalarCopy<double>(rows, [&](std::size_t i) { return cs[i].held; });
+            d["dissipated"] = scalarCopy<double>(rows, [&](std::size_t i) { return cs[i].dissipated; });
+            d["injected"] = scalarCopy<double>(rows, [&](std::size_t i) { return cs[i].injected(); });
+            return d;
+          },
+          "The last whole window of the contact-work diagnostic (watch_contact_work), a dict: "
+          "`start`, `end` (s), and arrays over the contacts that lived through it, the largest "
+          "`injected` first: `a`, `b` (-1 for a wall), `wall`, `work` (what its forces did on the "
+          "bodies), `held` (the change of its springs' energy), `dissipated`, and `injected` = "
+          "work + held + dissipated, the energy it put in from nowhere (J). COPIES.")
       .def_property_readonly("max_overlap_ratio", [](const PyWorld& w) { return w.world->maxOverlapRatio(); },
                              "Largest overlap of the last step / the smaller equivalent diameter.")
       .def_property_readonly("pending_insertions", [](const PyWorld& w) { return w.world->pendingInsertions(); },
@@ -598,10 +695,11 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("contacts", [](PyWorld& w) { return contactArrays(w); },
                              "The touching contacts of the last step, as a dict of COPIED arrays of M rows, "
                              "sorted by (a, b): a (int32) and b (int32, -1 for a wall) the particles, wall "
-                             "(int32, the wall's index, -1 between particles), point (M, 3; m), normal "
-                             "(M, 3; unit, from a towards b or the wall), overlap (m), force (M, 3; N, on b, "
-                             "-force on a), torque_a and torque_b (M, 3; N m), tangential_spring (M, 3; m), "
-                             "type (uint8, an index into cdem.CONTACT_TYPES).")
+                             "(int32, the wall's index, -1 between particles), type (uint8, an index into "
+                             "cdem.CONTACT_TYPES), and one array for every field of the contact schema "
+                             "(cdem/contact/contact.h, the packing file's names), springs included: point "
+                             "and normal (M, 3), overlap, force, torque_a, torque_b, tangential_spring, "
+                             "rolling_spring, twisting_spring, ... (docs/python.md lists them with units).")
       .def("__repr__", [](const PyWorld& w) {
         return "<cdem.World " + w.scene->source + ": " + std::to_string(w.world->particles().size()) +
                " particles, t = " + formatNumber(w.world->time()) + " s>";

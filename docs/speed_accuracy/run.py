@@ -37,7 +37,7 @@ import tomllib
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-SWEEPS = ["dt", "stiffness", "stiffness_cubes", "facets", "contact", "limits", "skin"]
+SWEEPS = ["dt", "stiffness", "stiffness_cubes", "facets", "contact", "limits", "towers", "skin"]
 
 # Acceptance bounds for the recommendation: the cheapest setting whose error is below the
 # bound in every case of its sweep. The kind of error is the CSV's error_kind.
@@ -51,6 +51,8 @@ BOUNDS = {
     "contact": (0.5, "largest tilt in the suite's rest cases, degrees (and every case passed)"),
     "limits": (0.5, "cases of the near-limit suite failed (none); the default is the method that "
                     "fails fewest at t_c = 1e-4 s"),
+    "towers": (0.5, "towers of the near-limit suite failed (none): every body within 1 % of its "
+                    "size and at rest (kinetic energy below 1e-9 m g L) over the last 0.5 s of 2 s"),
     "skin": (1e-3, "largest position deviation from skin 0.1, in d"),
 }
 # The stiffness sweep also bounds the largest overlap (fraction of the particle size).
@@ -829,8 +831,19 @@ def sweep_limits(runner, quick, given_csv, jobs):
             raise RuntimeError(f"cdem stability exited with {p.returncode}:\n{p.stderr}")
         path = out / "limits.csv"
         source = "cdem stability --suite limits" + (" (quick)" if quick else "")
-    # The hard landings are charted beside the suite, not counted in it.
-    rows_in = [r for r in csv.DictReader(open(path)) if r["family"] != "impact"]
+    # The hard landings are charted beside the suite, not counted in it; the towers have a
+    # panel of their own.
+    rows_all = [r for r in csv.DictReader(open(path)) if r["family"] != "impact"]
+    rows = []
+    for knob, rows_in in (("limits", [r for r in rows_all if r["family"] != "tower"]),
+                          ("towers", [r for r in rows_all if r["family"] == "tower"])):
+        rows += limit_rows(knob, rows_in, source)
+    return rows
+
+
+def limit_rows(knob, rows_in, source):
+    """One row per method and collision time of a part of the near-limit suite: the cases
+    failed, and the cost per contact."""
     rows = []
     for tc in dict.fromkeys(r["collision_time"] for r in rows_in):
         for m in dict.fromkeys(r["method"] for r in rows_in):
@@ -840,7 +853,7 @@ def sweep_limits(runner, quick, given_csv, jobs):
             failed = [r["case"] for r in rs if r["passed"] != "1"]
             row = {c: "" for c in COLUMNS}
             row.update(
-                knob="limits", case=f"t_c {float(tc):g} s", setting=m,
+                knob=knob, case=f"t_c {float(tc):g} s", setting=m,
                 status="all passed" if not failed else f"{len(failed)} of {len(rs)} failed",
                 run_wall_s=f"{sum(float(r['wall_s']) for r in rs):.4g}",
                 steps=str(sum(int(r["steps"]) for r in rs)),
@@ -912,7 +925,7 @@ def fnum(x):
 def cost_of(row):
     """The cost axis: time per contact for the contact-point methods, time per
     particle-step on the bed for the hulls, wall time of the run otherwise."""
-    if row["knob"] in ("contact", "limits"):
+    if row["knob"] in ("contact", "limits", "towers"):
         return fnum(row["us_per_contact"])
     if row["knob"] == "facets":
         rate = fnum(row["particle_steps_per_s"])
@@ -931,11 +944,13 @@ TITLES = {
     "facets": "facets of cylinders and ellipsoids",
     "contact": "[contact] point: the stability suite",
     "limits": "[contact] point: the near-limit suite, by collision time",
+    "towers": "[contact] point: the towers and stacks, by collision time",
     "skin": "skin_fraction: small pour",
 }
 XLABELS = {"stiffness_cubes": "cost: CPU time of the run (s), 1 thread",
            "contact": "cost: narrow phase + walls per contact per step (µs)",
            "limits": "cost: narrow phase + walls per contact per step (µs)",
+           "towers": "cost: narrow phase + walls per contact per step (µs)",
            "facets": "cost: µs per particle-step in a settled bed, 1 thread"}
 YLABELS = {
     "dt": "error of e (head-on) or of the rebound (oblique), worst pair",
@@ -944,6 +959,7 @@ YLABELS = {
     "facets": "resting height against the analytic shape (/ d)",
     "contact": "largest tilt in the rest cases (deg)",
     "limits": "cases failed (of 18)",
+    "towers": "towers failed (of 32)",
     "skin": "largest position difference from skin 0.1 (/ d)",
 }
 
@@ -994,7 +1010,7 @@ def plot(rows, path):
                 continue
             # Lines join the settings in the sweep's order; separate runs stay points.
             style = ("s" if case in ("seed_floor", "gjk_seed_floor", "stability_suite")
-                     or knob == "limits" else "o-")
+                     or knob in ("limits", "towers") else "o-")
             ax.plot([p[0] for p in pts], [p[1] for p in pts], style, label=case, ms=5)
             for x, y, label in pts:
                 ax.annotate(label, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
@@ -1037,7 +1053,7 @@ def recommend(rows):
     picks = {}
     for knob in SWEEPS:
         rs = [r for r in rows if r["knob"] == knob and r["case"] != "seed_floor"]
-        if knob == "limits":
+        if knob in ("limits", "towers"):
             # The method that fails fewest cases at the default's collision time; the
             # cheaper on a tie.
             at = [r for r in rs if fnum(r["case"].split()[1]) == LIMITS_DEFAULT_TC and cost_of(r) is not None]
@@ -1178,6 +1194,9 @@ def recommendation_text(rows):
         f"- `[contact] point` near the limits of statics: the method that fails fewest cases "
         f"of the near-limit suite at t_c = {LIMITS_DEFAULT_TC:g} s: {pick('limits')} "
         f"({worst('limits')} failed, {cost('limits', ' µs per contact')}).",
+        f"- `[contact] point` for towers and stacks: the method that fails fewest of them at "
+        f"t_c = {LIMITS_DEFAULT_TC:g} s: {pick('towers')} ({worst('towers')} failed, "
+        f"{cost('towers', ' µs per contact')}).",
         f"- `skin_fraction`: the cheapest skin whose final state matches skin {ref_skin} "
         f"within 1e-3 d: {pick('skin')} ({cost('skin')} wall against "
         f"{setting_cost('skin', ref_skin)} at {ref_skin}).",
@@ -1236,6 +1255,9 @@ def main():
     bad = [s for s in only if s not in SWEEPS]
     if bad:
         ap.error(f"unknown sweep(s) {', '.join(bad)}; choose from {', '.join(SWEEPS)}")
+    # One run of the near-limit suite makes both its panels.
+    if "limits" in only or "towers" in only:
+        only = list(dict.fromkeys(only + ["limits", "towers"]))
 
     suffix = "_quick" if args.quick else ""
     results = Path(args.results)
@@ -1255,7 +1277,8 @@ def main():
         rows = [r for r in read_csv(csv_path) if r["knob"] not in only]
         t0 = time.perf_counter()
         for sweep in SWEEPS:
-            if sweep not in only:
+            # The towers come with the near-limit suite's run.
+            if sweep not in only or sweep == "towers":
                 continue
             print(f"== {sweep}", flush=True)
             ts = time.perf_counter()

@@ -79,6 +79,13 @@ expect(egg 3.76991118054e-08 3.76991118808e-08 volume_m3)
 expect(egg 1.24999999875e-06 1.25000000125e-06 principal_moments_per_mass_m2 0)
 expect(egg 2.24999999775e-06 2.25000000225e-06 principal_moments_per_mass_m2 1)
 expect(egg 2.5999999974e-06 2.6000000026e-06 principal_moments_per_mass_m2 2)
+# Aspect ratios from the extents along the principal axes: the egg's are 6, 4 and 3 mm,
+# so elongation I / L = 4/6 and flatness S / I = 3/4; a cube's and a sphere's are 1.
+expect(egg 0.666666666 0.666666667 elongation)
+expect(egg 0.749999999 0.750000001 flatness)
+expect(egg 0.005999999 0.006000001 extents_m 0)
+expect(cube 0.999999999 1.000000001 elongation)
+expect(ball 0.999999999 1.000000001 flatness)
 # The L-shaped mesh of three 2 mm squares, 2 mm thick (shapes/ell.obj): 24 mm^3; its hull
 # is a prism of 2 mm over the pentagon (0,0) (4,0) (4,2) (2,4) (0,4) mm, of area 14 mm^2,
 # so 28 mm^3 and 7/6 of the mesh. The pentagon is the 4 mm square less the triangle at its

@@ -4,7 +4,7 @@
 # case's report is removed only that case; an interrupted case continues from its
 # checkpoint; slurm.sh names each case's scene for its task and runs one; --collect lists what
 # is missing; and bad studies are refused, exit 2, naming the file and the key, writing nothing.
-# Run by ctest: cmake -DCDEM=... -DSTUDY=... -DOUT=... -P sweep_test.cmake
+# Run by ctest: cmake -DCDEM=... -DSTUDY=... -DCROWDED=... -DOUT=... -P sweep_test.cmake
 file(REMOVE_RECURSE ${OUT})
 set(S ${OUT}/study)
 
@@ -37,6 +37,8 @@ endfunction()
 
 sweep(0 ${STUDY} --out ${S} --jobs 2 --no-charts)
 must_match("${err}" "0 of 4 cases done, 4 to run, 2 at once" "the first call's plan")
+# 0.03 s of a pour: the grains are still falling, and the sweep says so.
+must_match("${err}" "warning: not at rest when analysed \\(4; results.csv: settled = 0\\)" "the unsettled cases")
 
 # Four cases, each with its friction in the first interaction and its seed in the insertion.
 set(cases "")
@@ -74,7 +76,10 @@ if(NOT n EQUAL 5)
   message(FATAL_ERROR "results.csv has ${n} lines, not a header and 4 rows:\n${rows}")
 endif()
 list(GET rows 0 head)
-must_match("${head}" "^case,friction,seed,status,time_s,.*,steps,.*run_wall_s,.*mean_coordination,.*wall_contacts_per_particle" "results.csv's header")
+must_match("${head}" "^case,friction,seed,status,time_s,.*,steps,.*run_wall_s,.*mean_coordination,.*wall_contacts_per_particle.*,settled,.*mechanical_coordination,.*fabric_anisotropy" "results.csv's header")
+if(head MATCHES ",core\\.|,state\\.|,fabric\\.")
+  message(FATAL_ERROR "results.csv repeats the summary's nested tables: ${head}")
+endif()
 set(k 1)
 foreach(mu 0.2 0.6)
   foreach(seed 1 2)
@@ -210,5 +215,50 @@ file(WRITE ${bad}/value.toml "base = \"${base}/base.toml\"\n[parameters]\n\"inte
 execute_process(COMMAND ${CDEM} sweep ${bad}/value.toml --out ${bad}/value_out RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "^error: ${bad}/value.toml: case value__friction=-1.0: the scene reader refuses the scene it makes \\(its line [0-9]+: friction = -1.0\\): interaction\\[0\\].friction: " OR EXISTS ${bad}/value_out)
   message(FATAL_ERROR "a friction of -1: expected exit 2 naming the case and the key, nothing written; got ${rc}:\n${err}")
+endif()
+# A count that passes the region's fill estimate but does not fit: refused before anything
+# runs, with the case, the study, and the scene's line of the count.
+file(WRITE ${bad}/crowded.toml "base = \"${base}/base.toml\"\n[parameters]\n\"insertion[0].count\" = [12, ${CROWDED}]\n")
+execute_process(COMMAND ${CDEM} sweep ${bad}/crowded.toml --out ${bad}/crowded_out RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "^error: ${bad}/crowded.toml: case crowded__count=${CROWDED}: the scene reader refuses the scene it makes \\(its line [0-9]+: count = ${CROWDED}\\): insertion\\[0\\].count: at t = 0 s: placed only [0-9]+ of ${CROWDED} particles" OR EXISTS ${bad}/crowded_out)
+  message(FATAL_ERROR "a count that does not fit: expected exit 2 naming the case and the line, nothing written; got ${rc}:\n${err}")
+endif()
+
+# `cdem run` on such a scene: the same refusal, at the line of its count.
+file(READ ${base}/base.toml text)
+string(REPLACE "count = 12" "count = ${CROWDED}" text "${text}")
+file(WRITE ${bad}/crowded_scene.toml "${text}")
+execute_process(COMMAND ${CDEM} run ${bad}/crowded_scene.toml --out ${bad}/crowded_run RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "^error: ${bad}/crowded_scene.toml:[0-9]+:[0-9]+: insertion\\[0\\].count: at t = 0 s: placed only" OR EXISTS ${bad}/crowded_run)
+  message(FATAL_ERROR "cdem run with a count that does not fit: expected exit 2 at the count's line, nothing written; got ${rc}:\n${err}")
+endif()
+
+# The study's default output folder (out/sweeps/NAME, relative to where it is started) and a
+# relative --out, started from another folder; then continued from a third, by its absolute
+# path, with nothing left to run.
+file(MAKE_DIRECTORY ${OUT}/elsewhere ${OUT}/third)
+execute_process(COMMAND ${CDEM} sweep ${STUDY} --jobs 2 --no-charts WORKING_DIRECTORY ${OUT}/elsewhere
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0 OR NOT EXISTS ${OUT}/elsewhere/out/sweeps/tiny/results.csv)
+  message(FATAL_ERROR "the default output folder, started in ${OUT}/elsewhere: exit ${rc}, or no out/sweeps/tiny/results.csv:\n${err}")
+endif()
+execute_process(COMMAND ${CDEM} sweep ${STUDY} --out relative/tiny --jobs 2 --no-charts WORKING_DIRECTORY ${OUT}/elsewhere
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0 OR NOT EXISTS ${OUT}/elsewhere/relative/tiny/runs/tiny__friction=0.6__seed=2/analysis/analysis.json)
+  message(FATAL_ERROR "a relative --out: exit ${rc}, or its last case not analysed:\n${err}")
+endif()
+file(RELATIVE_PATH study_from_third ${OUT}/third ${STUDY})
+execute_process(COMMAND ${CDEM} sweep ${study_from_third} --out ${OUT}/elsewhere/out/sweeps/tiny --jobs 2 --no-charts
+                WORKING_DIRECTORY ${OUT}/third RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0 OR NOT err MATCHES "4 of 4 cases done, 0 to run")
+  message(FATAL_ERROR "the same study from another folder did not find its cases done (${rc}):\n${err}")
+endif()
+# A start that failed half-way (a case's folder made, nothing run) continues in that folder.
+file(REMOVE_RECURSE ${OUT}/elsewhere/relative/tiny/runs/tiny__friction=0.2__seed=1/report.json
+                    ${OUT}/elsewhere/relative/tiny/runs/tiny__friction=0.2__seed=1/analysis)
+execute_process(COMMAND ${CDEM} sweep ${study_from_third} --out ../elsewhere/relative/tiny --jobs 2 --no-charts
+                WORKING_DIRECTORY ${OUT}/third RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0 OR NOT err MATCHES "3 of 4 cases done, 1 to run")
+  message(FATAL_ERROR "a half-made study, continued from another folder (${rc}):\n${err}")
 endif()
 message(STATUS "4 cases run, rerun only as needed, continued, emitted for Slurm and collected; bad studies refused")

@@ -43,15 +43,15 @@ double crownAt(const Pose& p, const Vec3& corePoint, double angle) {
 }
 
 // The crown's depth factor of the model at crowned depth D: 1 + phi(D / ref - 1), phi(u) =
-// 0, u^2 / 2, u - 1/2 below 0, in [0, 1] and above, ref = 4 angle rho (the smaller rho).
-double crownFactor(double depth, const Pose& a, const Pose* b, double angle) {
+// 0, u^2 / 2, u - 1/2 below 0, in [0, 1] and above, ref = kDeepCrownDepth rho (the smaller rho).
+double crownFactor(double depth, const Pose& a, const Pose* b) {
   double rho = crowned(a) ? a.shape->boundingRadius - a.shape->rounding : 0.0;
   if (b && crowned(*b)) {
     const double rb = b->shape->boundingRadius - b->shape->rounding;
     rho = rho > 0 ? std::min(rho, rb) : rb;
   }
   if (!(rho > 0)) return 1.0;
-  const double u = depth / (4 * angle * rho) - 1;
+  const double u = depth / (collision::kDeepCrownDepth * rho) - 1;
   return 1 + (u <= 0 ? 0 : u < 1 ? 0.5 * u * u : u - 0.5);
 }
 
@@ -134,15 +134,17 @@ Brute bruteForce(const Pose& a, const Pose* b, const Vec3& wallPoint, const Vec3
 // The checks of the twin: no sample of the surfaces lies deeper than the answer; the answer
 // is the surfaces' true depth at its own point (a depth that no surface point reaches, as a
 // face's plane continued past its rim would give, fails here); and the best sample is within
-// the grid's resolution of it.
+// the grid's resolution of it. The answer's own depth is checked to 1e-11 L, about 1e-7 of
+// the crown's height near a face's corner (the largest difference seen is 2e-12 L, where the
+// point lies within 1e-3 L of two rims).
 // Deep contacts scale the crown by the factor of their depth, which the answer's own depth
 // gives (a fixed point of the model); the twin maximises with that factor.
 void expectTheMaximum(const ContactGeometry& g, const Pose& a, const Pose* b, const Vec3& wallPoint,
                       double halfWidth, double angle, double L, const std::string& what) {
-  const double factor = crownFactor(g.overlap, a, b, angle);
+  const double factor = crownFactor(g.overlap, a, b);
   const Brute brute = bruteForce(a, b, wallPoint, g.normal, g.point, halfWidth, angle, factor);
   EXPECT_LE(brute.depth, g.overlap + 1e-12 * L) << what;
-  EXPECT_NEAR(crownedDepthAt(a, b, wallPoint, g.normal, g.point, angle, factor), g.overlap, 1e-12 * L) << what;
+  EXPECT_NEAR(crownedDepthAt(a, b, wallPoint, g.normal, g.point, angle, factor), g.overlap, 1e-11 * L) << what;
   EXPECT_GE(brute.depth, g.overlap - 2 * brute.coarseCell) << what;
 }
 
@@ -370,7 +372,7 @@ TEST(Crowned, FlatFaceOnTheFloorRestsOnItsCentreAndRollsWithTheTilt) {
   EXPECT_NEAR(std::abs(g.point.y()), expected, 1e-6 * expected);
 }
 
-// Beyond its reference depth (4 crown angles of rho) the crown deepens with the depth, so
+// Beyond its reference depth (kDeepCrownDepth of rho) the crown deepens with the depth, so
 // that the point rolls across a face more slowly and the rocking stiffness F_n rho /
 // (crownAngle lambda) stays bounded; the spring's scale is the depth's rate of change as the
 // body is pressed in, which makes the force the gradient of kn D^2 / 2.
@@ -378,7 +380,7 @@ TEST(Crowned, DeepContactsRollSlowerAndTheirSpringScaleIsTheDepthsGradient) {
   const double L = 0.01;
   const geometry::Shape cube = geometry::makeCuboid("cube", Vec3::Constant(L));
   const ContactPointOptions o = crowned();
-  const double rho = cube.boundingRadius - cube.rounding, ref = 4 * o.crownAngle * rho;
+  const double rho = cube.boundingRadius - cube.rounding, ref = collision::kDeepCrownDepth * rho;
   const Quat q(Eigen::AngleAxisd(0.2 * o.crownAngle, Vec3::UnitX()));
   const double low = -collision::supportWorld(Pose{&cube, Vec3::Zero(), q}, -Vec3::UnitZ()).z();
   auto contact = [&](double depth) {
@@ -390,7 +392,7 @@ TEST(Crowned, DeepContactsRollSlowerAndTheirSpringScaleIsTheDepthsGradient) {
   double last = -1;
   for (double depth : {0.5 * ref, ref, 1.5 * ref, 2 * ref, 5 * ref, 20 * ref}) {
     const ContactGeometry g = contact(depth);
-    const double factor = crownFactor(g.overlap, Pose{&cube, Vec3::Zero(), q}, nullptr, o.crownAngle);
+    const double factor = crownFactor(g.overlap, Pose{&cube, Vec3::Zero(), q}, nullptr);
     // Rolled by rho theta / (crownAngle lambda), less the foot's shift h theta.
     const double h = 0.5 * L - cube.rounding, theta = 0.2 * o.crownAngle;
     EXPECT_NEAR(std::abs(g.point.y()), (rolled + h * theta) / factor - h * theta, 1e-3 * rolled) << depth / ref;
@@ -404,6 +406,81 @@ TEST(Crowned, DeepContactsRollSlowerAndTheirSpringScaleIsTheDepthsGradient) {
   }
   EXPECT_DOUBLE_EQ(contact(0.5 * ref).springScale, 1.0);
   EXPECT_LT(contact(20 * ref).springScale, 1.0);
+}
+
+// The spring force is the gradient of its potential kn D^2 / 2: the force on B,
+// kn D springScale (n + springTilt) at the contact point, is -kn D times the gradient of the
+// crowned depth D over B's pose. Central differences of D (each a fresh call) over B's
+// translation and turn, at poses where faces meet tilted by up to a few crown angles (the
+// point then inside the touching area, on its rim or at a corner), against the force's
+// direction and its moment about B's centre. The tilt is of the size of the crown's slope,
+// 1e-5 here; without it (the narrow phase's normal alone, as before) the sideways part of
+// the gradient is missed by all of it.
+TEST(Crowned, SpringIsTheGradientOfItsPotential) {
+  const double L = 0.01;
+  const ContactPointOptions o = crowned();
+  const std::vector<geometry::Shape> shapes{geometry::makeCuboid("cube", Vec3::Constant(L)),
+                                            geometry::makeCuboid("slab", Vec3(2 * L, 2 * L, 0.5 * L)),
+                                            geometry::makeCylinder("disc", L, 0.5 * L)};
+  const collision::NarrowPhase np(shapes, L, o);
+  Random rng(3);
+  int checked = 0, tilted = 0;
+  double worstForce = 0, worstTorque = 0;
+  for (std::size_t ia = 0; ia < shapes.size(); ++ia)
+    for (std::size_t ib = 0; ib < shapes.size(); ++ib)
+      for (int k = 0; k < 12; ++k) {
+        const geometry::Shape& sa = shapes[ia];
+        const geometry::Shape& sb = shapes[ib];
+        // A flat, B's bottom face on A's top one, offset and tilted by up to 3 crown angles.
+        const Quat qa(sa.rotationFromInput.transpose());
+        const Quat qb = tilt(3 * o.crownAngle * rng.uniform(), 2 * kPi * rng.uniform()) *
+                        Quat(Eigen::AngleAxisd(2 * kPi * rng.uniform(), Vec3::UnitZ())) *
+                        Quat(sb.rotationFromInput.transpose());
+        const Pose a{&sa, Vec3::Zero(), qa};
+        const double top = collision::supportWorld(a, Vec3::UnitZ()).z();
+        const Vec3 shift(0.3 * L * (2 * rng.uniform() - 1), 0.3 * L * (2 * rng.uniform() - 1), 0);
+        const Pose b0{&sb, shift, qb};
+        const double bottom = collision::supportWorld(b0, -Vec3::UnitZ()).z();
+        const Vec3 xb = shift + Vec3(0, 0, top - bottom - 1e-4 * L);
+        auto depth = [&](const Vec3& x, const Quat& q, ContactGeometry& g) {
+          NarrowPhaseStats stats;
+          const bool hit = np.collide(static_cast<ShapeId>(ia), a, static_cast<ShapeId>(ib), Pose{&sb, x, q},
+                                      Vec3::Zero(), 0.0, g, stats);
+          return hit ? g.overlap : -1.0;
+        };
+        ContactGeometry g;
+        if (!(depth(xb, qb, g) > 0)) continue;
+        const Vec3 force = g.springScale * (g.normal + g.springTilt);  // / kn D, on B
+        const Vec3 moment = (g.point + g.springArm * g.normal - xb).cross(force);
+        const double h = 1e-7 * L, turn = 1e-7;
+        Vec3 dDdx, dDdtheta;
+        for (int c = 0; c < 3; ++c) {
+          ContactGeometry scratch;
+          const Vec3 e = Vec3::Unit(c);
+          dDdx[c] = (depth(xb + h * e, qb, scratch) - depth(xb - h * e, qb, scratch)) / (2 * h);
+          const Quat plus = Quat(Eigen::AngleAxisd(turn, e)) * qb, minus = Quat(Eigen::AngleAxisd(-turn, e)) * qb;
+          dDdtheta[c] = (depth(xb, plus, scratch) - depth(xb, minus, scratch)) / (2 * turn);
+        }
+        // -grad D is the force per kn D; its part square to n is the tilt's.
+        const Vec3 n = g.normal;
+        const Vec3 sideways = -dDdx - n.dot(-dDdx) * n;
+        const double forceError = (-dDdx - force).norm(), torqueError = (-dDdtheta - moment).norm();
+        worstForce = std::max(worstForce, forceError);
+        worstTorque = std::max(worstTorque, torqueError / L);
+        if (g.springTilt.norm() > 1e-6) ++tilted;
+        const std::string what = sa.name + "/" + sb.name + " " + std::to_string(k);
+        // Differences of D to 1e-18 m over 2e-9 m: the gradient to about 1e-9. The sideways
+        // part is held to 2 % of itself (the worst, 1.3 %, a disc's cap polygon at a rim),
+        // the moment to 1e-4 of itself (the worst 1e-5 but for a cap's corners).
+        EXPECT_LT(forceError, 2e-2 * g.springTilt.norm() + 1e-8) << what << ": tilt " << g.springTilt.norm()
+                                                                    << ", sideways " << sideways.norm();
+        EXPECT_LT(torqueError, 1e-4 * moment.norm() + 1e-9 * L) << what;
+        ++checked;
+      }
+  std::printf("%d poses (%d with a tilt above 1e-6): force off the gradient by %.3g at most, moment by %.3g L\n",
+              checked, tilted, worstForce, worstTorque);
+  EXPECT_GE(checked, 60);
+  EXPECT_GE(tilted, checked / 3);
 }
 
 }  // namespace

@@ -58,6 +58,49 @@ def run_cli(*args):
     return r.returncode, r.stderr
 
 
+class EnergyLedger(unittest.TestCase):
+    def test_the_ledger_and_the_contact_work_of_a_pour(self):
+        # The small pour, grains landing: its ledger balances to the step's error (below 1e-3 of
+        # what was dissipated), each of its losses is >= 0, and the contact-work diagnostic's
+        # contacts put in, all together, as little over the window (below 1e-2 of what the
+        # window dissipated; the two charge the losses of an impact's steps differently).
+        world = cdem.World(cdem.Scene.from_dict(small_pour_dict()))
+        world.step(30000)  # 0.056 s: the first grains have landed
+        world.watch_contact_work(world.time_step * 5000)
+        start = world.energy
+        world.step(5000)
+        e = world.energy
+        for key in ("normal_dashpot", "tangential_dashpot", "friction", "rocking_dashpot", "dissipated"):
+            self.assertGreaterEqual(e[key], 0.0, key)
+        self.assertGreater(e["dissipated"], 0.0)
+        self.assertLess(abs(e["residual"]), 1e-3 * e["dissipated"])
+        self.assertAlmostEqual(e["elastic"], e["elastic_normal"] + e["elastic_tangential"] + e["elastic_rolling"],
+                               delta=1e-15)
+        w = world.contact_work
+        self.assertAlmostEqual(w["end"] - w["start"], world.time_step * 5000, delta=1e-9)
+        self.assertEqual(len(w["a"]), len(w["injected"]))
+        self.assertGreater(len(w["a"]), 0)
+        np.testing.assert_allclose(w["injected"], w["work"] + w["held"] + w["dissipated"], rtol=0, atol=1e-15)
+        self.assertTrue(np.all(np.diff(w["injected"]) <= 0), "largest first")
+        window = e["dissipated"] - start["dissipated"]
+        self.assertGreater(window, 0.0)
+        self.assertLess(abs(w["injected"].sum()), 1e-2 * window)
+        self.assertLess(abs(e["residual"] - start["residual"]), 1e-2 * window)
+
+    def test_the_contacts_carry_every_field_of_the_schema(self):
+        world = cdem.World(cdem.Scene.from_dict(small_pour_dict()))
+        world.step(30000)
+        c = world.contacts
+        m = len(c["a"])
+        self.assertGreater(m, 0)
+        for key in ("rolling_spring", "twisting_spring", "spring_tilt", "tangential_spring", "rocking",
+                    "feature_a", "touching"):
+            self.assertIn(key, c)
+            self.assertEqual(c[key].shape[0], m, key)
+        self.assertEqual(c["rocking"].shape, (m, 3, 3))
+        self.assertNotIn("key", c)
+
+
 class FreeFall(unittest.TestCase):
     def test_a_dropped_sphere_follows_free_fall(self):
         # Leapfrog (velocity Verlet) is exact for a constant acceleration: x_n = x0 - g t_n^2 / 2
@@ -360,6 +403,38 @@ class Analysis(unittest.TestCase):
         self.assertEqual(cdem.analyze(world, samples=4000)["summary"], expected["summary"])
         with self.assertRaisesRegex(cdem.Error, "vessel"):
             cdem.analyze(cdem.World(cdem.Scene.from_dict(drop_scene())))
+        # At 0.02 s the grains are still falling: the analysis says so.
+        state = got["summary"]["state"]
+        self.assertFalse(got["summary"]["settled"])
+        self.assertGreater(state["kinetic_energy_ratio"], state["energy_ratio_limit"])
+        self.assertIn("not at rest", state["warning"])
+        forces = got["normal_force_distribution"]
+        if len(forces["density"]):
+            self.assertAlmostEqual(float(np.sum(forces["density"])) * 0.1, 1.0, delta=1e-4)
+        with self.assertRaises(TypeError):
+            cdem.analyze(packing, sample=4000)  # misspelt: the options are named
+
+
+class Namespace(unittest.TestCase):
+    def test_the_namespace_and_the_type_stubs_name_the_same_things(self):
+        import ast
+        import inspect
+        public = {n for n in dir(cdem) if not n.startswith("_")}
+        self.assertEqual(public, set(cdem.__all__))  # no json, np or os
+        stub = ast.parse(pathlib.Path(cdem.__file__).with_suffix(".pyi").read_text())
+        top = {}
+        for node in stub.body:
+            if isinstance(node, (ast.ClassDef, ast.FunctionDef)):
+                top[node.name] = node
+            elif isinstance(node, ast.AnnAssign):
+                top[node.target.id] = node
+        self.assertEqual(set(top), public)
+        for cls in (cdem.Scene, cdem.World):
+            declared = {n.name for n in top[cls.__name__].body if isinstance(n, ast.FunctionDef)} - {"__init__"}
+            present = {n for n in dir(cls) if not n.startswith("_")}
+            self.assertEqual(declared, present, cls.__name__)
+        stubbed = [a.arg for a in top["analyze"].args.args + top["analyze"].args.kwonlyargs]
+        self.assertEqual(stubbed, list(inspect.signature(cdem.analyze).parameters))
 
 
 if __name__ == "__main__":

@@ -91,11 +91,11 @@ TEST(Coherence, KeptAxesGiveTheFullPathsAnswerThroughAPour) {
         EXPECT_EQ(coherent.featureB, full.featureB) << names;
       }
       // GJK alone stops on a relative duality gap (1e-4 in Bullet), which leaves its normal
-      // loose wherever the closest features are an edge or a vertex at a rim: up to 1.4e-3
-      // here (sand against sand), and the brute force below, run for every such pair, shows
-      // the kept answer is the exact one. Its depth agrees to 1e-6 of the size (the
+      // loose wherever the closest features are an edge or a vertex at a rim: up to 4.3e-3
+      // here (a cube against a prism), and the brute force below, run for every such pair,
+      // shows the kept answer is the exact one. Its depth agrees to 1e-6 of the size (the
       // stored-contact twin's tolerance, all_shapes_test.cpp).
-      EXPECT_LT((coherent.normal - gjk.normal).norm(), 2e-3) << names;
+      EXPECT_LT((coherent.normal - gjk.normal).norm(), 5e-3) << names;
       EXPECT_NEAR(coherent.overlap, gjk.overlap, 1e-6 * length) << names;
       // Where the full path found no certificate, where GJK strays from the kept answer, and
       // at every 64th pair besides: the normal of the closest points by brute force, which

@@ -386,5 +386,54 @@ TEST(ContactLaw, LocalDampingSlowsFreeFallToOneMinusAlphaG) {
   EXPECT_NEAR(w.particles().velocity[0].z(), -0.1 - 0.7 * 9.81 * w.time(), 1e-9);
 }
 
+// A cube spinning face down on a plane: friction over its face resists the turn with the
+// moment mu m g 0.94 sqrt(J), J = w^2 / 6 the polar moment per area of the touching square of
+// side w (the face less the rounding), so it stops after omega0 I_z / that moment, and stays
+// stopped. Without the twisting friction (a force at one point, the centre) nothing slows it.
+TEST(ContactLaw, TwistingFrictionStopsASpinningCubeAsCoulombSays) {
+  const double L = 0.01, mu = 0.5, omega0 = 5.0;
+  SceneDef s;
+  s.sourceFile = "test";
+  s.materials = {MaterialDef{"glass", 2500.0}};
+  InteractionDef d;
+  d.materialA = d.materialB = "glass";
+  d.collisionTime = 1e-4;
+  d.restitution = 0.3;
+  d.friction = mu;
+  s.interactions.push_back(d);
+  ShapeDef body;
+  body.name = "cube";
+  body.type = ShapeType::Cuboid;
+  body.edges = Vec3::Constant(L);
+  s.shapes.push_back(body);
+  s.planes.push_back(PlaneDef{Vec3::UnitZ(), Vec3::Zero(), "glass"});
+  s.timeStep = 1e-4 / 50;
+  s.endTime = 1.0;
+  ParticleDef p;
+  p.shape = "cube";
+  p.material = "glass";
+  p.angularVelocity = Vec3(0, 0, omega0);
+  // Resting on its face, pressed in by its weight: m g / kn with kn from t_c (two cubes meet).
+  const geometry::Shape cube = geometry::makeCuboid("cube", Vec3::Constant(L));
+  const double mass = 2500.0 * cube.volume;
+  const double kn = stiffnessFromCollisionTime(1e-4, 0.5 * mass, 0.3);
+  p.position = Vec3(0, 0, 0.5 * L - mass * 9.81 / kn);
+  s.particles.push_back(p);
+  World w(s);
+  const double w2 = L - 2 * cube.rounding;
+  const double moment = mu * mass * 9.81 * 0.94 * std::sqrt(w2 * w2 / 6);
+  const double iz = 2500.0 * cube.principalMoments.z();
+  const double expected = omega0 * iz / moment;
+  double stopped = -1;
+  while (w.time() < 2 * expected) {
+    w.step();
+    if (stopped < 0 && w.particles().omegaWorld(0).z() <= 0) stopped = w.time();
+  }
+  std::printf("stopped at %.5f s, Coulomb's moment says %.5f s; turning at %.3g rad/s at %.3f s\n", stopped,
+              expected, w.particles().omegaWorld(0).z(), w.time());
+  EXPECT_NEAR(stopped, expected, 0.02 * expected);
+  EXPECT_LT(std::abs(w.particles().omegaWorld(0).z()), 1e-3 * omega0);
+}
+
 }  // namespace
 }  // namespace cdem

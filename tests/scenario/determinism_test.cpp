@@ -33,7 +33,7 @@ TEST(Determinism, SameBitsForOneAndTwoThreadsAndRepeatedRuns) {
 // that changes it updates this value and says so; a refactoring must leave it as it is.
 // The hash is of the IEEE bits, so it holds for any build that does not contract or
 // reorder floating-point operations (the project builds with -ffp-contract=off).
-constexpr std::uint64_t kPinnedSmallPourHash = 0x22d045cccaf768d6;
+constexpr std::uint64_t kPinnedSmallPourHash = 0xb5faad728e79f530;
 
 TEST(Determinism, TheSmallPourKeepsItsPinnedBits) {
   const std::uint64_t hash = runHash(1);

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "cdem/analysis/limit_suite.h"
 
@@ -45,12 +46,92 @@ TEST_P(LimitSuite, PassesWithTheDefaultPoint) {
   EXPECT_TRUE(r.passed) << r.failure;
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, LimitSuite, ::testing::ValuesIn(params()), [](const auto& p) {
-  std::string name = p.param.c.name + (p.param.collisionTime > 2e-4 ? "_tc5e4" : "_tc1e4");
+std::string caseName(const Param& p) {
+  std::string name = p.c.name + (p.collisionTime > 2e-4 ? "_tc5e4" : "_tc1e4");
   for (char& ch : name)
     if (ch == '.') ch = 'p';
   return name;
-});
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, LimitSuite, ::testing::ValuesIn(params()),
+                         [](const auto& p) { return caseName(p.param); });
+
+// The towers of the near-limit suite at the automatic step: every body stays within 1 % of its
+// size and the structure is at rest (kinetic energy below 1e-9 of its m g L) over the last
+// 0.5 s of 2 s; the harmonic stacks at 1.03 of their critical overhang fall. Left out: the
+// frictionless towers with offsets, which no soft contact holds (docs/method.md, and the test
+// after this). Four tall ones come to rest after 2 s, on the slow sway of the tower that
+// only the rocking dashpot damps, with nothing put in by the contacts: they are judged over
+// the last 0.5 s of 4 s (at 2 s they keep 1e-8 to 3e-6 of m g L, at 4 s below 3e-10).
+bool restsLate(const std::string& name, double tc) {
+  if (tc > 2e-4) return name == "stack8_0.97";
+  return name == "tower_spiral10" || name == "stack8_0.9" || name == "stack8_0.95" || name == "stack8_0.97";
+}
+
+// At t_c 1e-4 s, five times the steps of 5e-4 s: one of each kind here (a spiral, a turned
+// random tower, crossed bricks, a harmonic stack inside its limit and one past it); all of them
+// at both in `cdem stability --suite limits` (docs/stability.md).
+bool stiffSubset(const std::string& name) {
+  return name == "tower_spiral6" || name == "tower_turned1" || name == "tower_bricks5" ||
+         name == "stack4_0.97" || name == "stack4_1.03";
+}
+
+std::vector<Param> towerParams() {
+  std::vector<Param> out;
+  for (double tc : {5e-4, 1e-4})
+    for (analysis::LimitCase c : analysis::towerCases()) {
+      if (c.tower.friction == 0) continue;
+      if (tc < 2e-4 && !stiffSubset(c.name)) continue;
+      if (restsLate(c.name, tc)) c.tower.duration = 4.0;
+      out.push_back({c, tc});
+    }
+  return out;
+}
+
+class Towers : public ::testing::TestWithParam<Param> {};
+
+TEST_P(Towers, StandWhereStaticsSaysAndComeToRest) {
+  const Param& p = GetParam();
+  const analysis::LimitResult r = analysis::runLimitCase(p.c, ContactPointOptions{}, p.collisionTime);
+  // Statics: the least distance, over the blocks, of the load above from its support's edge.
+  const double margin = analysis::towerMargin(p.c.tower) / 0.01;
+  std::printf("%s at t_c %g: %s, margin %.3g of the edge, drift %.2e of the size, tilt %.3f deg, kinetic energy "
+              "%.2e of m g L%s%s\n",
+              p.c.name.c_str(), p.collisionTime, r.passed ? "passed" : "FAILED", margin, r.drift, r.tiltDegrees,
+              r.energyError, r.failure.empty() ? "" : ": ", r.failure.c_str());
+  if (p.c.expectation == analysis::LimitExpectation::Tip) {
+    EXPECT_LT(margin, 0.0) << "statics says it falls";
+    EXPECT_GT(r.tiltDegrees, 30.0) << "the stack past its limit falls";
+  } else {
+    EXPECT_GT(margin, 0.0) << "statics says it stands";
+    EXPECT_LT(r.drift, 0.01);
+    EXPECT_LT(r.energyError, 1e-9);
+  }
+  EXPECT_TRUE(r.passed) << r.failure;
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, Towers, ::testing::ValuesIn(towerParams()),
+                         [](const auto& p) { return caseName(p.param); });
+
+// A frictionless cube resting a fifth of its edge off another: its face must tilt to carry
+// the load off centre, by about the offset over the crown's rocking radius rho / crownAngle,
+// and the force square to the tilted face pushes it outwards, so that it drifts however
+// stiff the contact (docs/method.md). The drift follows the compliance: halving the crown
+// angle halves it.
+TEST(LimitSuite, FrictionlessTowersDriftInProportionToTheCrownAngle) {
+  analysis::LimitCase c;
+  for (const analysis::LimitCase& t : analysis::towerCases())
+    if (t.name == "tower_spiral2_frictionless") c = t;
+  ASSERT_EQ(c.name, "tower_spiral2_frictionless");
+  ContactPointOptions o;
+  const analysis::LimitResult wide = analysis::runLimitCase(c, o, 5e-4);
+  o.crownAngle *= 0.5;
+  const analysis::LimitResult narrow = analysis::runLimitCase(c, o, 5e-4);
+  std::printf("frictionless, a fifth of the edge off: drift %.3g of the edge at crown angle %g, %.3g at %g\n",
+              wide.drift, 2 * o.crownAngle, narrow.drift, o.crownAngle);
+  EXPECT_GT(wide.drift, 0.01) << "no soft contact holds it";
+  EXPECT_NEAR(wide.drift / narrow.drift, 2.0, 0.4);
+}
 
 // A frictionless, undamped body rocking on a plane, and one landing on it at 1 m/s, keep
 // their energy to 1e-3 as the step resolves the crowned point's sweep across a face (it

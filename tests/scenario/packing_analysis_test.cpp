@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "cdem/analysis/packing.h"
+#include "cdem/geometry/shape.h"
 #include "cdem/random.h"
 
 namespace cdem {
@@ -92,7 +93,12 @@ TEST(PackingAnalysis, SimpleCubicLatticeOfCubesIsSolidInItsCore) {
     ++binsWithParticles;
     EXPECT_NEAR(*std::max_element(b.vertical.begin(), b.vertical.end()), 1.0, 1e-12);
     EXPECT_NEAR(b.vertical[0] + b.vertical[1] + b.vertical[2], 0.0, 1e-12);
+    EXPECT_NEAR(b.order, 1.0, 1e-12);  // the cubes' own order parameter, cubatic
   }
+  EXPECT_EQ(a.radialOrderKind, analysis::OrderKind::Cubatic);
+  ASSERT_EQ(a.byShape.size(), 1u);
+  EXPECT_EQ(a.byShape[0].orderKind, analysis::OrderKind::Cubatic);
+  EXPECT_NEAR(a.byShape[0].order, 1.0, 1e-12);
   EXPECT_GE(binsWithParticles, 8);  // centres spread over the 6 d from the wall
   // Overall, the lattice's ragged edge and the gap to the wall leave less than 1.
   EXPECT_LT(a.overallSolidFraction, 0.95);
@@ -158,17 +164,25 @@ TEST(PackingAnalysis, SpheresOnACubicLatticeFillPiOverSix) {
   EXPECT_NEAR(a.cubatic, 0.0, 2 * tol);
 }
 
-// A centre sphere touched by six neighbours (+-x, +-y, +-z), the lowest resting on the
-// floor: coordination 6 for the centre and 1 for each neighbour (mean 12/7), one wall
-// contact, all point contacts. Two cubes stacked face to face give one face-face contact.
-TEST(PackingAnalysis, HandBuiltClusterHasKnownCoordination) {
-  const double r = 0.005, gap = 2 * r - 1e-6;  // overlaps of 1 um
+// A sphere of radius r touched by six neighbours along +-x, +-y and +-z, each overlapping
+// it by 1 um, the lowest resting on the floor.
+SceneDef sphereCluster(double r) {
+  const double gap = 2 * r - 1e-6;
   SceneDef s = vesselScene(0.05, sphere(r));
   const Vec3 c(0, 0, r + gap - 1e-6);
   s.particles.push_back(particle(c));
   for (const Vec3& e : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0),
                         Vec3(0, 0, 1), Vec3(0, 0, -1)})
     s.particles.push_back(particle(c + gap * e));
+  return s;
+}
+
+// A centre sphere touched by six neighbours (+-x, +-y, +-z), the lowest resting on the
+// floor: coordination 6 for the centre and 1 for each neighbour (mean 12/7), one wall
+// contact, all point contacts. Two cubes stacked face to face give one face-face contact.
+TEST(PackingAnalysis, HandBuiltClusterHasKnownCoordination) {
+  const double r = 0.005;
+  const SceneDef s = sphereCluster(r);
   const World w(s);
   const analysis::PackingAnalysis a = analysis::analyzePacking(w);
   EXPECT_EQ(a.coordination[0], 6);
@@ -185,6 +199,176 @@ TEST(PackingAnalysis, HandBuiltClusterHasKnownCoordination) {
   const analysis::PackingAnalysis b = analysis::analyzePacking(World(cubes));
   EXPECT_EQ(b.contactTypes.faceFace, 1);
   EXPECT_EQ(b.contactTypes.point + b.contactTypes.edgeFace + b.contactTypes.edgeEdge, 0);
+}
+
+// The cluster's contact measures: its six normals along +-x, +-y, +-z make an isotropic
+// fabric (I / 3, anisotropy 0); its six overlaps are equal, so are its normal forces (one
+// bin at f / <f> = 1, spread 0); and every grain is a rattler (with friction, below 2
+// contacts: five neighbours have one, so the centre is left with the lowest one, which then
+// has only the floor). A column of touching spheres
+// has all its normals along z: fabric diag(0, 0, 1), anisotropy 15/2.
+TEST(PackingAnalysis, ClusterAndColumnHaveTheirFabricForcesAndRattlers) {
+  const double r = 0.005, gap = 2 * r - 1e-6;
+  const SceneDef s = sphereCluster(r);
+  const analysis::ContactFabric f = analysis::analyzePacking(World(s)).fabric;
+  EXPECT_EQ(f.contacts, 6);
+  EXPECT_LT((f.fabric - Mat3::Identity() / 3.0).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(f.anisotropy, 0.0, 1e-9);
+  EXPECT_NEAR(f.forceSpread, 0.0, 1e-9);
+  double total = 0;
+  for (std::size_t k = 0; k < f.forceBins.size(); ++k) {
+    total += 0.1 * f.forceDensity[k];
+    if (f.forceDensity[k] > 0) {
+      EXPECT_NEAR(f.forceBins[k], 1.0, 0.1);
+    }
+  }
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(f.rattlerFraction, 1.0);
+
+  SceneDef column = vesselScene(0.05, sphere(r));
+  for (int k = 0; k < 5; ++k) column.particles.push_back(particle(Vec3(0, 0, r - 1e-6 + k * gap)));
+  const analysis::ContactFabric g = analysis::analyzePacking(World(column)).fabric;
+  EXPECT_EQ(g.contacts, 4);
+  EXPECT_NEAR(g.fabric(2, 2), 1.0, 1e-12);
+  EXPECT_NEAR(g.fabric.trace(), 1.0, 1e-12);
+  EXPECT_NEAR(g.anisotropy, 7.5, 1e-9);
+  EXPECT_NEAR(g.anisotropyError, 0.0, 1e-9);  // every contact the same
+}
+
+// A face-centred cubic lattice of touching spheres on the floor of the vessel (twelve
+// neighbours inside, fewer at its surface), and a sphere on top touching one: the rattlers and the load-bearing coordination
+// against a brute-force twin (sweeps over every particle until none is removed), and the
+// fabric against the sums of the normals' squared components.
+TEST(PackingAnalysis, LatticeRattlersAndFabricMatchABruteForceCount) {
+  const double r = 0.005, R = 0.04, a = (2 * r - 1e-6) * std::sqrt(2.0);
+  SceneDef s = vesselScene(R, sphere(r));
+  const Vec3 basis[] = {Vec3(0, 0, 0), Vec3(0.5, 0.5, 0), Vec3(0.5, 0, 0.5), Vec3(0, 0.5, 0.5)};
+  for (int k = 0; k < 4; ++k)
+    for (int i = -6; i <= 6; ++i)
+      for (int j = -6; j <= 6; ++j)
+        for (const Vec3& b : basis) {
+          const Vec3 x = a * (Vec3(i, j, k) + b) + Vec3(0, 0, r - 1e-6);
+          if (std::hypot(x.x(), x.y()) + 2 * r < R) s.particles.push_back(particle(x));
+        }
+  // A rattler: a sphere on top of one of the top layer's, touching only it.
+  s.particles.push_back(particle(Vec3(0.5 * a, 0, 3.5 * a + r - 1e-6 + 2 * r - 1e-6)));
+  const World w(s);
+  const analysis::ContactFabric f = analysis::analyzePacking(w).fabric;
+  const std::size_t n = w.particles().size();
+  std::vector<int> count(n, 0);
+  std::vector<std::uint8_t> gone(n, 0);
+  Vec3 along = Vec3::Zero();
+  int pp = 0;
+  for (const ContactRecord& c : w.contacts()) {
+    ++count[static_cast<std::size_t>(c.a)];
+    if (isWall(c.b)) continue;
+    ++count[static_cast<std::size_t>(c.b)];
+    along += c.geometry.normal.cwiseProduct(c.geometry.normal);
+    ++pp;
+  }
+  for (bool removed = true; removed;) {
+    removed = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (gone[i]) continue;
+      int left = 0;
+      for (const ContactRecord& c : w.contacts()) {
+        const bool mine = static_cast<std::size_t>(c.a) == i || (!isWall(c.b) && static_cast<std::size_t>(c.b) == i);
+        if (!mine) continue;
+        const std::int32_t other = static_cast<std::size_t>(c.a) == i ? c.b : c.a;
+        if (isWall(other) || !gone[static_cast<std::size_t>(other)]) ++left;
+      }
+      count[i] = left;
+      if (left < analysis::loadBearingContacts(s)) gone[i] = removed = true;
+    }
+  }
+  int kept = 0, sum = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!gone[i]) {
+      ++kept;
+      sum += count[i];
+    }
+  ASSERT_GT(kept, 0);
+  ASSERT_LT(kept, static_cast<int>(n));
+  EXPECT_EQ(f.contacts, pp);
+  EXPECT_NEAR(f.rattlerFraction, 1.0 - static_cast<double>(kept) / static_cast<double>(n), 1e-12);
+  EXPECT_NEAR(f.mechanicalCoordination, static_cast<double>(sum) / kept, 1e-12);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(f.fabric(k, k), along(k) / pp, 1e-9);
+  // Per particle, and per bin of the wall-distance profile over the core's height.
+  const analysis::PackingAnalysis whole = analysis::analyzePacking(w);
+  for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(whole.fabric.loadContacts[i], gone[i] ? -1 : count[i]) << i;
+  const double width = 0.25 * whole.meanDiameter;
+  for (std::size_t b = 0; b < whole.orderRadial.size(); ++b) {
+    double sumInBin = 0;
+    int inBin = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& x = w.particles().position[i];
+      const auto k = std::min(whole.orderRadial.size() - 1,
+                              static_cast<std::size_t>(std::max(0.0, R - std::hypot(x.x(), x.y())) / width));
+      if (gone[i] || k != b || x.z() < whole.coreBottom || x.z() > whole.coreTop) continue;
+      sumInBin += count[i];
+      ++inBin;
+    }
+    if (inBin == 0) {
+      EXPECT_TRUE(std::isnan(whole.orderRadial[b].mechanicalCoordination)) << b;
+    } else {
+      EXPECT_NEAR(whole.orderRadial[b].mechanicalCoordination, sumInBin / inBin, 1e-12) << b;
+    }
+  }
+  std::printf("%zu spheres: %d load-bearing, %.3f contacts each; fabric diagonal [%.4f %.4f %.4f]\n", n, kept,
+              f.mechanicalCoordination, f.fabric(0, 0), f.fabric(1, 1), f.fabric(2, 2));
+}
+
+// The order parameter each shape suits, and its values: 1 for aligned frames, near 0 for
+// uniformly random ones (cubatic: within 4 standard errors of 0; nematic: S of random axes
+// is about 1.5 / sqrt(n) [Eppenga and Frenkel], below 3 / sqrt(n) here).
+TEST(PackingAnalysis, EachShapeGetsTheOrderParameterOfItsSymmetry) {
+  using analysis::OrderKind;
+  EXPECT_EQ(analysis::orderKindOf(geometry::makeCuboid("c", Vec3::Constant(0.01))), OrderKind::Cubatic);
+  EXPECT_EQ(analysis::orderKindOf(geometry::makeCuboid("rod", Vec3(0.03, 0.01, 0.01))), OrderKind::NematicLong);
+  EXPECT_EQ(analysis::orderKindOf(geometry::makeCuboid("tile", Vec3(0.03, 0.03, 0.005))), OrderKind::NematicShort);
+  EXPECT_EQ(analysis::orderKindOf(geometry::makeCylinder("rod", 0.01, 0.04)), OrderKind::NematicLong);
+  EXPECT_EQ(analysis::orderKindOf(geometry::makeCylinder("disc", 0.04, 0.005)), OrderKind::NematicShort);
+  EXPECT_EQ(analysis::orderKindOf(geometry::makeSphere("s", 0.01)), OrderKind::None);
+  EXPECT_EQ(analysis::orderKindOf(geometry::makeRegularTetrahedron("t", 0.01)), OrderKind::None);
+
+  const std::size_t n = 20000;
+  std::vector<Mat3> aligned(n, Mat3::Identity()), random;
+  Random rng(7);
+  for (std::size_t i = 0; i < n; ++i) random.push_back(rng.rotation().toRotationMatrix());
+  for (OrderKind k : {OrderKind::Cubatic, OrderKind::NematicLong, OrderKind::NematicShort}) {
+    const auto [one, oneError] = analysis::shapeOrder(k, aligned);
+    EXPECT_NEAR(one, 1.0, 1e-12) << analysis::orderKindName(k);
+    EXPECT_NEAR(oneError, 0.0, 1e-9);  // the round-off of sums over n terms
+    const auto [none, noneError] = analysis::shapeOrder(k, random);
+    EXPECT_GT(noneError, 0.0);
+    if (k == OrderKind::Cubatic)
+      EXPECT_NEAR(none, 0.0, 4 * noneError);
+    else
+      EXPECT_LT(none, 3.0 / std::sqrt(static_cast<double>(n))) << analysis::orderKindName(k);
+    std::printf("%s: aligned %.4f, random %.4f +- %.4f\n", analysis::orderKindName(k), one, none, noneError);
+  }
+}
+
+// Whether the bed is at rest: a sphere resting on the floor is, with nothing in flight; one
+// dropped at 1 m/s is not, and the warning says so and that it touches nothing.
+TEST(PackingAnalysis, SaysWhetherTheBedIsAtRest) {
+  const double r = 0.005;
+  SceneDef s = vesselScene(0.05, sphere(r));
+  s.particles.push_back(particle(Vec3(0, 0, r - 1e-7)));
+  const analysis::BedState rest = analysis::analyzePacking(World(s)).state;
+  EXPECT_TRUE(rest.settled);
+  EXPECT_EQ(rest.warning, "");
+  EXPECT_DOUBLE_EQ(rest.energyLimit, 1e-5);  // the [settle] defaults: the scene has none
+  ParticleDef falling = particle(Vec3(0.02, 0, 0.05));
+  falling.velocity = Vec3(0, 0, -1.0);
+  s.particles.push_back(falling);
+  const analysis::BedState moving = analysis::analyzePacking(World(s)).state;
+  EXPECT_FALSE(moving.settled);
+  EXPECT_NEAR(moving.touchingNothing, 0.5, 1e-12);
+  EXPECT_NE(moving.warning.find("the bed was not at rest"), std::string::npos) << moving.warning;
+  EXPECT_NE(moving.warning.find("50.0 % of the particles touch nothing"), std::string::npos) << moving.warning;
+  // 1 m/s against sqrt(g d) = 0.31 m/s.
+  EXPECT_NEAR(moving.speedRatio, 1.0 / std::sqrt(9.81 * 2 * r), 1e-9);
 }
 
 // The exact membership test behind the sampling: a rounded cube holds its face centres'

@@ -51,6 +51,24 @@ TEST(RunDriver, EndsAtTheEndTime) {
   EXPECT_NEAR(w.time(), 0.01, 1e-12);
 }
 
+// Probing a configuration's contacts takes one step: end_time equal to the step is a run of
+// one step, and an end_time short of one step is refused at time_step.
+TEST(RunDriver, RunsOneStepWhenTheEndTimeIsOneStep) {
+  SceneDef s = restingSphere(false);
+  s.endTime = s.timeStep;
+  World w(s);
+  EXPECT_EQ(runWorld(w, {s.endTime, 0, true}), RunEnd::EndTime);
+  EXPECT_EQ(w.stepCount(), 1);
+  EXPECT_EQ(w.contacts().size(), 1u);  // the sphere on the plane
+  s.endTime = 0.9 * s.timeStep;
+  try {
+    World refused(s);
+    FAIL() << "an end_time of 0.9 steps was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.path(), "simulation.time_step");
+  }
+}
+
 TEST(RunDriver, EndsAtAStepLimit) {
   World w(restingSphere(false));
   EXPECT_EQ(runWorld(w, {0.01, 37, true}), RunEnd::StepLimit);

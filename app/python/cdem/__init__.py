@@ -10,15 +10,15 @@
 docs/python.md is the reference: every class, its arrays and their layout, threads and the
 GIL, and how to install the module.
 """
-import json
-import os
+import json as _json
+import os as _os
 
 # As the cdem command does: OpenMP's waiting threads sleep instead of spinning on the cores
 # that other jobs need. libgomp reads this once, as it loads with the extension below.
-if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
-    os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
+if "OMP_WAIT_POLICY" not in _os.environ and "GOMP_SPINCOUNT" not in _os.environ:
+    _os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
 
-import numpy as np  # noqa: E402
+import numpy as _np  # noqa: E402
 
 from ._core import CONTACT_TYPES, Error, InputError, Scene, World, WriteError  # noqa: E402
 from ._core import _analyze  # noqa: E402
@@ -47,27 +47,32 @@ Scene.from_dict = staticmethod(_scene_from_dict)
 
 def _profile(p, x):
     out = {k: v for k, v in p.items() if k not in (x, "solid_fraction", "standard_error", "particles", "sparse")}
-    out["x"] = np.array(p[x], dtype=float)
-    out["solid_fraction"] = np.array(p["solid_fraction"], dtype=float)
-    out["standard_error"] = np.array(p["standard_error"], dtype=float)
-    out["particles"] = np.array(p["particles"], dtype=np.int64)
-    out["sparse"] = np.array(p["sparse"], dtype=bool)
+    out["x"] = _np.array(p[x], dtype=float)
+    out["solid_fraction"] = _np.array(p["solid_fraction"], dtype=float)
+    out["standard_error"] = _np.array(p["standard_error"], dtype=float)
+    out["particles"] = _np.array(p["particles"], dtype=_np.int64)
+    out["sparse"] = _np.array(p["sparse"], dtype=bool)
     return out
 
 
 def _order(o):
     bins = o["bins"]
     out = {k: v for k, v in o.items() if k != "bins"}
-    out["x"] = np.array([b["x"] for b in bins], dtype=float)
-    out["particles"] = np.array([b["particles"] for b in bins], dtype=np.int64)
-    out["sparse"] = np.array([b["sparse"] for b in bins], dtype=bool)
+    out["x"] = _np.array([b["x"] for b in bins], dtype=float)
+    out["particles"] = _np.array([b["particles"] for b in bins], dtype=_np.int64)
+    out["sparse"] = _np.array([b["sparse"] for b in bins], dtype=bool)
     for k in ("p2_vertical", "p2_vertical_error", "p2_wall", "p2_wall_error"):
-        out[k] = np.array([b[k] for b in bins], dtype=float).reshape(len(bins), 3)
+        out[k] = _np.array([b[k] for b in bins], dtype=float).reshape(len(bins), 3)
+    for k in ("order", "order_error", "mechanical_coordination", "mechanical_coordination_error",
+              "fabric_anisotropy", "fabric_anisotropy_error"):
+        out[k] = _np.array([_np.nan if b[k] is None else b[k] for b in bins], dtype=float)
+    out["contacts"] = _np.array([b["contacts"] for b in bins], dtype=_np.int64)
     return out
 
 
-def analyze(source, **options):
-    """analyze(source, **options) -> dict: the measures of `cdem analyze`, from the same code.
+def analyze(source, *, bottom=2.0, wall=2.0, top=2.0, samples=100000, seed=1, threads=1, bin_width=0.1,
+            order_bin_width=0.25, min_bin_particles=20, min_order_bin_particles=10):
+    """analyze(source, *, bottom=2.0, ...) -> dict: the measures of `cdem analyze`, from the same code.
 
     source: a World (its current state), or the path of a packing.toml a run wrote or of any
         scene with a [vessel] (its initial state).
@@ -88,17 +93,31 @@ def analyze(source, **options):
         radial_profile, axial_profile: x (bin centres, distance from the wall or height / d),
             solid_fraction, standard_error, particles, sparse (bool), and reason if not measured;
         radial_order: x, particles, sparse, p2_vertical, p2_vertical_error, p2_wall,
-            p2_wall_error ((bins, 3), one column per principal axis);
+            p2_wall_error ((bins, 3), one column per principal axis), and per bin the order
+            parameter of order_kind (order, order_error), the load-bearing coordination and the
+            contacts' fabric anisotropy with their errors, contacts;
         coordination_histogram: [k] particles with k particle contacts;
+        normal_force_distribution: force_over_mean (bin centres), density;
+        summary: the scalars, with settled and state (was the bed at rest: its kinetic energy
+            and largest speed against the [settle] limits, and a warning if not), the fabric
+            tensor and its anisotropy, the load-bearing coordination without rattlers, the
+            normal forces' mean and spread, and per shape the order parameter its symmetry
+            suits (order_kind, order, order_error);
     and per_particle, at full precision: coordination, wall_contacts (int32), p2_vertical and
     p2_wall ((N, 3)), cubatic, wall_distance (m).
     Raises cdem.InputError for a file that cannot be read, cdem.Error without a [vessel].
     """
-    text, per_particle = _analyze(source, **options)
-    a = json.loads(text)
+    text, per_particle = _analyze(source, bottom=bottom, wall=wall, top=top, samples=samples, seed=seed,
+                                  threads=threads, bin_width=bin_width, order_bin_width=order_bin_width,
+                                  min_bin_particles=min_bin_particles,
+                                  min_order_bin_particles=min_order_bin_particles)
+    a = _json.loads(text)
     a["radial_profile"] = _profile(a["radial_profile"], "distance_from_wall_d")
     a["axial_profile"] = _profile(a["axial_profile"], "height_d")
     a["radial_order"] = _order(a["radial_order"])
-    a["coordination_histogram"] = np.array(a["coordination_histogram"], dtype=np.int64)
+    a["coordination_histogram"] = _np.array(a["coordination_histogram"], dtype=_np.int64)
+    forces = a["normal_force_distribution"]
+    for k in ("force_over_mean", "density"):
+        forces[k] = _np.array(forces[k], dtype=float)
     a["per_particle"] = per_particle
     return a

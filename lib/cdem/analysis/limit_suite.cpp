@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "cdem/analysis/limit_scenes.h"
 #include "cdem/analysis/stability.h"
 #include "cdem/geometry/generators.h"
 #include "cdem/geometry/shape.h"
@@ -14,44 +15,7 @@
 
 namespace cdem::analysis {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kG = 9.81;            // m/s^2
-constexpr double kEdge = 0.01;         // m: the grains are 10 mm
-constexpr double kMargin = 0.5;        // deg on either side of an angle threshold
-constexpr double kDriftLimit = 0.01;   // of the size
-constexpr double kTiltLimitDeg = 0.5;
-constexpr double kTipDeg = 30.0;
-constexpr double kSlideLimit = 0.05;   // relative error of a slide's travel
-constexpr double kForceLimit = 0.01;   // at rest: the statics within 1% of m g and of the size
-constexpr double kLineLimit = 0.01;
-constexpr double kSettleTiltDeg = 0.05;
-constexpr double kSettleEnergyLimit = 0.01;  // of the potential energy released
-constexpr double kEnergyLimit = 1e-3;        // of the initial energy (rocking: above rest)
-constexpr double kBlockFriction = 0.8;       // blocks: high enough that the tall ones tip
-constexpr double kFaceFriction = 0.5;
-constexpr std::int64_t kEnergySteps = 100000;
-constexpr double kStepFraction = 0.02;       // of t_c: the suite's time step
-// s: the statics cases are loaded by gravity growing over this time, as an incline is tilted
-// or a stack is built slowly, so that what is measured is statics, not the shock of a
-// weight switched on at full strength.
-constexpr double kRamp = 0.2;
-
-double deg(double rad) { return rad * 180.0 / kPi; }
-double rad(double deg) { return deg * kPi / 180.0; }
-
-// Block edges (base b = ratio h, height h = 10 mm).
-Vec3 blockEdges(double ratio) { return Vec3(ratio * kEdge, ratio * kEdge, kEdge); }
-double cubeRounding() { return geometry::makeCuboid("cube", Vec3::Constant(kEdge)).rounding; }
-
-// The incline angle (deg) at which a block of base/height `ratio` tips over (statics: the
-// centre of mass over the edge of the flat part of its base, b - 2r wide) or slides.
-double tipAngle(double ratio) {
-  const Vec3 e = blockEdges(ratio);
-  const double r = geometry::makeCuboid("block", e).rounding;
-  return deg(std::atan((e.x() - 2 * r) / e.z()));
-}
-double slideAngle(double mu) { return deg(std::atan(mu)); }
+namespace detail {
 
 SceneDef baseScene(double collisionTime, double friction, double restitution) {
   SceneDef s;
@@ -83,19 +47,14 @@ void addCuboid(SceneDef& s, const std::string& name, const Vec3& edges) {
   s.shapes.push_back(d);
 }
 
-// The orientation that lines up a cuboid's given edges with the world axes: the shapes are
-// stored in their principal frame, which puts the longest edge along x.
-Quat uprightCuboid(const Vec3& edges) {
-  return Quat(geometry::makeCuboid("c", edges).rotationFromInput.transpose());
-}
+Quat uprightShape(const geometry::Shape& shape) { return Quat(shape.rotationFromInput.transpose()); }
 
-// Height of a body's centre that puts its lowest point on z = floor.
 double restingHeight(const geometry::Shape& shape, const Quat& q, double floor) {
   const Vec3 low = q * shape.support(q.conjugate() * Vec3(0, 0, -1));
   return floor - low.z();
 }
 
-ParticleDef particle(const std::string& shape, const Vec3& x, const Quat& q, bool fixed = false) {
+ParticleDef particle(const std::string& shape, const Vec3& x, const Quat& q, bool fixed) {
   ParticleDef p;
   p.shape = shape;
   p.material = "glass";
@@ -104,6 +63,46 @@ ParticleDef particle(const std::string& shape, const Vec3& x, const Quat& q, boo
   p.fixed = fixed;
   return p;
 }
+
+}  // namespace detail
+
+namespace {
+using namespace detail;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMargin = 0.5;        // deg on either side of an angle threshold
+constexpr double kDriftLimit = 0.01;   // of the size
+constexpr double kTiltLimitDeg = 0.5;
+constexpr double kTipDeg = 30.0;
+constexpr double kSlideLimit = 0.05;   // relative error of a slide's travel
+constexpr double kForceLimit = 0.01;   // at rest: the statics within 1% of m g and of the size
+constexpr double kLineLimit = 0.01;
+constexpr double kSettleTiltDeg = 0.05;
+constexpr double kSettleEnergyLimit = 0.01;  // of the potential energy released
+constexpr double kEnergyLimit = 1e-3;        // of the initial energy (rocking: above rest)
+constexpr double kBlockFriction = 0.8;       // blocks: high enough that the tall ones tip
+constexpr double kFaceFriction = 0.5;
+constexpr std::int64_t kEnergySteps = 100000;
+constexpr double kRestWindow = 0.5;        // s: a structure's last, where it must be at rest
+constexpr double kRestEnergyLimit = 1e-9;  // of its m g L
+
+double deg(double rad) { return rad * 180.0 / kPi; }
+double rad(double deg) { return deg * kPi / 180.0; }
+
+// Block edges (base b = ratio h, height h = 10 mm).
+Vec3 blockEdges(double ratio) { return Vec3(ratio * kEdge, ratio * kEdge, kEdge); }
+double cubeRounding() { return geometry::makeCuboid("cube", Vec3::Constant(kEdge)).rounding; }
+
+// The incline angle (deg) at which a block of base/height `ratio` tips over (statics: the
+// centre of mass over the edge of the flat part of its base, b - 2r wide) or slides.
+double tipAngle(double ratio) {
+  const Vec3 e = blockEdges(ratio);
+  const double r = geometry::makeCuboid("block", e).rounding;
+  return deg(std::atan((e.x() - 2 * r) / e.z()));
+}
+double slideAngle(double mu) { return deg(std::atan(mu)); }
+
+// The orientation that lines up a cuboid's given edges with the world axes.
+Quat uprightCuboid(const Vec3& edges) { return uprightShape(geometry::makeCuboid("c", edges)); }
 
 Vec3 inclinedGravity(double angleDeg) {
   const double a = rad(angleDeg);
@@ -274,13 +273,20 @@ SceneDef sceneOf(const LimitCase& c, const ContactPointOptions& options, double 
     scene = tiltedFaceScene(c.value, tc, c.expectation == LimitExpectation::Slide ? 0.6 : 1.0);
   } else if (c.family == "rocking") {
     scene = rockingScene(c.parameter > 0, tc, options.featureAngle);
+  } else if (c.family == "tower") {
+    scene = towerScene(c.tower, tc);
   } else {
     scene = impactScene(c.parameter > 0, tc, options.featureAngle);
   }
   scene.contactPoint = options;
-  // A finer step for the same scene (the undamped bodies' drop and duration are set in time).
+  // A finer step for the same scene (the undamped bodies' drop and duration are set in time);
+  // the towers keep the automatic step unless one is asked for.
+  if (stepsPerCollision == 0) {
+    if (c.family == "tower") return scene;
+    stepsPerCollision = 50;
+  }
   scene.timeStepFraction = 1.0 / stepsPerCollision;
-  if (scene.timeStep > 0) scene.timeStep = tc / stepsPerCollision;
+  if (scene.timeStep > 0 || c.family == "tower") scene.timeStep = tc / stepsPerCollision;
   return scene;
 }
 
@@ -303,6 +309,9 @@ struct Watch {
   double slideStart, slideStartTime = -1, slideStartVelocity = 0;
   double tiltDegrees = 0, energyError = 0;
   std::int64_t contactSteps = 0;
+  // Rest: every body's start, and the structure's m g L.
+  std::vector<Vec3> starts;
+  double mgL = 0;
 
   Watch(const World& w, const LimitCase& lc)
       : world(w),
@@ -316,7 +325,12 @@ struct Watch {
         energyScale(c.family == "rocking" ? e0 - w.particles().mass[id] * kG *
                                                      restingHeight(shape, Quat(shape.rotationFromInput.transpose()), 0.0)
                                           : e0),
-        slideStart(w.scene().gravityRamp + 0.05) {}
+        slideStart(w.scene().gravityRamp + 0.05),
+        starts(w.particles().position.begin(), w.particles().position.end()) {
+    const Particles& p = w.particles();
+    for (std::size_t i = 0; i < p.size(); ++i)
+      mgL += p.mass[i] * kG * std::cbrt(w.shapes()[static_cast<std::size_t>(p.shape[i])].volume);
+  }
 
   void observe() {
     const Particles& p = world.particles();
@@ -329,6 +343,8 @@ struct Watch {
     contactSteps += static_cast<std::int64_t>(touching);
     if (c.expectation == LimitExpectation::Conserve && touching == 0 && inFlight())
       energyError = std::max(energyError, std::abs(world.kineticEnergy() + world.potentialEnergy() - e0) / energyScale);
+    if (c.expectation == LimitExpectation::Rest && world.time() >= world.scene().endTime - kRestWindow)
+      energyError = std::max(energyError, world.kineticEnergy() / mgL);
     if (c.expectation == LimitExpectation::Settle) {
       const double released = pe0 - world.potentialEnergy();
       const double full = p.mass[id] * kG * (x0.z() - (0.5 * kEdge + kEdge));
@@ -389,6 +405,17 @@ std::string verdict(const Watch& w, LimitResult& r) {
     case LimitExpectation::Conserve:
       if (r.energyError >= kEnergyLimit) return fmt::format("energy drift {:.3g}", r.energyError);
       return "";
+    case LimitExpectation::Rest: {
+      r.drift = 0;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const double edge = std::cbrt(world.shapes()[static_cast<std::size_t>(p.shape[i])].volume);
+        r.drift = std::max(r.drift, (p.position[i] - w.starts[i]).norm() / edge);
+      }
+      if (r.drift >= kDriftLimit) return fmt::format("a body drifted {:.3g} of its size", r.drift);
+      if (r.energyError >= kRestEnergyLimit)
+        return fmt::format("kinetic energy {:.3g} of m g L over the last {} s", r.energyError, kRestWindow);
+      return "";
+    }
   }
   return "";
 }

@@ -20,9 +20,27 @@ enum class LimitExpectation {
              ///< g (sin t - mu cos t)
   Settle,    ///< come to rest face down, tilt from face-down < 0.05 deg, forces balanced,
              ///< its kinetic energy never above the potential energy released
-  Conserve   ///< undamped and frictionless: the mechanical energy within 1e-3 (rocking: of
+  Conserve,  ///< undamped and frictionless: the mechanical energy within 1e-3 (rocking: of
              ///< the energy above rest, whenever the springs hold under 1% of it; impact: of
              ///< the initial energy, in flight)
+  Rest       ///< a structure: every body's drift below 1% of its size over the run, and the
+             ///< kinetic energy over its last 0.5 s below 1e-9 of the structure's m g L
+};
+
+/// One block of a tower: where it sits over the block below, and how it is turned.
+struct TowerBlock {
+  Vec3 offset = Vec3::Zero();  ///< its centre from the centre of the block below, horizontal (m)
+  double yaw = 0.0;            ///< its turn about the vertical (rad)
+};
+
+/// A tower of equal blocks on a plane, each resting on the one below.
+struct TowerSpec {
+  /// "cube" (10 mm), "cuboid" (a 20 x 10 x 10 mm brick lying flat) or "cylinder" (a disc
+  /// 10 mm across and 5 mm thick, on its face).
+  std::string shape = "cube";
+  double friction = 0.5;
+  std::vector<TowerBlock> blocks;  ///< from the bottom; the first's offset is from the origin
+  double duration = 2.0;           ///< how long it is run (s); judged over the last 0.5 s
 };
 
 struct LimitCase {
@@ -36,10 +54,21 @@ struct LimitCase {
   double value = 0.0;
   double threshold = 0.0;
   std::string quantity;  ///< "deg" or "of the critical overhang", for the table
+  TowerSpec tower;       ///< family "tower": the blocks (value: the least margin, of the size)
 };
 
 /// The cases: 10 mm glass grains, e = 0.3 (rocking: 1, frictionless), time step t_c / 50.
 std::vector<LimitCase> limitSuite();
+
+/// Towers (family "tower"), run at the scene's automatic step: spirals, seeded random offsets
+/// with and without turns, with and without friction, bricks and discs, and harmonic stacks
+/// of 4 to 8 cubes at 0.9 to 0.97 of the critical overhang (Rest) and at 1.03 (Tip). Each
+/// case's value is its least static margin: over every block, the distance of the centre of
+/// mass of the blocks above it from the edge of the flat area they rest on, over the size.
+std::vector<LimitCase> towerCases();
+
+/// The least static margin of a tower (m): see towerCases.
+double towerMargin(const TowerSpec& t);
 
 /// Beyond the suite, a stress test of the undamped bodies: dropped face down, tilted by two
 /// feature angles, to land at 1 m/s at t_c 5e-4 s (1.6% of the size in overlap) and turn
@@ -61,15 +90,17 @@ struct LimitResult {
   double forceError = 0.0;      ///< Stand, Settle: |net contact force + m g| / (m g) at the end
   double lineOffset = 0.0;      ///< Stand, Settle: line of action from the centre of mass / size
   double energyError = 0.0;     ///< Conserve: largest drift (see LimitExpectation); Settle:
-                                ///< largest (kinetic - released) / released
+                                ///< largest (kinetic - released) / released; Rest: the largest
+                                ///< kinetic energy over the last 0.5 s / the structure's m g L
   double microsPerContact = 0.0;  ///< narrow phase and walls per touching contact per step
   std::int64_t steps = 0;
   double wallSeconds = 0.0;
 };
 
 /// Runs one case with the given contact-point options at collision time `collisionTime`,
-/// with a time step of t_c / stepsPerCollision (the suite's is 50).
+/// with a time step of t_c / stepsPerCollision; 0: the case's own, t_c / 50 but for the
+/// towers, which take the scene's automatic step.
 LimitResult runLimitCase(const LimitCase& c, const ContactPointOptions& options,
-                         double collisionTime, int stepsPerCollision = 50);
+                         double collisionTime, int stepsPerCollision = 0);
 
 }  // namespace cdem::analysis

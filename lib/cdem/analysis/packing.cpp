@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <unordered_map>
 
 #include "cdem/analysis/shape_table.h"
@@ -272,6 +273,20 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
     int wallContacts = 0;
   };
   std::vector<Sums> sums(scene.shapes.size());
+  // Each table's order parameter, of the kind its first built shape suits, over frames whose
+  // columns are the principal axes by ascending moment.
+  std::vector<OrderKind> kinds(scene.shapes.size(), OrderKind::None);
+  std::vector<std::uint8_t> kindSet(scene.shapes.size(), 0);
+  std::vector<std::vector<Mat3>> frames(scene.shapes.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const geometry::Shape& shape = world.shapes()[static_cast<std::size_t>(p.shape[i])];
+    const std::size_t def = defOf[static_cast<std::size_t>(p.shape[i])];
+    if (!kindSet[def]) {
+      kinds[def] = orderKindOf(shape);
+      kindSet[def] = 1;
+    }
+    frames[def].push_back(sortedFrame(shape, p.orientation[i]));
+  }
   for (std::size_t i = 0; i < p.size(); ++i) {
     Sums& t = sums[defOf[static_cast<std::size_t>(p.shape[i])]];
     for (std::size_t k = 0; k < 3; ++k) {
@@ -299,8 +314,14 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
     m.meanCoordination = t.coordination.mean();
     m.coordinationError = t.coordination.error();
     m.wallContactsPerParticle = static_cast<double>(t.wallContacts) / m.particles;
+    m.orderKind = kinds[k];
+    std::tie(m.order, m.orderError) = shapeOrder(kinds[k], frames[k]);
     a.byShape.push_back(m);
   }
+
+  a.state = measureBedState(world);
+  a.fabric = measureContactFabric(world);
+  profileContacts(world, o, a);
   return a;
 }
 

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cdem/world/world.h"
@@ -74,7 +75,23 @@ struct OrderBin {
   std::array<double, 3> verticalError{}, wallError{};
   int particles = 0;
   bool sparse = true;  ///< fewer than PackingOptions::minOrderBinParticles
+  /// The load-bearing coordination of the bin's particles that are not rattlers, and the
+  /// fabric anisotropy of the particle contacts whose points lie in the bin, with their
+  /// standard errors; NaN where the bin has none.
+  double mechanicalCoordination = 0, mechanicalCoordinationError = 0;
+  int contacts = 0;
+  double anisotropy = 0, anisotropyError = 0;
+  /// The order parameter of the first [[shape]] table's kind (`orderKind`) over its
+  /// particles in the bin, with its error; NaN for OrderKind::None.
+  double order = 0, orderError = 0;
 };
+
+/// The order parameter that suits a shape's symmetry, from its principal moments: cubatic for
+/// cubes; the nematic order S of the long axis for rods (prolate: one moment smaller than
+/// the other two by more than they differ), of the short axis for plates (oblate); none for
+/// spheres and other bodies without an axis to order (equal moments, not a cube).
+enum class OrderKind { None, Cubatic, NematicLong, NematicShort };
+const char* orderKindName(OrderKind k);  ///< "none", "cubatic", "nematic_long", "nematic_short"
 
 /// Order and coordination of the particles of one [[shape]] table (a population's members
 /// together), with the standard errors of the means (s / sqrt(n); NaN for one particle).
@@ -85,7 +102,59 @@ struct ShapeMeasures {
   double cubatic = 0, cubaticError = 0;
   double meanCoordination = 0, coordinationError = 0;
   double wallContactsPerParticle = 0;
+  /// The order parameter suited to the shape (OrderKind), with its standard error
+  /// (jackknife); NaN for OrderKind::None. Nematic S is the largest eigenvalue of
+  /// Q = <(3 u u - I) / 2> over the particles' axes u: 1 aligned, about 1.5 / sqrt(n) random.
+  OrderKind orderKind = OrderKind::None;
+  double order = 0, orderError = 0;
 };
+
+/// Whether the bed was at rest when the packing was written, by the [settle] criterion (the
+/// scene's, or the [settle] table's defaults where the scene has none).
+struct BedState {
+  std::string runStatus;      ///< the run's status from the packing file ("settled", ...), or ""
+  double energyRatio = 0;     ///< kinetic energy / sum(m g d)
+  double speedRatio = 0;      ///< the largest speed / sqrt(g d)
+  double energyLimit = 0, speedLimit = 0;  ///< the criterion's limits
+  double touchingNothing = 0;  ///< fraction of the particles without a contact (in flight)
+  bool settled = false;       ///< both ratios below their limits
+  /// "" for a settled bed with every particle touching something; else what is wrong, in words.
+  std::string warning;
+};
+
+/// Contacts between particles (walls apart): their normals' fabric, their normal forces, and
+/// the coordination of the particles that carry load.
+struct ContactFabric {
+  int contacts = 0;  ///< touching particle-particle contacts
+  /// Fabric tensor <n n> (trace 1; isotropic: I / 3) and the standard errors of its
+  /// components over the contacts.
+  Mat3 fabric = Mat3::Zero(), fabricError = Mat3::Zero();
+  Vec3 eigenvalues = Vec3::Zero();  ///< of the fabric tensor, ascending
+  /// Deviatoric anisotropy a = sqrt(3/2 a_ij a_ij), a_ij = 15/2 (fabric - I/3) (the
+  /// second-order density of normals E(n) = (1 + a_ij n_i n_j) / 4 pi): 0 isotropic, 7.5
+  /// all normals along one axis; its standard error by the jackknife.
+  double anisotropy = 0, anisotropyError = 0;
+  double meanNormalForce = 0;  ///< N
+  /// The normal forces' distribution: probability density of f / <f> in bins of 0.1 up to
+  /// the largest, their spread (standard deviation of f / <f>).
+  std::vector<double> forceBins, forceDensity;
+  double forceSpread = 0;
+  /// Rattlers carry no load: particles with fewer contacts (particles and walls) than
+  /// loadBearingContacts, removed until none is left, and their contacts with them. The
+  /// mechanical coordination is the contacts per remaining particle.
+  double rattlerFraction = 0;
+  double mechanicalCoordination = 0, mechanicalCoordinationError = 0;
+  /// Per particle: its contacts with load-bearing particles and walls, -1 for a rattler.
+  std::vector<int> loadContacts;
+};
+
+/// The contacts' fabric of a set of unit normals (ContactFabric's fields of that name).
+struct Fabric {
+  Mat3 tensor = Mat3::Zero(), error = Mat3::Zero();
+  Vec3 eigenvalues = Vec3::Zero();
+  double anisotropy = 0, anisotropyError = 0;
+};
+Fabric fabricOf(const std::vector<Vec3>& normals);
 
 struct PackingAnalysis {
   int particles = 0;
@@ -123,9 +192,32 @@ struct PackingAnalysis {
   /// P2 profiles against distance from the wall, over the core's height (bins of
   /// orderBinWidth); empty bins hold zeros and particles = 0; none without a core height.
   std::vector<OrderBin> orderRadial;
+  /// The kind of order the order bins' `order` measures: the first [[shape]] table's.
+  OrderKind radialOrderKind = OrderKind::None;
   /// Per [[shape]] table with particles, in the scene's order.
   std::vector<ShapeMeasures> byShape;
+  BedState state;
+  ContactFabric fabric;
 };
+
+/// The fewest contacts a particle carries load with: 2 with friction (one contact cannot
+/// hold a body against gravity, two can with friction; Silbert et al., Phys. Rev. E 65,
+/// 031304, 2002), d + 1 = 4 without (the frictionless isostatic count needs a force balance
+/// that two or three normals cannot give in three dimensions).
+int loadBearingContacts(const SceneDef& scene);
+
+/// The stages of analyzePacking that use contacts and motion (packing_contacts.cpp).
+BedState measureBedState(const World& world);
+ContactFabric measureContactFabric(const World& world);
+/// The order parameter of `kind` over the particles' frames (columns: principal axes), and its
+/// jackknife standard error.
+std::pair<double, double> shapeOrder(OrderKind kind, const std::vector<Mat3>& frames);
+/// The kind that suits a shape (OrderKind).
+OrderKind orderKindOf(const geometry::Shape& shape);
+/// A particle's frame with its principal axes as columns by ascending moment.
+Mat3 sortedFrame(const geometry::Shape& shape, const Quat& orientation);
+/// The order bins' contact and order profiles (OrderBin), from a.fabric and a.orderRadial.
+void profileContacts(const World& world, const PackingOptions& o, PackingAnalysis& a);
 
 /// Analyses the world's current state. Throws cdem::Error without a cylindrical vessel.
 PackingAnalysis analyzePacking(const World& world, const PackingOptions& options = {});

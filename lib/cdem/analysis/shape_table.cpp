@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <unordered_map>
 
+#include "cdem/collision/pose.h"
+
 namespace cdem::analysis {
 
 namespace {
@@ -88,6 +90,17 @@ std::vector<ShapeRow> shapeTable(const SceneDef& scene, const std::vector<geomet
     r.rounding = s.kind == geometry::ShapeKind::Sphere ? 0.0 : s.rounding;
     r.boundingRadius = s.boundingRadius;
     r.equivalentDiameter = s.equivalentDiameter;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 e = Vec3::Unit(k);
+      const collision::Pose pose{&s, Vec3::Zero(), Quat::Identity()};
+      r.extents(k) = collision::supportWorld(pose, e).dot(e) - collision::supportWorld(pose, -e).dot(e);
+    }
+    {
+      Vec3 sorted = r.extents;
+      std::sort(sorted.data(), sorted.data() + 3);  // S <= I <= L
+      r.elongation = sorted(2) > 0 ? sorted(1) / sorted(2) : 1.0;
+      r.flatness = sorted(1) > 0 ? sorted(0) / sorted(1) : 1.0;
+    }
     if (s.kind == geometry::ShapeKind::Polyhedron) {
       r.vertices = static_cast<int>(s.core.vertices().size());
       r.faces = static_cast<int>(s.core.faces().size());

@@ -33,6 +33,11 @@ struct ShapeRow {
   double rounding = 0.0;                    ///< m; a sphere's is 0
   double boundingRadius = 0.0;              ///< m, from the centroid
   double equivalentDiameter = 0.0;          ///< m
+  /// The body's extent along each principal axis (m), and its aspect ratios from the
+  /// extents sorted as S <= I <= L: elongation I / L and flatness S / I (1 for a cube or a
+  /// sphere; a rod has a small elongation, a plate a small flatness).
+  Vec3 extents = Vec3::Zero();
+  double elongation = 1.0, flatness = 1.0;
   /// The core polytope's vertices and faces; -1 for a curved surface (none simulated).
   int vertices = -1, faces = -1;
   double surfaceMassRatio = 1.0;            ///< geometry::surfaceMassRatio

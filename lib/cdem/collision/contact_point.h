@@ -18,6 +18,11 @@
 
 namespace cdem::collision {
 
+/// The crowned contact's reference depth, of the core's circumradius rho: beyond it the
+/// crown deepens with the depth (crowned_point.cpp), which caps the rocking stiffness at
+/// about kDeepCrownDepth / crownAngle kn rho^2 (20 kn rho^2 at the default crown angle).
+inline constexpr double kDeepCrownDepth = 2e-3;
+
 /// Sides of the equal-area polygon that stands for a cylinder's cap: the radial deviation
 /// from the circle is below 0.1% of the radius.
 inline constexpr int kCapPolygonSides = 64;

@@ -17,6 +17,11 @@ namespace cdem::collision {
 
 namespace {
 
+// Rims crossing at less than this sine (about 6 degrees) count as one rim (springTilt).
+constexpr double kRimCrossing = 0.1;
+// The largest tilt of the spring's direction from the narrow phase's normal (springTilt).
+constexpr double kMaxTilt = 0.05;
+
 using plane::Feature2;
 using plane::Frame;
 using plane::Height;
@@ -152,12 +157,45 @@ Crown crownOf(const Frame& fr, const Pose& p, double crownAngle) {
 }
 
 // One side of a contact: its core feature in the contact plane, the rounding around the core,
-// and its crown.
+// and its crown. `unbounded`: a wall's plane, smooth everywhere.
 struct Side {
   Feature2 feature;
   double rounding = 0.0;
   Crown crown;
+  bool unbounded = false;
 };
+
+// The gradient over the contact plane of a side's crown at x (1: a slope).
+Vec2 crownGradient(const Side& s, const Vec2& x) {
+  const Height& h = s.feature.h;
+  const Crown& k = s.crown;
+  if (!(k.c > 0)) return Vec2::Zero();
+  return 2.0 * k.c * ((x - k.centre) + (h.at(x) - k.z) * h.g);
+}
+
+// The slope (the gradient of the height along n over the contact plane) of a side's crowned
+// surface at x: its feature's plane or line, less (A, `sign` -1) or plus (B, +1) its crown
+// lambda kappa.
+Vec2 crownedSlope(const Side& s, const Vec2& x, double lambda, double sign) {
+  return s.feature.h.g + sign * lambda * crownGradient(s, x);
+}
+
+// Whether a side's surface is smooth at x: x lies on its face away from the face's rim (an
+// edge or a vertex, and a face's rim, are rounded there: the other surface's normal is the
+// contact's). Within 1e-9 of the face's size of the rim counts as on it.
+bool smoothAt(const Side& s, const Vec2& x) {
+  if (s.unbounded) return true;
+  if (s.feature.kind != FeatureKind::Face) return false;
+  const plane::Polygon& poly = s.feature.poly;
+  double size = 0;
+  for (int i = 0; i < poly.n; ++i) size = std::max(size, (poly.p[i] - poly.p[0]).cwiseAbs().maxCoeff());
+  for (int i = 0; i < poly.n; ++i) {
+    const Vec2& a = poly.p[i];
+    const Vec2 e = poly.p[i + 1 == poly.n ? 0 : i + 1] - a;
+    if (plane::cross(e, x - a) <= 1e-9 * size * e.norm()) return false;
+  }
+  return true;
+}
 
 Side sideOf(const Frame& fr, const Pose& body, const Vec3& direction, const ContactPointOptions& o,
             int& top) {
@@ -188,13 +226,13 @@ void subtractCrown(Quadratic& q, const Crown& crown, const Height& h) {
   q.k -= crown.c * (crown.centre.squaredNorm() + w * w - crown.h2);
 }
 
+
 // Beyond a reference depth the crown deepens with the depth D, as lambda(D) times itself:
 // lambda = 1 + phi(D / ref - 1), phi(u) = 0, u^2 / 2, u - 1/2 for u below 0, in [0, 1] and
 // above. The point then rolls across a face at rho / (crownAngle lambda) per radian of
 // tilt, so that the rocking stiffness F_n rho / (crownAngle lambda) stops growing with the
-// normal force: the step resolves it at any overlap. ref = kDeepCrown crownAngle rho keeps
-// resting contacts (1e-4 of the size deep) far below it.
-constexpr double kDeepCrown = 4.0;
+// normal force: the step resolves it at any overlap. ref = kDeepCrownDepth rho keeps resting
+// contacts (1e-5 of the size deep) far below it.
 double crownScale(double depth, double ref) {
   const double u = depth / ref - 1.0;
   return 1.0 + (u <= 0 ? 0.0 : u < 1 ? 0.5 * u * u : u - 0.5);
@@ -225,7 +263,7 @@ DepthAndCrown crownedDepth(const Side& a, const Side& b) {
   dc.depth.b = a.feature.h.g - b.feature.h.g;
   subtractCrown(dc.crown, a.crown, a.feature.h);
   subtractCrown(dc.crown, b.crown, b.feature.h);
-  dc.ref = kDeepCrown * pairRho(a.crown.rho, b.crown.rho);  // times the crown angle, below
+  dc.ref = kDeepCrownDepth * pairRho(a.crown.rho, b.crown.rho);
   return dc;
 }
 
@@ -320,19 +358,21 @@ Maximum maxOnRegion(const Quadratic& q, const Region& r) {
 // exceeds the reference (crownScale): the fixed point lambda = crownScale(D(lambda)), by
 // Newton's method (D(lambda) falls with lambda at the rate of the crown at the maximum).
 // Returns the maximum; sets the depth and dD/dd, the spring's scale.
-Maximum crownedMaximum(const DepthAndCrown& dc, const Region& r, double crownAngle, double& depth,
-                       double& springScale) {
-  double lambda = 1.0;
+Maximum crownedMaximum(const DepthAndCrown& dc, const Region& r, double& depth,
+                       double& springScale, double& lambda) {
+  lambda = 1.0;
   Maximum m = maxOnRegion(dc.at(lambda), r);
   depth = dc.at(lambda).at(m.x);
   springScale = 1.0;
-  const double ref = dc.ref * crownAngle;
+  const double ref = dc.ref;
   if (!(ref > 0) || depth <= ref) return m;
   for (int it = 0; it < 10; ++it) {
     const double crown = -dc.crown.at(m.x);
     const double next = std::max(1.0, lambda - (lambda - crownScale(depth, ref)) /
                                                    (1.0 + crownScaleSlope(depth, ref) * crown));
-    if (next == lambda) break;
+    // Newton's steps double the digits each time; at the last it can step to and fro by an
+    // ulp for ever, so it stops at 1e-14 (asked for to the bit, it took all ten steps).
+    if (std::abs(next - lambda) <= 1e-14 * lambda) break;
     lambda = next;
     m = maxOnRegion(dc.at(lambda), r);
     depth = dc.at(lambda).at(m.x);
@@ -344,18 +384,94 @@ Maximum crownedMaximum(const DepthAndCrown& dc, const Region& r, double crownAng
 
 // Places g on the deepest point of the crowned surfaces over region r (in the contact plane):
 // the point at mid-depth, the crowned depth as the overlap, and the rocking tensor of r.
-void placeCrowned(const Frame& fr, const Side& a, const Side& b, const Region& r, double crownAngle,
-                  ContactGeometry& g) {
-  const Maximum m = crownedMaximum(crownedDepth(a, b), r, crownAngle, g.overlap, g.springScale);
+// The direction in the contact plane along which a side's surface has its rim at x: a
+// segment's (an edge's), or that of the edge of its face's polygon that x lies on. False where
+// it has none: x inside its face, or at a corner of its polygon, or on a point.
+bool rimDirection(const Side& s, const Vec2& x, Vec2& e) {
+  if (s.unbounded || s.feature.kind == FeatureKind::Point) return false;
+  const plane::Polygon& poly = s.feature.poly;
+  if (s.feature.kind == FeatureKind::Segment) {
+    e = (poly.p[1] - poly.p[0]).normalized();
+    return true;
+  }
+  double size = 0;
+  for (int i = 0; i < poly.n; ++i) size = std::max(size, (poly.p[i] - poly.p[0]).cwiseAbs().maxCoeff());
+  const double near = 1e-9 * size;
+  for (int i = 0; i < poly.n; ++i) {
+    const Vec2& p0 = poly.p[i];
+    const Vec2& p1 = poly.p[i + 1 == poly.n ? 0 : i + 1];
+    if ((x - p0).norm() <= near || (x - p1).norm() <= near) return false;  // a corner of the polygon
+    const Vec2 d = p1 - p0;
+    if (std::abs(plane::cross(d, x - p0)) <= near * d.norm() && (x - p0).dot(d) > 0 && (x - p1).dot(d) < 0) {
+      e = d.normalized();
+      return true;
+    }
+  }
+  return false;
+}
+
+// The spring's direction as n + tilt, the gradient of the crowned depth over the poses: the
+// normal of the surface that is smooth at the point (either's, where both are: there they
+// touch); where neither is, the common normal of the two rims through it (a rim of each,
+// crossing), or the normal square to the one rim there (a corner of the other on it); where
+// neither has a rim there (corner on corner), the narrow phase's normal.
+Vec3 springTilt(const Frame& fr, const Side& a, const Side& b, const Maximum& m, double lambda) {
+  auto inPlane = [&](const Vec2& slope) -> Vec3 { return -(slope.x() * fr.u + slope.y() * fr.v); };
+  const Vec2& x = m.x;
+  if (b.unbounded) return inPlane(b.feature.h.g);  // a wall's plane: its normal is n
+  if (m.on == Maximum::On::Inside || smoothAt(a, x)) return inPlane(crownedSlope(a, x, lambda, -1.0));
+  if (smoothAt(b, x)) return inPlane(crownedSlope(b, x, lambda, 1.0));
+  // A rim's tangent, lifted onto its crowned surface.
+  auto tangent = [&](const Side& s, const Vec2& e, double sign) {
+    const Vec2 slope = crownedSlope(s, x, lambda, sign);
+    return Vec3(e.x() * fr.u + e.y() * fr.v + slope.dot(e) * fr.n);
+  };
+  Vec2 ea, eb;
+  const bool rimA = rimDirection(a, x, ea), rimB = rimDirection(b, x, eb);
+  // Rims that cross at a small angle have a common normal that turns by the slopes over the
+  // angle's sine: nearly parallel, it lies nearly in the plane, and the spring would push
+  // sideways (rims crossing at 1e-5 rad gave tilts of 17, pumping energy into frictionless
+  // tetrahedra). Below kRimCrossing they are taken as one rim.
+  Vec3 normal = fr.n;
+  if (rimA && rimB && std::abs(plane::cross(ea, eb)) > kRimCrossing) {
+    normal = tangent(a, ea, -1.0).cross(tangent(b, eb, 1.0));
+  } else if (rimA || rimB) {
+    const Vec3 t = (rimA ? tangent(a, ea, -1.0) : tangent(b, eb, 1.0)).normalized();
+    normal = fr.n - fr.n.dot(t) * t;
+  }
+  if (normal.dot(fr.n) < 0) normal = -normal;
+  const Vec3 tilt = normal / normal.dot(fr.n) - fr.n;
+  // The crowns' slopes are of the order of crown_angle: a tilt beyond kMaxTilt is no gradient
+  // of theirs but an ill-conditioned rim geometry, where the narrow phase's normal stands.
+  return tilt.squaredNorm() <= kMaxTilt * kMaxTilt ? tilt : Vec3(Vec3::Zero());
+}
+
+// The spring's direction is the gradient of the crowned depth: the normal of the surface that
+// is smooth at the point (either, where both are: there they touch), n + springTilt. Where
+// neither is (an edge across an edge, a vertex on a rim) the narrow phase's normal stands.
+void placeCrowned(const Frame& fr, const Side& a, const Side& b, const Region& r, ContactGeometry& g) {
+  double lambda = 1.0;
+  const DepthAndCrown dc = crownedDepth(a, b);
+  const Maximum m = crownedMaximum(dc, r, g.overlap, g.springScale, lambda);
   const Vec2& x = m.x;
   g.rocking = rockingOf(fr, r, m);
   g.springDepth = -1.0;
   g.point = fr.lift(x, 0.5 * (a.feature.h.at(x) + a.rounding + b.feature.h.at(x) - b.rounding));
+  g.springTilt = springTilt(fr, a, b, m, lambda);
+  // The crowns' mean curvature at lambda: the point rolls 1 / it per radian of tilt.
+  const double curvature = 0.5 * lambda * dc.crown.H.trace();
+  g.rockingRadius = curvature > 0 ? 1.0 / curvature : 0.0;
+  // The spring's line passes through the core point of the body whose face n is not: the
+  // depth is measured in the frame of the other, whose turns move n with them.
+  const double mid = 0.5 * (a.feature.h.at(x) + a.rounding + b.feature.h.at(x) - b.rounding);
+  const bool alongA = a.feature.kind == FeatureKind::Face && a.feature.h.g.squaredNorm() < 1e-24;
+  const bool alongB = b.feature.kind == FeatureKind::Face && b.feature.h.g.squaredNorm() < 1e-24 && !b.unbounded;
+  g.springArm = alongA ? b.feature.h.at(x) - mid : alongB ? a.feature.h.at(x) - mid : 0.0;
 }
 
 // Two point features (vertex on vertex, or a smooth body on a rim): the witness stands, its
 // depth less both crowns at the core points under it.
-void placeOnWitness(const Frame& fr, const Side& a, const Side& b, double crownAngle, ContactGeometry& g) {
+void placeOnWitness(const Frame& fr, const Side& a, const Side& b, ContactGeometry& g) {
   Side wa = a, wb = b;
   // Both surfaces as flat at the witness's core points, A's reaching half the overlap above
   // the witness and B's half below it: the narrow phase's depth there.
@@ -366,7 +482,8 @@ void placeOnWitness(const Frame& fr, const Side& a, const Side& b, double crownA
   r.poly.n = 1;
   r.poly.p[0] = fr.project(g.point);
   const Vec3 point = g.point;
-  placeCrowned(fr, wa, wb, r, crownAngle, g);
+  wa.feature.kind = wb.feature.kind = FeatureKind::Point;  // neither is smooth: n stands
+  placeCrowned(fr, wa, wb, r, g);
   g.point = point;
 }
 
@@ -378,7 +495,7 @@ ContactPointOptions forDepth(const ContactPointOptions& o, double depth, double 
   ContactPointOptions out = o;
   if (rho > 0)
     out.featureAngle = std::max(o.featureAngle,
-                                2.0 * crownScale(depth, kDeepCrown * rho * o.crownAngle) * o.crownAngle);
+                                2.0 * crownScale(depth, kDeepCrownDepth * rho) * o.crownAngle);
   return out;
 }
 
@@ -394,7 +511,7 @@ bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& given
   const bool pointA = sa.feature.kind == FeatureKind::Point;
   const bool pointB = sb.feature.kind == FeatureKind::Point;
   if (pointA && pointB) {
-    placeOnWitness(fr, sa, sb, options.crownAngle, g);
+    placeOnWitness(fr, sa, sb, g);
     return true;
   }
   Region r;
@@ -404,17 +521,17 @@ bool crownedPoint(const Pose& a, const Pose& b, const ContactPointOptions& given
     // where the feature's plane or line would rise above the body, the narrow phase's depth.
     const Feature2& point = (pointA ? sa : sb).feature;
     if (!over(pointA ? sb.feature : sa.feature, point.poly.p[0])) {
-      placeOnWitness(fr, sa, sb, options.crownAngle, g);
+      placeOnWitness(fr, sa, sb, g);
       return true;
     }
     r.kind = FeatureKind::Point;
     r.poly.n = 1;
     r.poly.p[0] = point.poly.p[0];
   } else if (!plane::intersect(sa.feature, sb.feature, options.featureAngle, r)) {
-    placeOnWitness(fr, sa, sb, options.crownAngle, g);
+    placeOnWitness(fr, sa, sb, g);
     return false;
   }
-  placeCrowned(fr, sa, sb, r, options.crownAngle, g);
+  placeCrowned(fr, sa, sb, r, g);
   return true;
 }
 
@@ -435,10 +552,11 @@ bool crownedPointOnWall(const Pose& body, const Vec3& wallPoint, const ContactPo
   Side wall;
   wall.feature.kind = FeatureKind::Face;
   wall.feature.h = fr.plane(-g.normal, wallPoint);
+  wall.unbounded = true;
   Region r;
   r.kind = sa.feature.kind;
   r.poly = sa.feature.poly;
-  placeCrowned(fr, sa, wall, r, options.crownAngle, g);
+  placeCrowned(fr, sa, wall, r, g);
   return true;
 }
 

@@ -9,6 +9,8 @@ namespace cdem::collision {
 namespace {
 // Relative to the length scale; see the GJK check in collideCores.
 constexpr double kGjkCheckTolerance = 1e-3;
+// Of the size: GJK's distance and the gap along its normal this close are its converged answer.
+constexpr double kGjkConvergedSlack = 1e-9;
 }  // namespace
 
 Vec3 supportWorld(const Pose& p, const Vec3& direction) {
@@ -98,29 +100,60 @@ bool NarrowPhase::collideCores(ShapeId shapeA, const Pose& a, ShapeId shapeB, co
   Vec3 search = guess.squaredNorm() > 0 ? Vec3(-guess) : Vec3(a.position - b.position);
   if (search.squaredNorm() == 0) search = Vec3::UnitX();
   ++stats.gjkCalls;
-  const CoreQuery q = detector_.distance(shapeA, a, shapeB, b, search);
-  if (q.answer == CoreAnswer::Apart) {
-    // Check GJK with two support queries: along its normal the bodies must overlap by just
-    // its answer. It is rarely wrong (2 in 1e5 random overlapping box pairs without margin
-    // come back "separated", with normals far off); such answers go to EPA. Over polytopes
-    // the overlap along a direction varies linearly with its angle, so the tolerance
-    // (1e-3 of the size) admits GJK's own normal error and catches only gross failures.
-    const double overlap = a.shape->margin() + b.shape->margin() - q.distance;
-    const bool consistent = q.normal.squaredNorm() > 0.5 &&
-                            overlapAlongAxis(a, b, q.normal) <= overlap + kGjkCheckTolerance * lengthScale_;
-    if (consistent) {
-      // Cores apart: the features that certify the distance, kept for the next step, and
-      // their exact answer in place of GJK's.
-      if (q.distance > 0 && keepsAxes(shapeA, shapeB)) {
-        CoreDistance d;
-        out.kept = findKeptAxis(a, hulls_[static_cast<std::size_t>(shapeA)], b,
-                                hulls_[static_cast<std::size_t>(shapeB)], q.normal, keptAxisTolerance(), d);
-        if (out.kept.kind != KeptAxisKind::None) return answerApart(shapeA, a, shapeB, b, d, reach, out);
-      }
-      return answerApart(shapeA, a, shapeB, b, CoreDistance{q.distance, q.normal, q.pointA, q.pointB}, reach, out);
+  CoreQuery q = detector_.distance(shapeA, a, shapeB, b, search);
+  // Check GJK with two support queries: along its normal the bodies must overlap by just its
+  // answer. It is rarely wrong (2 in 1e5 random overlapping box pairs without margin come
+  // back "separated", with normals far off); such answers go to EPA. Over polytopes the
+  // overlap along a direction varies linearly with its angle, so the tolerance (1e-3 of the
+  // size) admits GJK's own normal error and catches only gross failures.
+  const double margins = a.shape->margin() + b.shape->margin();
+  const double tolerance = kGjkCheckTolerance * lengthScale_;
+  // Along GJK's normal the cores' gap (two support queries) is a lower bound on their
+  // distance, GJK's own an upper bound: `slack` is how far apart the two are.
+  double slack = 0;
+  auto consistent = [&](const CoreQuery& c) {
+    if (c.answer != CoreAnswer::Apart || !(c.normal.squaredNorm() > 0.5)) return false;
+    slack = c.distance - (margins - overlapAlongAxis(a, b, c.normal));
+    return slack <= tolerance;
+  };
+  // Cores apart: the features that certify the distance, kept for the next step, and their
+  // exact answer in place of GJK's.
+  CoreDistance certified;
+  auto certify = [&](const CoreQuery& c) {
+    return c.distance > 0 && keepsAxes(shapeA, shapeB)
+               ? findKeptAxis(a, hulls_[static_cast<std::size_t>(shapeA)], b,
+                              hulls_[static_cast<std::size_t>(shapeB)], c.normal, keptAxisTolerance(), certified)
+               : KeptAxis{};
+  };
+  bool apart = consistent(q);
+  if (apart) out.kept = certify(q);
+  // GJK's distance is an upper bound that a warm start can leave high: from last step's
+  // normal it stopped 1e-3 of the size above the distance of a grain nearly touching a prism,
+  // edge across edge, and missed the pair, or further, where the check sent a pair within
+  // reach to EPA, which found the rounded bodies apart. Such an answer, and between polytopes
+  // an uncertified one within reach whose bounds are not tight, is sought again from the
+  // centres' direction, and the nearer consistent one kept. Bounds within 1e-9 of the size
+  // are GJK converged: its features are the closest (most touching pairs, every step).
+  // With `[contact] coherence = false` no pair is certified: the same rule holds for it.
+  const bool loose = slack > kGjkConvergedSlack * lengthScale_;
+  const bool polytopes = !hulls_[static_cast<std::size_t>(shapeA)].empty() && !hulls_[static_cast<std::size_t>(shapeB)].empty();
+  const bool doubtful = !apart || (loose && out.kept.kind == KeptAxisKind::None && polytopes &&
+                                   margins - q.distance > -reach - tolerance);
+  if (doubtful && q.answer == CoreAnswer::Apart && guess.squaredNorm() > 0) {
+    ++stats.gjkCalls;
+    const Vec3 cold = (a.position - b.position).squaredNorm() > 0 ? Vec3(a.position - b.position) : Vec3::UnitX();
+    const CoreQuery again = detector_.distance(shapeA, a, shapeB, b, cold);
+    if (consistent(again) && (!apart || again.distance < q.distance)) {
+      q = again;
+      apart = true;
+      out.kept = certify(q);
     }
-    ++stats.gjkRejected;
   }
+  if (apart) {
+    if (out.kept.kind != KeptAxisKind::None) return answerApart(shapeA, a, shapeB, b, certified, reach, out);
+    return answerApart(shapeA, a, shapeB, b, CoreDistance{q.distance, q.normal, q.pointA, q.pointB}, reach, out);
+  }
+  if (q.answer == CoreAnswer::Apart) ++stats.gjkRejected;
   return collideDeep(shapeA, a, shapeB, b, guess, search, reach, out, stats);
 }
 

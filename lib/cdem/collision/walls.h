@@ -44,7 +44,7 @@ inline bool roundedPointOnCylinder(const Vec3& core, double margin, const Cylind
 /// Contact of a body (A) with a plane (B): the deepest point is the support point
 /// against the plane normal. Normal points from the body into the wall.
 /// False beyond a gap of `reach` (m); the overlap may be negative down to -reach. A touching
-/// contact's point is placed by `options` (the face-centroid point by default). out.support
+/// contact's point is placed by `options` (the crowned point by default). out.support
 /// is read as where the feature search starts (ContactGeometry::support); every other field
 /// of `out` is the answer.
 bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, ContactGeometry& out,

@@ -52,7 +52,7 @@ struct ContactPointOptions {
   /// centre, h the core's inradius): a sag of at most rho crownAngle / 2 at the corners.
   /// At most featureAngle / 4, so that a face is left by its rim when it tilts beyond
   /// featureAngle (the condition for continuity across feature changes).
-  double crownAngle = 0.0005;
+  double crownAngle = 0.0001;
   /// Two polytope cores apart keep their closest features from step to step, and a cheap
   /// check replaces GJK while they hold (collision/coherent_axis.h). Off: GJK every step.
   bool coherence = true;
@@ -107,6 +107,21 @@ struct ContactGeometry {
   /// where the crown deepens with D so that rocking stays as stiff as the step resolves
   /// (docs/method.md); the spring force is kn D times it, the gradient of kn D^2 / 2.
   double springScale = 1.0;
+  /// The crowned contact's spring acts along n + springTilt, the normal of the crowned
+  /// surfaces at its point (springTilt in the contact plane, of the size of the crown's
+  /// slope there): the gradient of its depth, so that the spring derives from its potential
+  /// (docs/method.md). Zero for the other methods.
+  Vec3 springTilt = Vec3::Zero();
+  /// Where the spring's line of action passes (m along the normal from `point`): through the
+  /// core surface point of the body whose face the normal is not (the depth's gradient over
+  /// that body's turns has its lever there). With springTilt it moves the spring's moment
+  /// by springArm n x (its force); zero for the other methods and for walls.
+  double springArm = 0.0;
+  /// The crowned contact's rocking radius (m): its point rolls this far per radian of the
+  /// bodies' relative tilt, so that its rocking stiffness is F_n rockingRadius; the rocking
+  /// dashpot damps that mode at the normal one's damping ratio. Zero for the other methods,
+  /// whose rocking dashpot is the normal dashpot spread over the area.
+  double rockingRadius = 0.0;
   /// The closest features of the cores, when both are polytopes apart and a check holds.
   KeptAxis kept;
   /// In: where the feature search starts; out: the support vertices it found.
@@ -146,6 +161,8 @@ struct ContactRecord {
   ContactGeometry geometry;
   Vec3 tangentialSpring = Vec3::Zero();  ///< accumulated tangential displacement (m)
   Vec3 rollingSpring = Vec3::Zero();     ///< rolling-resistance torque on A (N m)
+  /// A face or edge contact's twisting spring: its torque on A about the normal (N m).
+  double twistingSpring = 0.0;
   Vec3 lastNormal = Vec3::Zero();        ///< warm start for the next narrow phase
   Vec3 force = Vec3::Zero();             ///< force on B (on A it is -force), world (N)
   Vec3 torqueA = Vec3::Zero();           ///< torque on A about its centre (N m)
@@ -183,6 +200,9 @@ void forEachContactField(Record& c, F&& f) {
   f("rocking", g.rocking, kept);
   f("spring_depth", g.springDepth, kept);
   f("spring_scale", g.springScale, kept);
+  f("spring_tilt", g.springTilt, kept);
+  f("spring_arm", g.springArm, kept);
+  f("rocking_radius", g.rockingRadius, kept);
   f("kept_axis", g.kept.kind, kept);
   f("kept_a", g.kept.a, kept);
   f("kept_b", g.kept.b, kept);
@@ -190,6 +210,7 @@ void forEachContactField(Record& c, F&& f) {
   f("support_b", g.support.b, kept);
   f("tangential_spring", c.tangentialSpring, packed);
   f("rolling_spring", c.rollingSpring, packed);
+  f("twisting_spring", c.twistingSpring, packed);
   f("last_normal", c.lastNormal, kept);
   f("force", c.force, shown);
   f("torque_a", c.torqueA, kept);

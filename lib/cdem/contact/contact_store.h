@@ -21,7 +21,11 @@ struct ContactExtras {
   Mat3 rocking = Mat3::Zero();        ///< ContactGeometry::rocking (m^2)
   double springDepth = -1.0;          ///< ContactGeometry::springDepth (m)
   double springScale = 1.0;           ///< ContactGeometry::springScale
+  Vec3 springTilt = Vec3::Zero();     ///< ContactGeometry::springTilt
+  double springArm = 0.0;             ///< ContactGeometry::springArm (m)
+  double rockingRadius = 0.0;         ///< ContactGeometry::rockingRadius (m)
   Vec3 rollingSpring = Vec3::Zero();  ///< ContactRecord::rollingSpring (N m)
+  double twistingSpring = 0.0;        ///< ContactRecord::twistingSpring (N m)
   FeatureKind featureA = FeatureKind::Point;
   FeatureKind featureB = FeatureKind::Point;
   bool centroidFallback = false;
@@ -71,7 +75,7 @@ struct StoredContact {
 /// (`rolling`) one whose law has rolling resistance.
 inline bool needsExtras(const ContactGeometry& g, bool rolling) {
   return rolling || g.featureA != FeatureKind::Point || g.featureB != FeatureKind::Point ||
-         g.springDepth >= 0 || g.springScale != 1.0 || g.centroidFallback ||
+         g.springDepth >= 0 || g.springScale != 1.0 || g.springTilt != Vec3::Zero() || g.centroidFallback ||
          g.kept.kind != KeptAxisKind::None;
 }
 
@@ -84,6 +88,9 @@ inline void setGeometry(const ContactGeometry& g, StoredContact& c, ContactExtra
   x->rocking = g.rocking;
   x->springDepth = g.springDepth;
   x->springScale = g.springScale;
+  x->springTilt = g.springTilt;
+  x->springArm = g.springArm;
+  x->rockingRadius = g.rockingRadius;
   x->featureA = g.featureA;
   x->featureB = g.featureB;
   x->centroidFallback = g.centroidFallback;
@@ -104,12 +111,16 @@ inline ContactRecord toRecord(const StoredContact& c, const ContactExtras* x) {
     r.geometry.rocking = x->rocking;
     r.geometry.springDepth = x->springDepth;
     r.geometry.springScale = x->springScale;
+    r.geometry.springTilt = x->springTilt;
+    r.geometry.springArm = x->springArm;
+    r.geometry.rockingRadius = x->rockingRadius;
     r.geometry.featureA = x->featureA;
     r.geometry.featureB = x->featureB;
     r.geometry.centroidFallback = x->centroidFallback;
     r.geometry.kept = x->kept;
     r.geometry.support = x->support;
     r.rollingSpring = x->rollingSpring;
+    r.twistingSpring = x->twistingSpring;
   }
   r.tangentialSpring = c.tangentialSpring;
   r.lastNormal = c.normal;
@@ -130,6 +141,7 @@ inline void fromRecord(const ContactRecord& r, StoredContact& c, ContactExtras& 
   c.normal = r.lastNormal;
   c.tangentialSpring = r.tangentialSpring;
   x.rollingSpring = r.rollingSpring;
+  x.twistingSpring = r.twistingSpring;
   c.force = r.force;
   c.torqueA = r.torqueA;
   c.torqueB = r.torqueB;
@@ -152,7 +164,7 @@ struct alignas(64) StoreBlock {
     StoredContact& c = contacts.emplace_back();
     ContactExtras x;
     fromRecord(r, c, x);
-    if (needsExtras(r.geometry, r.rollingSpring.squaredNorm() > 0)) {
+    if (needsExtras(r.geometry, r.rollingSpring.squaredNorm() > 0 || r.twistingSpring != 0)) {
       c.extras = static_cast<std::int32_t>(extras.size());
       extras.push_back(x);
     }

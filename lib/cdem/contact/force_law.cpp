@@ -121,29 +121,46 @@ double springShare(double overlap, double vn, double dt) {
 }
 
 Vec3 contactForce(const ContactLaw& law, const Vec3& n, double overlap, double springDepth,
-                  double springScale, const ContactKinematics& k, double dt, Vec3& xi) {
+                  double springScale, const Vec3& springTilt, const ContactKinematics& k, double dt, Vec3& xi,
+                  ContactEnergy* energy, double* spring) {
   const Vec3& v = k.relativeVelocity;
   const double vn = n.dot(v);  // > 0 when separating
   const Vec3 vt = v - vn * n;
   const double d = springDepthOf(overlap, springDepth);
   const double gammaN = normalDamping(law, k, d);
-  double fn, kt;
+  double fn, kt, elastic;
   if (law.model == ContactModel::Linear) {
-    const double spring = springDepth >= 0 ? d : springShare(overlap, vn, dt);
-    fn = springScale * law.kn * spring - dashpotFraction(overlap, vn, dt) * gammaN * vn;
+    const double depth = springDepth >= 0 ? d : springShare(overlap, vn, dt);
+    elastic = springScale * law.kn * depth;
+    fn = elastic - dashpotFraction(overlap, vn, dt) * gammaN * vn;
     kt = law.kt;
   } else {
     // Tsuji's damping vanishes with the overlap, so it needs no share of a step.
-    fn = overlap > 0 ? springScale * hertzCoefficient(law, k) * d * std::sqrt(d) - gammaN * vn : 0.0;
+    elastic = overlap > 0 ? springScale * hertzCoefficient(law, k) * d * std::sqrt(d) : 0.0;
+    fn = overlap > 0 ? elastic - gammaN * vn : 0.0;
     kt = 8.0 * law.gStar * std::sqrt(k.effectiveRadius * d);
   }
   // No attraction: the dashpot may not pull the bodies together while they part. Unclamped,
   // a contact that switches between an edge's mean depth and a corner's full depth from one
   // step to the next pumps energy in through the pull (docs/papers.md, tall tetrahedra).
   fn = std::max(fn, 0.0);
+  // The spring along the crowned surfaces' normal, the dashpot along n; clamped, neither.
+  const Vec3 normalForce = fn > 0 ? Vec3(fn * n + elastic * springTilt) : Vec3(Vec3::Zero());
+  if (spring) *spring = fn > 0 ? elastic : 0.0;
+  if (energy) {
+    // The spring's potential at its depth; the dashpot and the clamp took what the normal
+    // force's power falls short of the spring's.
+    const double depth = std::max(overlap > 0 || springDepth >= 0 ? d : 0.0, 0.0);
+    energy->normalElastic += law.model == ContactModel::Linear
+                                 ? 0.5 * law.kn * depth * depth
+                                 : 0.4 * hertzCoefficient(law, k) * depth * depth * std::sqrt(depth);
+    energy->normalDashpot += (elastic * (vn + springTilt.dot(v)) - normalForce.dot(v)) * dt;
+  }
+  const double heldBefore = energy ? 0.5 * kt * xi.squaredNorm() : 0.0;
   if (overlap <= 0) {
+    if (energy) energy->friction += heldBefore;  // the spring lets go as the bodies part
     xi = Vec3::Zero();
-    return fn * n;
+    return normalForce;
   }
 
   // Rotate the spring into the new tangent plane, keeping its length.
@@ -161,24 +178,90 @@ Vec3 contactForce(const ContactLaw& law, const Vec3& n, double overlap, double s
   // square root: `perf` put a quarter of this function's time on that wait. limit >= 0, so
   // the test is the same but where the two roundings part, within an ulp of the limit.
   const double ft2 = ft.squaredNorm();
-  if (ft2 > limit * limit) {
+  const bool slides = ft2 > limit * limit;
+  if (slides) {
+    // The spring is left holding the force it transmits, the Coulomb limit (Cundall and
+    // Strack): kept with the dashpot's share too, as it was, it stored energy that no force
+    // on the bodies held (a grain landing with a sideways speed stretched it by gamma_t v_t /
+    // kt at once), and the energy ledger showed friction that gave energy back.
     const double ftNorm = std::sqrt(ft2);
     ft *= ftNorm > 0 ? limit / ftNorm : 0.0;
-    xi = kt > 0 ? Vec3(-(ft + gammaT * vt) / kt) : Vec3(Vec3::Zero());
+    xi = kt > 0 ? Vec3(-ft / kt) : Vec3(Vec3::Zero());
   }
-  return fn * n + ft;
+  if (energy) {
+    // What the tangential force took from the bodies, less what its spring holds more now.
+    const double held = 0.5 * kt * xi.squaredNorm();
+    energy->tangentialElastic += held;
+    (slides ? energy->friction : energy->tangentialDashpot) += -ft.dot(vt) * dt - (held - heldBefore);
+  }
+  return normalForce + ft;
 }
 
-Vec3 rockingTorque(const ContactLaw& law, const Mat3& rocking, double overlap, double springDepth,
-                   const ContactKinematics& k, const Vec3& relativeOmega) {
+Vec3 rockingTorque(const ContactLaw& law, const Mat3& rocking, double rockingRadius, double rockingInertia,
+                   double normalForce, double overlap, double springDepth, const ContactKinematics& k,
+                   const Vec3& relativeOmega, double maxCoefficient) {
   if (overlap <= 0) return Vec3::Zero();
-  return -normalDamping(law, k, springDepthOf(overlap, springDepth)) * (rocking * relativeOmega);
+  // K's eigenvalues are 0 (along n) and the two of its in-plane block, whose sum is tr K and
+  // product the second invariant (tr(K)^2 - tr(K K)) / 2.
+  const double tr = rocking.trace();
+  if (!(tr > 0)) return Vec3::Zero();
+  const double product = 0.5 * (tr * tr - (rocking * rocking).trace());
+  const double largest = 0.5 * tr + std::sqrt(std::max(0.25 * tr * tr - product, 0.0));
+  const double d = springDepthOf(overlap, springDepth);
+  const double gammaN = normalDamping(law, k, d);
+  double c;
+  if (rockingRadius > 0) {
+    const double kn = law.model == ContactModel::Linear ? law.kn : 1.5 * hertzCoefficient(law, k) * std::sqrt(d);
+    const double zeta = kn > 0 && k.reducedMass > 0 ? gammaN / (2.0 * std::sqrt(k.reducedMass * kn)) : 0.0;
+    c = std::min(2.0 * zeta * std::sqrt(std::max(normalForce, 0.0) * rockingRadius * rockingInertia),
+                 maxCoefficient);
+  } else {
+    c = gammaN * largest;
+  }
+  return -(c / largest) * (rocking * relativeOmega);
+}
+
+Vec3 twistingTorque(const ContactLaw& law, const Vec3& n, double overlap, double springDepth,
+                    double polarMoment, const ContactKinematics& k, const Vec3& omegaAMinusB,
+                    double normalForce, double dt, double& spring, ContactEnergy* energy) {
+  const double d = springDepthOf(overlap, springDepth);
+  const double kt = law.model == ContactModel::Linear ? law.kt : 8.0 * law.gStar * std::sqrt(k.effectiveRadius * d);
+  const double stiffness = kt * polarMoment;
+  if (overlap <= 0 || !(polarMoment > 0) || !(stiffness > 0)) {
+    if (energy && stiffness > 0) energy->friction += 0.5 * spring * spring / stiffness;
+    spring = 0.0;
+    return Vec3::Zero();
+  }
+  const double heldBefore = 0.5 * spring * spring / stiffness;
+  const double twist = n.dot(omegaAMinusB);  // A's turning about the normal, relative to B
+  spring -= stiffness * twist * dt;
+  const double damping = law.tangentialDampingRatio * normalDamping(law, k, d) * polarMoment;
+  double torque = spring - damping * twist;
+  constexpr double kMeanRadius = 0.94;  // mean |r| / sqrt(mean |r|^2) of a disc or a square
+  const double limit = law.mu * std::max(normalForce, 0.0) * kMeanRadius * std::sqrt(polarMoment);
+  const bool slides = std::abs(torque) > limit;
+  if (slides) {  // the spring holds the limit, as the tangential one does
+    torque = torque > 0 ? limit : -limit;
+    spring = torque;
+  }
+  if (energy) {
+    const double held = 0.5 * spring * spring / stiffness;
+    energy->tangentialElastic += held;
+    (slides ? energy->friction : energy->tangentialDashpot) += -torque * twist * dt - (held - heldBefore);
+  }
+  return torque * n;
 }
 
 Vec3 rollingTorque(const ContactLaw& law, const Vec3& n, double overlap, double springDepth,
                    const ContactKinematics& k, const Vec3& omegaAMinusB, double normalForce,
-                   double dt, Vec3& spring) {
+                   double dt, Vec3& spring, ContactEnergy* energy) {
   if (!(law.muRolling > 0) || overlap <= 0) {
+    // The spring lets go as the bodies part; its energy (Hertz: no stiffness left) is lost.
+    if (energy && law.model == ContactModel::Linear && law.muRolling > 0) {
+      const double r = k.effectiveRadius;
+      const double kr = 2.25 * law.kn * law.muRolling * law.muRolling * r * r;
+      if (kr > 0) energy->rolling += 0.5 * spring.squaredNorm() / kr;
+    }
     spring = Vec3::Zero();
     return spring;
   }
@@ -194,17 +277,27 @@ Vec3 rollingTorque(const ContactLaw& law, const Vec3& n, double overlap, double 
   const double r = k.effectiveRadius;
   const Vec3 roll = omegaAMinusB - n.dot(omegaAMinusB) * n;
   const double kr = 2.25 * kn * law.muRolling * law.muRolling * r * r;
+  const double heldBefore = energy && kr > 0 ? 0.5 * spring.squaredNorm() / kr : 0.0;
   spring -= kr * roll * dt;
   const double limit = law.muRolling * r * std::max(normalForce, 0.0);
   const double size = spring.norm();
+  Vec3 torque;
   if (size > limit) {  // fully mobilised: the constant torque, no damping
     spring *= limit / size;
-    return spring;
+    torque = spring;
+  } else {
+    // Below the limit the spring is damped, C_r = eta_r 2 sqrt(I_r k_r), I_r = 7/5 m* R*^2
+    // (a sphere about its contact point), so that a body at rest does not rock for ever.
+    const double inertia = 1.4 * k.reducedMass * r * r;
+    torque = spring - law.rollingDampingRatio * 2.0 * std::sqrt(inertia * kr) * roll;
   }
-  // Below the limit the spring is damped, C_r = eta_r 2 sqrt(I_r k_r), I_r = 7/5 m* R*^2
-  // (a sphere about its contact point), so that a body at rest does not rock for ever.
-  const double inertia = 1.4 * k.reducedMass * r * r;
-  return spring - law.rollingDampingRatio * 2.0 * std::sqrt(inertia * kr) * roll;
+  if (energy && kr > 0) {
+    // The torque acts on A, its opposite on B: its power on the bodies is torque . (wA - wB).
+    const double held = 0.5 * spring.squaredNorm() / kr;
+    energy->rollingElastic += held;
+    energy->rolling += -torque.dot(omegaAMinusB) * dt - (held - heldBefore);
+  }
+  return torque;
 }
 
 }  // namespace cdem

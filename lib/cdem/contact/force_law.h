@@ -95,6 +95,33 @@ double dashpotFraction(double overlap, double vn, double dt);
 /// e = 1 with dt = t_c / 50 gained 2.5e-4 of its energy per bounce).
 double springShare(double overlap, double vn, double dt);
 
+/// One contact's terms of the energy ledger at a step (J): the energy its springs hold now,
+/// and what its dashpots, friction and rolling resistance dissipated over the step (power at
+/// the step's velocities times dt). The law functions add their terms when given one.
+struct ContactEnergy {
+  double normalElastic = 0.0;      ///< the normal spring's potential: kn D^2 / 2, or 2/5 k_h D^(5/2)
+  double tangentialElastic = 0.0;  ///< kt |xi|^2 / 2
+  double rollingElastic = 0.0;     ///< |M|^2 / (2 k_r)
+  double normalDashpot = 0.0;      ///< the normal dashpot's work against the motion, >= 0
+  double tangentialDashpot = 0.0;  ///< the tangential element's loss while it sticks
+  double friction = 0.0;           ///< while it slides, and the spring's energy when it opens
+  double rocking = 0.0;            ///< the dashpot against rocking
+  double rolling = 0.0;            ///< rolling resistance: its dashpot and its plastic slip
+  ContactEnergy& operator+=(const ContactEnergy& o) {
+    normalElastic += o.normalElastic;
+    tangentialElastic += o.tangentialElastic;
+    rollingElastic += o.rollingElastic;
+    normalDashpot += o.normalDashpot;
+    tangentialDashpot += o.tangentialDashpot;
+    friction += o.friction;
+    rocking += o.rocking;
+    rolling += o.rolling;
+    return *this;
+  }
+  double elastic() const { return normalElastic + tangentialElastic + rollingElastic; }
+  double dissipated() const { return normalDashpot + tangentialDashpot + friction + rocking + rolling; }
+};
+
 /// Computes the force on B (A gets the opposite) and updates the tangential spring, which
 /// is first rotated into the current tangent plane (the contact frame turns with the pair).
 /// Normal: F_n = max(kn max(delta, 0) - phi gamma_n v_n, 0) (phi from dashpotFraction; delta
@@ -103,18 +130,24 @@ double springShare(double overlap, double vn, double dt);
 /// delta <= 0 only the dashpot's share of the step acts, and there is no tangential force
 /// and no tangential history.
 /// Tangential: xi += v_t dt; F_t = -kt xi - gamma_t v_t, limited to mu max(F_n, 0); on
-/// sliding the spring is reset to the value consistent with the limit.
+/// sliding the spring is reset to hold the limit, xi = -F_t / kt.
 /// Hertz-Mindlin: F_n = max(k_h delta^(3/2) - alpha sqrt(m* k_h) delta^(1/4) v_n, 0) (Tsuji), and the
 /// tangential spring stiffens with the contact radius, kt = 8 G* sqrt(R* delta) (Mindlin's
 /// no-slip stiffness), its damping tangentialDampingRatio times the normal coefficient.
 /// The geometry enters by its normal (unit, A to B), overlap (m) and spring depth (m;
 /// negative: the overlap), the fields of ContactGeometry of the same names.
-/// The elastic part of the normal force is multiplied by `springScale` (ContactGeometry's).
+/// The elastic part of the normal force is multiplied by `springScale` and acts along
+/// normal + springTilt (ContactGeometry's); the dashpot acts along the normal. Clamped, the
+/// normal force vanishes whole.
+/// `energy`, if given, gets the normal and tangential terms of the ledger; `spring`, if given,
+/// the spring's normal force as it acts (N, 0 when clamped).
 Vec3 contactForce(const ContactLaw& law, const Vec3& normal, double overlap, double springDepth,
-                  double springScale, const ContactKinematics& k, double dt, Vec3& tangentialSpring);
+                  double springScale, const Vec3& springTilt, const ContactKinematics& k, double dt,
+                  Vec3& tangentialSpring, ContactEnergy* energy = nullptr, double* spring = nullptr);
 inline Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
-                         double dt, Vec3& tangentialSpring) {
-  return contactForce(law, g.normal, g.overlap, g.springDepth, g.springScale, k, dt, tangentialSpring);
+                         double dt, Vec3& tangentialSpring, ContactEnergy* energy = nullptr) {
+  return contactForce(law, g.normal, g.overlap, g.springDepth, g.springScale, g.springTilt, k, dt,
+                      tangentialSpring, energy);
 }
 
 /// Rolling resistance, the elastic-plastic spring of Ai et al. (Powder Technol. 206, 2011,
@@ -125,22 +158,46 @@ inline Vec3 contactForce(const ContactLaw& law, const ContactGeometry& g, const 
 /// mu_r R* F_n. Below the cap a dashpot, eta_r 2 sqrt(I_r k_r) with I_r = 7/5 m* R*^2,
 /// damps the spring. R* is the Hertz radius (kinematics), the equal-volume radius for
 /// non-spheres. Zero, with the spring reset, when mu_r = 0 or the bodies do not overlap.
+/// `energy`, if given, gets the rolling spring's energy and loss.
 Vec3 rollingTorque(const ContactLaw& law, const Vec3& normal, double overlap, double springDepth,
                    const ContactKinematics& k, const Vec3& omegaAMinusB, double normalForce,
-                   double dt, Vec3& spring);
+                   double dt, Vec3& spring, ContactEnergy* energy = nullptr);
 inline Vec3 rollingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
-                          const Vec3& omegaAMinusB, double normalForce, double dt, Vec3& spring) {
+                          const Vec3& omegaAMinusB, double normalForce, double dt, Vec3& spring,
+                          ContactEnergy* energy = nullptr) {
   return rollingTorque(law, g.normal, g.overlap, g.springDepth, k, omegaAMinusB, normalForce, dt,
-                       spring);
+                       spring, energy);
 }
 
-/// The dashpot's torque on B against rocking, -gamma_n K (omega_B - omega_A), for a touching
-/// face or edge contact (K = g.rocking); zero otherwise.
-Vec3 rockingTorque(const ContactLaw& law, const Mat3& rocking, double overlap, double springDepth,
-                   const ContactKinematics& k, const Vec3& relativeOmega);
-inline Vec3 rockingTorque(const ContactLaw& law, const ContactGeometry& g, const ContactKinematics& k,
-                          const Vec3& relativeOmega) {
-  return rockingTorque(law, g.rocking, g.overlap, g.springDepth, k, relativeOmega);
-}
+/// Torsional friction of a face or edge contact, on A (B gets the opposite): faces pressed
+/// together resist turning about the normal, which a force at one point cannot, so that
+/// without it a block on a block spins freely about the vertical once any impact set it
+/// turning. The area's tangential springs and dashpots, summed about its centre, give the
+/// stiffness kt J and damping gamma_t J, with J the touching area's polar moment per area,
+/// mean |r|^2 (m^2, the trace of ContactGeometry::rocking; an edge's is its length^2 / 12);
+/// the torque is capped at mu F_n 0.94 sqrt(J), the friction's moment under uniform pressure
+/// (mean |r| is 0.94 sqrt(mean |r|^2) for discs and squares alike). The spring is the torque
+/// about the normal, kept from step to step as the tangential spring is; zero, with the
+/// spring reset, when J = 0 (a point) or the bodies do not overlap. `energy`, if given, gets
+/// the spring's energy (into tangentialElastic) and loss (tangentialDashpot or friction).
+Vec3 twistingTorque(const ContactLaw& law, const Vec3& normal, double overlap, double springDepth,
+                    double polarMoment, const ContactKinematics& k, const Vec3& omegaAMinusB,
+                    double normalForce, double dt, double& spring, ContactEnergy* energy = nullptr);
+
+/// The dashpot's torque on B against rocking, for a touching face or edge contact (K =
+/// g.rocking), zero otherwise: -c_r Khat (omega_B - omega_A), Khat = K over its largest
+/// eigenvalue (the plane's two axes for a face, the axis a body rolls about along an edge).
+/// A crowned contact (rockingRadius > 0) rocks on its crown with the stiffness
+/// k_r = F_n rockingRadius (F_n its spring's normal force), and c_r = 2 zeta sqrt(k_r I) damps
+/// that mode at the normal dashpot's damping ratio zeta = gamma_n / (2 sqrt(m kn)) (kn the
+/// normal law's tangent stiffness), I the bodies' rocking inertia about the contact
+/// (`rockingInertia`); otherwise c_r = gamma_n times K's largest eigenvalue, the normal
+/// dashpot spread over the area. Under an impact's force on a nearly flat crown, k_r is so
+/// stiff that the crowned c_r would turn the bodies back within a step: c_r is held to
+/// `maxCoefficient` (WorldImpl::applyLaw: a tenth of the bodies' own rocking inertia about
+/// their centres per step), which a body resting on its crown never reaches.
+Vec3 rockingTorque(const ContactLaw& law, const Mat3& rocking, double rockingRadius, double rockingInertia,
+                   double normalForce, double overlap, double springDepth, const ContactKinematics& k,
+                   const Vec3& relativeOmega, double maxCoefficient);
 
 }  // namespace cdem

@@ -11,7 +11,8 @@ namespace cdem::io {
 
 // 2: the state holds a fingerprint of every shape. 3: every contact its spring scale.
 // 4: every contact its kept axis, and the narrow phase its count of kept-axis answers.
-inline constexpr int kCheckpointFormat = 5;
+// 5: every contact its kept support vertices. 6: the energy ledger's running terms.
+inline constexpr int kCheckpointFormat = 6;
 
 struct Checkpoint {
   std::string scenePath;  ///< as the run was given it (mesh paths are relative to it)

@@ -137,10 +137,16 @@ Model compileScene(const std::string& text, const std::string& sourceName) {
   try {
     return compileModel(scene);
   } catch (const SceneError& e) {
-    // Back to the key's place in the file, where the document has it.
-    if (const toml::node* node = root.at_path(e.path()).node()) rep.fail(node->source(), e.message());
-    throw;
+    throwAtKey(e, text, sourceName);
   }
+}
+
+void throwAtKey(const SceneError& e, const std::string& text, const std::string& sourceName) {
+  const Reporter rep(sourceName);
+  const toml::table root = parseDocument(rep, text, sourceName);
+  // Back to the key's place in the file, where the document has it.
+  if (const toml::node* node = root.at_path(e.path()).node()) rep.fail(node->source(), e.message());
+  throw e;
 }
 
 SceneDef parseScene(const std::string& text, const std::string& sourceName) {

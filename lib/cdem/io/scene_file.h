@@ -25,6 +25,10 @@ SceneDef parseScene(const std::string& text, const std::string& sourceName);
 Model compileScene(const std::string& text, const std::string& sourceName);
 Model loadModel(const std::string& path);
 
+/// A SceneError raised after compiling (a world's placement of an insertion), thrown again
+/// as an InputError at its key's line in the scene text it came from.
+[[noreturn]] void throwAtKey(const SceneError& e, const std::string& text, const std::string& sourceName);
+
 /// The schema's reading alone, without compiling (for the reader's fuzzer: shapes of any
 /// size would be built otherwise).
 SceneDef readScene(const std::string& text, const std::string& sourceName);

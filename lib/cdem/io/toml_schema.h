@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cdem/common.h"
+#include "cdem/io/did_you_mean.h"
 
 namespace cdem::io::schema {
 
@@ -43,8 +44,6 @@ class Reporter {
 };
 
 const char* describeType(toml::node_type t);
-/// "; did you mean 'x'?" for the closest candidate, or "" when none is close.
-std::string didYouMean(std::string_view word, const std::vector<std::string>& candidates);
 std::string join(const std::vector<std::string>& items);
 /// A key as it would be written in the file: bare if possible, quoted otherwise.
 std::string displayKey(std::string_view key);

@@ -110,7 +110,7 @@ std::vector<Placement> placeBatch(const InsertionDef& def, std::vector<ShapeId>&
     const double rhoMax = def.regionRadius - r;
     const double z0 = def.regionZMin + r, z1 = def.regionZMax - r;
     if (rhoMax < 0 || z1 < z0)
-      throw Error("insertion: a particle of bounding radius " + std::to_string(r) +
+      throw Error("a particle of bounding radius " + std::to_string(r) +
                   " m does not fit in the region (radius " + std::to_string(def.regionRadius) +
                   " m, height " + std::to_string(def.regionZMax - def.regionZMin) + " m)");
     bool placed = false;
@@ -134,7 +134,7 @@ std::vector<Placement> placeBatch(const InsertionDef& def, std::vector<ShapeId>&
       continue;
     }
     if (!placed)
-      throw Error("insertion: placed only " + std::to_string(out.size()) + " of " +
+      throw Error("placed only " + std::to_string(out.size()) + " of " +
                   std::to_string(order.size()) + " particles without overlap (the next, '" +
                   names[shape] + "', found no free place in " + std::to_string(kAttempts) +
                   " tries); make the region taller or wider, or the count smaller");

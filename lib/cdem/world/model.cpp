@@ -322,10 +322,12 @@ void Compiler::chooseTimeStep() {
                          num(0.5 * model.tcMin) + " s (a tenth of it or less for accurate collisions), or \"auto\"");
   // A scene without particles has no collision time to step by; the run refuses it as empty.
   const bool empty = scene.particles.empty() && scene.insertions.empty();
-  if (!empty && model.dt >= scene.endTime)
+  // One step is a run (probing a configuration's contacts); less than one is not.
+  if (!empty && model.dt > scene.endTime * (1 + 1e-12))
     throw SceneError(file, "simulation.time_step",
-                     "the time step " + num(model.dt) + " s is not shorter than end_time " + num(scene.endTime) +
-                         " s; give a smaller time_step or a later end_time");
+                     "the time step " + num(model.dt) + " s is longer than end_time " + num(scene.endTime) +
+                         " s, so not even one step fits; give a smaller time_step or an end_time of at "
+                         "least one step");
   if (scene.timeStep > 0 && scene.timeStep > 0.1 * model.tcMin)
     model.warnings.push_back("time_step " + num(scene.timeStep) + " s is larger than a tenth of the " +
                        "shortest collision time " + num(model.tcMin) +

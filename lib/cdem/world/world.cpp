@@ -1,6 +1,7 @@
 // The world's interface: what it hands out of its state.
 #include "cdem/world/world.h"
 
+#include <cmath>
 #include <algorithm>
 #include <utility>
 
@@ -31,6 +32,9 @@ const std::vector<std::string>& World::warnings() const { return impl_->warnings
 void World::reinitialise() {
   impl_->computeForces();
   initialiseHalfStep(impl_->particles, impl_->dt);
+  // The ledger starts again from the edited state.
+  impl_->ledger = WorldImpl::Ledger{impl_->ledger.step, {}, 0.0, 0.0, 0.0, 0.0};
+  impl_->ledger.initial = impl_->ledgerBalance();
 }
 
 const std::vector<ContactRecord>& World::contacts() const {
@@ -93,6 +97,14 @@ bool World::settled() const {
   // A bed still being filled is not at rest, however still its first particles are.
   for (const WorldImpl::Feed& f : impl_->feeds)
     if (!f.done()) return false;
+  const Rest r = rest();
+  const bool energyOk = s.settleEnergyRatio <= 0 || r.energyRatio < s.settleEnergyRatio;
+  const bool speedOk = s.settleSpeedRatio <= 0 || r.speedRatio < s.settleSpeedRatio;
+  return energyOk && speedOk;
+}
+
+World::Rest World::rest() const {
+  const SceneDef& s = impl_->scene;
   const Particles& p = impl_->particles;
   // Without gravity, speeds and energies are measured against a unit acceleration.
   const double g = s.gravity.norm() > 0 ? s.gravity.norm() : 1.0;
@@ -102,9 +114,10 @@ bool World::settled() const {
     scale += p.mass[i] * g * d;
     vmax2Ratio = std::max(vmax2Ratio, p.velocity[i].squaredNorm() / (g * d));
   }
-  const bool energyOk = s.settleEnergyRatio <= 0 || kineticEnergy() < s.settleEnergyRatio * scale;
-  const bool speedOk = s.settleSpeedRatio <= 0 || vmax2Ratio < s.settleSpeedRatio * s.settleSpeedRatio;
-  return energyOk && speedOk;
+  Rest r;
+  r.energyRatio = scale > 0 ? kineticEnergy() / scale : 0.0;
+  r.speedRatio = std::sqrt(vmax2Ratio);
+  return r;
 }
 
 }  // namespace cdem

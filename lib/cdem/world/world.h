@@ -9,6 +9,7 @@
 #include "cdem/contact/contact.h"
 #include "cdem/dynamics/particles.h"
 #include "cdem/geometry/shape.h"
+#include "cdem/world/energy_ledger.h"
 #include "cdem/world/model.h"
 #include "cdem/world/profile.h"
 #include "cdem/world/scene_def.h"
@@ -55,6 +56,19 @@ class World {
   /// Gravitational potential energy -sum m g . x (J), zero at the origin; g as it is now
   /// (SceneDef::gravityAt).
   double potentialEnergy() const;
+  /// The terms of the energy balance now, and its residual (EnergyLedger).
+  EnergyLedger energy() const;
+  /// The contact-work diagnostic: from now on, each contact's work, held energy and loss are
+  /// summed over windows of `seconds` (0: off); contactWork() gives the last whole window's,
+  /// the contacts that put energy in first. It costs a pass over the contacts a step.
+  void watchContactWork(double seconds);
+  /// The last whole window of the diagnostic: its start and end (s), and every contact that
+  /// lived through it, by injected energy, largest first.
+  struct ContactWorkWindow {
+    double start = 0.0, end = 0.0;
+    std::vector<ContactWork> contacts;
+  };
+  const ContactWorkWindow& contactWork() const;
   /// The contact store's size: every candidate pair of the last step, touching or not (each
   /// keeps its warm-start normal). Bounded by the particles' neighbourhoods; growth in a bed
   /// at rest would be a leak.
@@ -63,6 +77,12 @@ class World {
   std::size_t broadPhasePairs() const;
   /// True when the scene's settling criterion holds now.
   bool settled() const;
+  /// What the settling criterion measures, now: the kinetic energy over sum(m g d) and the
+  /// largest speed over sqrt(g d), d each particle's size (g = 1 m/s^2 without gravity).
+  struct Rest {
+    double energyRatio = 0, speedRatio = 0;
+  };
+  Rest rest() const;
   /// Largest overlap of the last step relative to the smaller equivalent diameter.
   double maxOverlapRatio() const;
 

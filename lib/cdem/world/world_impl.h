@@ -4,6 +4,7 @@
 // Not part of the library's interface.
 #include <omp.h>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,8 @@ constexpr std::int64_t kParallelMinPairs = 128;
 // in order, so the store is packed without a copy. Small enough to share out pairs of very
 // different cost; fixed, so the blocks do not depend on the thread count.
 constexpr std::size_t kPairBlock = 256;
+// Particles per chunk of the wall stage, whose ledger terms are summed per chunk.
+constexpr std::int64_t kWallChunk = 512;
 
 inline std::string num(double x) { return formatNumber(x, 4); }
 
@@ -62,17 +65,28 @@ class WorldImpl {
   }
   /// Particle p against wall w, within reach or last step's contact: its record, force and
   /// torque; counts a face-centroid fallback (the return) and the particle's deepest wall
-  /// contact.
-  int wallContact(ParticleId p, std::size_t w, double& deepest);
+  /// contact; adds its ledger terms to `energy`.
+  int wallContact(ParticleId p, std::size_t w, double& deepest, ContactEnergy& energy);
   /// The wall contact's geometry into c and x; the extras its law carries (none for the
   /// sphere's shortcut on the vessel's side).
   ContactExtras* wallGeometry(ParticleId p, const WallInfo& wall, const ContactLaw& wallLaw, StoredContact& c,
                               ContactExtras& x) const;
   void noteDeepestWallContact();
   void stageLocalDamping();
+  /// `energy` gets the contact's terms of the ledger.
   void applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
                 const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB, StoredContact& c,
-                ContactExtras* x) const;
+                ContactExtras* x, ContactEnergy& energy) const;
+  /// The ledger's work by gravity while it changes over this step (before the forces).
+  void noteGravityWork(const Vec3& before, const Vec3& after);
+  /// The ledger's loss to local damping over this step (before it acts).
+  void noteLocalDamping();
+  /// The leapfrog's own kinetic energy of particle i (EnergyLedger::residual) and its
+  /// gravitational potential now.
+  double leapfrogKinetic(std::size_t i) const;
+  double potentialOf(std::size_t i) const;
+  /// The ledger's sum that the residual compares with its start.
+  double ledgerBalance() const;
   void stageKick();
 
   /// The particles placed by hand, by the model's names.
@@ -122,6 +136,25 @@ class WorldImpl {
     const double inverse = inverseMassAt(a, point, n) + inverseMassAt(b, point, n);
     if ((sphereA && sphereB) || !(inverse > 0)) return particles.reducedMass(a, b);
     return 1.0 / inverse;
+  }
+  /// The rocking inertia of a contact at `point` (kg m^2): 1 / sum over the bodies of 1 / I_i,
+  /// I_i the body's moment about an axis in the contact plane through the point, averaged
+  /// over the plane's directions: (tr I - n.I n) / 2 + m (|r|^2 + (r.n)^2) / 2, r from its
+  /// centre to the point; a held body or a wall adds nothing. Without `aboutPoint`, about
+  /// their centres (r = 0).
+  double rockingInertia(ParticleId a, std::int32_t b, const Vec3& point, const Vec3& n, bool aboutPoint) const {
+    auto inverse = [&](std::int32_t i) {
+      if (isWall(i) || particles.fixed[static_cast<std::size_t>(i)]) return 0.0;
+      const auto k = static_cast<std::size_t>(i);
+      const Vec3 nb = particles.orientation[k].conjugate() * n;
+      const Vec3& m = particles.inertiaBody[k];
+      const Vec3 r = point - particles.position[k];
+      const double rn = r.dot(n);
+      const double own = 0.5 * (m.sum() - nb.cwiseProduct(nb).dot(m));
+      return 1.0 / (own + (aboutPoint ? 0.5 * particles.mass[k] * (r.squaredNorm() + rn * rn) : 0.0));
+    };
+    const double sum = inverse(a) + inverse(b);
+    return sum > 0 ? 1.0 / sum : 0.0;
   }
   /// The radius Hertz's law sees: a sphere's, or that of the sphere of equal volume (m).
   double contactRadius(ParticleId i) const {
@@ -195,6 +228,7 @@ class WorldImpl {
   std::int64_t steps = 0;
   int threads = 0;
   bool setUp = false;  // the constructor is done: particles placed from now on are inserted
+  bool stepping = false;  // the forces are those of a step (not of the setup or a reinitialise)
 
   std::unique_ptr<collision::BroadPhase> broad;
   // A scene of spheres only takes its candidates from a neighbour list instead.
@@ -223,6 +257,33 @@ class WorldImpl {
   double maxOverlapRatio = 0.0;
   ParticleId maxOverlapA = -1;
   std::int32_t maxOverlapB = -1;
+
+  // The energy ledger's running terms: this step's contact terms (per store block and per
+  // chunk of particles against the walls, summed in order: the same bits on any thread
+  // count), the dissipation and outside work since the start, and the balance at the start.
+  struct Ledger {
+    ContactEnergy step;        // this step's elastic energy and losses
+    ContactEnergy dissipated;  // the losses since the start (elastic fields unused)
+    double localDamping = 0.0, external = 0.0, inserted = 0.0, initial = 0.0;
+  } ledger;
+  std::vector<ContactEnergy> blockEnergy, wallEnergy;
+
+  // The contact-work diagnostic (World::watchContactWork): this step's energy terms of each
+  // contact, by block and index and by wall slot, and per key what it carries from step to
+  // step and sums over the window.
+  struct WorkTrack {
+    Vec3 force = Vec3::Zero(), torqueA = Vec3::Zero(), torqueB = Vec3::Zero();
+    double held = 0.0, loss = 0.0;  // the springs' energy and the step's loss, at the last step
+    ContactWork sum;                // over the window so far
+    std::int64_t seen = -1;         // the last step it was active
+  };
+  double workWindow = 0.0, workWindowStart = 0.0;
+  std::vector<std::vector<ContactEnergy>> pairStepEnergy;
+  std::vector<ContactEnergy> wallStepEnergy;
+  std::map<std::int64_t, WorkTrack> workTracks;
+  World::ContactWorkWindow lastWorkWindow;
+  /// After a step: each active contact's work over it, into its track; closes the window.
+  void noteContactWork();
 
   StepProfile profile;
   NarrowPhaseStats stats;

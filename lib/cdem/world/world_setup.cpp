@@ -1,5 +1,6 @@
 // Making a world from its compiled scene: the particles placed by hand, the insertions due at
 // the start, the collision pipeline, the springs of a saved packing and the first forces.
+#include <fmt/format.h>
 #include <algorithm>
 
 #include "cdem/dynamics/integrator.h"
@@ -39,6 +40,7 @@ WorldImpl::WorldImpl(Model model)
   restoreContacts();
   computeForces();
   initialiseHalfStep(particles, dt);
+  ledger.initial = ledgerBalance();
   setUp = true;
 }
 
@@ -68,6 +70,7 @@ void WorldImpl::restoreContacts() {
           static_cast<std::size_t>(c.a) * nw + static_cast<std::size_t>(c.b - kWallBase);
       wallSlots[slot].tangentialSpring = c.tangentialSpring;
       wallExtras[slot].rollingSpring = c.rollingSpring;
+      wallExtras[slot].twistingSpring = c.twistingSpring;
       continue;
     }
     ContactRecord r;
@@ -76,6 +79,7 @@ void WorldImpl::restoreContacts() {
     r.b = c.b;
     r.tangentialSpring = c.tangentialSpring;
     r.rollingSpring = c.rollingSpring;
+    r.twistingSpring = c.twistingSpring;
     r.lastNormal = c.geometry.normal;
     packed.push_back(r);
   }
@@ -100,12 +104,14 @@ ParticleId WorldImpl::addParticle(ShapeId id, MaterialId m, const Vec3& x, const
     particles.force[i] = mass * g;
     particles.velocityHalf[i] = v - 0.5 * dt * g;
     resizeWallSlots();
+    ledger.inserted += leapfrogKinetic(static_cast<std::size_t>(i)) + potentialOf(static_cast<std::size_t>(i));
   }
   return i;
 }
 
 void WorldImpl::insertDue() {
-  for (Feed& f : feeds) {
+  for (std::size_t k = 0; k < feeds.size(); ++k) {
+    Feed& f = feeds[k];
     while (!f.done() && time >= f.nextTime() - 0.5 * dt) {
       const std::size_t due =
           std::min(f.queue.size(), static_cast<std::size_t>(f.def.dueAfter(f.placements)));
@@ -123,8 +129,14 @@ void WorldImpl::insertDue() {
       // All at once must fit; a batch or a stream that finds its region still full places
       // what fits and leaves the rest for the next placement.
       const bool partial = f.def.mode != InsertionMode::All;
-      const std::vector<Placement> done =
-          placeBatch(f.def, batch, shapeRadii, shapeNames, f.rng, existing, partial);
+      std::vector<Placement> done;
+      try {
+        done = placeBatch(f.def, batch, shapeRadii, shapeNames, f.rng, existing, partial);
+      } catch (const Error& e) {
+        // The insertion's key, which the io layer maps back to its line in the scene file.
+        throw SceneError(scene.sourceFile, "insertion[" + std::to_string(k) + "].count",
+                         fmt::format("at t = {:g} s: {}", time, e.what()));
+      }
       std::copy(batch.begin(), batch.end(), f.queue.begin() + static_cast<std::ptrdiff_t>(f.placed));
       for (const Placement& pl : done)
         addParticle(pl.shape, f.material, pl.position, pl.orientation, f.def.velocity,

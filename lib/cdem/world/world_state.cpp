@@ -1,6 +1,7 @@
 // The world's state for checkpoints, as bytes. The broad phase is not saved: its pairs are
 // those whose tight boxes overlap, whatever its tree's history, so a fresh one finds the
 // same pairs.
+#include <array>
 #include <string>
 
 #include "cdem/hash.h"
@@ -27,6 +28,24 @@ std::size_t recordBytes() {
   ByteWriter w(bytes);
   putRecord(w, ContactRecord{});
   return bytes.size();
+}
+
+// The energy ledger's running terms, in the checkpoint's order: a restart continues its sums.
+constexpr std::size_t kLedgerFields = 18;
+std::array<double*, kLedgerFields> ledgerFields(WorldImpl::Ledger& l) {
+  ContactEnergy& s = l.step;
+  ContactEnergy& d = l.dissipated;
+  return {&s.normalElastic, &s.tangentialElastic, &s.rollingElastic, &s.normalDashpot, &s.tangentialDashpot,
+          &s.friction, &s.rocking, &s.rolling, &d.normalDashpot, &d.tangentialDashpot,
+          &d.friction, &d.rocking, &d.rolling, &l.localDamping, &l.external, &l.inserted,
+          &l.initial, &d.normalElastic};
+}
+std::array<double, kLedgerFields> ledgerNumbers(const WorldImpl::Ledger& l) {
+  WorldImpl::Ledger copy = l;
+  std::array<double, kLedgerFields> out{};
+  const std::array<double*, kLedgerFields> f = ledgerFields(copy);
+  for (std::size_t k = 0; k < f.size(); ++k) out[k] = *f[k];
+  return out;
 }
 
 // position, velocity, velocityHalf, orientation, omegaBody, omegaBodyHalf, force, torque,
@@ -89,6 +108,8 @@ std::string World::saveState() const {
     w.put(f.placements);
     w.put(f.rng.state());
   }
+  const WorldImpl::Ledger& l = m.ledger;
+  for (double v : ledgerNumbers(l)) w.put(v);
   const NarrowPhaseStats& st = m.stats;
   for (std::int64_t v : {st.pairsTested, st.axisRejections, st.keptAxisAnswers, st.gjkCalls, st.gjkRejected,
                          st.epaFallbacks, st.epaCorrected, st.failures, st.centroidFallbacks})
@@ -162,6 +183,8 @@ void World::restoreState(const std::string& state) {
     f.rng = Random(r.get<std::uint64_t>());
     if (f.placed > f.queue.size()) throw Error("checkpoint: an insertion placed more than it holds");
   }
+  WorldImpl::Ledger ledger;
+  for (double* v : ledgerFields(ledger)) *v = r.get<double>();
   NarrowPhaseStats st;
   for (std::int64_t* v : {&st.pairsTested, &st.axisRejections, &st.keptAxisAnswers, &st.gjkCalls, &st.gjkRejected,
                           &st.epaFallbacks, &st.epaCorrected, &st.failures, &st.centroidFallbacks})
@@ -181,6 +204,7 @@ void World::restoreState(const std::string& state) {
   m.wallLive.clear();  // every wall record is looked at again
   m.feeds = std::move(restored);
   m.stats = st;
+  m.ledger = ledger;
   m.allContactsStep = -1;
   // A fresh broad phase: the old one may hold proxies of particles the state does not have.
   m.broad = std::make_unique<collision::BroadPhase>(m.lengthScale);

@@ -50,8 +50,12 @@ void WorldImpl::computeForces() {
 void WorldImpl::step() {
   insertDue();
   stageKickDrift();
+  stepping = true;
   computeForces();
+  stepping = false;
   stageKick();
+  ledger.dissipated += ledger.step;  // the step's losses into the energy ledger
+  if (workWindow > 0) noteContactWork();
   ++steps;
   time = static_cast<double>(steps) * dt;  // no drift from summing dt
   ++profile.steps;
@@ -172,7 +176,10 @@ void WorldImpl::narrowPhasePair(ParticleId a, ParticleId b, const StoredRef& old
   // Springs live while the pair is within reach.
   if (active && old.contact) {
     rec->tangentialSpring = old.contact->tangentialSpring;
-    if (x && old.extras) x->rollingSpring = old.extras->rollingSpring;
+    if (x && old.extras) {
+      x->rollingSpring = old.extras->rollingSpring;
+      x->twistingSpring = old.extras->twistingSpring;
+    }
   }
   if (rec->touching && g && g->centroidFallback) ++sum.centroidFallbacks;
 }
@@ -187,6 +194,7 @@ void WorldImpl::stageForces() {
   const auto np = static_cast<std::int64_t>(particles.size());
   // The forces act at the positions of the step's end.
   const Vec3 gravity = scene.gravityAt(static_cast<double>(steps + 1) * dt);
+  if (stepping) noteGravityWork(scene.gravityAt(static_cast<double>(steps) * dt), gravity);
 #pragma omp parallel for schedule(static) num_threads(nt) if (np > kParallelMin)
   for (std::int64_t i = 0; i < np; ++i) {
     particles.force[i] = particles.mass[i] * gravity;
@@ -212,9 +220,16 @@ void WorldImpl::stageForces() {
   const bool serial = nt == 1 || store.size() <= static_cast<std::size_t>(kParallelMinPairs);
   std::vector<StoreBlock>& blocks = store.blocks();
   const auto nb = static_cast<std::int64_t>(blocks.size());
+  blockEnergy.assign(blocks.size(), ContactEnergy{});
+  const bool perContact = workWindow > 0;
+  if (perContact) {
+    pairStepEnergy.resize(blocks.size());
+    for (std::size_t k = 0; k < blocks.size(); ++k) pairStepEnergy[k].assign(blocks[k].contacts.size(), ContactEnergy{});
+  }
 #pragma omp parallel for schedule(static) num_threads(nt) if (!serial)
   for (std::int64_t blockIndex = 0; blockIndex < nb; ++blockIndex) {
     StoreBlock& block = blocks[static_cast<std::size_t>(blockIndex)];
+    ContactEnergy& blockSum = blockEnergy[static_cast<std::size_t>(blockIndex)];
     for (StoredContact& c : block.contacts) {
       if (!c.active) continue;
       const ParticleId a = c.a, b = c.b;
@@ -228,11 +243,18 @@ void WorldImpl::stageForces() {
         const double ra = contactRadius(a), rb = contactRadius(b);
         kin.effectiveRadius = ra * rb / (ra + rb);
       }
+      // The diagnostic keeps each contact's terms; the ledger only their sum.
+      ContactEnergy* own = perContact ? &pairStepEnergy[static_cast<std::size_t>(blockIndex)]
+                                                       [static_cast<std::size_t>(&c - block.contacts.data())]
+                                      : nullptr;
       applyLaw(pairLaw, kin, particles.position[a], omegaWorld[a], particles.position[b],
-               omegaWorld[b], c, ContactStore::extrasOf(block, c));
+               omegaWorld[b], c, ContactStore::extrasOf(block, c), own ? *own : blockSum);
+      if (own) blockSum += *own;
       if (serial) add(c);
     }
   }
+  ledger.step = ContactEnergy{};
+  for (const ContactEnergy& e : blockEnergy) ledger.step += e;
   if (serial) return;
   forEachStored([&](const StoredContact& c, const ContactExtras*) {
     if (c.active) add(c);
@@ -245,19 +267,32 @@ void WorldImpl::stageForces() {
 // torques are zero for it.
 void WorldImpl::applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
                          const Vec3& omegaA, const Vec3& xb, const Vec3& omegaB, StoredContact& c,
-                         ContactExtras* x) const {
+                         ContactExtras* x, ContactEnergy& energy) const {
   const Vec3& point = c.point;
   const double springDepth = x ? x->springDepth : -1.0;
-  c.force = contactForce(pairLaw, c.normal, c.overlap, springDepth, x ? x->springScale : 1.0, kin, dt,
-                         c.tangentialSpring);
+  double spring = 0;
+  c.force = contactForce(pairLaw, c.normal, c.overlap, springDepth, x ? x->springScale : 1.0,
+                         x ? x->springTilt : Vec3(Vec3::Zero()), kin, dt, c.tangentialSpring, &energy, &spring);
   c.torqueA = (point - xa).cross(-c.force);
   c.torqueB = (point - xb).cross(c.force);
   if (!x) return;
-  const Vec3 rocking = rockingTorque(pairLaw, x->rocking, c.overlap, springDepth, kin, omegaB - omegaA);
+  if (x->springArm != 0.0) {  // the spring's line of action (ContactGeometry::springArm)
+    const Vec3 moment = x->springArm * spring * c.normal.cross(x->springTilt);
+    c.torqueA -= moment;
+    c.torqueB += moment;
+  }
+  const bool crowned = x->rockingRadius > 0;
+  const Vec3 rocking = rockingTorque(pairLaw, x->rocking, x->rockingRadius,
+                                     crowned ? rockingInertia(c.a, c.b, point, c.normal, true) : 0.0,
+                                     spring, c.overlap, springDepth, kin, omegaB - omegaA,
+                                     crowned ? 0.1 * rockingInertia(c.a, c.b, point, c.normal, false) / dt : 0.0);
+  energy.rocking -= rocking.dot(omegaB - omegaA) * dt;
   const Vec3 rolling = rollingTorque(pairLaw, c.normal, c.overlap, springDepth, kin, omegaA - omegaB,
-                                     c.force.dot(c.normal), dt, x->rollingSpring);
-  c.torqueA = c.torqueA - rocking + rolling;  // in the order of the terms above: the same bits
-  c.torqueB = c.torqueB + rocking - rolling;
+                                     c.force.dot(c.normal), dt, x->rollingSpring, &energy);
+  const Vec3 twisting = twistingTorque(pairLaw, c.normal, c.overlap, springDepth, x->rocking.trace(), kin,
+                                       omegaA - omegaB, c.force.dot(c.normal), dt, x->twistingSpring, &energy);
+  c.torqueA = c.torqueA - rocking + rolling + twisting;  // in the order of the terms above: the same bits
+  c.torqueB = c.torqueB + rocking - rolling - twisting;
 }
 
 void WorldImpl::stageWalls() {
@@ -269,25 +304,33 @@ void WorldImpl::stageWalls() {
   // After an insertion or a restore, every record is looked at once.
   if (wallLive.size() != wallSlots.size()) wallLive.assign(wallSlots.size(), 1);
   std::int64_t fallbacks = 0;
-  // Each particle adds its own wall forces, in wall order: deterministic for any thread count.
+  // Each particle adds its own wall forces, in wall order, and each chunk of particles its
+  // ledger terms: deterministic for any thread count.
+  const std::int64_t chunks = (np + kWallChunk - 1) / kWallChunk;
+  wallEnergy.assign(static_cast<std::size_t>(chunks), ContactEnergy{});
+  if (workWindow > 0) wallStepEnergy.assign(wallSlots.size(), ContactEnergy{});
 #pragma omp parallel for schedule(static) num_threads(threadCount()) if (np > kParallelMin) \
     reduction(+ : fallbacks)
-  for (std::int64_t i = 0; i < np; ++i) {
-    double deepest = 0;
-    for (std::size_t w = 0; w < nw; ++w) {
-      // Most particles are far from most walls: their records, reset when they last left,
-      // are not touched, which spares writing a whole record per wall per step.
-      const std::size_t slot = static_cast<std::size_t>(i) * nw + w;
-      if (!wallLive[slot] && farFromWall(static_cast<ParticleId>(i), walls[w])) continue;
-      wallLive[slot] = 1;
-      fallbacks += wallContact(static_cast<ParticleId>(i), w, deepest);
+  for (std::int64_t chunk = 0; chunk < chunks; ++chunk) {
+    ContactEnergy& energy = wallEnergy[static_cast<std::size_t>(chunk)];
+    for (std::int64_t i = chunk * kWallChunk; i < std::min(np, (chunk + 1) * kWallChunk); ++i) {
+      double deepest = 0;
+      for (std::size_t w = 0; w < nw; ++w) {
+        // Most particles are far from most walls: their records, reset when they last left,
+        // are not touched, which spares writing a whole record per wall per step.
+        const std::size_t slot = static_cast<std::size_t>(i) * nw + w;
+        if (!wallLive[slot] && farFromWall(static_cast<ParticleId>(i), walls[w])) continue;
+        wallLive[slot] = 1;
+        fallbacks += wallContact(static_cast<ParticleId>(i), w, deepest, energy);
+      }
     }
   }
+  for (const ContactEnergy& e : wallEnergy) ledger.step += e;
   stats.centroidFallbacks += static_cast<decltype(stats.centroidFallbacks)>(fallbacks);
   noteDeepestWallContact();
 }
 
-int WorldImpl::wallContact(ParticleId p, std::size_t w, double& deepest) {
+int WorldImpl::wallContact(ParticleId p, std::size_t w, double& deepest, ContactEnergy& energy) {
   const auto i = static_cast<std::size_t>(p);
   const std::size_t slot = i * walls.size() + w;
   StoredContact& c = wallSlots[slot];
@@ -301,6 +344,7 @@ int WorldImpl::wallContact(ParticleId p, std::size_t w, double& deepest) {
   c.touching = c.active && c.overlap > 0;
   if (!c.active) {
     c.tangentialSpring = x.rollingSpring = Vec3::Zero();
+    x.twistingSpring = 0.0;
     c.force = c.torqueA = c.torqueB = Vec3::Zero();
     wallLive[slot] = 0;
     return 0;
@@ -308,7 +352,13 @@ int WorldImpl::wallContact(ParticleId p, std::size_t w, double& deepest) {
   const Vec3& point = c.point;
   ContactKinematics kin{-contactVelocity(p, point), contactMass(p, c.b, point, c.normal), contactRadius(p)};
   // The wall stands still; its torque is not kept.
-  applyLaw(wallLaw, kin, position, omegaWorld[p], point, Vec3::Zero(), c, extras);
+  if (workWindow > 0) {
+    ContactEnergy& own = wallStepEnergy[slot];
+    applyLaw(wallLaw, kin, position, omegaWorld[p], point, Vec3::Zero(), c, extras, own);
+    energy += own;
+  } else {
+    applyLaw(wallLaw, kin, position, omegaWorld[p], point, Vec3::Zero(), c, extras, energy);
+  }
   c.torqueB = Vec3::Zero();
   particles.force[i] -= c.force;
   particles.torque[i] += c.torqueA;
@@ -376,6 +426,7 @@ void WorldImpl::noteDeepestWallContact() {
 void WorldImpl::stageLocalDamping() {
   if (!(scene.localDamping > 0)) return;
   ScopedStageTimer t(profile, Stage::Forces);
+  if (stepping) noteLocalDamping();
   forParticleBlocks([&](std::size_t begin, std::size_t end) {
     localDamping(particles, scene.localDamping, begin, end);
   });
