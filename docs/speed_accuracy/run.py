@@ -1047,6 +1047,13 @@ def plot(rows, path):
     print(f"wrote {path}")
 
 
+def limitsTc(rs):
+    """The collision time a near-limit panel is judged at: the default's, else the stiffest
+    one its rows have (the towers are run at 5e-4 s for every method)."""
+    tcs = {fnum(r["case"].split()[1]) for r in rs}
+    return LIMITS_DEFAULT_TC if LIMITS_DEFAULT_TC in tcs or not tcs else min(tcs)
+
+
 def recommend(rows):
     """Per knob: the cheapest setting whose every case is under the knob's bound, as
     (setting, summed cost, its rows), or None."""
@@ -1056,7 +1063,7 @@ def recommend(rows):
         if knob in ("limits", "towers"):
             # The method that fails fewest cases at the default's collision time; the
             # cheaper on a tie.
-            at = [r for r in rs if fnum(r["case"].split()[1]) == LIMITS_DEFAULT_TC and cost_of(r) is not None]
+            at = [r for r in rs if fnum(r["case"].split()[1]) == limitsTc(rs) and cost_of(r) is not None]
             if at:
                 r = min(at, key=lambda r: (fnum(r["error"]), cost_of(r)))
                 picks[knob] = (r["setting"], cost_of(r), [r])
@@ -1195,7 +1202,7 @@ def recommendation_text(rows):
         f"of the near-limit suite at t_c = {LIMITS_DEFAULT_TC:g} s: {pick('limits')} "
         f"({worst('limits')} failed, {cost('limits', ' µs per contact')}).",
         f"- `[contact] point` for towers and stacks: the method that fails fewest of them at "
-        f"t_c = {LIMITS_DEFAULT_TC:g} s: {pick('towers')} ({worst('towers')} failed, "
+        f"t_c = {limitsTc([r for r in rows if r['knob'] == 'towers']):g} s: {pick('towers')} ({worst('towers')} failed, "
         f"{cost('towers', ' µs per contact')}).",
         f"- `skin_fraction`: the cheapest skin whose final state matches skin {ref_skin} "
         f"within 1e-3 d: {pick('skin')} ({cost('skin')} wall against "
