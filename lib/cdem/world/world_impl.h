@@ -140,21 +140,25 @@ class WorldImpl {
   /// The rocking inertia of a contact at `point` (kg m^2): 1 / sum over the bodies of 1 / I_i,
   /// I_i the body's moment about an axis in the contact plane through the point, averaged
   /// over the plane's directions: (tr I - n.I n) / 2 + m (|r|^2 + (r.n)^2) / 2, r from its
-  /// centre to the point; a held body or a wall adds nothing. Without `aboutPoint`, about
-  /// their centres (r = 0).
-  double rockingInertia(ParticleId a, std::int32_t b, const Vec3& point, const Vec3& n, bool aboutPoint) const {
-    auto inverse = [&](std::int32_t i) {
-      if (isWall(i) || particles.fixed[static_cast<std::size_t>(i)]) return 0.0;
+  /// centre to the point; a held body or a wall adds nothing. `centres`: the same about the
+  /// bodies' centres (r = 0), which bounds what one step's dashpot may apply.
+  struct RockingInertia {
+    double point = 0, centres = 0;
+  };
+  RockingInertia rockingInertia(ParticleId a, std::int32_t b, const Vec3& point, const Vec3& n) const {
+    double atPoint = 0, atCentres = 0;
+    for (const std::int32_t i : {static_cast<std::int32_t>(a), b}) {
+      if (isWall(i) || particles.fixed[static_cast<std::size_t>(i)]) continue;
       const auto k = static_cast<std::size_t>(i);
       const Vec3 nb = particles.orientation[k].conjugate() * n;
       const Vec3& m = particles.inertiaBody[k];
       const Vec3 r = point - particles.position[k];
       const double rn = r.dot(n);
       const double own = 0.5 * (m.sum() - nb.cwiseProduct(nb).dot(m));
-      return 1.0 / (own + (aboutPoint ? 0.5 * particles.mass[k] * (r.squaredNorm() + rn * rn) : 0.0));
-    };
-    const double sum = inverse(a) + inverse(b);
-    return sum > 0 ? 1.0 / sum : 0.0;
+      atPoint += 1.0 / (own + 0.5 * particles.mass[k] * (r.squaredNorm() + rn * rn));
+      atCentres += 1.0 / own;
+    }
+    return {atPoint > 0 ? 1.0 / atPoint : 0.0, atCentres > 0 ? 1.0 / atCentres : 0.0};
   }
   /// The radius Hertz's law sees: a sphere's, or that of the sphere of equal volume (m).
   double contactRadius(ParticleId i) const {

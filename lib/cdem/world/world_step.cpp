@@ -281,11 +281,10 @@ void WorldImpl::applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin
     c.torqueA -= moment;
     c.torqueB += moment;
   }
-  const bool crowned = x->rockingRadius > 0;
-  const Vec3 rocking = rockingTorque(pairLaw, x->rocking, x->rockingRadius,
-                                     crowned ? rockingInertia(c.a, c.b, point, c.normal, true) : 0.0,
-                                     spring, c.overlap, springDepth, kin, omegaB - omegaA,
-                                     crowned ? 0.1 * rockingInertia(c.a, c.b, point, c.normal, false) / dt : 0.0);
+  const RockingInertia inertia =
+      x->rockingRadius > 0 ? rockingInertia(c.a, c.b, point, c.normal) : RockingInertia{};
+  const Vec3 rocking = rockingTorque(pairLaw, x->rocking, x->rockingRadius, inertia.point, spring, c.overlap,
+                                     springDepth, kin, omegaB - omegaA, 0.1 * inertia.centres / dt);
   energy.rocking -= rocking.dot(omegaB - omegaA) * dt;
   const Vec3 rolling = rollingTorque(pairLaw, c.normal, c.overlap, springDepth, kin, omegaA - omegaB,
                                      c.force.dot(c.normal), dt, x->rollingSpring, &energy);
