@@ -38,7 +38,7 @@ std::string onPath(const std::string& name) {
 // Debian's python3-paraview conflicts with python3-vtk9, which the build needs, so `make
 // deps` unpacks it into the build tree instead of installing it: ParaView's programs find it
 // through PYTHONPATH. CDEM_PARAVIEW_PYTHON chooses another folder.
-void addParaViewPython() {
+bool addParaViewPython() {
   std::vector<std::string> dirs;
   if (const char* own = std::getenv("CDEM_PARAVIEW_PYTHON")) dirs.push_back(own);
 #ifdef CDEM_PARAVIEW_PYTHON_DIR
@@ -49,8 +49,9 @@ void addParaViewPython() {
     if (d.empty() || !fs::is_directory(fs::path(d) / "paraview", ec)) continue;
     const char* old = std::getenv("PYTHONPATH");
     setenv("PYTHONPATH", (old && *old ? d + ":" + old : d).c_str(), 1);
-    return;
+    return true;
   }
+  return false;
 }
 
 int runAndWait(std::vector<std::string> words) {
@@ -92,7 +93,9 @@ int viewCommand(const ViewOptions& o) {
                             image ? "pvbatch" : "paraview",
                             image ? "pvbatch " + script.string() + " --png FILE"
                                   : "paraview --script=" + script.string()));
-  addParaViewPython();
+  const bool found = addParaViewPython();
+  const std::string hint = found ? "" : "; no ParaView Python modules were found: `make deps` unpacks them into "
+                                        "build/paraview-python, or set CDEM_PARAVIEW_PYTHON to their folder";
   if (!image) return runAndWait({program, "--script=" + script.string()});
 
   const fs::path png = fs::absolute(o.pngPath);
@@ -115,7 +118,7 @@ int viewCommand(const ViewOptions& o) {
     if (rc == 0 && fs::is_regular_file(png, ec)) break;
   }
   if (rc != 0 || !fs::is_regular_file(png, ec))
-    throw Error(fmt::format("{} did not draw {} (exit {}); its messages are above", program, png.string(), rc));
+    throw Error(fmt::format("{} did not draw {} (exit {}); its messages are above{}", program, png.string(), rc, hint));
   std::cerr << fmt::format("{}: the last frame of {}\n", png.string(), (fs::path(o.runDir) / "series.pvd").string());
   return 0;
 }
