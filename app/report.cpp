@@ -74,7 +74,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       "  \"kinetic_energy_J\": {:.6g},\n  \"setup_wall_s\": {:.4g},\n  \"run_wall_s\": {:.4g},\n"
       "  \"particle_steps_per_s\": {:.6g},\n  \"peak_memory_MB\": {:.1f},\n  \"largest_overlap_fraction\": {:.5f},\n"
       "  \"energy_J\": {},\n  \"packing\": {},\n  \"shapes\": {},\n"
-      "  \"narrow_phase\": {{\n    \"pairs_tested\": {},\n    \"axis_rejections\": {},\n    \"kept_axis_answers\": {},\n    \"gjk_calls\": {},\n    \"gjk_rejected\": {},\n"
+      "  \"narrow_phase\": {{\n    \"pairs_tested\": {},\n    \"pairs_skipped\": {},\n    \"wall_pairs_skipped\": {},\n    \"axis_rejections\": {},\n    \"kept_axis_answers\": {},\n    \"gjk_calls\": {},\n    \"gjk_rejected\": {},\n"
       "    \"epa_fallbacks\": {},\n    \"epa_corrected\": {},\n    \"failures\": {},\n"
       "    \"centroid_fallbacks\": {}\n  }},\n"
       "  \"stage_seconds\": {{\n{}\n  }}\n}}\n",
@@ -84,7 +84,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       runSeconds > 0 ? particleSteps / runSeconds : 0.0, peakMegabytes(), extremes.maxOverlap,
       energyJson(world.energy()), packing,
       shapeTableJson(analysis::shapeTable(scene, world.shapes()), 2),
-      np.pairsTested, np.axisRejections, np.keptAxisAnswers, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures,
+      np.pairsTested, np.pairsSkipped, np.wallsSkipped, np.axisRejections, np.keptAxisAnswers, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures,
       np.centroidFallbacks, stages);
   const std::string path = (std::filesystem::path(scene.outputDirectory) / "report.json").string();
   io::writeFileAtomic(path, json);

@@ -466,11 +466,11 @@ int runCommand(const RunArgs& args) {
   const NarrowPhaseStats& np = world.narrowPhaseStats();
   std::cerr << fmt::format(
       "done: {} ({}), t = {:.4f} s, {} steps in {:.1f} s wall, {:.3g} particle-steps/s\n"
-      "  narrow phase: {} kept-axis answers, {} GJK calls, {} EPA fallbacks ({} corrected by a separating axis), "
+      "  narrow phase: {} pairs skipped, {} kept-axis answers, {} GJK calls, {} EPA fallbacks ({} corrected by a separating axis), "
       "{} failures, {} face-centroid fallbacks\n"
       "  ParaView: {}\n  report:   {}\n  packing:  {} (cdem analyze {})\n  checkpoint: {} (cdem run --restart {})\n",
       status, settledAt >= 0 ? fmt::format("settled at {:.3f} s", settledAt) : "not settled",
-      world.time(), world.stepCount() - stepsAtStart, wall, particleSteps / wall, np.keptAxisAnswers, np.gjkCalls,
+      world.time(), world.stepCount() - stepsAtStart, wall, particleSteps / wall, np.pairsSkipped, np.keptAxisAnswers, np.gjkCalls,
       np.epaFallbacks, np.epaCorrected, np.failures, np.centroidFallbacks, writer.pvdPath(),
       reportPath, files.packing(), files.packing(), files.checkpoint(), files.checkpoint());
   if (log.enabled()) std::cerr << "  log:      " << log.path() << "\n";

@@ -188,8 +188,10 @@ void collidePair(benchmark::State& state, const std::string& kindA, const std::s
   std::int64_t hits = 0;
   std::size_t k = 0;
   for (auto _ : state) {
-    const bool hit = f.np->collide(0, f.a[k], 1, f.b[k], warm ? guess[k] : zero, coherent ? kept[k] : none,
-                                   coherent ? support[k] : scratch, f.reach, g, stats);
+    const bool hit = f.np->collide(0, f.a[k], 1, f.b[k],
+                                   collision::PairHistory{warm ? guess[k] : zero, coherent ? kept[k] : none,
+                                                          coherent ? support[k] : scratch, false},
+                                   f.reach, g, stats);
     benchmark::DoNotOptimize(hit);
     benchmark::DoNotOptimize(g);
     hits += hit;

@@ -369,7 +369,18 @@ print(f"   {r['particles']} cubes x {r['steps']} steps: {r['cpu_s']:.1f} s cpu, 
       f"{r['particle_steps_per_s']:.3g} particle-steps/s; core solid fraction "
       f"{r['core_solid_fraction']:.4f} +- {r['core_standard_error']:.4f} -> {sys.argv[1]}")
 PY
-  [ "$BULLET_WITH_CDEM" != 1 ] || run_cdem_bullet
+  [ "$BULLET_WITH_CDEM" != 1 ] || { run_cdem_bullet && bullet_ratios; }
+}
+
+# bullet_ratios: cdem against Bullet from the two runs just made, back to back.
+bullet_ratios() {
+  python3 - "$RESULTS_DIR/peers-cdem-$BULLET_SCENE-1t.json" "$RESULTS_DIR/peers-bullet-$BULLET_SCENE-1t.json" <<'PY'
+import json, sys
+c, b = (json.load(open(p)) for p in sys.argv[1:3])
+print(f"== cdem / Bullet on {c['scene']}: cpu {c['cpu_s'] / b['cpu_s']:.2f}, wall {c['wall_s'] / b['wall_s']:.2f}; "
+      f"core solid fraction {c['core_solid_fraction']:.4f} against {b['core_solid_fraction']:.4f} "
+      f"(difference {c['core_solid_fraction'] - b['core_solid_fraction']:+.4f})")
+PY
 }
 
 # run_cdem_bullet: cdem runs the same scene for its whole time and is measured the same way.

@@ -66,8 +66,9 @@ TEST(Coherence, KeptAxesGiveTheFullPathsAnswerThroughAPour) {
       const collision::Pose a = pose(c.a), b = pose(c.b);
       ContactGeometry coherent, full, gjk;
       NarrowPhaseStats sc, sf, sg;
-      const bool hitC = narrow.collide(p.shape[c.a], a, p.shape[c.b], b, c.lastNormal, c.geometry.kept,
-                                       c.geometry.support, reach, coherent, sc);
+      const bool hitC = narrow.collide(p.shape[c.a], a, p.shape[c.b], b,
+                                       collision::PairHistory{c.lastNormal, c.geometry.kept, c.geometry.support, false},
+                                       reach, coherent, sc);
       const bool hitF = narrow.collide(p.shape[c.a], a, p.shape[c.b], b, c.lastNormal, reach, full, sf);
       const bool hitG = gjkOnly.collide(p.shape[c.a], a, p.shape[c.b], b, c.lastNormal, reach, gjk, sg);
       if (sc.keptAxisAnswers == 0) continue;  // the features changed: the step took the full path

@@ -57,37 +57,57 @@ bool NarrowPhase::answerApart(ShapeId shapeA, const Pose& a, ShapeId shapeB, con
   return true;
 }
 
-bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b,
-                          const Vec3& guess, const KeptAxis& kept, const SupportHint& support, double reach,
-                          ContactGeometry& out, NarrowPhaseStats& stats) const {
+bool NarrowPhase::collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const PairHistory& last,
+                          double reach, ContactGeometry& out, NarrowPhaseStats& stats) const {
   out = ContactGeometry{};  // every field is this call's answer
-  out.support = support;
+  out.support = last.support;
   ++stats.pairsTested;
   const bool sphereA = a.shape->kind == geometry::ShapeKind::Sphere;
   const bool sphereB = b.shape->kind == geometry::ShapeKind::Sphere;
   if (sphereA && sphereB)
     return collideSpheres(a.position, a.shape->radius, b.position, b.shape->radius, reach, out);
-  // Cheap rejections before any GJK work: bounding spheres, then last step's separating
-  // axis (any direction along which the bodies are apart by `reach` proves the pair is out
-  // of reach; between steps most near pairs stay apart along the same axis).
+  const Vec3& guess = last.normal;
+  const bool hasAxis = guess.squaredNorm() > 0.5;
+  // Rejected as last step was, the pair keeps all it had, so that a step that skips it
+  // (ContactExtras::clearance) leaves the same state as one that tests it.
+  auto keepApart = [&](double gap) {
+    out.normal = guess;
+    out.kept = last.kept;
+    out.apartBy = gap;
+    return false;
+  };
+  // Cheap rejections before any GJK work: bounding spheres, then, for a pair that was apart,
+  // last step's separating axis (any direction along which the bodies are apart by `reach`
+  // proves the pair is out of reach; between steps most near pairs stay apart along the
+  // same axis).
   const double far = a.shape->boundingRadius + b.shape->boundingRadius + reach;
-  bool hit = false;
-  if ((b.position - a.position).squaredNorm() < far * far) {
-    CoreDistance d;
-    // Last step's closest features, when they still are: the exact distance, which decides
-    // the reach too.
-    KeptAxis held = kept;
-    if (held.kind != KeptAxisKind::None && keepsAxes(shapeA, shapeB) &&
-        checkKeptAxis(a, hulls_[static_cast<std::size_t>(shapeA)], b, hulls_[static_cast<std::size_t>(shapeB)],
-                      held, keptAxisTolerance(), d)) {
-      ++stats.keptAxisAnswers;
-      out.kept = held;
-      hit = answerApart(shapeA, a, shapeB, b, d, reach, out);
-    } else if (guess.squaredNorm() > 0.5 && overlapAlongAxis(a, b, guess) <= -reach)
+  const double centres2 = (b.position - a.position).squaredNorm();
+  if (!(centres2 < far * far))
+    return keepApart(hasAxis ? std::sqrt(centres2) - (far - reach) : 0.0);
+  bool triedAxis = false;
+  if (last.apart && hasAxis) {
+    const double along = overlapAlongAxis(a, b, guess);
+    if (along <= -reach) {
       ++stats.axisRejections;
-    else
-      hit = collideCores(shapeA, a, shapeB, b, guess, reach, out, stats);
+      return keepApart(-along);
+    }
+    triedAxis = true;
   }
+  bool hit = false;
+  CoreDistance d;
+  // Last step's closest features, when they still are: the exact distance, which decides
+  // the reach too.
+  KeptAxis held = last.kept;
+  if (held.kind != KeptAxisKind::None && keepsAxes(shapeA, shapeB) &&
+      checkKeptAxis(a, hulls_[static_cast<std::size_t>(shapeA)], b, hulls_[static_cast<std::size_t>(shapeB)], held,
+                    keptAxisTolerance(), d)) {
+    ++stats.keptAxisAnswers;
+    out.kept = held;
+    hit = answerApart(shapeA, a, shapeB, b, d, reach, out);
+  } else if (!triedAxis && hasAxis && overlapAlongAxis(a, b, guess) <= -reach)
+    ++stats.axisRejections;
+  else
+    hit = collideCores(shapeA, a, shapeB, b, guess, reach, out, stats);
   // Apart with no separating direction found this step: the guess is still the best start.
   if (!hit && !(out.normal.squaredNorm() > 0.5)) out.normal = guess;
   return hit;

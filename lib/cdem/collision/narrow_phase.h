@@ -15,6 +15,19 @@
 
 namespace cdem::collision {
 
+/// What a pair kept from its last narrow phase, or nothing for a pair met for the first time.
+struct PairHistory {
+  /// Last step's normal A->B, or zero: tried first as a separating axis, then warm-starts GJK.
+  Vec3 normal = Vec3::Zero();
+  /// Last step's closest features of two polytope cores apart (ContactGeometry::kept).
+  KeptAxis kept;
+  /// Where the contact point's feature search starts (ContactGeometry::support).
+  SupportHint support;
+  /// Last step answered "apart beyond reach": `normal` separated the bodies, and is tried
+  /// before the kept features, so that the answer stays the same while it still does.
+  bool apart = false;
+};
+
 class NarrowPhase {
  public:
   /// Builds one Bullet core per shape (core_detector.h), in units of `lengthScale` (m). Touching pairs get
@@ -27,21 +40,19 @@ class NarrowPhase {
 
   /// Overlap of the rounded bodies A and B. Returns false when they are farther apart than
   /// `reach` (m); a returned overlap may be negative down to -reach (a gap), so that the
-  /// force stage sees pairs about to touch. `guess` is last step's normal A->B (or zero):
-  /// it is tried first as a separating axis, then warm-starts GJK. When the pair is apart,
-  /// out.normal holds the axis to try first next step: the separating direction found, else
-  /// `guess` carried on; zero for two spheres, whose test needs none. `kept` is last step's
-  /// out.kept (or none): for polytope cores apart, checked before any GJK; out.kept is the
-  /// one to pass next step. `support` is last step's out.support: where the contact point's
-  /// feature search starts (the answer is the same from anywhere).
+  /// force stage sees pairs about to touch. `last` is what the pair kept (PairHistory).
+  /// When the pair is apart, out.normal holds the axis to try first next step: the
+  /// separating direction found, else last.normal carried on; zero for two spheres, whose
+  /// test needs none. out.kept is the kept axis to pass next step, out.support the support
+  /// hint. A pair rejected by its bounding spheres or by last.normal carries all three
+  /// unchanged, and out.apartBy says how far the bodies must move before that can change.
   /// Thread-safe: the counters go to the caller's `stats`.
-  bool collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
-               const KeptAxis& kept, const SupportHint& support, double reach, ContactGeometry& out,
-               NarrowPhaseStats& stats) const;
-  /// A pair with nothing kept: as if met for the first time.
+  bool collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const PairHistory& last,
+               double reach, ContactGeometry& out, NarrowPhaseStats& stats) const;
+  /// A pair with nothing kept but a guess at its normal (or zero).
   bool collide(ShapeId shapeA, const Pose& a, ShapeId shapeB, const Pose& b, const Vec3& guess,
                double reach, ContactGeometry& out, NarrowPhaseStats& stats) const {
-    return collide(shapeA, a, shapeB, b, guess, KeptAxis{}, SupportHint{}, reach, out, stats);
+    return collide(shapeA, a, shapeB, b, PairHistory{guess, {}, {}, false}, reach, out, stats);
   }
 
  private:

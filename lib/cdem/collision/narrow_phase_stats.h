@@ -6,6 +6,10 @@ namespace cdem {
 
 struct NarrowPhaseStats {
   std::int64_t pairsTested = 0;   ///< candidate pairs after the AABB re-test
+  /// Candidate pairs not tested: apart by a gap their bodies cannot have closed since.
+  std::int64_t pairsSkipped = 0;
+  /// Particle-wall pairs within their bounding sphere's reach not evaluated, for the same reason.
+  std::int64_t wallsSkipped = 0;
   std::int64_t axisRejections = 0;  ///< pairs proven apart by last step's separating axis
   std::int64_t keptAxisAnswers = 0;  ///< pairs answered by their kept axis, without GJK
   std::int64_t gjkCalls = 0;
@@ -17,6 +21,8 @@ struct NarrowPhaseStats {
   std::int64_t centroidFallbacks = 0;
   NarrowPhaseStats& operator+=(const NarrowPhaseStats& o) {
     pairsTested += o.pairsTested;
+    pairsSkipped += o.pairsSkipped;
+    wallsSkipped += o.wallsSkipped;
     axisRejections += o.axisRejections;
     keptAxisAnswers += o.keptAxisAnswers;
     gjkCalls += o.gjkCalls;
@@ -28,5 +34,13 @@ struct NarrowPhaseStats {
     return *this;
   }
 };
+
+/// Every counter of `s`, once, in the checkpoint's order: f(counter).
+template <class Stats, class F>
+void forEachCounter(Stats& s, F&& f) {
+  for (auto* v : {&s.pairsTested, &s.pairsSkipped, &s.wallsSkipped, &s.axisRejections, &s.keptAxisAnswers,
+                  &s.gjkCalls, &s.gjkRejected, &s.epaFallbacks, &s.epaCorrected, &s.failures, &s.centroidFallbacks})
+    f(*v);
+}
 
 }  // namespace cdem

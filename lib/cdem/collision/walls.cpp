@@ -16,7 +16,10 @@ bool collidePlane(const Pose& body, const PlaneWall& wall, double reach, Contact
   if (outOfReach(body.position, body.shape->boundingRadius, wall, reach)) return false;
   const Vec3 deepest = supportWorld(body, -n);
   const double overlap = wall.offset - n.dot(deepest);
-  if (overlap <= -reach) return false;
+  if (overlap <= -reach) {
+    out.apartBy = -overlap;
+    return false;
+  }
   out.normal = -n;
   out.overlap = overlap;
   out.point = deepest + 0.5 * overlap * n;
@@ -124,7 +127,10 @@ bool collideCylinder(const Pose& body, const CylinderWall& wall, double reach, C
     core = x + body.orientation * vertices[far];
   }
   PointTouch t;
-  if (!roundedPointOnCylinder(core, margin, wall, reach, t)) return false;
+  if (!roundedPointOnCylinder(core, margin, wall, reach, t)) {
+    out.apartBy = -t.overlap;
+    return false;
+  }
   out.normal = t.normal;
   out.overlap = t.overlap;
   out.point = t.point;

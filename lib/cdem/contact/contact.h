@@ -56,6 +56,11 @@ struct ContactPointOptions {
   /// Two polytope cores apart keep their closest features from step to step, and a cheap
   /// check replaces GJK while they hold (collision/coherent_axis.h). Off: GJK every step.
   bool coherence = true;
+  /// A pair apart by a gap its two bodies cannot have closed since it was proven (their
+  /// points' travel, bounded each step by |v| dt + |omega| dt r_bound) is not tested: the
+  /// test would answer the same, bit for bit. Off: every candidate pair every step (the
+  /// brute-force twin of the tests).
+  bool skipApart = true;
 };
 
 /// A body's support feature along a contact normal (see collision/contact_point.h).
@@ -124,6 +129,11 @@ struct ContactGeometry {
   double rockingRadius = 0.0;
   /// The closest features of the cores, when both are polytopes apart and a check holds.
   KeptAxis kept;
+  /// Apart beyond reach: the gap (m) this step proved, along `normal` or between the
+  /// bounding spheres. The answer cannot change before the bodies' points have moved this
+  /// far in all (the world then skips the pair; ContactRecord::clearance); 0 for every
+  /// other answer.
+  double apartBy = 0.0;
   /// In: where the feature search starts; out: the support vertices it found.
   SupportHint support;
 };
@@ -164,6 +174,9 @@ struct ContactRecord {
   /// A face or edge contact's twisting spring: its torque on A about the normal (N m).
   double twistingSpring = 0.0;
   Vec3 lastNormal = Vec3::Zero();        ///< warm start for the next narrow phase
+  /// Apart: not tested again while its bodies' travel counters sum below this, less the
+  /// reach (m); 0: tested next step (ContactExtras::clearance).
+  double clearance = 0.0;
   Vec3 force = Vec3::Zero();             ///< force on B (on A it is -force), world (N)
   Vec3 torqueA = Vec3::Zero();           ///< torque on A about its centre (N m)
   Vec3 torqueB = Vec3::Zero();           ///< torque on B about its centre (N m)
@@ -212,6 +225,7 @@ void forEachContactField(Record& c, F&& f) {
   f("rolling_spring", c.rollingSpring, packed);
   f("twisting_spring", c.twistingSpring, packed);
   f("last_normal", c.lastNormal, kept);
+  f("clearance", c.clearance, kept);
   f("force", c.force, shown);
   f("torque_a", c.torqueA, kept);
   f("torque_b", c.torqueB, kept);

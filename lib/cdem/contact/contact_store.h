@@ -31,6 +31,9 @@ struct ContactExtras {
   bool centroidFallback = false;
   KeptAxis kept;                      ///< ContactGeometry::kept
   SupportHint support;                ///< ContactGeometry::support
+  /// A pair apart beyond reach is not tested again while its two bodies' travel counters
+  /// (WorldImpl::travel) sum to less than this, less the reach (m); 0: test it.
+  double clearance = 0.0;
 };
 
 /// One pair of the store: the fields of ContactRecord that every contact uses each step.
@@ -76,7 +79,7 @@ struct StoredContact {
 inline bool needsExtras(const ContactGeometry& g, bool rolling) {
   return rolling || g.featureA != FeatureKind::Point || g.featureB != FeatureKind::Point ||
          g.springDepth >= 0 || g.springScale != 1.0 || g.springTilt != Vec3::Zero() || g.centroidFallback ||
-         g.kept.kind != KeptAxisKind::None;
+         g.kept.kind != KeptAxisKind::None || g.apartBy > 0;
 }
 
 /// Sets c's geometry and, when it has some, x's part of it.
@@ -121,6 +124,7 @@ inline ContactRecord toRecord(const StoredContact& c, const ContactExtras* x) {
     r.geometry.support = x->support;
     r.rollingSpring = x->rollingSpring;
     r.twistingSpring = x->twistingSpring;
+    r.clearance = x->clearance;
   }
   r.tangentialSpring = c.tangentialSpring;
   r.lastNormal = c.normal;
@@ -142,6 +146,7 @@ inline void fromRecord(const ContactRecord& r, StoredContact& c, ContactExtras& 
   c.tangentialSpring = r.tangentialSpring;
   x.rollingSpring = r.rollingSpring;
   x.twistingSpring = r.twistingSpring;
+  x.clearance = r.clearance;
   c.force = r.force;
   c.torqueA = r.torqueA;
   c.torqueB = r.torqueB;
@@ -164,7 +169,7 @@ struct alignas(64) StoreBlock {
     StoredContact& c = contacts.emplace_back();
     ContactExtras x;
     fromRecord(r, c, x);
-    if (needsExtras(r.geometry, r.rollingSpring.squaredNorm() > 0 || r.twistingSpring != 0)) {
+    if (needsExtras(r.geometry, r.rollingSpring.squaredNorm() > 0 || r.twistingSpring != 0) || r.clearance > 0) {
       c.extras = static_cast<std::int32_t>(extras.size());
       extras.push_back(x);
     }

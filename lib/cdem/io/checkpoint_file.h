@@ -12,7 +12,8 @@ namespace cdem::io {
 // 2: the state holds a fingerprint of every shape. 3: every contact its spring scale.
 // 4: every contact its kept axis, and the narrow phase its count of kept-axis answers.
 // 5: every contact its kept support vertices. 6: the energy ledger's running terms.
-inline constexpr int kCheckpointFormat = 6;
+// 7: the narrow phase's counts of pairs and wall pairs skipped.
+inline constexpr int kCheckpointFormat = 7;
 
 struct Checkpoint {
   std::string scenePath;  ///< as the run was given it (mesh paths are relative to it)

@@ -44,7 +44,8 @@ void SceneParser::readSimulation(const toml::table& t) {
 
 void SceneParser::readContact(const toml::table& t) {
   const TableReader r(rep_, t, "contact",
-                      {"point", "centroid_weight", "feature_angle", "crown_angle", "coherence"}, "[contact]");
+                      {"point", "centroid_weight", "feature_angle", "crown_angle", "coherence", "skip_apart"},
+                      "[contact]");
   ContactPointOptions& o = scene_.contactPoint;
   o.method = static_cast<ContactPointMethod>(
       choice(r, "point", kContactPoints, static_cast<std::size_t>(o.method)));
@@ -55,6 +56,7 @@ void SceneParser::readContact(const toml::table& t) {
   // A face must be left by its rim before it stops being the support feature.
   o.crownAngle = r.number("crown_angle", o.crownAngle, leftOpen(0.0, 0.25 * o.featureAngle));
   o.coherence = r.boolean("coherence", o.coherence);
+  o.skipApart = r.boolean("skip_apart", o.skipApart);
 }
 
 void SceneParser::readSettle(const toml::table& t) {

@@ -19,7 +19,10 @@ std::int64_t World::stepCount() const { return impl_->steps; }
 double World::timeStep() const { return impl_->dt; }
 double World::minCollisionTime() const { return impl_->tcMin; }
 const Particles& World::particles() const { return impl_->particles; }
-Particles& World::mutableParticles() { return impl_->particles; }
+Particles& World::mutableParticles() {
+  impl_->forgetClearances();  // the caller may move particles by hand
+  return impl_->particles;
+}
 const std::vector<geometry::Shape>& World::shapes() const { return impl_->shapes; }
 const std::vector<WallInfo>& World::walls() const { return impl_->walls; }
 const SceneDef& World::scene() const { return impl_->scene; }
@@ -30,11 +33,18 @@ double World::maxOverlapRatio() const { return impl_->maxOverlapRatio; }
 const std::vector<std::string>& World::warnings() const { return impl_->warnings; }
 
 void World::reinitialise() {
+  impl_->forgetClearances();
   impl_->computeForces();
   initialiseHalfStep(impl_->particles, impl_->dt);
   // The ledger starts again from the edited state.
   impl_->ledger = WorldImpl::Ledger{impl_->ledger.step, {}, 0.0, 0.0, 0.0, 0.0};
   impl_->ledger.initial = impl_->ledgerBalance();
+}
+
+void WorldImpl::forgetClearances() {
+  for (StoreBlock& block : store.blocks())
+    for (ContactExtras& x : block.extras) x.clearance = 0.0;
+  for (ContactExtras& x : wallExtras) x.clearance = 0.0;
 }
 
 const std::vector<ContactRecord>& World::contacts() const {

@@ -68,9 +68,9 @@ class WorldImpl {
   /// contact; adds its ledger terms to `energy`.
   int wallContact(ParticleId p, std::size_t w, double& deepest, ContactEnergy& energy);
   /// The wall contact's geometry into c and x; the extras its law carries (none for the
-  /// sphere's shortcut on the vessel's side).
+  /// sphere's shortcut on the vessel's side). `apartBy`: ContactGeometry::apartBy.
   ContactExtras* wallGeometry(ParticleId p, const WallInfo& wall, const ContactLaw& wallLaw, StoredContact& c,
-                              ContactExtras& x) const;
+                              ContactExtras& x, double& apartBy) const;
   void noteDeepestWallContact();
   void stageLocalDamping();
   /// `energy` gets the contact's terms of the ledger.
@@ -226,6 +226,18 @@ class WorldImpl {
   double lengthScale = 1.0;  // smallest equivalent diameter (m)
   double skin = 0.0;
   double reach = 0.0;  // gap (m) within which pairs enter the force stage
+  // Per particle: how far any point of it has moved since the world was built, at most (m;
+  // each step adds |v| dt + |omega| dt r_bound). A pair apart by a proven gap is not tested
+  // until the two counters have grown by that gap (ContactExtras::clearance).
+  std::vector<double> travel;
+  /// The counters' rounding allowance (m): far above their error, far below any gap.
+  double travelSlack() const { return 1e-6 * lengthScale; }
+  /// Whether pairs apart are skipped. A sphere bed has none to skip (two spheres, and a
+  /// sphere and a wall, are apart exactly when their bounding spheres are): it keeps no
+  /// counters, which cost it 5 % of its step.
+  bool skipsApart() const { return scene.contactPoint.skipApart && !sphereList; }
+  /// Every pair is tested at the next step, as after a restore (the state was edited).
+  void forgetClearances();
   double dt = 0.0;
   double tcMin = 0.0;
   double time = 0.0;

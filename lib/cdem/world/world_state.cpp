@@ -49,8 +49,8 @@ std::array<double, kLedgerFields> ledgerNumbers(const WorldImpl::Ledger& l) {
 }
 
 // position, velocity, velocityHalf, orientation, omegaBody, omegaBodyHalf, force, torque,
-// shape, material, mass, inertiaBody, boundingRadius, fixed.
-constexpr std::size_t kParticleBytes = 24 * 3 + 32 + 24 * 4 + 4 + 4 + 8 + 24 + 8 + 1;
+// shape, material, mass, inertiaBody, boundingRadius, fixed, travel.
+constexpr std::size_t kParticleBytes = 24 * 3 + 32 + 24 * 4 + 4 + 4 + 8 + 24 + 8 + 1 + 8;
 
 }  // namespace
 
@@ -95,6 +95,7 @@ std::string World::saveState() const {
     w.put(p.inertiaBody[i]);
     w.put(p.boundingRadius[i]);
     w.put(p.fixed[i]);
+    w.put(i < m.travel.size() ? m.travel[i] : 0.0);
   }
   w.put(static_cast<std::uint64_t>(m.store.size()));
   m.forEachStored([&](const StoredContact& c, const ContactExtras* x) { putRecord(w, toRecord(c, x)); });
@@ -111,9 +112,7 @@ std::string World::saveState() const {
   const WorldImpl::Ledger& l = m.ledger;
   for (double v : ledgerNumbers(l)) w.put(v);
   const NarrowPhaseStats& st = m.stats;
-  for (std::int64_t v : {st.pairsTested, st.axisRejections, st.keptAxisAnswers, st.gjkCalls, st.gjkRejected,
-                         st.epaFallbacks, st.epaCorrected, st.failures, st.centroidFallbacks})
-    w.put(v);
+  forEachCounter(st, [&](std::int64_t v) { w.put(v); });
   return out;
 }
 
@@ -134,6 +133,7 @@ void World::restoreState(const std::string& state) {
                   "with (was its mesh file or its table in the scene changed?); restart with the "
                   "files of the original run, or start a new run from its packing.toml");
   Particles p;
+  std::vector<double> travel;
   const std::size_t n = r.count(kParticleBytes);
   if (n > m.particleRoom)
     throw Error("checkpoint: it holds " + std::to_string(n) + " particles, more than the " +
@@ -153,6 +153,7 @@ void World::restoreState(const std::string& state) {
     p.inertiaBody.push_back(r.vec3());
     p.boundingRadius.push_back(r.get<double>());
     p.fixed.push_back(r.get<std::uint8_t>());
+    travel.push_back(r.get<double>());
     if (p.shape.back() < 0 || static_cast<std::size_t>(p.shape.back()) >= m.shapes.size() ||
         p.material.back() < 0 || static_cast<std::size_t>(p.material.back()) >= m.materialCount)
       throw Error("checkpoint: particle " + std::to_string(i) + " has a shape or material this scene lacks");
@@ -186,9 +187,7 @@ void World::restoreState(const std::string& state) {
   WorldImpl::Ledger ledger;
   for (double* v : ledgerFields(ledger)) *v = r.get<double>();
   NarrowPhaseStats st;
-  for (std::int64_t* v : {&st.pairsTested, &st.axisRejections, &st.keptAxisAnswers, &st.gjkCalls, &st.gjkRejected,
-                          &st.epaFallbacks, &st.epaCorrected, &st.failures, &st.centroidFallbacks})
-    *v = r.get<std::int64_t>();
+  forEachCounter(st, [&](std::int64_t& v) { v = r.get<std::int64_t>(); });
   if (!r.atEnd()) throw Error("checkpoint: unexpected bytes after the state");
   // All read and checked: now replace.
   m.time = time;
@@ -201,7 +200,12 @@ void World::restoreState(const std::string& state) {
   m.wallExtras.assign(wallSlots.size(), ContactExtras{});
   for (std::size_t slot = 0; slot < wallSlots.size(); ++slot)
     fromRecord(wallSlots[slot], m.wallSlots[slot], m.wallExtras[slot]);
-  m.wallLive.clear();  // every wall record is looked at again
+  m.travel = std::move(travel);
+  // A slot is live exactly when its last look found it within reach; before the first step
+  // every slot is looked at.
+  m.wallLive.clear();
+  if (steps > 0)
+    for (const StoredContact& c : m.wallSlots) m.wallLive.push_back(c.active ? 1 : 0);
   m.feeds = std::move(restored);
   m.stats = st;
   m.ledger = ledger;

@@ -72,9 +72,15 @@ void WorldImpl::stageBroadPhase() {
   // The dashpot needs the pairs that come within one step's travel: the fastest surface
   // point moves at most |v| + |omega| r_bound.
   double fastest = 0;
-  for (std::size_t i = 0; i < particles.size(); ++i)
-    fastest = std::max(fastest, particles.velocity[i].norm() +
-                                    particles.omegaBody[i].norm() * particles.boundingRadius[i]);
+  travel.resize(particles.size(), 0.0);
+  const bool counts = skipsApart();
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const double r = particles.boundingRadius[i];
+    fastest = std::max(fastest, particles.velocity[i].norm() + particles.omegaBody[i].norm() * r);
+    // The drift just taken moved the centre by dt vh and turned the body by dt |wh|.
+    if (counts && !particles.fixed[i])
+      travel[i] += dt * (particles.velocityHalf[i].norm() + particles.omegaBodyHalf[i].norm() * r);
+  }
   reach = fastest * dt;
   // Spheres only: the boxes and the tree are not needed. The list holds every pair within
   // the skin and is rebuilt when a sphere has moved half of it, so a bed at rest costs a
@@ -156,11 +162,26 @@ void WorldImpl::narrowPhasePair(ParticleId a, ParticleId b, const StoredRef& old
       return;
     rec = &out.contacts.emplace_back(a, b, touch.normal, touch.point, touch.overlap, true);
   } else {
-    const Vec3 guess = old.contact ? old.contact->normal : Vec3::Zero();
-    const KeptAxis kept = old.extras ? old.extras->kept : KeptAxis{};
-    const SupportHint support = old.extras ? old.extras->support : SupportHint{};
-    active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b), guess, kept, support,
-                             reach, general, sum);
+    // Apart by a gap that the two bodies cannot have closed since: the test would answer
+    // as it did, and the record stays as it is.
+    const double moved = travel[a] + travel[b] + reach + travelSlack();
+    if (old.extras && old.extras->clearance > moved && skipsApart()) {
+      ++sum.pairsSkipped;
+      out.contacts.push_back(*old.contact);
+      out.contacts.back().extras = static_cast<std::int32_t>(out.extras.size());
+      out.extras.push_back(*old.extras);
+      return;
+    }
+    collision::PairHistory last;
+    if (old.contact) {
+      last.normal = old.contact->normal;
+      last.apart = !old.contact->active;
+    }
+    if (old.extras) {
+      last.kept = old.extras->kept;
+      last.support = old.extras->support;
+    }
+    active = narrow->collide(particles.shape[a], poseOf(a), particles.shape[b], poseOf(b), last, reach, general, sum);
     if (!active && !(general.normal.squaredNorm() > 0.5)) return;
     rec = &out.contacts.emplace_back(a, b, general.normal, general.point, general.overlap, active);
     g = &general;
@@ -172,6 +193,7 @@ void WorldImpl::narrowPhasePair(ParticleId a, ParticleId b, const StoredRef& old
     rec->extras = static_cast<std::int32_t>(out.extras.size());
     x = &out.extras.emplace_back();
     if (g) setGeometry(*g, *rec, x);
+    if (g && g->apartBy > 0) x->clearance = g->apartBy + travel[a] + travel[b];
   }
   // Springs live while the pair is within reach.
   if (active && old.contact) {
@@ -302,14 +324,16 @@ void WorldImpl::stageWalls() {
   wallDeepest.assign(particles.size(), -1);
   // After an insertion or a restore, every record is looked at once.
   if (wallLive.size() != wallSlots.size()) wallLive.assign(wallSlots.size(), 1);
-  std::int64_t fallbacks = 0;
+  std::int64_t fallbacks = 0, skipped = 0;
+  const bool skip = skipsApart();
+  const double slack = travelSlack();
   // Each particle adds its own wall forces, in wall order, and each chunk of particles its
   // ledger terms: deterministic for any thread count.
   const std::int64_t chunks = (np + kWallChunk - 1) / kWallChunk;
   wallEnergy.assign(static_cast<std::size_t>(chunks), ContactEnergy{});
   if (workWindow > 0) wallStepEnergy.assign(wallSlots.size(), ContactEnergy{});
 #pragma omp parallel for schedule(static) num_threads(threadCount()) if (np > kParallelMin) \
-    reduction(+ : fallbacks)
+    reduction(+ : fallbacks, skipped)
   for (std::int64_t chunk = 0; chunk < chunks; ++chunk) {
     ContactEnergy& energy = wallEnergy[static_cast<std::size_t>(chunk)];
     for (std::int64_t i = chunk * kWallChunk; i < std::min(np, (chunk + 1) * kWallChunk); ++i) {
@@ -319,6 +343,11 @@ void WorldImpl::stageWalls() {
         // are not touched, which spares writing a whole record per wall per step.
         const std::size_t slot = static_cast<std::size_t>(i) * nw + w;
         if (!wallLive[slot] && farFromWall(static_cast<ParticleId>(i), walls[w])) continue;
+        // Apart by a gap the particle cannot have closed since: reset, and stays so.
+        if (skip && wallExtras[slot].clearance > travel[static_cast<std::size_t>(i)] + reach + slack) {
+          ++skipped;
+          continue;
+        }
         wallLive[slot] = 1;
         fallbacks += wallContact(static_cast<ParticleId>(i), w, deepest, energy);
       }
@@ -326,6 +355,7 @@ void WorldImpl::stageWalls() {
   }
   for (const ContactEnergy& e : wallEnergy) ledger.step += e;
   stats.centroidFallbacks += static_cast<decltype(stats.centroidFallbacks)>(fallbacks);
+  stats.wallsSkipped += skipped;
   noteDeepestWallContact();
 }
 
@@ -339,7 +369,9 @@ int WorldImpl::wallContact(ParticleId p, std::size_t w, double& deepest, Contact
   c.a = p;
   c.b = kWallBase + static_cast<std::int32_t>(w);
   const ContactLaw& wallLaw = law(particles.material[i], wall.material);
-  ContactExtras* extras = wallGeometry(p, wall, wallLaw, c, x);
+  double apartBy = 0;
+  ContactExtras* extras = wallGeometry(p, wall, wallLaw, c, x, apartBy);
+  x.clearance = apartBy > 0 ? apartBy + travel[i] : 0.0;
   c.touching = c.active && c.overlap > 0;
   if (!c.active) {
     c.tangentialSpring = x.rollingSpring = Vec3::Zero();
@@ -370,7 +402,7 @@ int WorldImpl::wallContact(ParticleId p, std::size_t w, double& deepest, Contact
 }
 
 ContactExtras* WorldImpl::wallGeometry(ParticleId p, const WallInfo& wall, const ContactLaw& wallLaw,
-                                       StoredContact& c, ContactExtras& x) const {
+                                       StoredContact& c, ContactExtras& x, double& apartBy) const {
   const collision::PlaneWall plane{wall.normal, wall.offset};
   const collision::CylinderWall cylinder{wall.radius};
   // A sphere against the vessel's side is answered here, as collideCylinder would answer it
@@ -383,7 +415,10 @@ ContactExtras* WorldImpl::wallGeometry(ParticleId p, const WallInfo& wall, const
       !(anyRollingLaw && wallLaw.muRolling > 0)) {
     collision::PointTouch touch;
     c.active = collision::roundedPointOnCylinder(particles.position[p], shape.radius, cylinder, reach, touch);
-    if (!c.active) touch = collision::PointTouch{};
+    if (!c.active) {
+      apartBy = -touch.overlap;
+      touch = collision::PointTouch{};
+    }
     c.normal = touch.normal;
     c.overlap = touch.overlap;
     c.point = touch.point;
@@ -397,6 +432,7 @@ ContactExtras* WorldImpl::wallGeometry(ParticleId p, const WallInfo& wall, const
   c.active = wall.kind == WallInfo::Kind::Plane
                  ? collision::collidePlane(pose, plane, reach, geometry, scene.contactPoint)
                  : collision::collideCylinder(pose, cylinder, reach, geometry, scene.contactPoint);
+  apartBy = geometry.apartBy;
   setGeometry(geometry, c, &x);
   return &x;
 }
