@@ -201,6 +201,51 @@ TEST_P(NarrowPhaseAtScale, PairsApartLeaveTheAxisForNextStep) {
   EXPECT_EQ(g.normal, Vec3::Zero());
 }
 
+// A pair rejected as it was last step keeps all it had, so that the world may skip it while
+// its bodies cannot have closed the gap the rejection states (docs/method.md).
+TEST_P(NarrowPhaseAtScale, ARejectedPairKeepsItsRecordAndStatesItsGap) {
+  const double L = GetParam();
+  std::vector<geometry::Shape> shapes{geometry::makeCuboid("cube", L * Vec3(1, 1, 1), 0.0)};
+  collision::NarrowPhase np(shapes, L, kDetection);
+  const Pose cube{&shapes[0], Vec3::Zero(), Quat::Identity()};
+  const double r = shapes[0].boundingRadius;  // sqrt(3) L / 2
+  collision::PairHistory last{Vec3::UnitX(), KeptAxis{KeptAxisKind::FaceB, 3, 1}, SupportHint{2, 5}, true};
+  auto keeps = [&](const ContactGeometry& g) {
+    EXPECT_EQ(g.normal, last.normal);
+    EXPECT_EQ(g.kept.kind, last.kept.kind);
+    EXPECT_EQ(g.kept.a, last.kept.a);
+    EXPECT_EQ(g.kept.b, last.kept.b);
+    EXPECT_EQ(g.support.a, last.support.a);
+    EXPECT_EQ(g.support.b, last.support.b);
+  };
+  // Bounding spheres apart: the gap between them.
+  NarrowPhaseStats stats;
+  ContactGeometry g;
+  EXPECT_FALSE(np.collide(0, cube, 0, Pose{&shapes[0], L * Vec3(5, 0, 0), Quat::Identity()}, last, 0.1 * L, g, stats));
+  keeps(g);
+  EXPECT_NEAR(g.apartBy, 5 * L - 2 * r, 1e-12 * L);
+  // Within the bounding spheres, apart along last step's axis by 0.5 L: that gap, without GJK.
+  EXPECT_FALSE(np.collide(0, cube, 0, Pose{&shapes[0], L * Vec3(1.5, 0.2, 0), Quat::Identity()}, last, 0.1 * L, g,
+                          stats));
+  keeps(g);
+  EXPECT_NEAR(g.apartBy, 0.5 * L, 1e-12 * L);
+  EXPECT_EQ(stats.axisRejections, 1);
+  EXPECT_EQ(stats.gjkCalls, 0);
+  // The same pair, touching last step: its features come first, and the answer is new.
+  last.apart = false;
+  last.kept = KeptAxis{};
+  EXPECT_FALSE(np.collide(0, cube, 0, Pose{&shapes[0], L * Vec3(1.5, 0.2, 0), Quat::Identity()}, last, 0.1 * L, g,
+                          stats));
+  EXPECT_EQ(g.apartBy, 0.0);
+  // Walls: the exact gap of the body's lowest point, or of its point farthest out.
+  const Pose high{&shapes[0], L * Vec3(0, 0, 0.8), Quat::Identity()};
+  EXPECT_FALSE(collision::collidePlane(high, collision::PlaneWall{Vec3::UnitZ(), 0.0}, 0.1 * L, g, kDetection));
+  EXPECT_NEAR(g.apartBy, 0.3 * L, 1e-12 * L);
+  const Pose inside{&shapes[0], L * Vec3(1.2, 0, 0), Quat::Identity()};
+  EXPECT_FALSE(collision::collideCylinder(inside, collision::CylinderWall{2.0 * L}, 0.1 * L, g, kDetection));
+  EXPECT_NEAR(g.apartBy, 2.0 * L - std::hypot(1.7 * L, 0.5 * L), 1e-12 * L);
+}
+
 TEST_P(NarrowPhaseAtScale, RoundedBodiesOnWallsMatchDenseSampling) {
   // The deepest point against a plane and inside a cylinder, against the maximum over a
   // dense sample of the rounded surface (support points in 20 000 directions).

@@ -343,7 +343,8 @@ void WorldImpl::stageWalls() {
         // are not touched, which spares writing a whole record per wall per step.
         const std::size_t slot = static_cast<std::size_t>(i) * nw + w;
         if (!wallLive[slot] && farFromWall(static_cast<ParticleId>(i), walls[w])) continue;
-        // Apart by a gap the particle cannot have closed since: reset, and stays so.
+        // Apart by a gap the particle cannot have closed since (walls stand still): reset,
+        // and stays so.
         if (skip && wallExtras[slot].clearance > travel[static_cast<std::size_t>(i)] + reach + slack) {
           ++skipped;
           continue;
