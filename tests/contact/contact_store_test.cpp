@@ -135,6 +135,15 @@ TEST(ContactStore, RecordsSurviveTheSlimStore) {
   EXPECT_EQ(pb.geometry.springDepth, -1.0);
   EXPECT_TRUE(pb.geometry.rocking.isZero(0.0));
   EXPECT_EQ(pb.force, p.force);
+
+  // A pair apart that is skipped keeps its clearance, though nothing else needs extras.
+  ContactRecord apart = p;
+  apart.active = apart.touching = false;
+  apart.clearance = 3.5e-4;
+  StoreBlock skipped;
+  skipped.append(apart);
+  ASSERT_EQ(skipped.extras.size(), 1u);
+  EXPECT_EQ(toRecord(skipped.contacts[0], &skipped.extras[0]).clearance, apart.clearance);
 }
 
 }  // namespace
