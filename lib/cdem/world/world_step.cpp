@@ -164,8 +164,7 @@ void WorldImpl::narrowPhasePair(ParticleId a, ParticleId b, const StoredRef& old
   } else {
     // Apart by a gap that the two bodies cannot have closed since: the test would answer
     // as it did, and the record stays as it is.
-    const double moved = travel[a] + travel[b] + reach + travelSlack();
-    if (old.extras && old.extras->clearance > moved && skipsApart()) {
+    if (skipsApart() && old.extras && old.extras->clearance > travel[a] + travel[b] + reach + travelSlack()) {
       ++sum.pairsSkipped;
       out.contacts.push_back(*old.contact);
       out.contacts.back().extras = static_cast<std::int32_t>(out.extras.size());
