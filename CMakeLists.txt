@@ -81,6 +81,20 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+# One run over several processes (mpirun, srun): Debian's Open MPI, when it is installed
+# (make deps installs it). Without it cdem is built for one process, as with it and no mpirun.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND AND NOT CDEM_FUZZ)
+  set(cdem_mpi_default ON)
+else()
+  set(cdem_mpi_default OFF)
+endif()
+option(CDEM_MPI "Build cdem run for several processes (Open MPI)" ${cdem_mpi_default})
+if(CDEM_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "CDEM_MPI needs MPI (Debian: libopenmpi-dev openmpi-bin)")
+elseif(NOT CDEM_MPI AND NOT CDEM_FUZZ)
+  message(STATUS "MPI skipped: cdem runs on one process (Debian: libopenmpi-dev openmpi-bin)")
+endif()
 
 # Only these two Bullet libraries may be linked by the library.
 add_library(cdem_bullet INTERFACE)

@@ -11,6 +11,8 @@ DEB_PACKAGES := cmake make g++ pkg-config libbullet-dev libeigen3-dev \
   libassimp-dev libvtk9-dev libgtest-dev libbenchmark-dev \
   libtomlplusplus-dev libcli11-dev libfmt-dev python3-matplotlib \
   paraview xvfb xauth
+# One run over several processes (mpirun, srun; tests/mpi): Open MPI.
+DEB_PACKAGES += libopenmpi-dev openmpi-bin
 # The Python module (app/python) and its tests: pybind11 for the bindings, Python's headers,
 # and numpy for the particle arrays.
 DEB_PACKAGES += pybind11-dev python3-dev python3-numpy

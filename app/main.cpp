@@ -11,12 +11,16 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <utility>
 
 #include <unistd.h>
 
 #include "build_info.h"
+#ifdef CDEM_HAVE_MPI
+#include "cdem/parallel/mpi_communicator.h"
+#endif
 #include "cdem/io/atomic_file.h"
 #include "cdem/io/did_you_mean.h"
 #include "cdem/validation/validation.h"
@@ -96,6 +100,19 @@ bool suggestNearMiss(const CLI::App& app) {
     return true;
   }
   return false;
+}
+
+// The processes a launcher started (mpirun, srun), or null: one process, with no MPI.
+std::shared_ptr<cdem::Communicator> launchedProcesses() {
+#ifdef CDEM_HAVE_MPI
+  return cdem::parallel::launchedProcesses();
+#else
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (const char* n = std::getenv(name); n && std::atoi(n) > 1)
+      throw cdem::Error("this cdem was built without MPI and cannot share one run between processes: "
+                        "install libopenmpi-dev and openmpi-bin and build again, or run it without mpirun");
+  return nullptr;
+#endif
 }
 
 }  // namespace
@@ -230,13 +247,21 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 1;
   }
   try {
+    const std::shared_ptr<cdem::Communicator> processes = launchedProcesses();
+    if (processes && !*run)
+      throw cdem::Error("only cdem run shares one run between processes: run cdem " +
+                        app.get_subcommands().front()->get_name() + " without mpirun");
+    // Rank 0 speaks for all: the others would repeat every message. The silent stream
+    // outlives the exit's flush of std::cerr.
+    static std::ofstream* const silent = new std::ofstream;
+    if (processes && processes->rank() != 0) std::cerr.rdbuf(silent->rdbuf());
     if (*run) {
       if (runArgs.scenePath.empty() == runArgs.restartPath.empty()) {
         std::cerr << "error: cdem run: give a scene file or --restart CHECKPOINT (one of them)\n"
                   << run->help();
         return 1;
       }
-      return cdem::app::runCommand(runArgs);
+      return cdem::app::runCommand(runArgs, processes);
     }
     if (*validate) return validateCommand(samples, seed, validateOut);
     if (*stability) return cdem::app::stabilityCommand(stabilityOptions);

@@ -207,7 +207,7 @@ class Progress {
     std::cerr << fmt::format("{}  t = {:.4f} of {:g} s ({:4.1f} %)  {:>8.0f} steps/s  ETA {}  "
                              "E_kin = {:.3e} J  contacts {:>6}{}",
                              tty_ ? "\r" : "", world.time(), endTime_, 100.0 * world.time() / endTime_,
-                             rate, eta, world.kineticEnergy(), world.contacts().size(),
+                             rate, eta, world.kineticEnergy(), world.touchingContacts(),
                              tty_ ? "   " : "\n")
               << std::flush;
     shown_ = true;
@@ -271,9 +271,10 @@ void notePackingClock(const SceneDef& scene, const std::string& scenePath) {
 }
 
 // The world, with an insertion that finds no room at the start reported at its line.
-World* makeWorld(Model model, const RunFiles& files, std::unique_ptr<World>& made) {
+World* makeWorld(Model model, const RunFiles& files, std::unique_ptr<World>& made,
+                 std::shared_ptr<Communicator> processes) {
   try {
-    made = std::make_unique<World>(std::move(model));
+    made = std::make_unique<World>(std::move(model), std::move(processes));
   } catch (const SceneError& e) {
     io::throwAtKey(e, files.sceneText, files.scenePath);
   }
@@ -294,7 +295,13 @@ std::string stepError(const std::exception& e, const RunFiles& files) {
 
 }  // namespace
 
-int runCommand(const RunArgs& args) {
+int runCommand(const RunArgs& args, std::shared_ptr<Communicator> processes) {
+  // Several processes: all step the run, rank 0 writes its files (World::share gathers the
+  // contacts for them), and they agree at each step whether to go on.
+  const bool lead = !processes || processes->rank() == 0;
+  auto agree = [&](bool mine) { return processes ? processes->anyTrue(mine) : mine; };
+  if (processes && args.contactWorkWindow > 0)
+    throw Error("--contact-work runs on one process: run without mpirun");
   RunSetup input = readInput(args);
   RunFiles& files = input.files;
   const std::string& scenePath = files.scenePath;
@@ -305,9 +312,10 @@ int runCommand(const RunArgs& args) {
   if (args.threads >= 0) model.scene.threads = args.threads;
   if (args.endTime > 0) model.scene.endTime = args.endTime;
   model.scene.outputDirectory = outputFolderFor(args, model.scene.outputDirectory);
-  World& world = *makeWorld(std::move(model), files, made);
+  World& world = *makeWorld(std::move(model), files, made, processes);
   const SceneDef& scene = world.scene();
-  world.setThreads(scene.threads);
+  // A process of several takes one thread unless told: its cores are its neighbours'.
+  world.setThreads(processes && scene.threads == 0 && !std::getenv("OMP_NUM_THREADS") ? 1 : scene.threads);
   if (!args.restartPath.empty()) world.restoreState(input.restart.state);
   const std::string inputPath = args.restartPath.empty() ? scenePath : args.restartPath;
   if (world.particles().size() == 0 && world.pendingInsertions() == 0)
@@ -320,7 +328,19 @@ int runCommand(const RunArgs& args) {
                                  "give a later one with --end-time",
                                  world.time(), scene.endTime));
   files.directory = scene.outputDirectory;
-  claimOutputFolder(files.directory, args);
+  // Only rank 0 makes the folder: the others wait for its answer.
+  std::exception_ptr folderFault;
+  if (lead) {
+    try {
+      claimOutputFolder(files.directory, args);
+    } catch (...) {
+      folderFault = std::current_exception();
+    }
+  }
+  if (agree(folderFault != nullptr)) {
+    if (folderFault) std::rethrow_exception(folderFault);
+    return 3;
+  }
   if (!args.restartPath.empty()) files.noteEarlier();
   for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
   for (const std::string& w : world.warnings()) std::cerr << "warning: " << w << "\n";
@@ -337,12 +357,12 @@ int runCommand(const RunArgs& args) {
 
   // A restarted run writes its own series beside the first one's, which stays valid.
   const bool restarted = !args.restartPath.empty();
-  io::VtkSeriesWriter writer(files.directory,
+  io::VtkSeriesWriter writer(lead ? files.directory : std::string(),
                              restarted ? fmt::format("series_from_step_{}", world.stepCount()) : "series");
   RunLog log((fs::path(files.directory) /
               (restarted ? fmt::format("log_from_step_{}.csv", world.stepCount()) : std::string("log.csv")))
                  .string(),
-             args.logEvery);
+             lead ? args.logEvery : 0);
   ContactWorkLog workLog((fs::path(files.directory) / (restarted ? fmt::format("contact_work_from_step_{}.csv",
                                                                                 world.stepCount())
                                                                     : std::string("contact_work.csv")))
@@ -369,6 +389,8 @@ int runCommand(const RunArgs& args) {
   // (what a restart needs), then the packing, each on its own so that one the disk refuses
   // does not stop the others; then a list of what is on disk.
   auto keepWhatFits = [&](const std::string& why, bool lastFrame) {
+    world.share();
+    if (!lead) return 3;
     const std::string stopped = "stopped: " + why;
     attempt("report", [&] {
       writeRunReport(world, scene, scenePath, stopped, setupSeconds, runSeconds(),
@@ -386,35 +408,65 @@ int runCommand(const RunArgs& args) {
     return 3;
   };
 
+  // Several processes: a file rank 0 could not write stops them all at the next step.
+  std::string writeFault;
+  bool faulted = false;
+  auto writeFiles = [&](auto&& job) {
+    if (!lead) return;
+    if (!processes) return job();
+    try {
+      job();
+    } catch (const io::WriteError& e) {
+      if (writeFault.empty()) writeFault = e.what();
+    }
+  };
   RunHooks hooks;
   hooks.beforeStep = [&] {
-    if (g_stopSignal) return false;
+    if (agree(g_stopSignal != 0 || !writeFault.empty())) {
+      faulted = agree(!writeFault.empty());
+      return false;
+    }
     lastGoodStep = world.stepCount();
     return true;
   };
   hooks.afterStep = [&] {
     extremes.maxOverlap = std::max(extremes.maxOverlap, world.maxOverlapRatio());
-    log.maybeWrite(world, runSeconds());
-    workLog.maybeWrite(world);
-    if (world.time() >= nextFrame - 0.5 * world.timeStep()) {
-      writer.writeFrame(world);
-      nextFrame += interval;
-    }
-    if (world.stepCount() % keepEvery == 0) {
-      lastGood = world.saveState();
-      if (args.checkpointEvery > 0) files.saveCheckpoint(world);
-    }
-    progress.maybeShow(world);
+    // The due files, decided from the state every process has alike.
+    const bool frameDue = world.time() >= nextFrame - 0.5 * world.timeStep();
+    const bool keepDue = world.stepCount() % keepEvery == 0;
+    const bool logDue = args.logEvery > 0 && world.stepCount() % args.logEvery == 0;
+    if (frameDue || keepDue || logDue) world.share();
+    if (frameDue) nextFrame += interval;
+    if (keepDue) lastGood = world.saveState();
+    writeFiles([&] {
+      log.maybeWrite(world, runSeconds());
+      workLog.maybeWrite(world);
+      if (frameDue) writer.writeFrame(world);
+      if (keepDue && args.checkpointEvery > 0) files.saveCheckpoint(world);
+      progress.maybeShow(world);
+    });
   };
   try {
-    writer.writeFrame(world);
-    log.write(world, 0.0);
+    writeFiles([&] {
+      writer.writeFrame(world);
+      log.write(world, 0.0);
+    });
   } catch (const io::WriteError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return keepWhatFits(e.what(), false);
   }
+  if (agree(!writeFault.empty())) {
+    std::cerr << "error: " << writeFault << "\n";
+    return keepWhatFits(writeFault, false);
+  }
   try {
-    switch (runWorld(world, {scene.endTime, 0, true}, hooks)) {
+    const RunEnd end = runWorld(world, {scene.endTime, 0, true}, hooks);
+    if (faulted) {
+      progress.finish();
+      std::cerr << "error: " << writeFault << "\n";
+      return keepWhatFits(writeFault, false);
+    }
+    switch (end) {
       case RunEnd::Settled:
         settledAt = world.time();
         status = "settled";
@@ -448,6 +500,8 @@ int runCommand(const RunArgs& args) {
   }
   progress.finish();
   const double wall = runSeconds();
+  world.share();
+  if (!lead) return g_stopSignal ? 4 : 0;
   std::string reportPath;
   try {
     if (world.time() > writer.lastFrameTime()) writer.writeFrame(world);

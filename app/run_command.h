@@ -1,7 +1,10 @@
 #pragma once
 // `cdem run`: a scene, or a restart from a checkpoint, to its end time or until it settles.
 #include <cstdint>
+#include <memory>
 #include <string>
+
+#include "cdem/world/communicator.h"
 
 namespace cdem::app {
 
@@ -24,6 +27,8 @@ struct RunArgs {
 /// Exit codes: 0 done, 3 stopped (a failed step, or a file that could not be written; the
 /// last good state is saved as far as the disk allows, and the message lists what was
 /// kept), 4 interrupted by SIGINT or SIGTERM. Bad input throws cdem::InputError.
-int runCommand(const RunArgs& args);
+/// `processes`: the run's processes under mpirun or srun (null: one process); every one of
+/// them calls runCommand, and rank 0 writes the files.
+int runCommand(const RunArgs& args, std::shared_ptr<Communicator> processes = nullptr);
 
 }  // namespace cdem::app

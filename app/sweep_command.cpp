@@ -912,6 +912,7 @@ void writeSlurm(const Study& s, const SweepOptions& o, const fs::path& outDir, c
       "# limit) continues from its checkpoint. Then: cdem sweep {3} --out {4} --collect\n"
       "#SBATCH --job-name={5}\n"
       "#SBATCH --array=0-{6}\n"
+      "#SBATCH --ntasks={13}\n"
       "#SBATCH --cpus-per-task={7}\n"
       "#SBATCH --time={8}\n"
       "#SBATCH --mem={9}\n"
@@ -926,7 +927,7 @@ void writeSlurm(const Study& s, const SweepOptions& o, const fs::path& outDir, c
       s.name, cases.size(), shellWord(abs.string()), shellWord(s.path), shellWord(outDir.string()), s.name,
       cases.size() - 1, s.run.threads, o.slurmTime, o.slurmMem,
       o.slurmPartition.empty() ? "" : fmt::format("#SBATCH --partition={}\n", o.slurmPartition),
-      shellWord(abs.string()), shellWord(executable().string()));
+      shellWord(abs.string()), shellWord(executable().string()), o.slurmTasks);
   for (std::size_t k = 0; k < cases.size(); ++k) text += fmt::format("  {}) name={} ;;\n", k, shellWord(cases[k].name));
   CaseFiles f;
   f.dir = "runs/$name";
@@ -945,9 +946,9 @@ void writeSlurm(const Study& s, const SweepOptions& o, const fs::path& outDir, c
       "[ -f \"$dir/checkpoint.bin\" ] || [ \"$run\" != restart ] || run=fresh\n"
       "rc=0\n"
       "if [ \"$run\" = restart ]; then\n"
-      "  \"$CDEM\"{1} >> \"$dir/run.log\" 2>&1 || rc=$?\n"
+      "  {4}\"$CDEM\"{1} >> \"$dir/run.log\" 2>&1 || rc=$?\n"
       "elif [ \"$run\" = fresh ]; then\n"
-      "  \"$CDEM\"{2} > \"$dir/run.log\" 2>&1 || rc=$?\n"
+      "  {4}\"$CDEM\"{2} > \"$dir/run.log\" 2>&1 || rc=$?\n"
       "fi\n"
       "if [ $rc -eq 4 ]; then echo \"$name: interrupted, its checkpoint is kept\"; exit 4; fi\n"
       "if [ $rc -ne 0 ] && [ $rc -ne 3 ]; then echo \"$name: cdem run failed ($rc), see $dir/run.log\"; exit $rc; fi\n"
@@ -956,7 +957,9 @@ void writeSlurm(const Study& s, const SweepOptions& o, const fs::path& outDir, c
       "fi\n"
       "echo \"$name: $(sed -n 's/^  \"status\": \"\\(.*\\)\",$/\\1/p' \"$dir/report.json\")\"\n"
       "exit $rc\n",
-      cases.size() - 1, shellLine(runArgs(s, f, true)), shellLine(runArgs(s, f, false)), shellLine(analyzeArgs(s, f)));
+      cases.size() - 1, shellLine(runArgs(s, f, true)), shellLine(runArgs(s, f, false)), shellLine(analyzeArgs(s, f)),
+      // Several tasks share each case's run (docs/decomposition.md); its analysis is one process.
+      o.slurmTasks > 1 ? "srun " : "");
   io::writeFileAtomic((outDir / "slurm.sh").string(), text);
   fs::permissions(outDir / "slurm.sh", fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
                   fs::perm_options::add, ec);
@@ -1147,6 +1150,9 @@ CLI::App* addSweepCommand(CLI::App& app, SweepOptions& o) {
   c->add_option("--slurm-time", o.slurmTime, "Time limit of each task in slurm.sh (default 24:00:00)");
   c->add_option("--slurm-mem", o.slurmMem, "Memory of each task in slurm.sh (default 2G)");
   c->add_option("--slurm-partition", o.slurmPartition, "Partition in slurm.sh (default: the cluster's)");
+  c->add_option("--slurm-tasks", o.slurmTasks,
+                "Processes that share each case's run in slurm.sh, started by srun (default 1)")
+      ->check(CLI::Range(1, 1 << 20));
   c->add_flag("--collect", o.collect, "Gather the cases that finished into the CSV files and charts; run nothing");
   c->add_flag("--no-charts", o.noCharts, "CSV files only");
   c->add_option("--measures", o.chartMeasures,

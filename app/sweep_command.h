@@ -21,6 +21,7 @@ struct SweepOptions {
   std::string slurmTime = "24:00:00";
   std::string slurmMem = "2G";
   std::string slurmPartition;
+  int slurmTasks = 1;  ///< processes that share each case's run in slurm.sh (srun), 1: one
 };
 
 /// Adds the subcommand and its options to `app`.

@@ -1,5 +1,6 @@
 # Layers, one target each, linked one way:
 #   geometry, contact, dynamics -> collision -> world (cdem) -> io -> analysis
+# and parallel (the world's processes over MPI, beside io),
 # and validation (the narrow phase against exact answers and Bullet's own pipeline), which
 # only the app and the tests link. Only cdem/collision/bullet_*.cpp and
 # cdem/validation/bullet_*.cpp include Bullet headers.
@@ -38,6 +39,14 @@ target_link_libraries(cdem PUBLIC cdem_collision cdem_dynamics cdem_contact cdem
 file(GLOB CDEM_VALIDATION_SOURCES CONFIGURE_DEPENDS cdem/validation/*.cpp)
 add_library(cdem_validation STATIC ${CDEM_VALIDATION_SOURCES})
 target_link_libraries(cdem_validation PUBLIC cdem_collision PRIVATE cdem_bullet cdem_warnings)
+
+# The processes of one run over MPI, as the world's Communicator: only the app links it, so
+# the world, the tests of one process and the Python module need no MPI.
+if(CDEM_MPI)
+  add_library(cdem_parallel STATIC cdem/parallel/mpi_communicator.cpp)
+  target_include_directories(cdem_parallel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(cdem_parallel PUBLIC cdem PRIVATE MPI::MPI_CXX cdem_warnings)
+endif()
 
 # Scene files, meshes and ParaView output. Only this library links VTK.
 file(GLOB CDEM_IO_SOURCES CONFIGURE_DEPENDS cdem/io/*.cpp)

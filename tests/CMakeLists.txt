@@ -32,6 +32,24 @@ cdem_test_suite(dynamics_tests dynamics cdem)
 cdem_test_suite(scenario_tests scenario cdem cdem_io cdem_analysis)
 cdem_test_suite(io_tests io cdem cdem_io)
 
+# One run shared by several processes, against the same run on one process: the program runs
+# under mpirun on 1 to 4 processes (oversubscribed on a smaller machine; Open MPI asks for
+# the two variables to run as root).
+if(CDEM_MPI)
+  file(GLOB mpi_sources CONFIGURE_DEPENDS mpi/*.cpp)
+  add_executable(mpi_tests ${mpi_sources})
+  target_link_libraries(mpi_tests PRIVATE cdem cdem_io cdem_parallel GTest::gtest_main cdem_warnings)
+  target_compile_definitions(mpi_tests PRIVATE CDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set(mpi_env "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  foreach(n 1 2 3 4)
+    add_test(NAME Mpi.SharedRunKeepsTheBitsOn${n}Processes
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${n} --oversubscribe ${MPIEXEC_PREFLAGS}
+                     $<TARGET_FILE:mpi_tests> ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(Mpi.SharedRunKeepsTheBitsOn${n}Processes PROPERTIES
+      ENVIRONMENT "${mpi_env}" PROCESSORS ${n} TIMEOUT 1200)
+  endforeach()
+endif()
+
 # The command line, each case a script under app/ driving the cdem binary:
 # App.NAME runs app/SCRIPT_test.cmake with -DCDEM, -DOUT (its own folder) and the given
 # -D arguments; a script that prints SKIPPED: has nothing to run on (no root, no ParaView).
@@ -55,6 +73,12 @@ if(CDEM_BUILD_APP)
     string(TOLOWER ${file} file)
     cdem_app_test(${case} ${file} 300 -DSOURCE=${PROJECT_SOURCE_DIR} -DSCENE=${scenes}/tests/write_faults.toml)
   endforeach()
+  if(CDEM_MPI)
+    cdem_app_test(MpiRunWritesTheFilesOfOneProcess mpi_run 900 -DMPIEXEC=${MPIEXEC_EXECUTABLE}
+                  -DSCENE=${scenes}/tests/small_pour.toml -DSTOP=${scenes}/tests/overlap_stop.toml)
+    set_tests_properties(App.MpiRunWritesTheFilesOfOneProcess PROPERTIES PROCESSORS 2 ENVIRONMENT
+      "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endif()
   cdem_app_test(ReadmeFirstSceneIsTheSceneFileAndComesToRest readme_scene 900 -DSOURCE=${PROJECT_SOURCE_DIR})
   cdem_app_test(ShapesMatchClosedFormsAndTheReport shapes 120 -DSCENE=${scenes}/tests/shapes_report.toml)
   # CROWDED: a count the region's fill estimate lets pass but random placement cannot place.

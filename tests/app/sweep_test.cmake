@@ -155,6 +155,13 @@ must_match("${slurm}" "\n#SBATCH --cpus-per-task=1\n#SBATCH --time=2:00:00\n#SBA
 must_match("${slurm}" "\nexport OMP_NUM_THREADS=" "slurm.sh's threads")
 must_match("${slurm}" " run \"runs/\\$name/scene.toml\" --out \"runs/\\$name\" --overwrite --threads 1" "slurm.sh's run line")
 must_match("${slurm}" " analyze \"runs/\\$name/packing.toml\" --out \"runs/\\$name/analysis\"" "slurm.sh's analyze line")
+must_match("${slurm}" "\n#SBATCH --ntasks=1\n" "slurm.sh's one process a case")
+# Each case's run shared by 4 processes: srun starts them, the analysis stays one process.
+sweep(0 ${STUDY} --out ${OUT}/tasks --slurm --slurm-tasks 4)
+file(READ ${OUT}/tasks/slurm.sh tasks)
+must_match("${tasks}" "\n#SBATCH --ntasks=4\n" "slurm.sh's tasks")
+must_match("${tasks}" "srun \"\\$CDEM\" run \"runs/\\$name/scene.toml\"" "slurm.sh's srun line")
+must_match("${tasks}" "\n  \"\\$CDEM\" analyze " "slurm.sh's analysis without srun")
 set(k 0)
 foreach(c ${cases})
   must_match("${slurm}" "\n  ${k}\\) name=${c} ;;\n" "slurm.sh's task ${k}")

@@ -164,12 +164,14 @@ struct alignas(64) StoreBlock {
     contacts.clear();
     extras.clear();
   }
-  /// Appends a copy of record r, with extras only when it needs them.
-  void append(const ContactRecord& r) {
+  /// Appends a copy of record r, with extras when it needs them or when told (`withExtras`:
+  /// a copy of a stored contact that had them, kept to the bit, a spring of -0 included).
+  void append(const ContactRecord& r, bool withExtras = false) {
     StoredContact& c = contacts.emplace_back();
     ContactExtras x;
     fromRecord(r, c, x);
-    if (needsExtras(r.geometry, r.rollingSpring.squaredNorm() > 0 || r.twistingSpring != 0) || r.clearance > 0) {
+    if (withExtras || needsExtras(r.geometry, r.rollingSpring.squaredNorm() > 0 || r.twistingSpring != 0) ||
+        r.clearance > 0) {
       c.extras = static_cast<std::int32_t>(extras.size());
       extras.push_back(x);
     }

@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "cdem/common.h"
+#include "cdem/contact/contact.h"
 
 namespace cdem {
 
@@ -87,5 +88,16 @@ class ByteReader {
   std::string what_;
   std::size_t pos_ = 0;
 };
+
+/// A contact record field by field (forEachContactField), as the checkpoint holds it.
+inline void putRecord(ByteWriter& w, const ContactRecord& c) {
+  forEachContactField(c, [&](const char*, const auto& field, auto) { w.put(field); });
+}
+
+inline ContactRecord getRecord(ByteReader& r) {
+  ContactRecord c;
+  forEachContactField(c, [&](const char*, auto& field, auto) { r.read(field); });
+  return c;
+}
 
 }  // namespace cdem

@@ -7,10 +7,11 @@
 
 namespace cdem {
 
-enum class Stage { KickDrift, BroadPhase, NarrowPhase, Forces, Walls, Kick, Count };
+/// Share: what the processes of one run exchange in a step, waiting for each other included.
+enum class Stage { KickDrift, BroadPhase, NarrowPhase, Forces, Walls, Kick, Share, Count };
 inline constexpr const char* stageName(Stage s) {
-  constexpr const char* names[] = {"kick_drift", "broad_phase", "narrow_phase",
-                                   "forces",     "walls",       "kick"};
+  constexpr const char* names[] = {"kick_drift", "broad_phase", "narrow_phase", "forces",
+                                   "walls",      "kick",        "share"};
   return names[static_cast<int>(s)];
 }
 

@@ -10,8 +10,11 @@
 
 namespace cdem {
 
-World::World(const SceneDef& scene) : impl_(std::make_unique<WorldImpl>(compileModel(scene))) {}
-World::World(Model model) : impl_(std::make_unique<WorldImpl>(std::move(model))) {}
+World::World(const SceneDef& scene) : impl_(std::make_unique<WorldImpl>(compileModel(scene), nullptr)) {}
+World::World(Model model, std::shared_ptr<Communicator> processes)
+    : impl_(std::make_unique<WorldImpl>(std::move(model), std::move(processes))) {
+  share();
+}
 World::~World() = default;
 void World::step() { impl_->step(); }
 double World::time() const { return impl_->time; }
@@ -39,6 +42,7 @@ void World::reinitialise() {
   // The ledger starts again from the edited state.
   impl_->ledger = WorldImpl::Ledger{impl_->ledger.step, {}, 0.0, 0.0, 0.0, 0.0};
   impl_->ledger.initial = impl_->ledgerBalance();
+  share();
 }
 
 void WorldImpl::forgetClearances() {
@@ -50,7 +54,7 @@ void WorldImpl::forgetClearances() {
 const std::vector<ContactRecord>& World::contacts() const {
   if (impl_->allContactsStep != impl_->steps) {
     impl_->allContacts.clear();
-    impl_->forEachStored([&](const StoredContact& c, const ContactExtras* x) {
+    impl_->records().forEach([&](const StoredContact& c, const ContactExtras* x) {
       if (c.touching) impl_->allContacts.push_back(toRecord(c, x));
     });
     for (std::size_t slot = 0; slot < impl_->wallSlots.size(); ++slot)
@@ -64,7 +68,7 @@ const std::vector<ContactRecord>& World::contacts() const {
 
 std::vector<int> World::coordinationNumbers() const {
   std::vector<int> z(impl_->particles.size(), 0);
-  impl_->forEachStored([&](const StoredContact& c, const ContactExtras*) {
+  impl_->records().forEach([&](const StoredContact& c, const ContactExtras*) {
     if (!c.touching) return;
     ++z[static_cast<std::size_t>(c.a)];
     ++z[static_cast<std::size_t>(c.b)];
@@ -89,7 +93,7 @@ double World::potentialEnergy() const {
   return e;
 }
 
-std::size_t World::storedPairs() const { return impl_->store.size(); }
+std::size_t World::storedPairs() const { return impl_->records().size(); }
 std::size_t World::broadPhasePairs() const {
   return impl_->sphereList ? impl_->sphereList->size() : impl_->broad->cachedPairs();
 }

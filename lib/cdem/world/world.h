@@ -9,6 +9,7 @@
 #include "cdem/contact/contact.h"
 #include "cdem/dynamics/particles.h"
 #include "cdem/geometry/shape.h"
+#include "cdem/world/communicator.h"
 #include "cdem/world/energy_ledger.h"
 #include "cdem/world/model.h"
 #include "cdem/world/profile.h"
@@ -23,8 +24,10 @@ class World {
   /// Compiles the scene (compileModel) and inserts the particles. Throws cdem::Error
   /// (InputError for bad scene values) with a message naming what to change.
   explicit World(const SceneDef& scene);
-  /// A world from a scene compiled already.
-  explicit World(Model model);
+  /// A world from a scene compiled already. With `processes` (several of them), each
+  /// process of the run makes its world from the same model at once, and they step together:
+  /// every one holds every particle's state, the same bits as one process would.
+  explicit World(Model model, std::shared_ptr<Communicator> processes = nullptr);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -49,6 +52,12 @@ class World {
   const std::vector<ContactRecord>& contacts() const;
   /// Number of touching particle-particle contacts per particle.
   std::vector<int> coordinationNumbers() const;
+  /// Touching contacts of the last step, pairs and walls: contacts().size(), without them.
+  std::size_t touchingContacts() const;
+  /// Several processes: gathers every process's contacts, so that contacts(),
+  /// coordinationNumbers(), storedPairs() and saveState() can answer for this step.
+  /// Collective: every process calls it at the same step. Nothing to do for one process.
+  void share();
 
   /// Particles of the insertions that are not yet placed (batches and streams).
   std::size_t pendingInsertions() const;

@@ -111,6 +111,8 @@ void WorldImpl::noteContactWork() {
 
 void World::watchContactWork(double seconds) {
   WorldImpl& m = *impl_;
+  if (m.distributed() && seconds > 0)
+    throw Error("the contact-work diagnostic runs on one process: run without mpirun");
   m.workWindow = seconds > 0 ? seconds : 0.0;
   m.workWindowStart = m.time;
   m.workTracks.clear();

@@ -16,6 +16,7 @@
 #include "cdem/contact/contact_store.h"
 #include "cdem/contact/force_law.h"
 #include "cdem/random.h"
+#include "cdem/world/communicator.h"
 #include "cdem/world/world.h"
 
 namespace cdem {
@@ -24,12 +25,13 @@ namespace cdem {
 // per-particle updates cost ~0.05 us, a narrow-phase pair ~1 us.
 constexpr std::int64_t kParallelMin = 4096;
 constexpr std::int64_t kParallelMinPairs = 128;
-// Candidates per block of the narrow phase: each block's kept records go to its own array,
-// in order, so the store is packed without a copy. Small enough to share out pairs of very
-// different cost; fixed, so the blocks do not depend on the thread count.
-constexpr std::size_t kPairBlock = 256;
-// Particles per chunk of the wall stage, whose ledger terms are summed per chunk.
-constexpr std::int64_t kWallChunk = 512;
+// Particles per group. The candidates whose first particle is in one group form one block of
+// the narrow phase: each block's kept records go to its own array, in order, so the store is
+// packed without a copy. A group's walls are one chunk of the wall stage. The ledger's terms
+// are summed per block and per chunk, then in order. Small enough to share out pairs of very
+// different cost; fixed, so that the blocks depend neither on the thread count nor on the
+// processes, which own whole groups.
+constexpr std::size_t kGroup = 64;
 
 inline std::string num(double x) { return formatNumber(x, 4); }
 
@@ -39,7 +41,7 @@ inline std::string num(double x) { return formatNumber(x, 4); }
 class WorldImpl {
  public:
   using Pose = collision::Pose;
-  explicit WorldImpl(Model model);
+  WorldImpl(Model model, std::shared_ptr<Communicator> processes);
   void step();
   void computeForces();
 
@@ -48,7 +50,7 @@ class WorldImpl {
   void stageBroadPhase();
   void stageNarrowPhase();
   /// Candidates [begin, end) into the block `out` of the next store, in order.
-  void narrowPhaseBlock(const std::vector<collision::ParticlePair>& candidates, std::size_t begin,
+  void narrowPhaseBlock(const collision::ParticlePair* candidates, std::size_t begin,
                         std::size_t end, StoreBlock& out, NarrowPhaseStats& sum) const;
   /// One candidate pair, with its record of last step (`old`), appended to `out` if it is
   /// within reach or keeps an axis; `general` is the block's scratch geometry.
@@ -185,6 +187,70 @@ class WorldImpl {
   void forEachStored(F&& f) const {
     store.forEach(f);
   }
+  /// A contact's force and torques into its two bodies' sums, and its overlap into the
+  /// step's largest; called in key order (the first of equal overlaps stays).
+  void sumContact(ParticleId a, std::int32_t b, const Vec3& force, const Vec3& torqueA, const Vec3& torqueB,
+                  double overlap) {
+    particles.force[a] -= force;
+    particles.force[b] += force;
+    particles.torque[a] += torqueA;
+    particles.torque[b] += torqueB;
+    const double ratio = overlap / std::min(size(a), size(b));
+    if (ratio > maxOverlapRatio) {
+      maxOverlapRatio = ratio;
+      maxOverlapA = a;
+      maxOverlapB = b;
+    }
+  }
+
+  // Several processes: each owns the particles of one range of ids and tests their pairs
+  // (those whose first particle it owns) and walls; all hold every particle's state and step
+  // it alike. After each stage the processes share what they found (world_share.cpp), and
+  // every process sums it in the order one process would: the same bits on any count.
+  std::shared_ptr<Communicator> comm;  // null: one process
+  bool distributed() const { return comm != nullptr; }
+  /// The first particle id rank r owns. Rank r owns the groups [ownedGroups[r],
+  /// ownedGroups[r + 1]); a rank may own none.
+  std::size_t firstOwned(int r) const { return ownedGroups[static_cast<std::size_t>(r)] * kGroup; }
+  // Per rank, its first group, and the count of groups (of ids up to particleRoom) at the end.
+  // Shared out evenly at first, then by the pairs each group tests (rebalance).
+  std::vector<std::size_t> ownedGroups;
+  /// Every kRebalanceEvery steps: when the busiest rank has more than 10 % above the mean of
+  /// the pairs and walls to test, the groups are shared out again by their counts, and the
+  /// records move to their new owners. The same decision on every rank: it reads the
+  /// candidates, which every rank holds.
+  void rebalance(const std::vector<collision::ParticlePair>& candidates);
+  static constexpr std::int64_t kRebalanceEvery = 200;
+  // Per group: its pairs in contact at the last step, from the shares (rebalance's weights).
+  std::vector<std::int64_t> activeInGroup;
+  bool owns(ParticleId p) const {
+    if (!comm) return true;
+    const auto i = static_cast<std::size_t>(p);
+    return i >= firstOwned(comm->rank()) && i < firstOwned(comm->rank() + 1);
+  }
+  /// This process's particles, [begin, end), of those that exist now.
+  std::pair<std::size_t, std::size_t> ownedParticles() const {
+    if (!comm) return {0, particles.size()};
+    return {std::min(firstOwned(comm->rank()), particles.size()), std::min(firstOwned(comm->rank() + 1), particles.size())};
+  }
+  /// Several processes: what each found in its pairs and walls, shared, and summed into
+  /// every particle's force as one process sums it.
+  void stageShare();
+  /// Every process's records, into `shared` and the wall slots (World::share).
+  void shareRecords();
+  /// The store as one process would hold it: this one's, or with several, the records all of
+  /// them shared at this step. Throws if they have stepped since.
+  const ContactStore& records() const;
+  // The records of every process (several processes), and the step they are of.
+  ContactStore shared;
+  std::int64_t sharedStep = -1;
+  // Touching contacts (pairs and walls) at the last step, counted as they are summed.
+  std::size_t touchingCount = 0;
+  // The counts of this step's narrow phase and wall stage, until they are shared.
+  NarrowPhaseStats stepFound;
+  // The narrow phase's blocks: where each starts in this process's candidates, and the end.
+  std::vector<std::size_t> blockStarts;
+
   /// Whether the law of particles a and b has rolling resistance, whose spring the pair
   /// then keeps in its extras.
   bool rollingLaw(ParticleId a, ParticleId b) const {
@@ -256,7 +322,7 @@ class WorldImpl {
   // contacts (a contact used it four times, a quaternion rotation each).
   std::vector<Vec3> omegaWorld;
   // The contact store: last step's kept candidates, in key order, as consecutive blocks
-  // (one per kPairBlock candidates; a restored store is one block). The narrow phase writes
+  // (one per group of particles that has candidates; a restored store is one block). The narrow phase writes
   // the next store into `nextStore` while it reads this one, then the two swap: copying the
   // kept records into one array cost a quarter of a sphere bed's step.
   ContactStore store, nextStore;

@@ -9,7 +9,7 @@
 
 namespace cdem {
 
-WorldImpl::WorldImpl(Model model)
+WorldImpl::WorldImpl(Model model, std::shared_ptr<Communicator> processes)
     : scene(std::move(model.scene)),
       shapes(std::move(model.shapes)),
       materialCount(model.materialCount),
@@ -21,6 +21,7 @@ WorldImpl::WorldImpl(Model model)
       dt(model.dt),
       tcMin(model.tcMin),
       warnings(std::move(model.warnings)) {
+  if (processes && processes->size() > 1) comm = std::move(processes);
   for (const geometry::Shape& s : shapes) {
     shapeRadii.push_back(s.boundingRadius);
     shapeNames.push_back(s.name);
@@ -30,6 +31,11 @@ WorldImpl::WorldImpl(Model model)
   particleRoom = particles.size();
   for (const Feed& f : feeds) particleRoom += f.queue.size();
   particles.reserve(particleRoom);
+  if (comm) {
+    const auto n = static_cast<std::size_t>(comm->size());
+    const std::size_t groups = (particleRoom + kGroup - 1) / kGroup;
+    for (std::size_t r = 0; r <= n; ++r) ownedGroups.push_back((r * groups + n - 1) / n);
+  }
   insertDue();
   broad = std::make_unique<collision::BroadPhase>(lengthScale);
   if (std::all_of(shapes.begin(), shapes.end(),
@@ -44,10 +50,6 @@ WorldImpl::WorldImpl(Model model)
   setUp = true;
 }
 
-
-
-
-
 // The particles placed by hand; the random insertions come around them.
 void WorldImpl::placeParticles(const Model& model) {
   for (const ParticleDef& d : scene.particles) {
@@ -57,9 +59,6 @@ void WorldImpl::placeParticles(const Model& model) {
     particles.fixed[static_cast<std::size_t>(id)] = d.fixed ? 1 : 0;
   }
 }
-
-
-
 
 void WorldImpl::restoreContacts() {
   const std::size_t nw = walls.size();
@@ -86,7 +85,8 @@ void WorldImpl::restoreContacts() {
   std::sort(packed.begin(), packed.end(),
             [](const ContactRecord& x, const ContactRecord& y) { return x.key < y.key; });
   StoreBlock restored;
-  for (const ContactRecord& r : packed) restored.append(r);
+  for (const ContactRecord& r : packed)
+    if (owns(r.a)) restored.append(r);
   store.assign(std::move(restored));
 }
 

@@ -12,16 +12,6 @@ namespace cdem {
 
 namespace {
 
-void putRecord(ByteWriter& w, const ContactRecord& c) {
-  forEachContactField(c, [&](const char*, const auto& field, auto) { w.put(field); });
-}
-
-ContactRecord getRecord(ByteReader& r) {
-  ContactRecord c;
-  forEachContactField(c, [&](const char*, auto& field, auto) { r.read(field); });
-  return c;
-}
-
 // Bytes per record as putRecord writes it (the smallest a count may claim).
 std::size_t recordBytes() {
   std::string bytes;
@@ -97,8 +87,9 @@ std::string World::saveState() const {
     w.put(p.fixed[i]);
     w.put(i < m.travel.size() ? m.travel[i] : 0.0);
   }
-  w.put(static_cast<std::uint64_t>(m.store.size()));
-  m.forEachStored([&](const StoredContact& c, const ContactExtras* x) { putRecord(w, toRecord(c, x)); });
+  const ContactStore& store = m.records();
+  w.put(static_cast<std::uint64_t>(store.size()));
+  store.forEach([&](const StoredContact& c, const ContactExtras* x) { putRecord(w, toRecord(c, x)); });
   w.put(static_cast<std::uint64_t>(m.wallSlots.size()));
   for (std::size_t slot = 0; slot < m.wallSlots.size(); ++slot) putRecord(w, m.wallRecord(slot));
   w.put(static_cast<std::uint64_t>(m.feeds.size()));
@@ -193,9 +184,15 @@ void World::restoreState(const std::string& state) {
   m.time = time;
   m.steps = steps;
   m.particles.copyFrom(p);
-  StoreBlock store;
-  for (const ContactRecord& c : contacts) store.append(c);
+  // Several processes: each keeps the pairs it owns, and all of them for the queries.
+  StoreBlock store, all;
+  for (const ContactRecord& c : contacts) {
+    if (m.owns(c.a)) store.append(c);
+    if (m.distributed()) all.append(c);
+  }
   m.store.assign(std::move(store));
+  m.shared.assign(std::move(all));
+  m.sharedStep = steps;
   m.wallSlots.assign(wallSlots.size(), StoredContact{});
   m.wallExtras.assign(wallSlots.size(), ContactExtras{});
   for (std::size_t slot = 0; slot < wallSlots.size(); ++slot)

@@ -43,6 +43,7 @@ void WorldImpl::computeForces() {
   stageNarrowPhase();
   stageForces();
   stageWalls();
+  if (distributed()) stageShare();
   stageLocalDamping();
 }
 
@@ -106,14 +107,34 @@ void WorldImpl::stageBroadPhase() {
 
 void WorldImpl::stageNarrowPhase() {
   ScopedStageTimer t(profile, Stage::NarrowPhase);
-  const std::vector<collision::ParticlePair>& candidates = sphereList ? sphereList->pairs() : boxPairs;
-  const std::size_t n = candidates.size();
+  const std::vector<collision::ParticlePair>& all = sphereList ? sphereList->pairs() : boxPairs;
+  // This process's pairs: those whose first particle it owns, one run of the sorted list.
+  std::size_t first = 0, n = all.size();
+  if (distributed() && steps % kRebalanceEvery == 0) rebalance(all);
+  if (distributed()) {
+    const auto [begin, end] = ownedParticles();
+    auto firstAt = [&](std::size_t id) {
+      return static_cast<std::size_t>(
+          std::lower_bound(all.begin(), all.end(), id,
+                           [](const collision::ParticlePair& p, std::size_t i) { return static_cast<std::size_t>(p.first) < i; }) -
+          all.begin());
+    };
+    first = firstAt(begin);
+    n = firstAt(end) - first;
+  }
+  const collision::ParticlePair* candidates = all.data() + first;
   // Only the pairs worth a record get one (within reach, or apart with an axis to try
   // first next step, which the narrow phase leaves in the normal): most candidates of a
   // loose bed are apart, and writing a whole record for each of them cost more than
   // testing it. Each block of candidates appends its records to its own array, in order, and
   // finds its pairs' history from last step in one walk of the store: both are in key order.
-  const std::size_t blockCount = (n + kPairBlock - 1) / kPairBlock;
+  blockStarts.clear();
+  for (std::size_t k = 0; k < n; ++k)
+    if (k == 0 || static_cast<std::size_t>(candidates[k].first) / kGroup !=
+                      static_cast<std::size_t>(candidates[k - 1].first) / kGroup)
+      blockStarts.push_back(k);
+  const std::size_t blockCount = blockStarts.size();
+  blockStarts.push_back(n);
   std::vector<StoreBlock>& nextBlocks = nextStore.blocks();
   nextBlocks.resize(blockCount);
   NarrowPhaseStats sum;
@@ -121,11 +142,14 @@ void WorldImpl::stageNarrowPhase() {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threadCount()) \
     if (static_cast<std::int64_t>(n) > kParallelMinPairs) reduction(+ : sum)
   for (std::int64_t blockIndex = 0; blockIndex < nb; ++blockIndex) {
-    const std::size_t begin = static_cast<std::size_t>(blockIndex) * kPairBlock;
-    narrowPhaseBlock(candidates, begin, std::min(n, begin + kPairBlock),
+    const auto b = static_cast<std::size_t>(blockIndex);
+    narrowPhaseBlock(candidates, blockStarts[b], blockStarts[b + 1],
                      nextBlocks[static_cast<std::size_t>(blockIndex)], sum);
   }
-  stats += sum;
+  if (distributed())
+    stepFound = sum;  // shared with the forces
+  else
+    stats += sum;
   // The new store. Touching pairs carry their tangential spring, and all keep their last
   // normal as next step's separating axis. A pair that leaves the broad phase's list, or
   // parts with no axis to keep, loses both.
@@ -133,7 +157,7 @@ void WorldImpl::stageNarrowPhase() {
   std::swap(store, nextStore);
 }
 
-void WorldImpl::narrowPhaseBlock(const std::vector<collision::ParticlePair>& candidates, std::size_t begin,
+void WorldImpl::narrowPhaseBlock(const collision::ParticlePair* candidates, std::size_t begin,
                                  std::size_t end, StoreBlock& out, NarrowPhaseStats& sum) const {
   out.clear();
   ContactGeometry general;  // collide sets every field
@@ -224,21 +248,11 @@ void WorldImpl::stageForces() {
   maxOverlapRatio = 0;
   // The sums are taken in key order on one thread, so that they do not depend on the
   // thread count.
-  auto add = [&](const StoredContact& c) {
-    particles.force[c.a] -= c.force;
-    particles.force[c.b] += c.force;
-    particles.torque[c.a] += c.torqueA;
-    particles.torque[c.b] += c.torqueB;
-    const double ratio = c.overlap / std::min(size(c.a), size(c.b));
-    if (ratio > maxOverlapRatio) {
-      maxOverlapRatio = ratio;
-      maxOverlapA = c.a;
-      maxOverlapB = c.b;
-    }
-  };
+  auto add = [&](const StoredContact& c) { sumContact(c.a, c.b, c.force, c.torqueA, c.torqueB, c.overlap); };
   // On one thread each contact is summed as soon as its law is applied, in the same order
-  // as the second pass below: the same bits, without reading every record twice.
-  const bool serial = nt == 1 || store.size() <= static_cast<std::size_t>(kParallelMinPairs);
+  // as the second pass below: the same bits, without reading every record twice. Several
+  // processes sum when all have shared their contacts.
+  const bool serial = !distributed() && (nt == 1 || store.size() <= static_cast<std::size_t>(kParallelMinPairs));
   std::vector<StoreBlock>& blocks = store.blocks();
   const auto nb = static_cast<std::int64_t>(blocks.size());
   blockEnergy.assign(blocks.size(), ContactEnergy{});
@@ -274,6 +288,7 @@ void WorldImpl::stageForces() {
       if (serial) add(c);
     }
   }
+  if (distributed()) return;  // summed when shared
   ledger.step = ContactEnergy{};
   for (const ContactEnergy& e : blockEnergy) ledger.step += e;
   if (serial) return;
@@ -318,8 +333,11 @@ void WorldImpl::applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin
 void WorldImpl::stageWalls() {
   ScopedStageTimer t(profile, Stage::Walls);
   const std::size_t nw = walls.size();
+  wallEnergy.clear();
   if (nw == 0) return;
-  const auto np = static_cast<std::int64_t>(particles.size());
+  // This process's particles: all of them, or with several processes those it owns.
+  const auto [ownBegin, ownEnd] = ownedParticles();
+  const auto np = static_cast<std::int64_t>(ownEnd), start = static_cast<std::int64_t>(ownBegin);
   wallDeepest.assign(particles.size(), -1);
   // After an insertion or a restore, every record is looked at once.
   if (wallLive.size() != wallSlots.size()) wallLive.assign(wallSlots.size(), 1);
@@ -328,14 +346,15 @@ void WorldImpl::stageWalls() {
   const double slack = travelSlack();
   // Each particle adds its own wall forces, in wall order, and each chunk of particles its
   // ledger terms: deterministic for any thread count.
-  const std::int64_t chunks = (np + kWallChunk - 1) / kWallChunk;
+  constexpr auto kChunk = static_cast<std::int64_t>(kGroup);
+  const std::int64_t chunks = (np - start + kChunk - 1) / kChunk;
   wallEnergy.assign(static_cast<std::size_t>(chunks), ContactEnergy{});
   if (workWindow > 0) wallStepEnergy.assign(wallSlots.size(), ContactEnergy{});
-#pragma omp parallel for schedule(static) num_threads(threadCount()) if (np > kParallelMin) \
+#pragma omp parallel for schedule(static) num_threads(threadCount()) if (np - start > kParallelMin) \
     reduction(+ : fallbacks, skipped)
   for (std::int64_t chunk = 0; chunk < chunks; ++chunk) {
     ContactEnergy& energy = wallEnergy[static_cast<std::size_t>(chunk)];
-    for (std::int64_t i = chunk * kWallChunk; i < std::min(np, (chunk + 1) * kWallChunk); ++i) {
+    for (std::int64_t i = start + chunk * kChunk; i < std::min(np, start + (chunk + 1) * kChunk); ++i) {
       double deepest = 0;
       for (std::size_t w = 0; w < nw; ++w) {
         // Most particles are far from most walls: their records, reset when they last left,
@@ -353,9 +372,15 @@ void WorldImpl::stageWalls() {
       }
     }
   }
+  NarrowPhaseStats found;
+  found.centroidFallbacks = fallbacks;
+  found.wallsSkipped = skipped;
+  if (distributed()) {
+    stepFound += found;  // summed when shared
+    return;
+  }
   for (const ContactEnergy& e : wallEnergy) ledger.step += e;
-  stats.centroidFallbacks += static_cast<decltype(stats.centroidFallbacks)>(fallbacks);
-  stats.wallsSkipped += skipped;
+  stats += found;
   noteDeepestWallContact();
 }
 
@@ -391,8 +416,11 @@ int WorldImpl::wallContact(ParticleId p, std::size_t w, double& deepest, Contact
     applyLaw(wallLaw, kin, position, omegaWorld[p], point, Vec3::Zero(), c, extras, energy);
   }
   c.torqueB = Vec3::Zero();
-  particles.force[i] -= c.force;
-  particles.torque[i] += c.torqueA;
+  // Several processes add it when all have shared their pairs' forces, which come first.
+  if (!distributed()) {
+    particles.force[i] -= c.force;
+    particles.torque[i] += c.torqueA;
+  }
   if (!c.touching) return 0;
   if (c.overlap > deepest) {
     deepest = c.overlap;

@@ -1,0 +1,308 @@
+// What the processes of one run share in each step, and how every one of them sums it as
+// one process would (WorldImpl::comm). Each process owns one range of particle ids; the
+// ranges follow each other, and so do the pairs whose first particle each owns: the ranks'
+// shares, one after the other, are in key order and in wall-slot order.
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+#include <type_traits>
+
+#include "cdem/world/byte_codec.h"
+#include "cdem/world/world_impl.h"
+
+namespace cdem {
+
+namespace {
+
+// A contact's results as the process that tested it shares them: the force stage's
+// outputs. Plain arrays: the shares are copied as bytes. The ledger's terms go as the sums
+// of whole blocks and chunks, which each process sums as one process does (kGroup).
+struct PairShare {
+  ParticleId a;
+  std::int32_t b;
+  double force[3], torqueA[3], torqueB[3];
+  double overlap;
+  std::uint8_t touching;
+};
+
+struct WallShare {
+  std::uint64_t slot;
+  double force[3], torqueA[3];
+  double overlap;
+  std::uint8_t touching;
+};
+
+static_assert(std::is_trivially_copyable_v<PairShare> && std::is_trivially_copyable_v<WallShare> &&
+              std::is_trivially_copyable_v<ContactEnergy>);
+
+void put3(double* to, const Vec3& v) {
+  for (int k = 0; k < 3; ++k) to[k] = v[k];
+}
+Vec3 get3(const double* from) { return Vec3(from[0], from[1], from[2]); }
+
+template <class T>
+void append(std::string& out, const T& v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+
+// A rank's share, read in order.
+class ShareReader {
+ public:
+  explicit ShareReader(const std::string& bytes) : bytes_(bytes) {}
+  template <class T>
+  T next() {
+    if (at_ + sizeof(T) > bytes_.size()) throw std::logic_error("a rank's share ends early");
+    T v;
+    std::memcpy(&v, bytes_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return v;
+  }
+  bool done() const { return at_ == bytes_.size(); }
+
+ private:
+  const std::string& bytes_;
+  std::size_t at_ = 0;
+};
+
+template <class T>
+void appendAll(std::string& out, const std::vector<T>& items) {
+  append(out, static_cast<std::uint64_t>(items.size()));
+  for (const T& v : items) append(out, v);
+}
+
+}  // namespace
+
+// Each process's share: the counts of what it found; the ledger's sums of its blocks and of
+// its chunks of walls, each in order; its contacts' and its wall contacts' results.
+void WorldImpl::stageShare() {
+  ScopedStageTimer t(profile, Stage::Share);
+  std::string mine;
+  forEachCounter(stepFound, [&](std::int64_t v) { append(mine, v); });
+  appendAll(mine, blockEnergy);
+  appendAll(mine, wallEnergy);
+  std::vector<PairShare> pairs;
+  for (const StoreBlock& block : store.blocks())
+    for (const StoredContact& c : block.contacts) {
+      if (!c.active) continue;
+      PairShare& s = pairs.emplace_back();
+      s.a = c.a;
+      s.b = c.b;
+      put3(s.force, c.force);
+      put3(s.torqueA, c.torqueA);
+      put3(s.torqueB, c.torqueB);
+      s.overlap = c.overlap;
+      s.touching = c.touching ? 1 : 0;
+    }
+  appendAll(mine, pairs);
+  std::vector<WallShare> wallsFound;
+  const std::size_t nw = walls.size();
+  const auto [begin, end] = ownedParticles();
+  for (std::size_t slot = begin * nw; slot < end * nw; ++slot) {
+    const StoredContact& c = wallSlots[slot];
+    if (!c.active) continue;
+    WallShare& s = wallsFound.emplace_back();
+    s.slot = slot;
+    put3(s.force, c.force);
+    put3(s.torqueA, c.torqueA);
+    s.overlap = c.overlap;
+    s.touching = c.touching ? 1 : 0;
+  }
+  appendAll(mine, wallsFound);
+
+  // Every share read once, in rank order; each part is summed as one process sums it: the
+  // counts, the blocks' sums then the chunks', the contacts in key order, then the walls in
+  // slot order.
+  const std::vector<std::string> parts = comm->allGather(mine);
+  std::vector<ShareReader> readers(parts.begin(), parts.end());
+  for (ShareReader& r : readers) {
+    NarrowPhaseStats found;
+    forEachCounter(found, [&](std::int64_t& v) { v = r.next<std::int64_t>(); });
+    stats += found;
+  }
+  ledger.step = ContactEnergy{};
+  std::vector<ContactEnergy> chunkSums;
+  for (ShareReader& r : readers)
+    for (auto n = r.next<std::uint64_t>(); n > 0; --n) ledger.step += r.next<ContactEnergy>();
+  for (ShareReader& r : readers)
+    for (auto n = r.next<std::uint64_t>(); n > 0; --n) chunkSums.push_back(r.next<ContactEnergy>());
+  touchingCount = 0;
+  activeInGroup.assign(ownedGroups.back(), 0);
+  for (ShareReader& r : readers)
+    for (auto n = r.next<std::uint64_t>(); n > 0; --n) {
+      const auto s = r.next<PairShare>();
+      sumContact(s.a, s.b, get3(s.force), get3(s.torqueA), get3(s.torqueB), s.overlap);
+      touchingCount += s.touching;
+      ++activeInGroup[static_cast<std::size_t>(s.a) / kGroup];
+    }
+  for (const ContactEnergy& e : chunkSums) ledger.step += e;
+  std::size_t lastParticle = particles.size();
+  double deepest = 0;
+  for (ShareReader& r : readers)
+    for (auto n = r.next<std::uint64_t>(); n > 0; --n) {
+      const auto s = r.next<WallShare>();
+      const std::size_t i = s.slot / nw;
+      particles.force[i] -= get3(s.force);
+      particles.torque[i] += get3(s.torqueA);
+      touchingCount += s.touching;
+      StoredContact& c = wallSlots[s.slot];
+      c.overlap = s.overlap;
+      c.touching = s.touching != 0;
+      if (!owns(static_cast<ParticleId>(i))) {
+        c.a = static_cast<ParticleId>(i);
+        c.b = kWallBase + static_cast<std::int32_t>(s.slot % nw);
+      }
+      // Its deepest wall contact, as one process finds it: the first of the deepest.
+      if (i != lastParticle) deepest = 0;
+      lastParticle = i;
+      if (c.touching && c.overlap > deepest) {
+        deepest = c.overlap;
+        wallDeepest[i] = static_cast<std::int64_t>(s.slot);
+      }
+    }
+  if (nw > 0) noteDeepestWallContact();
+}
+
+void WorldImpl::rebalance(const std::vector<collision::ParticlePair>& candidates) {
+  const std::size_t groups = ownedGroups.back(), ranks = ownedGroups.size() - 1;
+  // A candidate apart costs a test or a skip; one in contact its law and its point, several
+  // times more (the settled 2 000-cube pour: about 400 ns against 50).
+  constexpr std::int64_t kContactWork = 8;
+  std::vector<std::int64_t> work(groups, 0);
+  for (const collision::ParticlePair& p : candidates) ++work[static_cast<std::size_t>(p.first) / kGroup];
+  for (std::size_t g = 0; g < std::min(groups, activeInGroup.size()); ++g) work[g] += kContactWork * activeInGroup[g];
+  for (std::size_t i = 0; i < particles.size(); ++i) work[i / kGroup] += static_cast<std::int64_t>(walls.size());
+  std::int64_t total = 0, busiest = 0;
+  for (std::size_t r = 0; r < ranks; ++r) {
+    std::int64_t mine = 0;
+    for (std::size_t g = ownedGroups[r]; g < ownedGroups[r + 1]; ++g) mine += work[g];
+    total += mine;
+    busiest = std::max(busiest, mine);
+  }
+  if (10 * busiest * static_cast<std::int64_t>(ranks) <= 11 * total) return;
+  // Rank r starts at the first group whose work before it reaches r / ranks of the total.
+  std::vector<std::size_t> next(ranks + 1, groups);
+  next[0] = 0;
+  std::int64_t before = 0;
+  std::size_t rank = 1;
+  for (std::size_t g = 0; g < groups && rank < ranks; ++g) {
+    while (rank < ranks && before * static_cast<std::int64_t>(ranks) >= static_cast<std::int64_t>(rank) * total)
+      next[rank++] = g;
+    before += work[g];
+  }
+  if (next == ownedGroups) return;  // no better share of these groups
+  auto ownerIn = [&](const std::vector<std::size_t>& bounds, std::size_t particle) {
+    const std::size_t g = particle / kGroup;
+    return static_cast<std::size_t>(std::upper_bound(bounds.begin(), bounds.end(), g) - bounds.begin()) - 1;
+  };
+  // What this rank gives away: the records of its pairs and wall slots that others own next.
+  const auto me = static_cast<std::size_t>(comm->rank());
+  const std::size_t nw = walls.size();
+  std::string mine;
+  ByteWriter w(mine);
+  std::vector<std::pair<ContactRecord, bool>> staying, leaving;  // a record, and whether it has extras
+  store.forEach([&](const StoredContact& c, const ContactExtras* x) {
+    (ownerIn(next, static_cast<std::size_t>(c.a)) == me ? staying : leaving).emplace_back(toRecord(c, x), x != nullptr);
+  });
+  w.put(static_cast<std::uint64_t>(leaving.size()));
+  for (const auto& [record, extras] : leaving) {
+    w.put(extras);
+    putRecord(w, record);
+  }
+  const bool liveKnown = wallLive.size() == wallSlots.size();
+  const auto [begin, end] = ownedParticles();
+  std::vector<std::size_t> given;
+  for (std::size_t i = begin; i < end; ++i)
+    if (ownerIn(next, i) != me) given.push_back(i);
+  w.put(static_cast<std::uint64_t>(given.size()));
+  for (const std::size_t i : given) {
+    w.put(static_cast<std::uint64_t>(i));
+    for (std::size_t slot = i * nw; slot < (i + 1) * nw; ++slot) {
+      putRecord(w, wallRecord(slot));
+      w.put(static_cast<std::uint8_t>(liveKnown ? wallLive[slot] : 1));
+    }
+  }
+  // What it takes: from every rank, what it owns next.
+  std::vector<std::pair<ContactRecord, bool>> arriving;
+  for (const std::string& part : comm->allGather(mine)) {
+    ByteReader r(part, "rebalance");
+    for (auto n = r.get<std::uint64_t>(); n > 0; --n) {
+      const bool extras = r.get<std::uint8_t>() != 0;
+      ContactRecord record = getRecord(r);
+      if (ownerIn(next, static_cast<std::size_t>(record.a)) == me) arriving.emplace_back(std::move(record), extras);
+    }
+    for (auto n = r.get<std::uint64_t>(); n > 0; --n) {
+      const auto i = static_cast<std::size_t>(r.get<std::uint64_t>());
+      for (std::size_t slot = i * nw; slot < (i + 1) * nw; ++slot) {
+        const ContactRecord record = getRecord(r);
+        const auto live = r.get<std::uint8_t>();
+        if (ownerIn(next, i) != me) continue;
+        fromRecord(record, wallSlots[slot], wallExtras[slot]);
+        if (liveKnown) wallLive[slot] = live;
+      }
+    }
+  }
+  // The store in key order again: what stays, and what came, one block.
+  staying.insert(staying.end(), arriving.begin(), arriving.end());
+  std::sort(staying.begin(), staying.end(), [](const auto& x, const auto& y) { return x.first.key < y.first.key; });
+  StoreBlock merged;
+  for (const auto& [record, extras] : staying) merged.append(record, extras);
+  store.assign(std::move(merged));
+  ownedGroups = std::move(next);
+}
+
+void WorldImpl::shareRecords() {
+  std::string mine;
+  ByteWriter w(mine);
+  w.put(static_cast<std::uint64_t>(store.size()));
+  store.forEach([&](const StoredContact& c, const ContactExtras* x) {
+    w.put(x != nullptr);
+    putRecord(w, toRecord(c, x));
+  });
+  const std::size_t nw = walls.size();
+  const auto [begin, end] = ownedParticles();
+  w.put(static_cast<std::uint64_t>((end - begin) * nw));
+  for (std::size_t slot = begin * nw; slot < end * nw; ++slot) putRecord(w, wallRecord(slot));
+  StoreBlock all;
+  const std::vector<std::string> parts = comm->allGather(mine);
+  for (std::size_t rank = 0; rank < parts.size(); ++rank) {
+    ByteReader r(parts[rank], "shared records");
+    const auto pairs = r.get<std::uint64_t>();
+    for (std::uint64_t k = 0; k < pairs; ++k) {
+      const bool extras = r.get<std::uint8_t>() != 0;
+      all.append(getRecord(r), extras);
+    }
+    const auto slots = r.get<std::uint64_t>();
+    const std::size_t first = std::min(firstOwned(static_cast<int>(rank)), particles.size()) * nw;
+    for (std::uint64_t k = 0; k < slots; ++k) {
+      const ContactRecord record = getRecord(r);
+      if (static_cast<int>(rank) != comm->rank())
+        fromRecord(record, wallSlots[first + k], wallExtras[first + k]);
+    }
+  }
+  shared.assign(std::move(all));
+  sharedStep = steps;
+  allContactsStep = -1;
+}
+
+const ContactStore& WorldImpl::records() const {
+  if (!distributed()) return store;
+  if (sharedStep != steps)
+    throw std::logic_error("the contacts of step " + std::to_string(steps) +
+                           " are spread over the processes: call World::share() on every one first");
+  return shared;
+}
+
+void World::share() {
+  if (impl_->distributed()) impl_->shareRecords();
+}
+
+std::size_t World::touchingContacts() const {
+  const WorldImpl& m = *impl_;
+  if (m.distributed()) return m.touchingCount;
+  std::size_t n = 0;
+  m.store.forEach([&](const StoredContact& c, const ContactExtras*) { n += c.touching ? 1 : 0; });
+  for (const StoredContact& c : m.wallSlots) n += c.touching ? 1 : 0;
+  return n;
+}
+
+}  // namespace cdem
