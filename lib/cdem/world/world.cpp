@@ -42,6 +42,7 @@ void World::reinitialise() {
   // The ledger starts again from the edited state.
   impl_->ledger = WorldImpl::Ledger{impl_->ledger.step, {}, 0.0, 0.0, 0.0, 0.0};
   impl_->ledger.initial = impl_->ledgerBalance();
+  impl_->sharedStep = -1;  // the same step, new contacts
   share();
 }
 

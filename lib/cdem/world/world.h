@@ -56,7 +56,8 @@ class World {
   std::size_t touchingContacts() const;
   /// Several processes: gathers every process's contacts, so that contacts(),
   /// coordinationNumbers(), storedPairs() and saveState() can answer for this step.
-  /// Collective: every process calls it at the same step. Nothing to do for one process.
+  /// Collective: every process calls it at the same step; again at that step it does
+  /// nothing, on every process. Nothing to do for one process.
   void share();
 
   /// Particles of the insertions that are not yet placed (batches and streams).

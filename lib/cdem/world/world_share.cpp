@@ -293,7 +293,9 @@ const ContactStore& WorldImpl::records() const {
 }
 
 void World::share() {
-  if (impl_->distributed()) impl_->shareRecords();
+  // Once a step: a second call (the files of a run that stops where it has just written)
+  // finds the records shared already, as every process does.
+  if (impl_->distributed() && impl_->sharedStep != impl_->steps) impl_->shareRecords();
 }
 
 std::size_t World::touchingContacts() const {
