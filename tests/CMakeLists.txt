@@ -41,12 +41,23 @@ if(CDEM_MPI)
   target_link_libraries(mpi_tests PRIVATE cdem cdem_io cdem_parallel GTest::gtest_main cdem_warnings)
   target_compile_definitions(mpi_tests PRIVATE CDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set(mpi_env "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  # Open MPI unloads its components at MPI_Finalize and leaves what they allocated: the
+  # leak checker sees it with no module to name, so no suppression can match it. The world's
+  # own allocations are leak-checked by the tests of one process; here ASan checks the rest.
+  if(CDEM_SANITIZE)
+    list(APPEND mpi_env "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+  if(CDEM_SANITIZE)
+    set(timeout 3000)
+  else()
+    set(timeout 1200)
+  endif()
   foreach(n 1 2 3 4)
     add_test(NAME Mpi.SharedRunKeepsTheBitsOn${n}Processes
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${n} --oversubscribe ${MPIEXEC_PREFLAGS}
                      $<TARGET_FILE:mpi_tests> ${MPIEXEC_POSTFLAGS})
     set_tests_properties(Mpi.SharedRunKeepsTheBitsOn${n}Processes PROPERTIES
-      ENVIRONMENT "${mpi_env}" PROCESSORS ${n} TIMEOUT 1200)
+      ENVIRONMENT "${mpi_env}" PROCESSORS ${n} TIMEOUT ${timeout})
   endforeach()
 endif()
 
@@ -76,8 +87,7 @@ if(CDEM_BUILD_APP)
   if(CDEM_MPI)
     cdem_app_test(MpiRunWritesTheFilesOfOneProcess mpi_run 900 -DMPIEXEC=${MPIEXEC_EXECUTABLE}
                   -DSCENE=${scenes}/tests/small_pour.toml -DSTOP=${scenes}/tests/overlap_stop.toml)
-    set_tests_properties(App.MpiRunWritesTheFilesOfOneProcess PROPERTIES PROCESSORS 2 ENVIRONMENT
-      "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+    set_tests_properties(App.MpiRunWritesTheFilesOfOneProcess PROPERTIES PROCESSORS 2 ENVIRONMENT "${mpi_env}")
   endif()
   cdem_app_test(ReadmeFirstSceneIsTheSceneFileAndComesToRest readme_scene 900 -DSOURCE=${PROJECT_SOURCE_DIR})
   cdem_app_test(ShapesMatchClosedFormsAndTheReport shapes 120 -DSCENE=${scenes}/tests/shapes_report.toml)
