@@ -221,6 +221,7 @@ class WorldImpl {
   /// candidates, which every rank holds.
   void rebalance(const std::vector<collision::ParticlePair>& candidates);
   static constexpr std::int64_t kRebalanceEvery = 200;
+  std::string shareBuffer;  // this process's share of the step (stageShare)
   // Per group: its pairs in contact at the last step, from the shares (rebalance's weights).
   std::vector<std::int64_t> activeInGroup;
   bool owns(ParticleId p) const {

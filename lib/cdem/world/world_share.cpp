@@ -76,15 +76,20 @@ void appendAll(std::string& out, const std::vector<T>& items) {
 // its chunks of walls, each in order; its contacts' and its wall contacts' results.
 void WorldImpl::stageShare() {
   ScopedStageTimer t(profile, Stage::Share);
-  std::string mine;
+  // The share is written straight into one buffer that keeps its room from step to step;
+  // a count is written as 0 and set once its items are in.
+  std::string& mine = shareBuffer;
+  mine.clear();
+  auto count = [&](std::size_t at, std::uint64_t n) { std::memcpy(mine.data() + at, &n, sizeof n); };
   forEachCounter(stepFound, [&](std::int64_t v) { append(mine, v); });
   appendAll(mine, blockEnergy);
-  appendAll(mine, wallEnergy);
-  std::vector<PairShare> pairs;
+  std::size_t at = mine.size();
+  std::uint64_t n = 0;
+  append(mine, n);
   for (const StoreBlock& block : store.blocks())
     for (const StoredContact& c : block.contacts) {
       if (!c.active) continue;
-      PairShare& s = pairs.emplace_back();
+      PairShare s{};
       s.a = c.a;
       s.b = c.b;
       put3(s.force, c.force);
@@ -92,26 +97,33 @@ void WorldImpl::stageShare() {
       put3(s.torqueB, c.torqueB);
       s.overlap = c.overlap;
       s.touching = c.touching ? 1 : 0;
+      append(mine, s);
+      ++n;
     }
-  appendAll(mine, pairs);
-  std::vector<WallShare> wallsFound;
+  count(at, n);
+  appendAll(mine, wallEnergy);
+  at = mine.size();
+  n = 0;
+  append(mine, n);
   const std::size_t nw = walls.size();
   const auto [begin, end] = ownedParticles();
   for (std::size_t slot = begin * nw; slot < end * nw; ++slot) {
     const StoredContact& c = wallSlots[slot];
     if (!c.active) continue;
-    WallShare& s = wallsFound.emplace_back();
+    WallShare s{};
     s.slot = slot;
     put3(s.force, c.force);
     put3(s.torqueA, c.torqueA);
     s.overlap = c.overlap;
     s.touching = c.touching ? 1 : 0;
+    append(mine, s);
+    ++n;
   }
-  appendAll(mine, wallsFound);
+  count(at, n);
 
-  // Every share read once, in rank order; each part is summed as one process sums it: the
-  // counts, the blocks' sums then the chunks', the contacts in key order, then the walls in
-  // slot order.
+  // Every share read once, in rank order, in passes that sum each part as one process does:
+  // the counts, the blocks' sums, the contacts in key order, the chunks' sums, then the walls
+  // in slot order. Each share is laid out in that order.
   const std::vector<std::string> parts = comm->allGather(mine);
   std::vector<ShareReader> readers(parts.begin(), parts.end());
   for (ShareReader& r : readers) {
@@ -120,25 +132,23 @@ void WorldImpl::stageShare() {
     stats += found;
   }
   ledger.step = ContactEnergy{};
-  std::vector<ContactEnergy> chunkSums;
   for (ShareReader& r : readers)
-    for (auto n = r.next<std::uint64_t>(); n > 0; --n) ledger.step += r.next<ContactEnergy>();
-  for (ShareReader& r : readers)
-    for (auto n = r.next<std::uint64_t>(); n > 0; --n) chunkSums.push_back(r.next<ContactEnergy>());
+    for (auto k = r.next<std::uint64_t>(); k > 0; --k) ledger.step += r.next<ContactEnergy>();
   touchingCount = 0;
   activeInGroup.assign(ownedGroups.back(), 0);
   for (ShareReader& r : readers)
-    for (auto n = r.next<std::uint64_t>(); n > 0; --n) {
+    for (auto k = r.next<std::uint64_t>(); k > 0; --k) {
       const auto s = r.next<PairShare>();
       sumContact(s.a, s.b, get3(s.force), get3(s.torqueA), get3(s.torqueB), s.overlap);
       touchingCount += s.touching;
       ++activeInGroup[static_cast<std::size_t>(s.a) / kGroup];
     }
-  for (const ContactEnergy& e : chunkSums) ledger.step += e;
+  for (ShareReader& r : readers)
+    for (auto k = r.next<std::uint64_t>(); k > 0; --k) ledger.step += r.next<ContactEnergy>();
   std::size_t lastParticle = particles.size();
   double deepest = 0;
   for (ShareReader& r : readers)
-    for (auto n = r.next<std::uint64_t>(); n > 0; --n) {
+    for (auto k = r.next<std::uint64_t>(); k > 0; --k) {
       const auto s = r.next<WallShare>();
       const std::size_t i = s.slot / nw;
       particles.force[i] -= get3(s.force);
