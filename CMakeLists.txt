@@ -31,6 +31,11 @@ if(CDEM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The library's own invariants (CDEM_ASSERT, cdem/common.h) are checked in debug and
+# sanitizer builds; a release build, whose speed is measured, leaves them out.
+if(CDEM_SANITIZE OR CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_compile_definitions(CDEM_CHECKS)
+endif()
 if(CDEM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "CDEM_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
@@ -80,6 +85,7 @@ find_package(assimp REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 # One run over several processes (mpirun, srun): Debian's Open MPI, when it is installed
 # (make deps installs it). Without it cdem is built for one process, as with it and no mpirun.

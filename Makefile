@@ -9,7 +9,7 @@ CMAKE_ARGS ?=
 # test that runs ParaView's pvbatch on compact frames, in an X server of its own).
 DEB_PACKAGES := cmake make g++ pkg-config libbullet-dev libeigen3-dev \
   libassimp-dev libvtk9-dev libgtest-dev libbenchmark-dev \
-  libtomlplusplus-dev libcli11-dev libfmt-dev python3-matplotlib \
+  libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev python3-matplotlib \
   paraview xvfb xauth
 # One run over several processes (mpirun, srun; tests/mpi): Open MPI.
 DEB_PACKAGES += libopenmpi-dev openmpi-bin

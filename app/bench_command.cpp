@@ -15,7 +15,7 @@
 #include <utility>
 
 #include "build_info.h"
-#include "cdem/io/quoted.h"
+#include "cdem/io/json.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/io/atomic_file.h"
 #include "cdem/world/run_driver.h"
@@ -138,23 +138,44 @@ std::string compilerName() {
 #endif
 }
 
-std::string runJson(const BenchRun& r) {
+io::Json runJson(const BenchRun& r) {
   const double rate = r.runSeconds > 0 ? r.particleSteps / r.runSeconds : 0.0;
-  return fmt::format(
-      "    {{\n      \"scene\": {},\n      \"threads\": {},\n      \"status\": {},\n"
-      "      \"particles\": {},\n      \"steps\": {},\n      \"particle_steps\": {:.0f},\n"
-      "      \"simulated_s\": {:.6g},\n      \"settled_at_s\": {},\n      \"setup_wall_s\": {:.4g},\n"
-      "      \"run_wall_s\": {:.4g},\n      \"particle_steps_per_s\": {:.6g},\n"
-      "      \"contacts_at_end\": {},\n      \"gjk_calls\": {},\n      \"epa_fallbacks\": {},\n"
-      "      \"state_hash\": \"{:016x}\",\n      \"peak_rss_MB\": {:.1f},\n"
-      "      \"stage_seconds\": {{\n{}\n      }}\n    }}",
-      io::quoted(r.scene), r.threads, io::quoted(r.status), r.particles, r.steps, r.particleSteps,
-      r.simulatedSeconds, r.settledAt >= 0 ? fmt::format("{:.6g}", r.settledAt) : "null",
-      r.setupSeconds, r.runSeconds, rate, r.contacts, r.narrowPhase.gjkCalls,
-      r.narrowPhase.epaFallbacks, r.hash, r.peakRssMegabytes, stageSecondsJson(r.profile, "        "));
+  return {{"scene", r.scene},
+          {"threads", r.threads},
+          {"status", r.status},
+          {"particles", r.particles},
+          {"steps", r.steps},
+          {"particle_steps", io::jsonDecimals(r.particleSteps, 0)},
+          {"simulated_s", io::jsonNumber(r.simulatedSeconds)},
+          {"settled_at_s", r.settledAt >= 0 ? io::jsonNumber(r.settledAt) : io::Json()},
+          {"setup_wall_s", io::jsonNumber(r.setupSeconds, 4)},
+          {"run_wall_s", io::jsonNumber(r.runSeconds, 4)},
+          {"particle_steps_per_s", io::jsonNumber(rate)},
+          {"contacts_at_end", r.contacts},
+          {"gjk_calls", r.narrowPhase.gjkCalls},
+          {"epa_fallbacks", r.narrowPhase.epaFallbacks},
+          {"state_hash", fmt::format("{:016x}", r.hash)},
+          {"peak_rss_MB", io::jsonDecimals(r.peakRssMegabytes, 1)},
+          {"stage_seconds", stageSecondsJson(r.profile)}};
 }
 
 }  // namespace
+
+CLI::App* addBenchCommand(CLI::App& app, BenchOptions& options) {
+  CLI::App* bench = app.add_subcommand(
+      "bench", "Time whole scenes (data/scenes/bench by default) from start to a settled "
+               "packing on 1 and 2 threads; results as JSON in bench/results");
+  bench->add_option("scenes", options.scenes, "Scene files (default: data/scenes/bench/*.toml)");
+  bench->add_option("--threads", options.threads, "Thread counts to run each scene on")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 1024));
+  bench->add_option("--steps", options.maxSteps,
+                    "Stop each run after this many steps (0: until settled or end_time)")
+      ->check(CLI::NonNegativeNumber);
+  bench->add_option("--out", options.outDir, "Folder for the results file");
+  bench->add_flag("--quiet", options.quiet, "No progress line");
+  return bench;
+}
 
 int benchCommand(const BenchOptions& options) {
   std::vector<std::string> scenes = options.scenes;
@@ -200,21 +221,24 @@ int benchCommand(const BenchOptions& options) {
 
   utsname un{};
   uname(&un);
-  std::string body;
-  for (const BenchRun& r : runs) body += (body.empty() ? "" : ",\n") + runJson(r);
-  const std::string json = fmt::format(
-      "{{\n  \"commit\": {},\n  \"build_type\": {},\n  \"compiler\": {},\n  \"date_utc\": {},\n"
-      "  \"machine\": {{\n    \"cpu\": {},\n    \"hardware_threads\": {},\n    \"kernel\": {}\n  }},\n"
-      "  \"step_limit\": {},\n  \"runs\": [\n{}\n  ]\n}}\n",
-      io::quoted(commitName()), io::quoted(CDEM_BUILD_TYPE), io::quoted(compilerName()),
-      io::quoted(utcNow("%Y-%m-%dT%H:%M:%SZ")), io::quoted(cpuModel()),
-      std::thread::hardware_concurrency(), io::quoted(std::string(un.sysname) + " " + un.release),
-      options.maxSteps, body);
+  io::Json runList = io::Json::array();
+  for (const BenchRun& r : runs) runList.push_back(runJson(r));
+  const io::Json results = {
+      {"commit", commitName()},
+      {"build_type", CDEM_BUILD_TYPE},
+      {"compiler", compilerName()},
+      {"date_utc", utcNow("%Y-%m-%dT%H:%M:%SZ")},
+      {"machine",
+       {{"cpu", cpuModel()},
+        {"hardware_threads", std::thread::hardware_concurrency()},
+        {"kernel", std::string(un.sysname) + " " + un.release}}},
+      {"step_limit", options.maxSteps},
+      {"runs", runList}};
   std::filesystem::create_directories(options.outDir);
   const std::string path = (std::filesystem::path(options.outDir) /
                             fmt::format("scenes-{}-{}.json", utcNow("%Y%m%dT%H%M%S"), commitName()))
                                .string();
-  io::writeFileAtomic(path, json);
+  io::writeFileAtomic(path, io::jsonText(results));
   std::cerr << "results: " << path << "\n";
   return exitCode;
 }

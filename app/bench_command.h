@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 namespace cdem::app {
 
 struct BenchOptions {
@@ -18,6 +20,9 @@ struct BenchOptions {
   std::string outDir = "bench/results";
   bool quiet = false;
 };
+
+/// Adds the subcommand and its options to `app`.
+CLI::App* addBenchCommand(CLI::App& app, BenchOptions& options);
 
 /// Returns the exit code: 0, or 3 when a run stopped with an error, or when two thread
 /// counts of one scene gave different bits.

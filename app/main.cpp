@@ -35,11 +35,28 @@
 
 namespace {
 
-int validateCommand(int samples, std::uint64_t seed, const std::string& outDir) {
+struct ValidateArgs {
+  int samples = 500;  // poses per pair type
+  std::uint64_t seed = 1;
+  std::string outDir = "docs/validation";
+};
+
+CLI::App* addValidateCommand(CLI::App& app, ValidateArgs& args) {
+  CLI::App* validate = app.add_subcommand(
+      "validate-detection", "Compare the narrow phase with exact answers and with Bullet's pipeline");
+  validate->add_option("--samples", args.samples, "Poses per pair type")->check(CLI::Range(1, 1000000));
+  validate->add_option("--seed", args.seed, "Random seed");
+  validate->add_option("--out", args.outDir, "Output folder for the CSV");
+  return validate;
+}
+
+int validateCommand(const ValidateArgs& args) {
+  const int samples = args.samples;
+  const std::string& outDir = args.outDir;
   const auto t0 = std::chrono::steady_clock::now();
   cdem::collision::ValidationOptions options;
   options.samples = samples;
-  options.seed = seed;
+  options.seed = args.seed;
   // Millimetre grains: the units where Bullet's absolute defaults would fail.
   const auto rows = cdem::collision::validateDetection(cdem::collision::validationShapes(0.005), options);
   std::filesystem::create_directories(outDir);
@@ -124,115 +141,19 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", versionText());
 
   cdem::app::RunArgs runArgs;
-  CLI::App* run = app.add_subcommand("run", "Run a scene; write a ParaView series, a report, "
-                                            "the final packing and a checkpoint");
-  run->add_option("scene", runArgs.scenePath, "Scene file (TOML)");
-  run->add_option("--out", runArgs.outOverride, "Output folder (overrides output.directory)");
-  run->add_option("--threads", runArgs.threads, "Threads (overrides simulation.threads, default 1; 0 = all cores)")
-      ->check(CLI::Range(0, 1024));
-  run->add_flag("--quiet", runArgs.quiet, "No progress line");
-  run->add_option("--progress-every", runArgs.progressEvery,
-                  "Seconds between progress lines (default 0.5 on a terminal, where the line is "
-                  "rewritten in place; 10 into a file or pipe, a line each)")
-      ->check(CLI::PositiveNumber);
-  run->add_flag("--overwrite", runArgs.overwrite,
-                "Replace the results of another run in the output folder (refused without it)");
-  run->add_option("--log-every", runArgs.logEvery,
-                  "Steps between rows of log.csv (memory, contact store, the energy ledger); 0: no log")
-      ->check(CLI::NonNegativeNumber);
-  run->add_option("--contact-work", runArgs.contactWorkWindow,
-                  "Seconds of each window of the contact-work diagnostic: contact_work.csv lists the "
-                  "contacts that put energy into the bodies over each window; 0: off")
-      ->check(CLI::NonNegativeNumber);
-  run->add_option("--checkpoint-every", runArgs.checkpointEvery,
-                  "Write checkpoint.bin every N steps (always at the end and when stopped)")
-      ->check(CLI::NonNegativeNumber);
-  run->add_option("--restart", runArgs.restartPath,
-                  "Continue from a checkpoint (the scene comes from it), bit for bit, in its folder "
-                  "unless --out is given");
-  run->add_option("--end-time", runArgs.endTime,
-                  "Simulated time to stop at (s; overrides simulation.end_time, e.g. to run a "
-                  "restart on past the end it had)")
-      ->check(CLI::PositiveNumber);
-
-  int samples = 500;
-  std::uint64_t seed = 1;
-  std::string validateOut = "docs/validation";
-  CLI::App* validate = app.add_subcommand(
-      "validate-detection", "Compare the narrow phase with exact answers and with Bullet's pipeline");
-  validate->add_option("--samples", samples, "Poses per pair type")->check(CLI::Range(1, 1000000));
-  validate->add_option("--seed", seed, "Random seed");
-  validate->add_option("--out", validateOut, "Output folder for the CSV");
-
+  CLI::App* run = cdem::app::addRunCommand(app, runArgs);
+  ValidateArgs validateArgs;
+  CLI::App* validate = addValidateCommand(app, validateArgs);
   cdem::app::StabilityOptions stabilityOptions;
-  CLI::App* stability = app.add_subcommand(
-      "stability", "Run the stability suites with every contact-point method; write CSVs");
-  stability->add_option("--scenes", stabilityOptions.sceneDir, "Folder of the comfortable suite's scenes");
-  stability->add_option("--out", stabilityOptions.outDir, "Output folder for the CSVs");
-  stability->add_option("--suite", stabilityOptions.suite,
-                        "comfortable (data/scenes/stability), limits (near the thresholds of "
-                        "statics), or all")
-      ->check(CLI::IsMember({"comfortable", "limits", "all"}));
-  stability->add_option("--collision-times", stabilityOptions.collisionTimes,
-                        "The near-limit suite's collision times (s)")
-      ->delimiter(',')
-      ->check(CLI::PositiveNumber);
-  stability->add_option("--steps-per-collision", stabilityOptions.stepsPerCollision,
-                        "The near-limit suite's step is t_c / N (default: t_c / 50, the towers the "
-                        "automatic step)")
-      ->check(CLI::Range(1, 100000));
-  stability->add_option("--methods", stabilityOptions.methods,
-                        "Contact-point methods to run (default: all)")
-      ->delimiter(',');
-  stability->add_option("--cases", stabilityOptions.cases,
-                        "Cases to run, by name or name prefix (default: all; e.g. energy,block_1)")
-      ->delimiter(',');
-  stability->add_option("--jobs", stabilityOptions.jobs, "Cases run at once, one thread each")
-      ->check(CLI::Range(1, 64));
-
-  std::string packingPath, analyzeOut;
-  cdem::app::AnalyzeOptions analyzeOptions;
-  bool noPlots = false;
-  CLI::App* analyze = app.add_subcommand(
-      "analyze", "Measure a packing: solid fraction, profiles, order, coordination");
-  analyze->add_option("packing", packingPath, "Packing file (packing.toml from a run) or scene")
-      ->required();
-  analyze->add_option("--out", analyzeOut, "Output folder (default: analysis/ beside the packing)");
-  analyze->add_option("--bottom", analyzeOptions.packing.bottomExclusion,
-                      "Core: diameters left out at the bottom")->check(CLI::NonNegativeNumber);
-  analyze->add_option("--wall", analyzeOptions.packing.wallExclusion,
-                      "Core: diameters left out at the wall")->check(CLI::NonNegativeNumber);
-  analyze->add_option("--top", analyzeOptions.packing.topExclusion,
-                      "Core: diameters left out below the bed's top")->check(CLI::NonNegativeNumber);
-  analyze->add_option("--samples", analyzeOptions.packing.samples,
-                      "Sample points per solid-fraction estimate (standard error <= 0.5/sqrt(N))")
-      ->check(CLI::Range(1000, 100000000));
-  analyze->add_option("--seed", analyzeOptions.packing.seed, "Seed of the sample points");
-  analyze->add_option("--threads", analyzeOptions.packing.threads,
-                      "Threads testing the sample points (default 1; 0 = all cores; the same answer on any)")
-      ->check(CLI::Range(0, 1024));
-  analyze->add_flag("--no-plots", noPlots, "CSV, JSON and ParaView files only");
-
+  CLI::App* stability = cdem::app::addStabilityCommand(app, stabilityOptions);
+  cdem::app::AnalyzeArgs analyzeArgs;
+  CLI::App* analyze = cdem::app::addAnalyzeCommand(app, analyzeArgs);
   cdem::app::BenchOptions benchOptions;
-  CLI::App* bench = app.add_subcommand(
-      "bench", "Time whole scenes (data/scenes/bench by default) from start to a settled "
-               "packing on 1 and 2 threads; results as JSON in bench/results");
-  bench->add_option("scenes", benchOptions.scenes, "Scene files (default: data/scenes/bench/*.toml)");
-  bench->add_option("--threads", benchOptions.threads, "Thread counts to run each scene on")
-      ->delimiter(',')
-      ->check(CLI::Range(1, 1024));
-  bench->add_option("--steps", benchOptions.maxSteps,
-                    "Stop each run after this many steps (0: until settled or end_time)")
-      ->check(CLI::NonNegativeNumber);
-  bench->add_option("--out", benchOptions.outDir, "Folder for the results file");
-  bench->add_flag("--quiet", benchOptions.quiet, "No progress line");
-
+  CLI::App* bench = cdem::app::addBenchCommand(app, benchOptions);
   cdem::app::ShapesOptions shapesOptions;
   CLI::App* shapes = cdem::app::addShapesCommand(app, shapesOptions);
-
   cdem::app::SweepOptions sweepOptions;
   CLI::App* sweep = cdem::app::addSweepCommand(app, sweepOptions);
-
   cdem::app::ViewOptions viewOptions;
   CLI::App* view = cdem::app::addViewCommand(app, viewOptions);
 
@@ -263,18 +184,13 @@ int main(int argc, char** argv) {
       }
       return cdem::app::runCommand(runArgs, processes);
     }
-    if (*validate) return validateCommand(samples, seed, validateOut);
+    if (*validate) return validateCommand(validateArgs);
     if (*stability) return cdem::app::stabilityCommand(stabilityOptions);
     if (*bench) return cdem::app::benchCommand(benchOptions);
     if (*shapes) return cdem::app::shapesCommand(shapesOptions);
     if (*sweep) return cdem::app::sweepCommand(sweepOptions);
     if (*view) return cdem::app::viewCommand(viewOptions);
-    if (*analyze) {
-      analyzeOptions.plots = !noPlots;
-      if (analyzeOut.empty())
-        analyzeOut = (std::filesystem::path(packingPath).parent_path() / "analysis").string();
-      return cdem::app::analyzeCommand(packingPath, analyzeOut, analyzeOptions);
-    }
+    if (*analyze) return cdem::app::analyzeCommand(analyzeArgs);
   } catch (const cdem::io::WriteError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 3;

@@ -52,25 +52,11 @@ int runPlots(const fs::path& script, const fs::path& dir, const std::vector<std:
 }
 
 
-int analyzeCommand(const std::string& packingPath, const std::string& outDir,
-                   const AnalyzeOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  Model model = io::loadModel(packingPath);
-  if (!model.scene.vessel.present)
-    throw InputError(packingPath, 0, 0, "cdem analyze measures a packing in a [vessel]; this "
-                                        "scene has none");
-  if (!model.scene.packing.present)
-    std::cerr << "warning: " << packingPath << " has no [packing] table: analysing the "
-              << "scene's initial state, not a settled packing (a run writes packing.toml)\n";
-  const World world(std::move(model));
-  const SceneDef& scene = world.scene();
-  const double time = scene.packing.time;
-  const analysis::PackingAnalysis a = analysis::analyzePacking(world, options.packing);
-  fs::create_directories(outDir);
-  const fs::path dir(outDir);
+namespace {
 
-  // Profiles and distributions as CSV, which the plot script reads. A sparse bin stays in,
-  // marked, so that a reader sees what was left out of the plots and why.
+// Profiles and distributions as CSV, which the plot script reads. A sparse bin stays in,
+// marked, so that a reader sees what was left out of the plots and why.
+void writeCsvFiles(const analysis::PackingAnalysis& a, const fs::path& dir) {
   auto profileCsv = [](const char* x, const analysis::Profile& pr) {
     std::string out = fmt::format("{},solid_fraction,standard_error,particles,sparse\n", x);
     for (std::size_t i = 0; i < pr.x.size(); ++i)
@@ -104,12 +90,11 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
   for (std::size_t k = 0; k < a.fabric.forceBins.size(); ++k)
     forces += fmt::format("{:.3f},{:.6g}\n", a.fabric.forceBins[k], a.fabric.forceDensity[k]);
   io::writeFileAtomic((dir / "normal_forces.csv").string(), forces);
+}
 
-  const std::string radialReason = analysis::radialProfileReason(a);
-  const std::string json = analysis::analysisJson(world, a, options.packing, packingPath);
-  io::writeFileAtomic((dir / "analysis.json").string(), json);
-
-  // ParaView: the measures as fields on each particle.
+// ParaView: the particles with the measures as fields, the contacts and the walls.
+void writeParaViewFiles(const World& world, const analysis::PackingAnalysis& a, const fs::path& dir) {
+  const double time = world.scene().packing.time;
   std::vector<io::ParticleField> fields;
   auto field = [&](const std::string& name, auto&& value) {
     io::ParticleField f{name, {}};
@@ -127,8 +112,14 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
                         a.coordination, time, fields);
   io::writeContactsVtp((dir / "contacts.vtp").string(), world.particles(), world.contacts(),
                        time);
-  io::writeWallsVtp((dir / "walls.vtp").string(), scene, world.particles());
+  io::writeWallsVtp((dir / "walls.vtp").string(), world.scene(), world.particles());
+}
 
+std::string plusMinus(double x) { return std::isfinite(x) ? fmt::format(" ± {:.3f}", x) : std::string(); }
+
+// The bed's measures as the command prints them: the solid fraction, the coordination, the
+// contacts and the order.
+void printSummary(const std::string& packingPath, const SceneDef& scene, const analysis::PackingAnalysis& a) {
   const std::string core =
       a.coreMeasured ? fmt::format("core {:.4f} ± {:.4f}", a.coreSolidFraction, a.coreStandardError)
                      : "core not measured: " + a.coreReason;
@@ -142,23 +133,27 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
       a.overallSolidFraction, a.meanCoordination, a.wallContactsPerParticle, a.contactTypes.faceFace,
       a.contactTypes.edgeFace, a.contactTypes.edgeEdge, a.contactTypes.point, a.p2Vertical[0],
       a.p2Vertical[1], a.p2Vertical[2], a.p2Wall[0], a.p2Wall[1], a.p2Wall[2], a.cubatic);
-  auto pm = [](double x) { return std::isfinite(x) ? fmt::format(" ± {:.3f}", x) : std::string(); };
   const analysis::ContactFabric& f = a.fabric;
   std::cerr << fmt::format("  load-bearing: {:.3f}{} contacts per particle without the {:.1f} % rattlers (< {} "
                            "contacts); fabric anisotropy {:.3f}{}, eigenvalues [{:.3f}, {:.3f}, {:.3f}]; normal "
                            "forces: mean {:.3g} N, spread {:.3f} of it\n",
-                           f.mechanicalCoordination, pm(f.mechanicalCoordinationError), 100.0 * f.rattlerFraction,
-                           analysis::loadBearingContacts(scene), f.anisotropy, pm(f.anisotropyError), f.eigenvalues(0), f.eigenvalues(1),
+                           f.mechanicalCoordination, plusMinus(f.mechanicalCoordinationError), 100.0 * f.rattlerFraction,
+                           analysis::loadBearingContacts(scene), f.anisotropy, plusMinus(f.anisotropyError), f.eigenvalues(0), f.eigenvalues(1),
                            f.eigenvalues(2), f.meanNormalForce, f.forceSpread);
+}
+
+// Each shape's measures, whether the bed was at rest, and the radial profile's sparse bins.
+void printDetails(const SceneDef& scene, const analysis::PackingAnalysis& a, const analysis::PackingOptions& o) {
+  const std::string radialReason = analysis::radialProfileReason(a);
   for (const analysis::ShapeMeasures& m : a.byShape)
     std::cerr << fmt::format("  {}: {} particles, coordination {:.3f}{}, P2 vertical [{:.3f}, {:.3f}, {:.3f}], "
                              "{}{}\n",
-                             m.shape, m.particles, m.meanCoordination, pm(m.coordinationError), m.p2Vertical[0],
+                             m.shape, m.particles, m.meanCoordination, plusMinus(m.coordinationError), m.p2Vertical[0],
                              m.p2Vertical[1], m.p2Vertical[2],
                              m.orderKind == analysis::OrderKind::None
                                  ? std::string("no axis to order")
                                  : fmt::format("{} order {:.3f}", analysis::orderKindName(m.orderKind), m.order),
-                             m.orderKind == analysis::OrderKind::None ? "" : pm(m.orderError));
+                             m.orderKind == analysis::OrderKind::None ? "" : plusMinus(m.orderError));
   const analysis::BedState& st = a.state;
   std::cerr << fmt::format("  at rest: {} (kinetic energy {:.2g} of sum(m g d), below {:.2g}; largest speed {:.2g} "
                            "sqrt(g d), below {:.2g}){}\n",
@@ -173,25 +168,81 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
     double within = 0;
     const double radius = scene.vessel.radius / a.meanDiameter;
     for (std::size_t i = 0; i < a.radial.x.size(); ++i)
-      if (a.radial.sparse[i]) within = std::max(within, radius - a.radial.x[i] + 0.5 * options.packing.binWidth);
+      if (a.radial.sparse[i]) within = std::max(within, radius - a.radial.x[i] + 0.5 * o.binWidth);
     if (sparse > 0)
       std::cerr << fmt::format("  radial profile: {} of {} bins, within {:.2f} d of the axis, are reached by fewer "
                                "than {} particles; marked sparse and left out of the plots\n",
-                               sparse, a.radial.x.size(), within, options.packing.minBinParticles);
+                               sparse, a.radial.x.size(), within, o.minBinParticles);
   }
+}
 
-  if (options.plots) {
-    const fs::path script = executableDir() / "plot_packing.py";
-    if (!fs::exists(script))
-      std::cerr << "warning: plot_packing.py is not beside the cdem executable; no plots\n";
-    else if (runPlots(script, dir) != 0)
-      std::cerr << "warning: the plots need python3 with matplotlib (Debian: python3-matplotlib); "
-                   "the CSV files are written\n";
-  }
+void drawPlots(const fs::path& dir) {
+  const fs::path script = executableDir() / "plot_packing.py";
+  if (!fs::exists(script))
+    std::cerr << "warning: plot_packing.py is not beside the cdem executable; no plots\n";
+  else if (runPlots(script, dir) != 0)
+    std::cerr << "warning: the plots need python3 with matplotlib (Debian: python3-matplotlib); "
+                 "the CSV files are written\n";
+}
+
+}  // namespace
+
+int analyzeCommand(const std::string& packingPath, const std::string& outDir,
+                   const AnalyzeOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Model model = io::loadModel(packingPath);
+  if (!model.scene.vessel.present)
+    throw InputError(packingPath, 0, 0, "cdem analyze measures a packing in a [vessel]; this "
+                                        "scene has none");
+  if (!model.scene.packing.present)
+    std::cerr << "warning: " << packingPath << " has no [packing] table: analysing the "
+              << "scene's initial state, not a settled packing (a run writes packing.toml)\n";
+  const World world(std::move(model));
+  const analysis::PackingAnalysis a = analysis::analyzePacking(world, options.packing);
+  fs::create_directories(outDir);
+  const fs::path dir(outDir);
+  writeCsvFiles(a, dir);
+  io::writeFileAtomic((dir / "analysis.json").string(), analysis::analysisJson(world, a, options.packing, packingPath));
+  writeParaViewFiles(world, a, dir);
+  printSummary(packingPath, world.scene(), a);
+  printDetails(world.scene(), a, options.packing);
+  if (options.plots) drawPlots(dir);
   std::cerr << fmt::format("  {:.1f} s; results in {}\n",
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                            outDir);
   return 0;
+}
+
+CLI::App* addAnalyzeCommand(CLI::App& app, AnalyzeArgs& args) {
+  CLI::App* analyze = app.add_subcommand(
+      "analyze", "Measure a packing: solid fraction, profiles, order, coordination");
+  analyze->add_option("packing", args.packingPath, "Packing file (packing.toml from a run) or scene")
+      ->required();
+  analyze->add_option("--out", args.outDir, "Output folder (default: analysis/ beside the packing)");
+  analyze->add_option("--bottom", args.options.packing.bottomExclusion,
+                      "Core: diameters left out at the bottom")->check(CLI::NonNegativeNumber);
+  analyze->add_option("--wall", args.options.packing.wallExclusion,
+                      "Core: diameters left out at the wall")->check(CLI::NonNegativeNumber);
+  analyze->add_option("--top", args.options.packing.topExclusion,
+                      "Core: diameters left out below the bed's top")->check(CLI::NonNegativeNumber);
+  analyze->add_option("--samples", args.options.packing.samples,
+                      "Sample points per solid-fraction estimate (standard error <= 0.5/sqrt(N))")
+      ->check(CLI::Range(1000, 100000000));
+  analyze->add_option("--seed", args.options.packing.seed, "Seed of the sample points");
+  analyze->add_option("--threads", args.options.packing.threads,
+                      "Threads testing the sample points (default 1; 0 = all cores; the same answer on any)")
+      ->check(CLI::Range(0, 1024));
+  analyze->add_flag("--no-plots", args.noPlots, "CSV, JSON and ParaView files only");
+  return analyze;
+}
+
+int analyzeCommand(const AnalyzeArgs& args) {
+  AnalyzeOptions options = args.options;
+  options.plots = !args.noPlots;
+  const std::string outDir = args.outDir.empty()
+                                 ? (std::filesystem::path(args.packingPath).parent_path() / "analysis").string()
+                                 : args.outDir;
+  return analyzeCommand(args.packingPath, outDir, options);
 }
 
 }  // namespace cdem::app

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "cdem/analysis/packing.h"
 
 namespace cdem::app {
@@ -36,5 +38,20 @@ struct AnalyzeOptions {
 /// Returns the process exit code.
 int analyzeCommand(const std::string& packingPath, const std::string& outDir,
                    const AnalyzeOptions& options);
+
+/// `cdem analyze`'s command line.
+struct AnalyzeArgs {
+  std::string packingPath;
+  std::string outDir;  ///< "": analysis/ beside the packing
+  bool noPlots = false;
+  AnalyzeOptions options;
+};
+
+/// Adds the subcommand and its options to `app`.
+CLI::App* addAnalyzeCommand(CLI::App& app, AnalyzeArgs& args);
+
+/// analyzeCommand with the command line's defaults: the folder beside the packing, plots
+/// unless --no-plots.
+int analyzeCommand(const AnalyzeArgs& args);
 
 }  // namespace cdem::app

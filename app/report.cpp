@@ -9,7 +9,7 @@
 
 #include "cdem/analysis/packing.h"
 #include "cdem/analysis/packing_json.h"
-#include "cdem/io/quoted.h"
+#include "cdem/io/json.h"
 #include "cdem/io/atomic_file.h"
 #include "packing_output.h"
 #include "run_log.h"
@@ -18,76 +18,95 @@
 namespace cdem::app {
 
 namespace {
+
+using io::Json;
+using io::jsonNumber;
+
 // The packing's measures (analysis/packing.h) in a vessel; otherwise the contacts only.
-std::string packingJson(const World& world, const SceneDef& scene) {
+Json packingJson(const World& world, const SceneDef& scene) {
   if (!scene.vessel.present || world.particles().size() == 0) {
     int wallContacts = 0;
     for (const ContactRecord& c : world.contacts()) wallContacts += isWall(c.b) ? 1 : 0;
-    return fmt::format("{{\n    \"particle_contacts\": {},\n    \"wall_contacts\": {}\n  }}",
-                       static_cast<int>(world.contacts().size()) - wallContacts, wallContacts);
+    return {{"particle_contacts", static_cast<int>(world.contacts().size()) - wallContacts},
+            {"wall_contacts", wallContacts}};
   }
   analysis::PackingOptions options;
   options.threads = scene.threads;  // the run's own
-  return analysis::packingSummaryJson(world, analysis::analyzePacking(world, options), options, 2);
+  return analysis::packingSummary(world, analysis::analyzePacking(world, options), options);
 }
 
-// The energy ledger's terms (J), as world.energy() gives them.
-std::string energyJson(const EnergyLedger& e) {
+// The energy ledger's terms (J), as world.energy() gives them; nine digits, for the residual.
+Json energyJson(const EnergyLedger& e) {
   const ContactEnergy& c = e.contacts;
-  return fmt::format(
-      "{{\n    \"kinetic\": {:.9g},\n    \"potential\": {:.9g},\n    \"elastic_normal\": {:.9g},\n"
-      "    \"elastic_tangential\": {:.9g},\n    \"elastic_rolling\": {:.9g},\n    \"normal_dashpot\": {:.9g},\n"
-      "    \"tangential_dashpot\": {:.9g},\n    \"friction\": {:.9g},\n    \"rocking_dashpot\": {:.9g},\n"
-      "    \"rolling\": {:.9g},\n    \"local_damping\": {:.9g},\n    \"external_work\": {:.9g},\n"
-      "    \"inserted\": {:.9g},\n    \"residual\": {:.9g}\n  }}",
-      e.kinetic, e.potential, c.normalElastic, c.tangentialElastic, c.rollingElastic, c.normalDashpot,
-      c.tangentialDashpot, c.friction, c.rocking, c.rolling, e.localDamping, e.externalWork, e.inserted,
-      e.residual);
+  Json out = Json::object();
+  const std::pair<const char*, double> terms[] = {
+      {"kinetic", e.kinetic},          {"potential", e.potential},        {"elastic_normal", c.normalElastic},
+      {"elastic_tangential", c.tangentialElastic}, {"elastic_rolling", c.rollingElastic},
+      {"normal_dashpot", c.normalDashpot}, {"tangential_dashpot", c.tangentialDashpot}, {"friction", c.friction},
+      {"rocking_dashpot", c.rocking},  {"rolling", c.rolling},            {"local_damping", e.localDamping},
+      {"external_work", e.externalWork}, {"inserted", e.inserted},        {"residual", e.residual}};
+  for (const auto& [name, x] : terms) out[name] = jsonNumber(x, 9);
+  return out;
+}
+
+Json narrowPhaseJson(const NarrowPhaseStats& np) {
+  return {{"pairs_tested", np.pairsTested},         {"pairs_skipped", np.pairsSkipped},
+          {"wall_pairs_skipped", np.wallsSkipped},  {"axis_rejections", np.axisRejections},
+          {"kept_axis_answers", np.keptAxisAnswers}, {"gjk_calls", np.gjkCalls},
+          {"gjk_rejected", np.gjkRejected},         {"epa_fallbacks", np.epaFallbacks},
+          {"epa_corrected", np.epaCorrected},       {"failures", np.failures},
+          {"centroid_fallbacks", np.centroidFallbacks}};
+}
+
+Json processesJson(const StepProfile& prof) {
+  const double perStep = prof.steps > 0 ? static_cast<double>(prof.sharedBytes) / static_cast<double>(prof.steps) : 0.0;
+  return {{"count", prof.processes},
+          {"share_bytes_per_step", jsonNumber(perStep)},
+          {"rebalances", prof.rebalances},
+          {"work_imbalance", jsonNumber(prof.workImbalance, 4)}};
 }
 
 }  // namespace
 
-std::string stageSecondsJson(const StepProfile& profile, const std::string& indent) {
-  std::string out;
+io::Json stageSecondsJson(const StepProfile& profile) {
+  Json out = Json::object();
   for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
-    out += fmt::format("{}{}\"{}\": {:.6g}", s ? ",\n" : "", indent, stageName(static_cast<Stage>(s)),
-                       profile.seconds[static_cast<std::size_t>(s)]);
+    out[stageName(static_cast<Stage>(s))] = jsonNumber(profile.seconds[static_cast<std::size_t>(s)]);
   return out;
 }
 
 std::string writeRunReport(const World& world, const SceneDef& scene, const std::string& scenePath,
                            const std::string& status, double setupSeconds, double runSeconds,
                            double settledAt, const RunExtremes& extremes) {
-  const Particles& p = world.particles();
-  const auto n = p.size();
-  const std::string packing = packingJson(world, scene);
-  const std::string stages = stageSecondsJson(world.profile(), "    ");
-  const NarrowPhaseStats& np = world.narrowPhaseStats();
+  const auto n = world.particles().size();
+  const StepProfile& prof = world.profile();
   // The steps this run took (a restart's world count also holds the steps before it).
-  const std::int64_t runSteps = world.profile().steps;
+  const std::int64_t runSteps = prof.steps;
   const double particleSteps = static_cast<double>(n) * static_cast<double>(runSteps);
-
-  const std::string json = fmt::format(
-      "{{\n"
-      "  \"scene\": {},\n  \"status\": {},\n  \"particles\": {},\n  \"pending_insertions\": {},\n  \"time_s\": {:.6g},\n"
-      "  \"steps\": {},\n  \"run_steps\": {},\n  \"time_step_s\": {:.6g},\n  \"settled_at_s\": {},\n"
-      "  \"kinetic_energy_J\": {:.6g},\n  \"setup_wall_s\": {:.4g},\n  \"run_wall_s\": {:.4g},\n"
-      "  \"particle_steps_per_s\": {:.6g},\n  \"peak_memory_MB\": {:.1f},\n  \"largest_overlap_fraction\": {:.5f},\n"
-      "  \"energy_J\": {},\n  \"packing\": {},\n  \"shapes\": {},\n"
-      "  \"narrow_phase\": {{\n    \"pairs_tested\": {},\n    \"pairs_skipped\": {},\n    \"wall_pairs_skipped\": {},\n    \"axis_rejections\": {},\n    \"kept_axis_answers\": {},\n    \"gjk_calls\": {},\n    \"gjk_rejected\": {},\n"
-      "    \"epa_fallbacks\": {},\n    \"epa_corrected\": {},\n    \"failures\": {},\n"
-      "    \"centroid_fallbacks\": {}\n  }},\n"
-      "  \"stage_seconds\": {{\n{}\n  }}\n}}\n",
-      io::quoted(scenePath), io::quoted(status), n, world.pendingInsertions(), world.time(), world.stepCount(),
-      runSteps, world.timeStep(), settledAt >= 0 ? fmt::format("{:.6g}", settledAt) : "null",
-      world.kineticEnergy(), setupSeconds, runSeconds,
-      runSeconds > 0 ? particleSteps / runSeconds : 0.0, peakMegabytes(), extremes.maxOverlap,
-      energyJson(world.energy()), packing,
-      shapeTableJson(analysis::shapeTable(scene, world.shapes()), 2),
-      np.pairsTested, np.pairsSkipped, np.wallsSkipped, np.axisRejections, np.keptAxisAnswers, np.gjkCalls, np.gjkRejected, np.epaFallbacks, np.epaCorrected, np.failures,
-      np.centroidFallbacks, stages);
+  const Json report = {
+      {"scene", scenePath},
+      {"status", status},
+      {"particles", n},
+      {"pending_insertions", world.pendingInsertions()},
+      {"time_s", jsonNumber(world.time())},
+      {"steps", world.stepCount()},
+      {"run_steps", runSteps},
+      {"time_step_s", jsonNumber(world.timeStep())},
+      {"settled_at_s", settledAt >= 0 ? jsonNumber(settledAt) : Json()},
+      {"kinetic_energy_J", jsonNumber(world.kineticEnergy())},
+      {"setup_wall_s", jsonNumber(setupSeconds, 4)},
+      {"run_wall_s", jsonNumber(runSeconds, 4)},
+      {"particle_steps_per_s", jsonNumber(runSeconds > 0 ? particleSteps / runSeconds : 0.0)},
+      {"peak_memory_MB", io::jsonDecimals(peakMegabytes(), 1)},
+      {"largest_overlap_fraction", io::jsonDecimals(extremes.maxOverlap, 5)},
+      {"energy_J", energyJson(world.energy())},
+      {"packing", packingJson(world, scene)},
+      {"shapes", shapeTableJson(analysis::shapeTable(scene, world.shapes()))},
+      {"narrow_phase", narrowPhaseJson(world.narrowPhaseStats())},
+      {"processes", processesJson(prof)},
+      {"stage_seconds", stageSecondsJson(prof)}};
   const std::string path = (std::filesystem::path(scene.outputDirectory) / "report.json").string();
-  io::writeFileAtomic(path, json);
+  io::writeFileAtomic(path, io::jsonText(report));
   return path;
 }
 

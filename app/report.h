@@ -2,6 +2,7 @@
 // The run report: what a run did and a first look at the packing it made.
 #include <string>
 
+#include "cdem/io/json.h"
 #include "cdem/world/world.h"
 
 namespace cdem::app {
@@ -11,9 +12,8 @@ struct RunExtremes {
   double maxOverlap = 0.0;  ///< largest overlap / particle size seen in any step
 };
 
-/// The wall seconds of each step stage as JSON members ("kick_drift": 1.2, ...), one per
-/// line, each line starting with `indent`.
-std::string stageSecondsJson(const StepProfile& profile, const std::string& indent);
+/// The wall seconds of each step stage ("kick_drift": 1.2, ...).
+io::Json stageSecondsJson(const StepProfile& profile);
 
 /// Writes report.json in the scene's output folder; returns its path.
 std::string writeRunReport(const World& world, const SceneDef& scene, const std::string& scenePath,

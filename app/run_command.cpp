@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -270,17 +271,6 @@ void notePackingClock(const SceneDef& scene, const std::string& scenePath) {
                            scenePath, scene.packing.time, scene.packing.steps, how);
 }
 
-// The world, with an insertion that finds no room at the start reported at its line.
-World* makeWorld(Model model, const RunFiles& files, std::unique_ptr<World>& made,
-                 std::shared_ptr<Communicator> processes) {
-  try {
-    made = std::make_unique<World>(std::move(model), std::move(processes));
-  } catch (const SceneError& e) {
-    io::throwAtKey(e, files.sceneText, files.scenePath);
-  }
-  return made.get();
-}
-
 // What a failed step says; an insertion that found no room, at its line in the scene.
 std::string stepError(const std::exception& e, const RunFiles& files) {
   if (const auto* scene = dynamic_cast<const SceneError*>(&e)) {
@@ -293,247 +283,372 @@ std::string stepError(const std::exception& e, const RunFiles& files) {
   return e.what();
 }
 
-}  // namespace
+// One `cdem run` from its set-up to its summary. With several processes all step the run,
+// rank 0 (the lead) writes its files (World::share gathers the contacts for them), and they
+// agree at each step whether to go on.
+class RunSession {
+ public:
+  RunSession(const RunArgs& args, std::shared_ptr<Communicator> processes)
+      : args_(args), processes_(std::move(processes)), lead_(!processes_ || processes_->rank() == 0),
+        restarted_(!args.restartPath.empty()) {}
 
-int runCommand(const RunArgs& args, std::shared_ptr<Communicator> processes) {
-  // Several processes: all step the run, rank 0 writes its files (World::share gathers the
-  // contacts for them), and they agree at each step whether to go on.
-  const bool lead = !processes || processes->rank() == 0;
-  auto agree = [&](bool mine) { return processes ? processes->anyTrue(mine) : mine; };
-  if (processes && args.contactWorkWindow > 0)
-    throw Error("--contact-work runs on one process: run without mpirun");
-  RunSetup input = readInput(args);
-  RunFiles& files = input.files;
-  const std::string& scenePath = files.scenePath;
-  // Set-up: the scene compiled (its shapes built once), then the world made from it.
-  const auto t0 = Clock::now();
-  Model model = io::compileScene(files.sceneText, scenePath);
-  std::unique_ptr<World> made;
-  if (args.threads >= 0) model.scene.threads = args.threads;
-  if (args.endTime > 0) model.scene.endTime = args.endTime;
-  model.scene.outputDirectory = outputFolderFor(args, model.scene.outputDirectory);
-  World& world = *makeWorld(std::move(model), files, made, processes);
-  const SceneDef& scene = world.scene();
-  // A process of several takes one thread unless told: its cores are its neighbours'.
-  world.setThreads(processes && scene.threads == 0 && !std::getenv("OMP_NUM_THREADS") ? 1 : scene.threads);
-  if (!args.restartPath.empty()) world.restoreState(input.restart.state);
-  const std::string inputPath = args.restartPath.empty() ? scenePath : args.restartPath;
-  if (world.particles().size() == 0 && world.pendingInsertions() == 0)
-    throw InputError(inputPath, 0, 0, "the scene has no particles: add [[particle]] tables or an "
-                                      "[[insertion]] with count > 0");
-  // A restart keeps the end time its scene had; --end-time continues past it.
-  if (world.time() >= scene.endTime - 0.5 * world.timeStep())
-    throw InputError(inputPath, 0, 0,
-                     fmt::format("the run is at t = {:.6g} s, not before its end time {:g} s; "
-                                 "give a later one with --end-time",
-                                 world.time(), scene.endTime));
-  files.directory = scene.outputDirectory;
-  // Only rank 0 makes the folder: the others wait for its answer.
-  std::exception_ptr folderFault;
-  if (lead) {
+  int run() {
+    if (processes_ && args_.contactWorkWindow > 0)
+      throw Error("--contact-work runs on one process: run without mpirun");
+    setUp();
+    if (!claimFolder()) return 3;
+    announce();
+    openOutputs();
     try {
-      claimOutputFolder(files.directory, args);
-    } catch (...) {
-      folderFault = std::current_exception();
+      writeFiles([&] {
+        writer_->writeFrame(*world_);
+        log_->write(*world_, 0.0);
+      });
+    } catch (const io::WriteError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return keepWhatFits(e.what(), false);
+    }
+    if (agree(!writeFault_.empty())) {
+      std::cerr << "error: " << writeFault_ << "\n";
+      return keepWhatFits(writeFault_, false);
+    }
+    const int stopped = stepToTheEnd();
+    return stopped >= 0 ? stopped : finish();
+  }
+
+ private:
+  bool agree(bool mine) const { return processes_ ? processes_->anyTrue(mine) : mine; }
+  double runSeconds() const { return std::chrono::duration<double>(Clock::now() - tRun_).count(); }
+
+  // The scene compiled (its shapes built once), the world made from it, restored, checked.
+  void setUp() {
+    input_ = readInput(args_);
+    const auto t0 = Clock::now();
+    Model model = io::compileScene(files().sceneText, files().scenePath);
+    if (args_.threads >= 0) model.scene.threads = args_.threads;
+    if (args_.endTime > 0) model.scene.endTime = args_.endTime;
+    model.scene.outputDirectory = outputFolderFor(args_, model.scene.outputDirectory);
+    makeWorld(std::move(model));
+    const SceneDef& scene = world_->scene();
+    // A process of several takes one thread unless told: its cores are its neighbours'.
+    world_->setThreads(processes_ && scene.threads == 0 && !std::getenv("OMP_NUM_THREADS") ? 1 : scene.threads);
+    if (restarted_) world_->restoreState(input_.restart.state);
+    const std::string inputPath = restarted_ ? args_.restartPath : files().scenePath;
+    if (world_->particles().size() == 0 && world_->pendingInsertions() == 0)
+      throw InputError(inputPath, 0, 0, "the scene has no particles: add [[particle]] tables or an "
+                                        "[[insertion]] with count > 0");
+    // A restart keeps the end time its scene had; --end-time continues past it.
+    if (world_->time() >= scene.endTime - 0.5 * world_->timeStep())
+      throw InputError(inputPath, 0, 0,
+                       fmt::format("the run is at t = {:.6g} s, not before its end time {:g} s; "
+                                   "give a later one with --end-time",
+                                   world_->time(), scene.endTime));
+    files().directory = scene.outputDirectory;
+    setupSeconds_ = std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+
+  // The world, with an insertion that finds no room at the start reported at its line.
+  void makeWorld(Model model) {
+    try {
+      world_ = std::make_unique<World>(std::move(model), processes_);
+    } catch (const SceneError& e) {
+      io::throwAtKey(e, files().sceneText, files().scenePath);
     }
   }
-  if (agree(folderFault != nullptr)) {
-    if (folderFault) std::rethrow_exception(folderFault);
-    return 3;
-  }
-  if (!args.restartPath.empty()) files.noteEarlier();
-  for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
-  for (const std::string& w : world.warnings()) std::cerr << "warning: " << w << "\n";
-  if (args.restartPath.empty()) notePackingClock(scene, scenePath);
-  const double setupSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  const std::size_t pending = world.pendingInsertions();
-  std::cerr << fmt::format("{}: {} particles{}, {} shapes, dt = {:.3g} s (t_c,min = {:.3g} s), "
-                           "{}end at {:g} s, output in {}\n",
-                           scenePath, world.particles().size(),
-                           pending ? fmt::format(" (and {} to insert)", pending) : "",
-                           world.shapes().size(), world.timeStep(), world.minCollisionTime(),
-                           args.restartPath.empty() ? "" : fmt::format("restarted at t = {:.6g} s (step {}), ", world.time(), world.stepCount()),
-                           scene.endTime, files.directory);
 
-  // A restarted run writes its own series beside the first one's, which stays valid.
-  const bool restarted = !args.restartPath.empty();
-  io::VtkSeriesWriter writer(lead ? files.directory : std::string(),
-                             restarted ? fmt::format("series_from_step_{}", world.stepCount()) : "series");
-  RunLog log((fs::path(files.directory) /
-              (restarted ? fmt::format("log_from_step_{}.csv", world.stepCount()) : std::string("log.csv")))
-                 .string(),
-             lead ? args.logEvery : 0);
-  ContactWorkLog workLog((fs::path(files.directory) / (restarted ? fmt::format("contact_work_from_step_{}.csv",
-                                                                                world.stepCount())
-                                                                    : std::string("contact_work.csv")))
-                             .string(),
-                         args.contactWorkWindow);
-  if (args.contactWorkWindow > 0) world.watchContactWork(args.contactWorkWindow);
-  const double interval = scene.outputInterval > 0 ? scene.outputInterval : scene.endTime;
-  double nextFrame = (std::floor(world.time() / interval + 1e-9) + 1) * interval;
-  std::signal(SIGINT, onStopSignal);
-  std::signal(SIGTERM, onStopSignal);
-  // The last good state, to save if a step fails: at every checkpoint, else every 1000 steps.
-  const std::int64_t keepEvery = args.checkpointEvery > 0 ? args.checkpointEvery : 1000;
-  std::string lastGood = world.saveState();
-  const auto tRun = Clock::now();
-  const std::int64_t stepsAtStart = world.stepCount();
-  double settledAt = -1;
-  RunExtremes extremes;
-  std::string status = "end_time";
-  std::int64_t lastGoodStep = world.stepCount();  // the state before the step under way
-  auto runSeconds = [&] { return std::chrono::duration<double>(Clock::now() - tRun).count(); };
-  Progress progress(args.quiet, args.progressEvery, world, scene.endTime);
+  // Only rank 0 makes the folder: the others wait for its answer. False: another process
+  // could not.
+  bool claimFolder() {
+    std::exception_ptr folderFault;
+    if (lead_) {
+      try {
+        claimOutputFolder(files().directory, args_);
+      } catch (...) {
+        folderFault = std::current_exception();
+      }
+    }
+    if (agree(folderFault != nullptr)) {
+      if (folderFault) std::rethrow_exception(folderFault);
+      return false;
+    }
+    if (restarted_) files().noteEarlier();
+    return true;
+  }
+
+  void announce() const {
+    const World& world = *world_;
+    const SceneDef& scene = world.scene();
+    for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
+    for (const std::string& w : world.warnings()) std::cerr << "warning: " << w << "\n";
+    if (!restarted_) notePackingClock(scene, files().scenePath);
+    const std::size_t pending = world.pendingInsertions();
+    std::cerr << fmt::format("{}: {} particles{}, {} shapes, dt = {:.3g} s (t_c,min = {:.3g} s), "
+                             "{}end at {:g} s, output in {}\n",
+                             files().scenePath, world.particles().size(),
+                             pending ? fmt::format(" (and {} to insert)", pending) : "",
+                             world.shapes().size(), world.timeStep(), world.minCollisionTime(),
+                             restarted_ ? fmt::format("restarted at t = {:.6g} s (step {}), ", world.time(),
+                                                      world.stepCount())
+                                        : "",
+                             scene.endTime, files().directory);
+  }
+
+  // A restarted run writes its own series and logs beside the first one's, which stay valid.
+  std::string named(const char* first, const char* restart, const char* extension) const {
+    const std::string name = restarted_ ? fmt::format("{}{}{}", restart, world_->stepCount(), extension)
+                                        : fmt::format("{}{}", first, extension);
+    return (fs::path(files().directory) / name).string();
+  }
+
+  void openOutputs() {
+    World& world = *world_;
+    const SceneDef& scene = world.scene();
+    writer_.emplace(lead_ ? files().directory : std::string(),
+                    restarted_ ? fmt::format("series_from_step_{}", world.stepCount()) : "series");
+    log_.emplace(named("log", "log_from_step_", ".csv"), lead_ ? args_.logEvery : 0);
+    workLog_.emplace(named("contact_work", "contact_work_from_step_", ".csv"), args_.contactWorkWindow);
+    if (args_.contactWorkWindow > 0) world.watchContactWork(args_.contactWorkWindow);
+    interval_ = scene.outputInterval > 0 ? scene.outputInterval : scene.endTime;
+    nextFrame_ = (std::floor(world.time() / interval_ + 1e-9) + 1) * interval_;
+    std::signal(SIGINT, onStopSignal);
+    std::signal(SIGTERM, onStopSignal);
+    // The last good state, to save if a step fails: at every checkpoint, else every 1000 steps.
+    keepEvery_ = args_.checkpointEvery > 0 ? args_.checkpointEvery : 1000;
+    lastGood_ = world.saveState();
+    tRun_ = Clock::now();
+    stepsAtStart_ = lastGoodStep_ = world.stepCount();
+    progress_.emplace(args_.quiet, args_.progressEvery, world, scene.endTime);
+  }
+
+  // Several processes: a file rank 0 could not write stops them all at the next step.
+  template <class Job>
+  void writeFiles(Job&& job) {
+    if (!lead_) return;
+    if (!processes_) return job();
+    try {
+      job();
+    } catch (const io::WriteError& e) {
+      if (writeFault_.empty()) writeFault_ = e.what();
+    }
+  }
+
+  RunHooks hooks() {
+    RunHooks h;
+    h.beforeStep = [this] {
+      if (agree(g_stopSignal != 0 || !writeFault_.empty())) {
+        faulted_ = agree(!writeFault_.empty());
+        return false;
+      }
+      lastGoodStep_ = world_->stepCount();
+      return true;
+    };
+    h.afterStep = [this] { afterStep(); };
+    return h;
+  }
+
+  void afterStep() {
+    World& world = *world_;
+    extremes_.maxOverlap = std::max(extremes_.maxOverlap, world.maxOverlapRatio());
+    // The due files, decided from the state every process has alike.
+    const bool frameDue = world.time() >= nextFrame_ - 0.5 * world.timeStep();
+    const bool keepDue = world.stepCount() % keepEvery_ == 0;
+    const bool logDue = args_.logEvery > 0 && world.stepCount() % args_.logEvery == 0;
+    if (frameDue || keepDue || logDue) world.share();
+    if (frameDue) nextFrame_ += interval_;
+    if (keepDue) lastGood_ = world.saveState();
+    writeFiles([&] {
+      log_->maybeWrite(world, runSeconds());
+      workLog_->maybeWrite(world);
+      if (frameDue) writer_->writeFrame(world);
+      if (keepDue && args_.checkpointEvery > 0) files().saveCheckpoint(world);
+      progress_->maybeShow(world);
+    });
+  }
+
+  // The steps to the end, a stop or a failure: -1 when the run reached its end (or a
+  // signal), else the exit code of a run that stopped.
+  int stepToTheEnd() {
+    try {
+      const RunEnd end = runWorld(*world_, {world_->scene().endTime, 0, true}, hooks());
+      if (faulted_) {
+        progress_->finish();
+        std::cerr << "error: " << writeFault_ << "\n";
+        return keepWhatFits(writeFault_, false);
+      }
+      switch (end) {
+        case RunEnd::Settled:
+          settledAt_ = world_->time();
+          status_ = "settled";
+          break;
+        case RunEnd::Interrupted:
+          status_ = g_stopSignal == SIGINT ? "interrupted (SIGINT)" : "interrupted (SIGTERM)";
+          break;
+        case RunEnd::EndTime:
+        case RunEnd::StepLimit:
+          break;
+      }
+    } catch (const io::WriteError& e) {
+      // The step itself went well: the world holds a good state that only could not be written.
+      progress_->finish();
+      std::cerr << "error: " << e.what() << "\n";
+      return keepWhatFits(e.what(), false);
+    } catch (const std::exception& e) {
+      progress_->finish();
+      const std::string why = stepError(e, files());
+      std::cerr << "error: " << why << "\n";
+      backToTheLastGoodStep();
+      return keepWhatFits(why, true);
+    }
+    progress_->finish();
+    return -1;
+  }
+
+  // The last good state may be up to keepEvery steps old; replaying from it to the step
+  // before the failure is exact (the run is deterministic), so the files hold the last good
+  // step. Every frame already written came from a step that passed its checks.
+  void backToTheLastGoodStep() {
+    world_->restoreState(lastGood_);
+    try {
+      while (world_->stepCount() < lastGoodStep_) world_->step();
+    } catch (const std::exception&) {
+      world_->restoreState(lastGood_);
+    }
+  }
 
   // The end of a run that stopped: the report (a few kB, and it says why), the checkpoint
   // (what a restart needs), then the packing, each on its own so that one the disk refuses
   // does not stop the others; then a list of what is on disk.
-  auto keepWhatFits = [&](const std::string& why, bool lastFrame) {
+  int keepWhatFits(const std::string& why, bool lastFrame) {
+    World& world = *world_;
     world.share();
-    if (!lead) return 3;
+    if (!lead_) return 3;
     const std::string stopped = "stopped: " + why;
     attempt("report", [&] {
-      writeRunReport(world, scene, scenePath, stopped, setupSeconds, runSeconds(),
-                     settledAt, extremes);
-      files.noteReport(world);
+      writeRunReport(world, world.scene(), files().scenePath, stopped, setupSeconds_, runSeconds(), settledAt_,
+                     extremes_);
+      files().noteReport(world);
     });
-    attempt("checkpoint", [&] { files.saveCheckpoint(world); });
-    attempt("packing", [&] { files.savePacking(world, stopped); });
-    if (lastFrame && world.time() > writer.lastFrameTime())
-      attempt("last frame", [&] { writer.writeFrame(world); });
-    std::cerr << fmt::format("  the run stopped at {}; on disk:\n{}", stateText(world), files.keptText());
-    if (writer.framesWritten() > 0)
-      std::cerr << fmt::format("  {}: {} frame{}, to t = {:.6g} s\n", writer.pvdPath(), writer.framesWritten(),
-                               writer.framesWritten() == 1 ? "" : "s", writer.lastFrameTime());
+    attempt("checkpoint", [&] { files().saveCheckpoint(world); });
+    attempt("packing", [&] { files().savePacking(world, stopped); });
+    if (lastFrame && world.time() > writer_->lastFrameTime())
+      attempt("last frame", [&] { writer_->writeFrame(world); });
+    std::cerr << fmt::format("  the run stopped at {}; on disk:\n{}", stateText(world), files().keptText());
+    if (writer_->framesWritten() > 0)
+      std::cerr << fmt::format("  {}: {} frame{}, to t = {:.6g} s\n", writer_->pvdPath(), writer_->framesWritten(),
+                               writer_->framesWritten() == 1 ? "" : "s", writer_->lastFrameTime());
     return 3;
-  };
+  }
 
-  // Several processes: a file rank 0 could not write stops them all at the next step.
-  std::string writeFault;
-  bool faulted = false;
-  auto writeFiles = [&](auto&& job) {
-    if (!lead) return;
-    if (!processes) return job();
+  // A run that reached its end: the last frame, the log's row, the checkpoint, the packing
+  // and the report, then the summary.
+  int finish() {
+    World& world = *world_;
+    const double wall = runSeconds();
+    world.share();
+    if (!lead_) return g_stopSignal ? 4 : 0;
+    std::string reportPath;
     try {
-      job();
+      if (world.time() > writer_->lastFrameTime()) writer_->writeFrame(world);
+      log_->write(world, wall);
+      files().saveCheckpoint(world);
+      files().savePacking(world, status_);
+      reportPath = writeRunReport(world, world.scene(), files().scenePath, status_, setupSeconds_, wall, settledAt_,
+                                  extremes_);
+      files().noteReport(world);
     } catch (const io::WriteError& e) {
-      if (writeFault.empty()) writeFault = e.what();
+      std::cerr << "error: " << e.what() << "\n";
+      return keepWhatFits(e.what(), false);
     }
-  };
-  RunHooks hooks;
-  hooks.beforeStep = [&] {
-    if (agree(g_stopSignal != 0 || !writeFault.empty())) {
-      faulted = agree(!writeFault.empty());
-      return false;
-    }
-    lastGoodStep = world.stepCount();
-    return true;
-  };
-  hooks.afterStep = [&] {
-    extremes.maxOverlap = std::max(extremes.maxOverlap, world.maxOverlapRatio());
-    // The due files, decided from the state every process has alike.
-    const bool frameDue = world.time() >= nextFrame - 0.5 * world.timeStep();
-    const bool keepDue = world.stepCount() % keepEvery == 0;
-    const bool logDue = args.logEvery > 0 && world.stepCount() % args.logEvery == 0;
-    if (frameDue || keepDue || logDue) world.share();
-    if (frameDue) nextFrame += interval;
-    if (keepDue) lastGood = world.saveState();
-    writeFiles([&] {
-      log.maybeWrite(world, runSeconds());
-      workLog.maybeWrite(world);
-      if (frameDue) writer.writeFrame(world);
-      if (keepDue && args.checkpointEvery > 0) files.saveCheckpoint(world);
-      progress.maybeShow(world);
-    });
-  };
-  try {
-    writeFiles([&] {
-      writer.writeFrame(world);
-      log.write(world, 0.0);
-    });
-  } catch (const io::WriteError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return keepWhatFits(e.what(), false);
+    printSummary(reportPath, wall);
+    return g_stopSignal ? 4 : 0;
   }
-  if (agree(!writeFault.empty())) {
-    std::cerr << "error: " << writeFault << "\n";
-    return keepWhatFits(writeFault, false);
+
+  void printSummary(const std::string& reportPath, double wall) const {
+    const World& world = *world_;
+    const RunFiles& f = input_.files;
+    const double particleSteps = static_cast<double>(world.particles().size()) *
+                                 static_cast<double>(world.stepCount() - stepsAtStart_);
+    const NarrowPhaseStats& np = world.narrowPhaseStats();
+    std::cerr << fmt::format(
+        "done: {} ({}), t = {:.4f} s, {} steps in {:.1f} s wall, {:.3g} particle-steps/s\n"
+        "  narrow phase: {} pairs skipped, {} kept-axis answers, {} GJK calls, {} EPA fallbacks ({} corrected by a "
+        "separating axis), {} failures, {} face-centroid fallbacks\n"
+        "  ParaView: {}\n  report:   {}\n  packing:  {} (cdem analyze {})\n  checkpoint: {} (cdem run --restart {})\n",
+        status_, settledAt_ >= 0 ? fmt::format("settled at {:.3f} s", settledAt_) : "not settled", world.time(),
+        world.stepCount() - stepsAtStart_, wall, particleSteps / wall, np.pairsSkipped, np.keptAxisAnswers,
+        np.gjkCalls, np.epaFallbacks, np.epaCorrected, np.failures, np.centroidFallbacks, writer_->pvdPath(),
+        reportPath, f.packing(), f.packing(), f.checkpoint(), f.checkpoint());
+    if (log_->enabled()) std::cerr << "  log:      " << log_->path() << "\n";
+    if (world.pendingInsertions() > 0)
+      std::cerr << fmt::format("warning: {} particles of the insertions were never placed: their region "
+                               "stayed full to the end (did the bed grow into it?); raise the region or "
+                               "the end time\n",
+                               world.pendingInsertions());
   }
-  try {
-    const RunEnd end = runWorld(world, {scene.endTime, 0, true}, hooks);
-    if (faulted) {
-      progress.finish();
-      std::cerr << "error: " << writeFault << "\n";
-      return keepWhatFits(writeFault, false);
-    }
-    switch (end) {
-      case RunEnd::Settled:
-        settledAt = world.time();
-        status = "settled";
-        break;
-      case RunEnd::Interrupted:
-        status = g_stopSignal == SIGINT ? "interrupted (SIGINT)" : "interrupted (SIGTERM)";
-        break;
-      case RunEnd::EndTime:
-      case RunEnd::StepLimit:
-        break;
-    }
-  } catch (const io::WriteError& e) {
-    // The step itself went well: the world holds a good state that only could not be written.
-    progress.finish();
-    std::cerr << "error: " << e.what() << "\n";
-    return keepWhatFits(e.what(), false);
-  } catch (const std::exception& e) {
-    progress.finish();
-    const std::string why = stepError(e, files);
-    std::cerr << "error: " << why << "\n";
-    // Back to the last good state. It may be up to keepEvery steps old; replaying from it to
-    // the step before the failure is exact (the run is deterministic), so the files hold the
-    // last good step. Every frame already written came from a step that passed its checks.
-    world.restoreState(lastGood);
-    try {
-      while (world.stepCount() < lastGoodStep) world.step();
-    } catch (const std::exception&) {
-      world.restoreState(lastGood);
-    }
-    return keepWhatFits(why, true);
-  }
-  progress.finish();
-  const double wall = runSeconds();
-  world.share();
-  if (!lead) return g_stopSignal ? 4 : 0;
-  std::string reportPath;
-  try {
-    if (world.time() > writer.lastFrameTime()) writer.writeFrame(world);
-    log.write(world, wall);
-    files.saveCheckpoint(world);
-    files.savePacking(world, status);
-    reportPath = writeRunReport(world, scene, scenePath, status, setupSeconds, wall,
-                                settledAt, extremes);
-    files.noteReport(world);
-  } catch (const io::WriteError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return keepWhatFits(e.what(), false);
-  }
-  const double particleSteps = static_cast<double>(world.particles().size()) *
-                               static_cast<double>(world.stepCount() - stepsAtStart);
-  const NarrowPhaseStats& np = world.narrowPhaseStats();
-  std::cerr << fmt::format(
-      "done: {} ({}), t = {:.4f} s, {} steps in {:.1f} s wall, {:.3g} particle-steps/s\n"
-      "  narrow phase: {} pairs skipped, {} kept-axis answers, {} GJK calls, {} EPA fallbacks ({} corrected by a separating axis), "
-      "{} failures, {} face-centroid fallbacks\n"
-      "  ParaView: {}\n  report:   {}\n  packing:  {} (cdem analyze {})\n  checkpoint: {} (cdem run --restart {})\n",
-      status, settledAt >= 0 ? fmt::format("settled at {:.3f} s", settledAt) : "not settled",
-      world.time(), world.stepCount() - stepsAtStart, wall, particleSteps / wall, np.pairsSkipped, np.keptAxisAnswers, np.gjkCalls,
-      np.epaFallbacks, np.epaCorrected, np.failures, np.centroidFallbacks, writer.pvdPath(),
-      reportPath, files.packing(), files.packing(), files.checkpoint(), files.checkpoint());
-  if (log.enabled()) std::cerr << "  log:      " << log.path() << "\n";
-  if (world.pendingInsertions() > 0)
-    std::cerr << fmt::format("warning: {} particles of the insertions were never placed: their region "
-                             "stayed full to the end (did the bed grow into it?); raise the region or "
-                             "the end time\n",
-                             world.pendingInsertions());
-  return g_stopSignal ? 4 : 0;
+
+  RunFiles& files() { return input_.files; }
+  const RunFiles& files() const { return input_.files; }
+
+  const RunArgs& args_;
+  std::shared_ptr<Communicator> processes_;
+  const bool lead_, restarted_;
+  RunSetup input_;
+  std::unique_ptr<World> world_;
+  double setupSeconds_ = 0;
+  std::optional<io::VtkSeriesWriter> writer_;
+  std::optional<RunLog> log_;
+  std::optional<ContactWorkLog> workLog_;
+  std::optional<Progress> progress_;
+  double interval_ = 0, nextFrame_ = 0;
+  std::int64_t keepEvery_ = 1000, stepsAtStart_ = 0;
+  std::int64_t lastGoodStep_ = 0;  // the state before the step under way
+  std::string lastGood_;
+  Clock::time_point tRun_;
+  double settledAt_ = -1;
+  RunExtremes extremes_;
+  std::string status_ = "end_time";
+  std::string writeFault_;
+  bool faulted_ = false;
+};
+
+}  // namespace
+
+CLI::App* addRunCommand(CLI::App& app, RunArgs& args) {
+  CLI::App* run = app.add_subcommand("run", "Run a scene; write a ParaView series, a report, "
+                                            "the final packing and a checkpoint");
+  run->add_option("scene", args.scenePath, "Scene file (TOML)");
+  run->add_option("--out", args.outOverride, "Output folder (overrides output.directory)");
+  run->add_option("--threads", args.threads, "Threads (overrides simulation.threads, default 1; 0 = all cores)")
+      ->check(CLI::Range(0, 1024));
+  run->add_flag("--quiet", args.quiet, "No progress line");
+  run->add_option("--progress-every", args.progressEvery,
+                  "Seconds between progress lines (default 0.5 on a terminal, where the line is "
+                  "rewritten in place; 10 into a file or pipe, a line each)")
+      ->check(CLI::PositiveNumber);
+  run->add_flag("--overwrite", args.overwrite,
+                "Replace the results of another run in the output folder (refused without it)");
+  run->add_option("--log-every", args.logEvery,
+                  "Steps between rows of log.csv (memory, contact store, the energy ledger); 0: no log")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--contact-work", args.contactWorkWindow,
+                  "Seconds of each window of the contact-work diagnostic: contact_work.csv lists the "
+                  "contacts that put energy into the bodies over each window; 0: off")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--checkpoint-every", args.checkpointEvery,
+                  "Write checkpoint.bin every N steps (always at the end and when stopped)")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--restart", args.restartPath,
+                  "Continue from a checkpoint (the scene comes from it), bit for bit, in its folder "
+                  "unless --out is given");
+  run->add_option("--end-time", args.endTime,
+                  "Simulated time to stop at (s; overrides simulation.end_time, e.g. to run a "
+                  "restart on past the end it had)")
+      ->check(CLI::PositiveNumber);
+  return run;
+}
+
+int runCommand(const RunArgs& args, std::shared_ptr<Communicator> processes) {
+  return RunSession(args, std::move(processes)).run();
 }
 
 }  // namespace cdem::app

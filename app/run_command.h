@@ -4,6 +4,8 @@
 #include <memory>
 #include <string>
 
+#include <CLI/CLI.hpp>
+
 #include "cdem/world/communicator.h"
 
 namespace cdem::app {
@@ -23,6 +25,9 @@ struct RunArgs {
   std::string restartPath;
   double endTime = 0;  ///< s; 0: the scene's simulation.end_time
 };
+
+/// Adds the subcommand and its options to `app`.
+CLI::App* addRunCommand(CLI::App& app, RunArgs& args);
 
 /// Exit codes: 0 done, 3 stopped (a failed step, or a file that could not be written; the
 /// last good state is saved as far as the disk allows, and the message lists what was

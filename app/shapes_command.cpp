@@ -2,11 +2,10 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
 #include <filesystem>
 #include <iostream>
 
-#include "cdem/io/quoted.h"
+#include "cdem/io/json.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/io/atomic_file.h"
 
@@ -14,26 +13,57 @@ namespace cdem::app {
 
 namespace {
 
+using io::Json;
+
 // Twelve digits: the mass properties are exact integrals (or converged to 1e-10), and a
 // reader comparing them with closed forms should not be limited by the printout.
-std::string num(double x) { return std::isfinite(x) ? fmt::format("{:.12g}", x) : "null"; }
+Json num(double x) { return io::jsonNumber(x, 12); }
+Json vec(const Vec3& v) { return io::jsonVector(v, 12); }
+Json count(int n) { return n < 0 ? Json() : Json(n); }
 
-std::string vec(const Vec3& v) { return fmt::format("[{}, {}, {}]", num(v.x()), num(v.y()), num(v.z())); }
-
-std::string meshJson(const analysis::ShapeRow& r, const std::string& pad) {
-  if (!r.mesh.present) return "null";
+Json meshJson(const analysis::ShapeRow& r) {
+  if (!r.mesh.present) return nullptr;
   const MeshQualityDef& q = r.mesh;
-  return fmt::format(
-      "{{\n{0}  \"file\": {1},\n{0}  \"scale\": {2},\n{0}  \"triangles\": {3},\n"
-      "{0}  \"degenerate_triangles\": {4},\n{0}  \"weld_tolerance_m\": {5},\n{0}  \"parts\": {6},\n"
-      "{0}  \"misoriented_edges\": {7},\n{0}  \"mesh_volume_m3\": {8},\n{0}  \"hull_volume_m3\": {9},\n"
-      "{0}  \"hull_ratio\": {10},\n{0}  \"extent_m\": {11},\n{0}  \"units\": {12}\n{0}}}",
-      pad, io::quoted(r.meshFile), num(q.scale), q.triangles, q.degenerateTriangles, num(q.weldTolerance),
-      q.parts, q.misorientedEdges, num(q.meshVolume), num(q.hullVolume), num(q.hullVolume / q.meshVolume),
-      num(q.extent), io::quoted(q.units));
+  return {{"file", r.meshFile},
+          {"scale", num(q.scale)},
+          {"triangles", q.triangles},
+          {"degenerate_triangles", q.degenerateTriangles},
+          {"weld_tolerance_m", num(q.weldTolerance)},
+          {"parts", q.parts},
+          {"misoriented_edges", q.misorientedEdges},
+          {"mesh_volume_m3", num(q.meshVolume)},
+          {"hull_volume_m3", num(q.hullVolume)},
+          {"hull_ratio", num(q.hullVolume / q.meshVolume)},
+          {"extent_m", num(q.extent)},
+          {"units", q.units}};
 }
 
-std::string countText(int n) { return n < 0 ? "null" : std::to_string(n); }
+Json shapeJson(const analysis::ShapeRow& r) {
+  Json materials = Json::array();
+  for (const analysis::ShapeMaterial& m : r.materials)
+    materials.push_back({{"name", m.material},
+                         {"density_kg_m3", num(m.density)},
+                         {"mass_kg", num(m.mass)},
+                         {"principal_moments_kg_m2", vec(m.moments)}});
+  return {{"name", r.name},
+          {"type", r.type},
+          {"kind", r.kind},
+          {"volume_m3", num(r.volume)},
+          {"centroid_m", vec(r.centroid)},
+          {"principal_moments_per_mass_m2", vec(r.momentsPerMass)},
+          {"principal_axes", Json::array({vec(r.axes.col(0)), vec(r.axes.col(1)), vec(r.axes.col(2))})},
+          {"rounding_m", num(r.rounding)},
+          {"bounding_radius_m", num(r.boundingRadius)},
+          {"equivalent_diameter_m", num(r.equivalentDiameter)},
+          {"extents_m", vec(r.extents)},
+          {"elongation", num(r.elongation)},
+          {"flatness", num(r.flatness)},
+          {"vertices", count(r.vertices)},
+          {"faces", count(r.faces)},
+          {"surface_mass_ratio", num(r.surfaceMassRatio)},
+          {"materials", materials},
+          {"mesh", meshJson(r)}};
+}
 
 }  // namespace
 
@@ -46,33 +76,10 @@ CLI::App* addShapesCommand(CLI::App& app, ShapesOptions& options) {
   return c;
 }
 
-std::string shapeTableJson(const std::vector<analysis::ShapeRow>& rows, int indent) {
-  const std::string pad(static_cast<std::size_t>(indent), ' ');
-  const std::string in = pad + "    ";
-  std::string out = "[";
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const analysis::ShapeRow& r = rows[k];
-    std::string materials = "[";
-    for (std::size_t m = 0; m < r.materials.size(); ++m)
-      materials += fmt::format("{}{{ \"name\": {}, \"density_kg_m3\": {}, \"mass_kg\": {}, "
-                               "\"principal_moments_kg_m2\": {} }}",
-                               m ? ", " : "", io::quoted(r.materials[m].material), num(r.materials[m].density),
-                               num(r.materials[m].mass), vec(r.materials[m].moments));
-    materials += "]";
-    out += fmt::format(
-        "{0}\n{1}  {{\n{2}\"name\": {3},\n{2}\"type\": {4},\n{2}\"kind\": {5},\n{2}\"volume_m3\": {6},\n"
-        "{2}\"centroid_m\": {7},\n{2}\"principal_moments_per_mass_m2\": {8},\n"
-        "{2}\"principal_axes\": [{9}, {10}, {11}],\n{2}\"rounding_m\": {12},\n"
-        "{2}\"bounding_radius_m\": {13},\n{2}\"equivalent_diameter_m\": {14},\n{2}\"extents_m\": {20},\n"
-        "{2}\"elongation\": {21},\n{2}\"flatness\": {22},\n{2}\"vertices\": {15},\n"
-        "{2}\"faces\": {16},\n{2}\"surface_mass_ratio\": {17},\n{2}\"materials\": {18},\n{2}\"mesh\": {19}\n{1}  }}",
-        k ? "," : "", pad, in, io::quoted(r.name), io::quoted(r.type), io::quoted(r.kind), num(r.volume),
-        vec(r.centroid), vec(r.momentsPerMass), vec(r.axes.col(0)), vec(r.axes.col(1)), vec(r.axes.col(2)),
-        num(r.rounding), num(r.boundingRadius), num(r.equivalentDiameter), countText(r.vertices),
-        countText(r.faces), num(r.surfaceMassRatio), materials, meshJson(r, in), vec(r.extents), num(r.elongation),
-        num(r.flatness));
-  }
-  return out + (rows.empty() ? "]" : "\n" + pad + "]");
+io::Json shapeTableJson(const std::vector<analysis::ShapeRow>& rows) {
+  Json out = Json::array();
+  for (const analysis::ShapeRow& r : rows) out.push_back(shapeJson(r));
+  return out;
 }
 
 int shapesCommand(const ShapesOptions& options) {
@@ -123,8 +130,7 @@ int shapesCommand(const ShapesOptions& options) {
                                         ? std::filesystem::path(model.scene.outputDirectory) / "shapes.json"
                                         : std::filesystem::path(options.outPath);
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
-  io::writeFileAtomic(out.string(), fmt::format("{{\n  \"scene\": {},\n  \"shapes\": {}\n}}\n",
-                                                io::quoted(options.scenePath), shapeTableJson(rows, 2)));
+  io::writeFileAtomic(out.string(), io::jsonText(Json{{"scene", options.scenePath}, {"shapes", shapeTableJson(rows)}}));
   std::cerr << fmt::format("{}: {} shapes; JSON: {}\n", options.scenePath, rows.size(), out.string());
   return 0;
 }

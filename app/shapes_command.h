@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cdem/analysis/shape_table.h"
+#include "cdem/io/json.h"
 
 namespace cdem::app {
 
@@ -21,8 +22,8 @@ struct ShapesOptions {
 /// Adds the subcommand and its options to `app`.
 CLI::App* addShapesCommand(CLI::App& app, ShapesOptions& options);
 
-/// The table as a JSON array, indented for nesting at `indent` spaces.
-std::string shapeTableJson(const std::vector<analysis::ShapeRow>& rows, int indent);
+/// The table as a JSON array, a shape an object.
+io::Json shapeTableJson(const std::vector<analysis::ShapeRow>& rows);
 
 /// Prints the table, writes the JSON; returns the exit code. Throws InputError for a scene
 /// that cannot be read.

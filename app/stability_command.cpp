@@ -209,6 +209,34 @@ int limitSuiteRuns(const StabilityOptions& o, const std::vector<ContactPointOpti
 
 }  // namespace
 
+CLI::App* addStabilityCommand(CLI::App& app, StabilityOptions& options) {
+  CLI::App* stability = app.add_subcommand(
+      "stability", "Run the stability suites with every contact-point method; write CSVs");
+  stability->add_option("--scenes", options.sceneDir, "Folder of the comfortable suite's scenes");
+  stability->add_option("--out", options.outDir, "Output folder for the CSVs");
+  stability->add_option("--suite", options.suite,
+                        "comfortable (data/scenes/stability), limits (near the thresholds of "
+                        "statics), or all")
+      ->check(CLI::IsMember({"comfortable", "limits", "all"}));
+  stability->add_option("--collision-times", options.collisionTimes,
+                        "The near-limit suite's collision times (s)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  stability->add_option("--steps-per-collision", options.stepsPerCollision,
+                        "The near-limit suite's step is t_c / N (default: t_c / 50, the towers the "
+                        "automatic step)")
+      ->check(CLI::Range(1, 100000));
+  stability->add_option("--methods", options.methods,
+                        "Contact-point methods to run (default: all)")
+      ->delimiter(',');
+  stability->add_option("--cases", options.cases,
+                        "Cases to run, by name or name prefix (default: all; e.g. energy,block_1)")
+      ->delimiter(',');
+  stability->add_option("--jobs", options.jobs, "Cases run at once, one thread each")
+      ->check(CLI::Range(1, 64));
+  return stability;
+}
+
 int stabilityCommand(const StabilityOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<ContactPointOptions> methods = selectedMethods(o.methods);

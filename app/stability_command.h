@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 namespace cdem::app {
 
 struct StabilityOptions {
@@ -16,6 +18,9 @@ struct StabilityOptions {
   /// The near-limit suite's step, t_c / this; 0: each case's own (runLimitCase)
   int stepsPerCollision = 0;
 };
+
+/// Adds the subcommand and its options to `app`.
+CLI::App* addStabilityCommand(CLI::App& app, StabilityOptions& options);
 
 /// Runs the suites; writes stability.csv (the comfortable suite) and limits.csv (the
 /// near-limit suite) into options.outDir. Returns the exit code.

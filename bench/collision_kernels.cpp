@@ -272,7 +272,7 @@ const FeatureSpec& featureSpec(const std::string& name) {
       {"face-face", "cube", Quat::Identity(), Vec3(0.7, 0.2, 0), FeatureKind::Face,
        FeatureKind::Face},
       // B turned 45 degrees about x: its lowest edge lies across A's top face, sticking out.
-      {"edge-face", "cube", Quat(Eigen::AngleAxisd(M_PI / 4, Vec3::UnitX())), Vec3(0.3, 0, 0),
+      {"edge-face", "cube", Quat(Eigen::AngleAxisd(kPi / 4, Vec3::UnitX())), Vec3(0.3, 0, 0),
        FeatureKind::Face, FeatureKind::Segment},
       // Coaxial cylinders, B's bottom cap on A's top cap, offset: two discs in part.
       {"cap-cap", "cylinder", Quat::Identity(), Vec3(0.3, 0.1, 0), FeatureKind::Face,

@@ -26,7 +26,7 @@ namespace {
 // A glass grain of the test size, and the time step the test scenes get for it.
 constexpr double kDensity = 2500.0;
 constexpr double kDt = 5e-6;
-double grainMass() { return kDensity * M_PI / 6 * kSize * kSize * kSize; }
+double grainMass() { return kDensity * kPi / 6 * kSize * kSize * kSize; }
 
 // ---------------------------------------------------------------------------------------------
 // Force law per contact.

@@ -23,10 +23,10 @@ geometry::Shape makeTestShape(const std::string& kind, int variant) {
   const double d = kSize;
   if (kind == "sphere") return geometry::makeSphere(kind, 0.5 * d);
   // Edge of the cube of volume pi d^3 / 6.
-  if (kind == "cube") return geometry::makeCuboid(kind, Vec3::Constant(d * std::cbrt(M_PI / 6)));
+  if (kind == "cube") return geometry::makeCuboid(kind, Vec3::Constant(d * std::cbrt(kPi / 6)));
   // A regular tetrahedron has volume a^3 / (6 sqrt 2).
   if (kind == "tet")
-    return geometry::makeRegularTetrahedron(kind, d * std::cbrt(M_PI * std::sqrt(2.0)));
+    return geometry::makeRegularTetrahedron(kind, d * std::cbrt(kPi * std::sqrt(2.0)));
   if (kind == "sand") {
     // The scene type "sand" with its defaults (24 points drawn, of which most are hull
     // vertices), one grain per variant.

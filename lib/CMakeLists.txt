@@ -58,7 +58,7 @@ configure_file(cdem/io/paraview_view_script.cpp.in
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS cdem/io/paraview_view.py)
 add_library(cdem_io STATIC ${CDEM_IO_SOURCES}
   ${CMAKE_CURRENT_BINARY_DIR}/generated/paraview_view_script.cpp)
-target_link_libraries(cdem_io PUBLIC cdem
+target_link_libraries(cdem_io PUBLIC cdem nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt assimp::assimp
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML cdem_warnings)
 

@@ -9,6 +9,7 @@ function(cdem_test_suite name dir)
   endif()
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main cdem_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     CDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   # Sanitized builds run the pours 10 to 20 times slower.

@@ -25,6 +25,7 @@
 #include "cdem/io/scene_file.h"
 #include "cdem/world/run_driver.h"
 #include "cdem/world/world.h"
+#include "arrays.h"
 
 namespace py = pybind11;
 
@@ -202,83 +203,6 @@ void stepWorld(py::object self, std::int64_t n) {
   }
 }
 
-// ---------------------------------------------------------------------------------------
-// Arrays
-
-/// A read-only view of `count` rows of `columns` values of T, `rowBytes` apart, kept alive
-/// by `owner`. The world's arrays never move while it lives (World::particles).
-template <class T>
-py::array view(py::handle owner, const T* data, std::size_t count, std::size_t columns, std::size_t rowBytes,
-               const char* dtype = nullptr) {
-  const py::dtype type = dtype ? py::dtype(dtype) : py::dtype::of<T>();
-  std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(count)}, strides{static_cast<py::ssize_t>(rowBytes)};
-  if (columns > 1) {
-    shape.push_back(static_cast<py::ssize_t>(columns));
-    strides.push_back(static_cast<py::ssize_t>(sizeof(T)));
-  }
-  if (count == 0) return py::array(type, shape, strides);
-  py::array a(type, shape, strides, data, owner);
-  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-  return a;
-}
-
-py::array vec3View(py::handle owner, const std::vector<Vec3>& v) {
-  return view(owner, v.empty() ? nullptr : v.data()->data(), v.size(), 3, sizeof(Vec3));
-}
-
-template <class T>
-py::array scalarView(py::handle owner, const std::vector<T>& v, const char* dtype = nullptr) {
-  return view(owner, v.data(), v.size(), 1, sizeof(T), dtype);
-}
-
-/// A fresh (M, 3) array filled by f(i, row).
-template <class F>
-py::array_t<double> vec3Copy(std::size_t m, F&& f) {
-  py::array_t<double> a({static_cast<py::ssize_t>(m), static_cast<py::ssize_t>(3)});
-  auto r = a.mutable_unchecked<2>();
-  for (std::size_t i = 0; i < m; ++i) {
-    const Vec3 v = f(i);
-    for (py::ssize_t k = 0; k < 3; ++k) r(static_cast<py::ssize_t>(i), k) = v[k];
-  }
-  return a;
-}
-
-template <class T, class F>
-py::array_t<T> scalarCopy(std::size_t m, F&& f) {
-  py::array_t<T> a(static_cast<py::ssize_t>(m));
-  auto r = a.template mutable_unchecked<1>();
-  for (std::size_t i = 0; i < m; ++i) r(static_cast<py::ssize_t>(i)) = f(i);
-  return a;
-}
-
-// A contact field's array of M rows: (M,) for numbers (uint8 for kinds), (M, 3) for vectors,
-// (M, 3, 3) for tensors.
-template <class T>
-py::array fieldArray(std::size_t m) {
-  const auto rows = static_cast<py::ssize_t>(m);
-  if constexpr (std::is_same_v<T, Vec3>) return py::array_t<double>({rows, py::ssize_t{3}});
-  else if constexpr (std::is_same_v<T, Mat3>) return py::array_t<double>({rows, py::ssize_t{3}, py::ssize_t{3}});
-  else if constexpr (std::is_enum_v<T>) return py::array_t<std::uint8_t>(rows);
-  else return py::array_t<T>(rows);
-}
-
-template <class T>
-void setRow(py::array& a, std::size_t i, const T& v) {
-  const auto row = static_cast<py::ssize_t>(i);
-  if constexpr (std::is_same_v<T, Vec3>) {
-    auto r = a.mutable_unchecked<double, 2>();
-    for (py::ssize_t k = 0; k < 3; ++k) r(row, k) = v[k];
-  } else if constexpr (std::is_same_v<T, Mat3>) {
-    auto r = a.mutable_unchecked<double, 3>();
-    for (py::ssize_t j = 0; j < 3; ++j)
-      for (py::ssize_t k = 0; k < 3; ++k) r(row, j, k) = v(j, k);
-  } else if constexpr (std::is_enum_v<T>) {
-    a.mutable_unchecked<std::uint8_t, 1>()(row) = static_cast<std::uint8_t>(v);
-  } else {
-    a.mutable_unchecked<T, 1>()(row) = v;
-  }
-}
-
 // The touching contacts: every field of the contact schema (forEachContactField) as an array,
 // the bodies in the module's convention (b = -1 and `wall` for a wall) and the contact's type.
 py::dict contactArrays(PyWorld& w) {
@@ -371,14 +295,8 @@ py::tuple analyze(py::object source, double bottom, double wall, double top, int
   return py::make_tuple(py::str(json), perParticle);
 }
 
-}  // namespace
-}  // namespace cdem::python
-
-PYBIND11_MODULE(_core, m) {
-  using namespace cdem;
-  using namespace cdem::python;
-  m.doc() = "The compiled part of cdem; use the package cdem, which documents it.";
-
+// The exceptions: cdem.Error, cdem.InputError, cdem.WriteError.
+void bindErrors(py::module_& m) {
   g_error = newException("cdem.Error",
                          "A scene that cannot run, a run that must stop (a NaN, a particle leaving the "
                          "vessel, an overlap beyond max_overlap_fraction), a foreign checkpoint state.",
@@ -397,7 +315,10 @@ PYBIND11_MODULE(_core, m) {
   m.attr("InputError") = py::handle(g_inputError);
   m.attr("WriteError") = py::handle(g_writeError);
   py::register_exception_translator(&translateException);
+}
 
+// cdem.Scene: a scene read and compiled.
+void bindScene(py::module_& m) {
   py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene",
       "A scene read, checked against the schema and compiled (its shapes built). Make one with "
       "Scene.from_file, Scene.from_toml or Scene.from_dict; each World made from it starts from "
@@ -442,16 +363,11 @@ PYBIND11_MODULE(_core, m) {
                              "The shapes as built, in id order (World.shape_ids index it); a population's "
                              "members are 'name#k'.")
       .def("__repr__", [](const Scene& s) { return "<cdem.Scene " + s.source + ">"; });
+}
 
-  py::class_<PyWorld>(m, "World",
-      "World(scene, threads=1): the simulation of a Scene, at its start (t = 0, the particles "
-      "placed by hand and the insertions due at t = 0).\n\n"
-      "scene: a cdem.Scene.\n"
-      "threads: threads for the parallel stages (default 1; 0: all cores). Results do not depend "
-      "on it; the scene's simulation.threads is not used.\n\n"
-      "The GIL is released while it steps. The particle arrays are read-only views of the world's "
-      "own storage (no copy), kept valid by the World they came from; see docs/python.md.")
-      .def(py::init([](std::shared_ptr<Scene> scene, int threads) {
+// Making a world, stepping it, saving and restoring its state.
+void bindWorldRuns(py::class_<PyWorld>& world) {
+  world.def(py::init([](std::shared_ptr<Scene> scene, int threads) {
              if (threads < 0) throw py::value_error("threads must be >= 0 (0: all cores)");
              auto w = std::make_unique<PyWorld>();
              w->world = makeWorld(*scene, threads);
@@ -526,8 +442,12 @@ PYBIND11_MODULE(_core, m) {
            py::arg("path"),
            "checkpoint(path): writes the state and the scene's text to path (atomically), in the "
            "format of `cdem run`'s checkpoint.bin: `cdem run --restart path` and "
-           "World.from_checkpoint(path) continue from it bit for bit. Raises cdem.WriteError.")
-      .def_property_readonly("scene", [](const PyWorld& w) { return std::const_pointer_cast<Scene>(w.scene); },
+           "World.from_checkpoint(path) continue from it bit for bit. Raises cdem.WriteError.");
+}
+
+// What the world measures now: time, energies, settling.
+void bindWorldMeasures(py::class_<PyWorld>& world) {
+  world.def_property_readonly("scene", [](const PyWorld& w) { return std::const_pointer_cast<Scene>(w.scene); },
                              "The Scene the world was made from.")
       .def_property_readonly("time", [](const PyWorld& w) { return w.world->time(); }, "Simulated time (s).")
       .def_property_readonly("step_count", [](const PyWorld& w) { return w.world->stepCount(); },
@@ -565,8 +485,12 @@ PYBIND11_MODULE(_core, m) {
                              },
                              "The energy ledger now (J), a dict: kinetic, potential, the springs' elastic "
                              "energy, what each loss dissipated since the start, the outside work, the "
-                             "inserted energy, and the residual of the balance (docs/method.md).")
-      .def("watch_contact_work",
+                             "inserted energy, and the residual of the balance (docs/method.md).");
+}
+
+// The contact-work diagnostic, the counts and the threads.
+void bindWorldDiagnostics(py::class_<PyWorld>& world) {
+  world.def("watch_contact_work",
            [](PyWorld& w, double seconds) {
              if (seconds < 0) throw py::value_error("the window must be >= 0 s (0: off)");
              const InUse inUse(w);
@@ -619,8 +543,12 @@ PYBIND11_MODULE(_core, m) {
              if (n < 0) throw py::value_error("threads must be >= 0 (0: all cores)");
              w.world->setThreads(n);
            },
-           py::arg("n"), "set_threads(n): threads for the parallel stages (0: all cores); results do not depend on it.")
-      .def_property_readonly("positions",
+           py::arg("n"), "set_threads(n): threads for the parallel stages (0: all cores); results do not depend on it.");
+}
+
+// The particles' state as views of the world's arrays.
+void bindWorldArrays(py::class_<PyWorld>& world) {
+  world.def_property_readonly("positions",
                              [](py::object self) {
                                return vec3View(self, self.cast<PyWorld&>().world->particles().position);
                              },
@@ -676,8 +604,12 @@ PYBIND11_MODULE(_core, m) {
                              [](py::object self) {
                                return scalarView(self, self.cast<PyWorld&>().world->particles().boundingRadius);
                              },
-                             "(N,) float64 view: radii of the bounding spheres about the centres (m).")
-      .def_property_readonly("shape_ids",
+                             "(N,) float64 view: radii of the bounding spheres about the centres (m).");
+}
+
+// Ids, the touching contacts, and how a world prints.
+void bindWorldIds(py::class_<PyWorld>& world) {
+  world.def_property_readonly("shape_ids",
                              [](py::object self) {
                                return scalarView(self, self.cast<PyWorld&>().world->particles().shape);
                              },
@@ -704,7 +636,10 @@ PYBIND11_MODULE(_core, m) {
         return "<cdem.World " + w.scene->source + ": " + std::to_string(w.world->particles().size()) +
                " particles, t = " + formatNumber(w.world->time()) + " s>";
       });
+}
 
+// cdem.analyze's compiled part.
+void bindAnalyze(py::module_& m) {
   const analysis::PackingOptions d;
   m.def("_analyze", &analyze, py::arg("source"), py::kw_only(), py::arg("bottom") = d.bottomExclusion,
         py::arg("wall") = d.wallExclusion, py::arg("top") = d.topExclusion, py::arg("samples") = d.samples,
@@ -714,4 +649,28 @@ PYBIND11_MODULE(_core, m) {
         "analysis.json's text and the per-particle measures; cdem.analyze returns them as a dict.");
   m.attr("CONTACT_TYPES") = py::make_tuple(contactTypeName(ContactType::FaceFace), contactTypeName(ContactType::EdgeFace),
                                            contactTypeName(ContactType::EdgeEdge), contactTypeName(ContactType::Point));
+}
+
+}  // namespace
+}  // namespace cdem::python
+
+PYBIND11_MODULE(_core, m) {
+  using namespace cdem::python;
+  m.doc() = "The compiled part of cdem; use the package cdem, which documents it.";
+  bindErrors(m);
+  bindScene(m);
+  py::class_<PyWorld> world(m, "World",
+      "World(scene, threads=1): the simulation of a Scene, at its start (t = 0, the particles "
+      "placed by hand and the insertions due at t = 0).\n\n"
+      "scene: a cdem.Scene.\n"
+      "threads: threads for the parallel stages (default 1; 0: all cores). Results do not depend "
+      "on it; the scene's simulation.threads is not used.\n\n"
+      "The GIL is released while it steps. The particle arrays are read-only views of the world's "
+      "own storage (no copy), kept valid by the World they came from; see docs/python.md.");
+  bindWorldRuns(world);
+  bindWorldMeasures(world);
+  bindWorldDiagnostics(world);
+  bindWorldArrays(world);
+  bindWorldIds(world);
+  bindAnalyze(m);
 }

@@ -16,8 +16,10 @@
 #                                 bullet_cubes: cdem writes the scene's initial state, Bullet
 #                                 runs BULLET_STEPS from it and `cdem analyze` measures its
 #                                 packing; with --with-cdem cdem also runs the scene (1.0 s)
-#                                 and is measured the same way. Writes
-#                                 peers-bullet-bullet_cubes-1t.json (peers-cdem-... with cdem)
+#                                 and is measured the same way, on each process count of
+#                                 RANKS. Writes peers-bullet-bullet_cubes-1t.json, and with
+#                                 cdem peers-cdem-bullet_cubes-1t.json, ...-2p.json (2
+#                                 processes), and prints the ratios
 #
 # Settings (environment variables; all optional):
 #   MODE             bounded | full | bed | bullet (the first argument does the same)
@@ -47,6 +49,9 @@
 #   BULLET_DIR       bullet mode: initial state, packings and analyses (default out/peers-bullet)
 #   BULLET_EXE       bullet mode: the peer executable; default the one in build/release if it
 #                    is there, else built from bench/peers/bullet into BULLET_DIR/build
+#   CDEM_END_TIME    bullet mode with cdem: cdem's simulated s (default the scene's 1.0 s)
+#   RANKS            bullet mode with cdem: the process counts cdem runs on, one thread
+#                    each (default "1 2"; more than 1 needs a cdem built with MPI)
 #   RESULTS_DIR      default ../results next to this script (the JSON files)
 #   LOG_DIR          default logs/ next to this script (each run's full output)
 set -euo pipefail
@@ -69,6 +74,7 @@ fi
 if [ "$MODE" = bullet ]; then
   BULLET_STEPS="${BULLET_STEPS:-10000}"
   BULLET_CORE="${BULLET_CORE:-1.612}"
+  RANKS="${RANKS:-1 2}"
 elif [ "$MODE" = bed ]; then
   YADE_STEPS="${YADE_STEPS:-40}"
   CDEM_STEPS="${CDEM_STEPS:-4000}"
@@ -369,27 +375,54 @@ print(f"   {r['particles']} cubes x {r['steps']} steps: {r['cpu_s']:.1f} s cpu, 
       f"{r['particle_steps_per_s']:.3g} particle-steps/s; core solid fraction "
       f"{r['core_solid_fraction']:.4f} +- {r['core_standard_error']:.4f} -> {sys.argv[1]}")
 PY
-  [ "$BULLET_WITH_CDEM" != 1 ] || { run_cdem_bullet && bullet_ratios; }
+  [ "$BULLET_WITH_CDEM" = 1 ] || return 0
+  local ranks ran=()
+  for ranks in $RANKS; do run_cdem_bullet "$ranks" && ran+=("$(cdem_result "$ranks")"); done
+  [ "${#ran[@]}" -eq 0 ] || bullet_ratios "${ran[@]}"
 }
 
-# bullet_ratios: cdem against Bullet from the two runs just made, back to back.
+# cdem_result RANKS: cdem's result file on RANKS processes.
+cdem_result() {
+  if [ "$1" -eq 1 ]; then echo "$RESULTS_DIR/peers-cdem-$BULLET_SCENE-1t.json"
+  else echo "$RESULTS_DIR/peers-cdem-$BULLET_SCENE-${1}p.json"; fi
+}
+
+# bullet_ratios RESULT...: cdem on each process count against Bullet, from the runs just
+# made back to back; a run on several processes also against the first, and whether their
+# checkpoints are the same bytes.
 bullet_ratios() {
-  python3 - "$RESULTS_DIR/peers-cdem-$BULLET_SCENE-1t.json" "$RESULTS_DIR/peers-bullet-$BULLET_SCENE-1t.json" <<'PY'
+  (cd "$ROOT" && python3 - "$RESULTS_DIR/peers-bullet-$BULLET_SCENE-1t.json" "$@") <<'PY'
 import json, sys
-c, b = (json.load(open(p)) for p in sys.argv[1:3])
-print(f"== cdem / Bullet on {c['scene']}: cpu {c['cpu_s'] / b['cpu_s']:.2f}, wall {c['wall_s'] / b['wall_s']:.2f}; "
-      f"core solid fraction {c['core_solid_fraction']:.4f} against {b['core_solid_fraction']:.4f} "
-      f"(difference {c['core_solid_fraction'] - b['core_solid_fraction']:+.4f})")
+b = json.load(open(sys.argv[1]))
+runs = [json.load(open(p)) for p in sys.argv[2:]]
+first = runs[0]
+for c in runs:
+    n = c.get("processes", 1)
+    line = (f"== cdem on {n} process{'es' if n > 1 else ''} / Bullet on {c['scene']}: cpu {c['cpu_s'] / b['cpu_s']:.2f}, "
+            f"wall {c['wall_s'] / b['wall_s']:.2f}; core solid fraction {c['core_solid_fraction']:.4f} "
+            f"against {b['core_solid_fraction']:.4f} (difference {c['core_solid_fraction'] - b['core_solid_fraction']:+.4f})")
+    if c is not first:
+        same = open(c["checkpoint"], "rb").read() == open(first["checkpoint"], "rb").read()
+        line += (f"; {first['wall_s'] / c['wall_s']:.2f} times as fast as {first.get('processes', 1)}, "
+                 f"checkpoint {'the same bytes' if same else 'DIFFERENT'}")
+    print(line)
 PY
 }
 
-# run_cdem_bullet: cdem runs the same scene for its whole time and is measured the same way.
+# run_cdem_bullet RANKS: cdem runs the same scene for its whole time on RANKS processes of
+# one thread and is measured the same way.
 run_cdem_bullet() {
-  local scene="$BULLET_SCENE" name="peers-cdem-$BULLET_SCENE-1t" out="$BULLET_DIR/cdem"
+  local ranks="$1" scene="$BULLET_SCENE" name out launch=()
+  name="$(basename "$(cdem_result "$ranks")" .json)"
+  out="$BULLET_DIR/cdem"
+  [ "$ranks" -eq 1 ] || { out="$BULLET_DIR/cdem-${ranks}p"; launch=(mpirun -np "$ranks"); }
   local log="$LOG_DIR/$name.log"
   local args=(run "data/scenes/bench/$scene.toml" --threads 1 --quiet --out "$(rel "$out")")
-  echo "== cdem $scene, its whole 1.0 s, 1 thread (many minutes)"
-  # The process's CPU time (setup included), from the children's resource usage.
+  [ -z "${CDEM_END_TIME:-}" ] || args+=(--end-time "$CDEM_END_TIME")
+  echo "== cdem $scene, to ${CDEM_END_TIME:-its end, 1.0} s, $ranks process(es) of 1 thread (many minutes)"
+  # Open MPI refuses root unless told.
+  [ "$(id -u)" -ne 0 ] || export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+  # The processes' CPU time (setup included), from the children's resource usage.
   local cpu
   cpu="$(cd "$ROOT" && python3 -c '
 import resource, subprocess, sys
@@ -397,16 +430,17 @@ with open(sys.argv[1], "w") as log:
     rc = subprocess.call(sys.argv[2:], stdout=log, stderr=subprocess.STDOUT)
 u = resource.getrusage(resource.RUSAGE_CHILDREN)
 print(u.ru_utime + u.ru_stime)
-sys.exit(rc)' "$log" "$CDEM" "${args[@]}")" ||
+sys.exit(rc)' "$log" "${launch[@]}" "$CDEM" "${args[@]}")" ||
     { echo "   failed; see $log"; failures=$((failures + 1)); return; }
   local measured
   measured="$(bullet_analyze "$out/packing.toml" "$LOG_DIR/peers-cdem-analyze.log")" ||
     { echo "   cdem analyze failed; see $LOG_DIR/peers-cdem-analyze.log"; failures=$((failures + 1)); return; }
   local fields
-  fields="$(python3 - "$out/report.json" "$cpu" "$measured" <<'PY'
+  fields="$(python3 - "$out/report.json" "$cpu" "$measured" "$ranks" "$(rel "$out/checkpoint.bin")" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
 extra = {"cpu_s": float(sys.argv[2]), "step_time_s": r["run_wall_s"] / r["run_steps"],
+         "processes": int(sys.argv[4]), "checkpoint": sys.argv[5],
          "status": r["status"], "largest_overlap_fraction": r["largest_overlap_fraction"],
          "stage_seconds": r["stage_seconds"]}
 extra.update(json.loads(sys.argv[3]))
@@ -420,7 +454,7 @@ PY
   R_PACKAGE="" R_SCENE="$scene" R_PARTICLES="$particles" R_STEPS="$steps" R_THREADS=1 \
   R_WALL="$wall" R_RATE="$(python3 -c "print($particles * $steps / $wall if $wall > 0 else 0.0)")" \
   R_DT="$dt" R_MODE="$MODE" R_CPU="$CPU_MODEL" R_NPROC="$NPROC" \
-  R_DATE="$(date -u +%Y-%m-%dT%H:%M:%SZ)" R_COMMAND="cdem ${args[*]}" \
+  R_DATE="$(date -u +%Y-%m-%dT%H:%M:%SZ)" R_COMMAND="${launch[*]}${launch:+ }cdem ${args[*]}" \
   R_EXTRA="$(echo "$fields" | tail -n 1)" \
     write_json "$RESULTS_DIR/$name.json"
   python3 - "$RESULTS_DIR/$name.json" <<'PY'

@@ -5,15 +5,35 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
 namespace cdem {
 
+/// A programmer's error, never the input's: the library broke one of its own invariants.
+/// User errors are cdem::Error; this one says where, and stops.
+[[noreturn]] inline void invariantBroken(const char* what, const char* file, int line) {
+  std::fprintf(stderr, "%s:%d: cdem's invariant broken: %s\n", file, line, what);
+  std::abort();
+}
+
+// Checked in debug and sanitizer builds (CDEM_CHECKS), where the tests run under ASan and
+// UBSan; a release build leaves the check out and its cost with it.
+#ifdef CDEM_CHECKS
+#define CDEM_ASSERT(condition) \
+  ((condition) ? static_cast<void>(0) : ::cdem::invariantBroken(#condition, __FILE__, __LINE__))
+#else
+#define CDEM_ASSERT(condition) static_cast<void>(0)
+#endif
+
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using Quat = Eigen::Quaterniond;
+
+inline constexpr double kPi = 3.14159265358979323846;
 
 /// A user-facing error: bad input, a degenerate shape, a run that must stop.
 /// The library throws it and never exits the process; the app maps it to an exit code.

@@ -27,7 +27,7 @@ class Random {
   std::uint64_t below(std::uint64_t n) { return static_cast<std::uint64_t>(uniform() * static_cast<double>(n)); }
   /// Uniformly distributed rotation (Shoemake, Graphics Gems III).
   Quat rotation() {
-    const double u1 = uniform(), u2 = 2 * M_PI * uniform(), u3 = 2 * M_PI * uniform();
+    const double u1 = uniform(), u2 = 2 * kPi * uniform(), u3 = 2 * kPi * uniform();
     const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
     return Quat(b * std::cos(u3), a * std::sin(u2), a * std::cos(u2), b * std::sin(u3));
   }

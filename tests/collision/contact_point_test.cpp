@@ -13,8 +13,6 @@ namespace cdem {
 namespace {
 
 using collision::Pose;
-constexpr double kPi = 3.14159265358979323846;
-
 ContactPointOptions method(ContactPointMethod m, CentroidWeight w = CentroidWeight::Depth) {
   ContactPointOptions o;
   o.method = m;

@@ -22,8 +22,6 @@ namespace cdem {
 namespace {
 
 using collision::Pose;
-constexpr double kPi = 3.14159265358979323846;
-
 ContactPointOptions crowned() {
   ContactPointOptions o;
   o.method = ContactPointMethod::Crowned;

@@ -16,19 +16,18 @@
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/collision/walls.h"
 #include "cdem/random.h"
+#include "support/helpers.h"
 
 namespace cdem {
 namespace {
+
+using namespace cdem::test;
 
 // The narrow phase's own answer, the geometric overlap of the rounded bodies, with no
 // contact-point method on top (the crowned default lowers the depth by the crowns).
 const ContactPointOptions kDetection{ContactPointMethod::Epa};
 
 using collision::Pose;
-
-double angleBetween(const Vec3& a, const Vec3& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
 
 // ---------------------------------------------------------------------------------------------
 // Reference geometry. A core is described independently of geometry::Shape's support code: its
@@ -310,7 +309,7 @@ double compassLeast(const std::function<double(const Vec3&)>& overlapAlong, Vec3
     const Vec3 t1 = n.unitOrthogonal(), t2 = n.cross(t1);
     bool moved = false;
     for (int k = 0; k < 8; ++k) {
-      const double phi = k * M_PI / 4;
+      const double phi = k * kPi / 4;
       const Vec3 trial = (n + step * (std::cos(phi) * t1 + std::sin(phi) * t2)).normalized();
       const double v = overlapAlong(trial);
       if (v < least) {
@@ -407,15 +406,15 @@ double maxOverCore(const geometry::Shape& s, const Pose& p,
     const int nt = 60, np = 120;
     for (int i = 0; i <= nt; ++i)
       for (int j = 0; j < np; ++j) {
-        const double th = M_PI * i / nt, ph = 2 * M_PI * j / np, v = at(th, ph);
+        const double th = kPi * i / nt, ph = 2 * kPi * j / np, v = at(th, ph);
         if (v > best) std::tie(best, bt, bp) = std::tuple(v, th, ph);
       }
-    double wt = 1.5 * M_PI / nt, wp = 1.5 * 2 * M_PI / np;
+    double wt = 1.5 * kPi / nt, wp = 1.5 * 2 * kPi / np;
     for (int round = 0; round < 8; ++round, wt *= 0.25, wp *= 0.25) {
       const double ct = bt, cp = bp;
       for (int i = -4; i <= 4; ++i)
         for (int j = -4; j <= 4; ++j) {
-          const double th = std::clamp(ct + wt * i / 4, 0.0, M_PI), ph = cp + wp * j / 4,
+          const double th = std::clamp(ct + wt * i / 4, 0.0, kPi), ph = cp + wp * j / 4,
                        v = at(th, ph);
           if (v > best) std::tie(best, bt, bp) = std::tuple(v, th, ph);
         }
@@ -431,9 +430,9 @@ double maxOverCore(const geometry::Shape& s, const Pose& p,
     const int n = 720;
     double bt = 0, b = -std::numeric_limits<double>::infinity();
     for (int j = 0; j < n; ++j)
-      if (at(2 * M_PI * j / n) > b)
-        std::tie(b, bt) = std::tuple(at(2 * M_PI * j / n), 2 * M_PI * j / n);
-    double w = 1.5 * 2 * M_PI / n;
+      if (at(2 * kPi * j / n) > b)
+        std::tie(b, bt) = std::tuple(at(2 * kPi * j / n), 2 * kPi * j / n);
+    double w = 1.5 * 2 * kPi / n;
     for (int round = 0; round < 10; ++round, w *= 0.25) {
       const double c = bt;
       for (int j = -4; j <= 4; ++j)
@@ -474,7 +473,7 @@ TEST_P(CurvedAtScale, WallsMatchDenseSamplingOfTheCore) {
 
       // A large vessel with the body at its wall, and a vessel not much larger than the body
       // with the body anywhere inside, down to straddling the axis.
-      const double phi = rng.uniform(0, 2 * M_PI);
+      const double phi = rng.uniform(0, 2 * kPi);
       for (const auto& [R, rhoCentre] : {std::pair{3.0 * L, 3.0 * L - 0.15 * L},
                                          std::pair{0.9 * L, L * rng.uniform(0.0, 0.4)}}) {
         const Pose inside{&s, Vec3(rhoCentre * std::cos(phi), rhoCentre * std::sin(phi), L), q};
@@ -501,8 +500,8 @@ TEST_P(CurvedAtScale, CylinderOnWallsInSpecialPosesIsExact) {
   const geometry::Shape s = geometry::makeCylinder("c", 0.6 * L, 1.0 * L, 0.02 * L);
   const double a = s.coreRadius, h = s.coreHalfLength, r = s.rounding;
   const double R = 2 * L, x0 = 1.5 * L;
-  const Quat axisTangential(Eigen::AngleAxisd(0.5 * M_PI, Vec3::UnitX()));  // axis along y
-  const Quat axisRadial(Eigen::AngleAxisd(0.5 * M_PI, Vec3::UnitY()));      // axis along x
+  const Quat axisTangential(Eigen::AngleAxisd(0.5 * kPi, Vec3::UnitX()));  // axis along y
+  const Quat axisRadial(Eigen::AngleAxisd(0.5 * kPi, Vec3::UnitY()));      // axis along x
   struct Case {
     Quat q;
     double rhoMax;  // the core's largest distance from the axis

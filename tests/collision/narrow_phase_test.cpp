@@ -7,19 +7,18 @@
 #include "cdem/collision/walls.h"
 #include "cdem/random.h"
 #include "cdem/validation/exact_reference.h"
+#include "support/helpers.h"
 
 namespace cdem {
 namespace {
+
+using namespace cdem::test;
 
 // The narrow phase's own answer, the geometric overlap of the rounded bodies, with no
 // contact-point method on top (the crowned default lowers the depth by the crowns).
 const ContactPointOptions kDetection{ContactPointMethod::Epa};
 
 using collision::Pose;
-
-double angleBetween(const Vec3& a, const Vec3& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
 
 // Every test runs at metre and at millimetre scale: the collision layer must not depend on
 // the units (Bullet's constants are absolute).
@@ -68,7 +67,7 @@ TEST_P(NarrowPhaseAtScale, SpherePlaneAndCylinderWallAreExact) {
       EXPECT_LT((g.normal + Vec3::UnitZ()).norm(), 1e-15);
       EXPECT_NEAR(g.point.z(), -0.5 * (0.5 * L - h), 1e-14 * L);
     }
-    const double R = 10 * L, rho = R - L * rng.uniform(0.3, 0.7), phi = rng.uniform(0, 2 * M_PI);
+    const double R = 10 * L, rho = R - L * rng.uniform(0.3, 0.7), phi = rng.uniform(0, 2 * kPi);
     const Vec3 y(rho * std::cos(phi), rho * std::sin(phi), L * rng.uniform(0, 5));
     const bool hitWall = collision::collideCylinder(Pose{&s, y, Quat::Identity()}, collision::CylinderWall{R}, 0.0, g, kDetection);
     ASSERT_EQ(hitWall, rho + 0.5 * L > R);

@@ -146,5 +146,20 @@ TEST(ContactStore, RecordsSurviveTheSlimStore) {
   EXPECT_EQ(toRecord(skipped.contacts[0], &skipped.extras[0]).clearance, apart.clearance);
 }
 
+// The store's invariant, key order across its blocks, is checked where the checks are built
+// in (debug and sanitizer builds): a store out of order stops the process, naming it.
+TEST(ContactStoreDeathTest, RecordsOutOfKeyOrderBreakAnInvariant) {
+#ifdef CDEM_CHECKS
+  ContactStore store;
+  StoreBlock& first = store.blocks().emplace_back();
+  first.contacts.emplace_back().b = 5;
+  StoreBlock& second = store.blocks().emplace_back();
+  second.contacts.emplace_back().b = 3;  // (0, 3) after (0, 5)
+  EXPECT_DEATH(store.index(), "cdem's invariant broken: first \\|\\| c.key\\(\\) > last");
+#else
+  GTEST_SKIP() << "a release build leaves the invariants' checks out";
+#endif
+}
+
 }  // namespace
 }  // namespace cdem

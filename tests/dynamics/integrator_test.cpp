@@ -100,7 +100,7 @@ double ellipticK(double k) {
     b = std::sqrt(a * b);
     a = an;
   }
-  return M_PI / (2 * a);
+  return kPi / (2 * a);
 }
 
 TEST(Integrator, IntermediateAxisFlipsWithTheEllipticPeriod) {

@@ -18,12 +18,13 @@
 #include "cdem/geometry/curved_mass.h"
 #include "cdem/geometry/shape.h"
 #include "cdem/geometry/surface_mesh.h"
-#include "expect_error.h"
+
+#include "support/helpers.h"
 
 namespace cdem::geometry {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using namespace cdem::test;
 
 // Distance from q to the solid ellipsoid with semi-axes a.
 double ellipsoidDistance(const Vec3& a, const Vec3& q) {

@@ -14,12 +14,13 @@
 
 #include "cdem/geometry/convex_polyhedron.h"
 #include "cdem/geometry/mass_properties.h"
-#include "expect_error.h"
+
+#include "support/helpers.h"
 
 namespace cdem::geometry {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using namespace cdem::test;
 
 // ---------------------------------------------------------------------------------------
 // Tetrahedron family
@@ -351,14 +352,14 @@ TEST(PolyhedralVersions, PrismAndEllipsoidHullsHaveTheInscribedVolumes) {
   // V = (n/2) sin(2 pi/n) R^2 L, exactly.
   for (int n : {6, 16, 64}) {
     const ConvexPolyhedron prism = ConvexPolyhedron::fromPoints(cylinderPrismVertices(0.004, 0.003, n));
-    const double expected = 0.5 * n * std::sin(2 * M_PI / n) * 0.002 * 0.002 * 0.003;
+    const double expected = 0.5 * n * std::sin(2 * kPi / n) * 0.002 * 0.002 * 0.003;
     EXPECT_NEAR(massProperties(prism).volume, expected, 1e-12 * expected) << n;
     EXPECT_EQ(prism.faces().size(), static_cast<std::size_t>(n + 2)) << n;
   }
   // The inscribed ellipsoid polyhedron approaches 4/3 pi abc from below, with an error
   // falling as 1/n^2 (the chord error of each facet).
   const Vec3 a(0.003, 0.002, 0.001);
-  const double exact = 4.0 / 3.0 * M_PI * a.prod();
+  const double exact = 4.0 / 3.0 * kPi * a.prod();
   double previous = 1;
   for (int n : {8, 16, 32, 64}) {
     const double v = massProperties(ConvexPolyhedron::fromPoints(ellipsoidPolyhedronVertices(a, n))).volume;

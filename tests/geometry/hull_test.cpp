@@ -12,12 +12,13 @@
 #include <string>
 
 #include "cdem/geometry/convex_polyhedron.h"
-#include "expect_error.h"
+
+#include "support/helpers.h"
 
 namespace cdem::geometry {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using namespace cdem::test;
 
 // Structural invariants every hull must satisfy: faces are planar, strictly convex and
 // counter-clockwise about their outward unit normal; the edge table matches the face loops
@@ -57,14 +58,6 @@ void expectValidPolyhedron(const ConvexPolyhedron& p, double tol) {
   EXPECT_EQ(static_cast<long>(vs.size()) - static_cast<long>(p.edges().size()) +
                 static_cast<long>(fs.size()),
             2);
-}
-
-std::vector<Vec3> cubeCorners(double lo, double hi) {
-  std::vector<Vec3> c;
-  for (double x : {lo, hi})
-    for (double y : {lo, hi})
-      for (double z : {lo, hi}) c.emplace_back(x, y, z);
-  return c;
 }
 
 TEST(Hull, CubeWithInteriorDuplicateAndEdgePoints) {

@@ -15,8 +15,6 @@
 namespace cdem::geometry {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 ConvexPolyhedron box(const Vec3& lo, const Vec3& hi) {
   std::vector<Vec3> c;
   for (double x : {lo.x(), hi.x()})

@@ -14,8 +14,6 @@
 namespace cdem::geometry {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // Closed and consistently oriented: every directed edge occurs once and its reverse once.
 void expectClosedOriented(const TriangleMesh& m) {
   std::map<std::pair<int, int>, int> directed;

@@ -10,12 +10,13 @@
 #include <random>
 #include <string>
 #include "cdem/geometry/generators.h"
-#include "expect_error.h"
+
+#include "support/helpers.h"
 
 namespace cdem::geometry {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using namespace cdem::test;
 
 std::vector<Vec3> randomPoints(unsigned seed, int n) {
   std::mt19937_64 rng(seed);

@@ -6,17 +6,12 @@
 
 #include "cdem/geometry/convex_polyhedron.h"
 #include "cdem/geometry/mass_properties.h"
+#include "support/helpers.h"
 
 namespace cdem::geometry {
 namespace {
 
-std::vector<Vec3> cubeCorners(double lo, double hi) {
-  std::vector<Vec3> c;
-  for (double x : {lo, hi})
-    for (double y : {lo, hi})
-      for (double z : {lo, hi}) c.emplace_back(x, y, z);
-  return c;
-}
+using namespace cdem::test;
 
 TEST(Shrunk, CubeGivesSmallerCube) {
   const ConvexPolyhedron cube = ConvexPolyhedron::fromPoints(cubeCorners(0.0, 1.0));

@@ -7,10 +7,13 @@
 #include <string>
 
 #include "cdem/io/scene_file.h"
-#include "../geometry/expect_error.h"
+
+#include "support/helpers.h"
 
 namespace cdem::io {
 namespace {
+
+using namespace cdem::test;
 
 // Every table and nearly every key of the format, with values that differ from the
 // defaults so that a key that is read into the wrong field shows.
@@ -126,36 +129,13 @@ material = "glass"
 region = { radius = 0.015, z_min = 0.155, z_max = 0.185 }
 )";
 
-/// 1-based line of the first occurrence of `needle`.
-int lineOf(const std::string& text, const std::string& needle) {
-  const std::size_t pos = text.find(needle);
-  EXPECT_NE(pos, std::string::npos) << needle;
-  int line = 1;
-  for (std::size_t i = 0; i < pos && i < text.size(); ++i) line += text[i] == '\n';
-  return line;
-}
-
-/// `text` with the first occurrence of `from` replaced by `to`.
-std::string replaced(const std::string& text, const std::string& from, const std::string& to) {
-  const std::size_t pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  std::string out = text;
-  if (pos != std::string::npos) out.replace(pos, from.size(), to);
-  return out;
-}
-
 /// Parses `text` as "test.toml" and checks the error's position and content.
 void expectError(const std::string& text, int line, std::initializer_list<std::string> parts) {
   try {
     parseScene(text, "test.toml");
     ADD_FAILURE() << "no error; expected one at line " << line;
   } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(e.file(), "test.toml");
-    EXPECT_EQ(e.line(), line) << what;
-    EXPECT_GT(e.column(), 0) << what;
-    EXPECT_EQ(what.rfind("test.toml:" + std::to_string(line) + ":", 0), 0u) << what;
-    for (const std::string& p : parts) EXPECT_NE(what.find(p), std::string::npos) << what;
+    checkError(e, "test.toml", line, parts);
   }
 }
 
@@ -280,7 +260,7 @@ TEST(SceneFile, ContactModelsRollingResistanceAndLocalDamping) {
                "density = 2500.0", "density = 2500.0\nyoungs_modulus = 6e10");
   const SceneDef h = parseScene(hertz, "hertz.toml");
   EXPECT_DOUBLE_EQ(h.materials[0].youngsModulus, 6e10);
-  geometry::expectThrowsWith(
+  test::expectThrowsWith(
       [&] { parseScene(replaced(kGood, "stiffness = 1e5", "model = \"hertz_mindlin\""), "h.toml"); },
       "material 'glass': a Hertz-Mindlin interaction needs youngs_modulus");
   EXPECT_EQ(h.interactions[1].model, ContactModelDef::HertzMindlin);

@@ -10,10 +10,12 @@
 
 #include "cdem/io/scene_file.h"
 #include "mesh_test_files.h"
+#include "support/helpers.h"
 
 namespace cdem::io {
 namespace {
 
+using namespace cdem::test;
 using namespace cdem::io::testing;
 
 const std::string kShapes = R"(# One shape of each new type.
@@ -55,32 +57,6 @@ rounding = 0.00002
 name = "chips"
 type = "woodchips"
 )";
-
-int lineOf(const std::string& text, const std::string& needle) {
-  const std::size_t pos = text.find(needle);
-  EXPECT_NE(pos, std::string::npos) << needle;
-  int line = 1;
-  for (std::size_t i = 0; i < pos && i < text.size(); ++i) line += text[i] == '\n';
-  return line;
-}
-
-std::string replaced(const std::string& text, const std::string& from, const std::string& to) {
-  const std::size_t pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  std::string out = text;
-  if (pos != std::string::npos) out.replace(pos, from.size(), to);
-  return out;
-}
-
-void checkError(const InputError& e, const std::string& file, int line,
-                std::initializer_list<std::string> parts) {
-  const std::string what = e.what();
-  EXPECT_EQ(e.file(), file);
-  EXPECT_EQ(e.line(), line) << what;
-  EXPECT_GT(e.column(), 0) << what;
-  EXPECT_EQ(what.rfind(file + ":" + std::to_string(line) + ":", 0), 0u) << what;
-  for (const std::string& p : parts) EXPECT_NE(what.find(p), std::string::npos) << what;
-}
 
 void expectError(const std::string& text, int line, std::initializer_list<std::string> parts) {
   try {

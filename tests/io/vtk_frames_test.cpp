@@ -15,8 +15,12 @@
 #include "cdem/io/vtk_output.h"
 #include "cdem/io/vtk_read.h"
 
+#include "support/helpers.h"
+
 namespace cdem::io {
 namespace {
+
+using namespace cdem::test;
 
 namespace fs = std::filesystem;
 
@@ -25,21 +29,6 @@ fs::path freshDir(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
-}
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::size_t countOf(const std::string& text, const std::string& needle) {
-  std::size_t n = 0;
-  for (std::size_t pos = text.find(needle); pos != std::string::npos;
-       pos = text.find(needle, pos + needle.size()))
-    ++n;
-  return n;
 }
 
 /// A shape whose surface is a small closed mesh; the rest of Shape is not used by output.

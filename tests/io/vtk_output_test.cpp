@@ -11,8 +11,12 @@
 #include "cdem/io/vtk_read.h"
 #include "cdem/world/world.h"
 
+#include "support/helpers.h"
+
 namespace cdem::io {
 namespace {
+
+using namespace cdem::test;
 
 namespace fs = std::filesystem;
 
@@ -50,21 +54,6 @@ SceneDef tinyScene() {
   s.insertions = {ins};
   s.endTime = 0.01;
   return s;
-}
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::size_t countOf(const std::string& text, const std::string& needle) {
-  std::size_t n = 0;
-  for (std::size_t pos = text.find(needle); pos != std::string::npos;
-       pos = text.find(needle, pos + needle.size()))
-    ++n;
-  return n;
 }
 
 TEST(VtkSeriesWriter, TwoFramesOfATinyWorld) {

@@ -67,7 +67,7 @@ TEST(EnergyLedger, ClosesToRoundOffForALinearSpringThatStaysClosed) {
   const double tc = 5e-4;
   // The law's stiffness refers to two bodies meeting (reduced mass m/2), e = 1: kn =
   // (m/2) (pi / tc)^2, so the body rests pressed in by m g / kn = 2 g (tc / pi)^2.
-  const double resting = 2 * 9.81 * tc * tc / (M_PI * M_PI);
+  const double resting = 2 * 9.81 * tc * tc / (kPi * kPi);
   for (ShapeType type : {ShapeType::Sphere, ShapeType::Cuboid}) {
     SceneDef s = bodyOnFloor(type, 1.0, 0.0, tc, 50);
     // At rest, pressed in by 1.5 times its resting depth: it bounces between 0.5 and 1.5 of it.

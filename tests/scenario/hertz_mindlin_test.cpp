@@ -169,7 +169,7 @@ TEST(HertzMindlin, TsujiDampingFallsWithRestitution) {
 
 // The Hertz duration formula against test 1's published contact time.
 TEST(HertzMindlin, CollisionTimeFormula) {
-  const double m = 2800 * 4.0 / 3.0 * M_PI * 1e-6;  // R = 0.010 m
+  const double m = 2800 * 4.0 / 3.0 * kPi * 1e-6;  // R = 0.010 m
   const double eStar = 48e9 / (2 * (1 - 0.04));
   EXPECT_NEAR(hertzCollisionTime(eStar, 0.005, 0.5 * m, 20.0), 40.3e-6, 0.005 * 40.3e-6);
 }

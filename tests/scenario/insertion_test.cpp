@@ -10,10 +10,13 @@
 
 #include "cdem/io/scene_file.h"
 #include "cdem/world/world.h"
-#include "../geometry/expect_error.h"
+
+#include "support/helpers.h"
 
 namespace cdem {
 namespace {
+
+using namespace cdem::test;
 
 std::string scene(const std::string& timing, int count = 60) {
   return R"(
@@ -165,7 +168,7 @@ TEST(Insertion, SameSeedSamePlacementsAndAFullRegionDefers) {
 
 TEST(Insertion, TimingKeysAreChecked) {
   auto expectInputError = [](const std::function<void()>& f, const std::vector<std::string>& texts) {
-    for (const std::string& t : texts) geometry::expectThrowsWith(f, t);
+    for (const std::string& t : texts) test::expectThrowsWith(f, t);
   };
   expectInputError([&] { io::parseScene(scene("mode = \"batches\"\ninterval = 0.1\n"), "s.toml"); },
                    {"insertion[0]", "missing required key 'batches'"});

@@ -13,8 +13,6 @@
 namespace cdem {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 SceneDef vesselScene(double radius, const ShapeDef& shape) {
   SceneDef s;
   s.sourceFile = "test";

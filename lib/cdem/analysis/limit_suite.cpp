@@ -68,7 +68,6 @@ ParticleDef particle(const std::string& shape, const Vec3& x, const Quat& q, boo
 
 namespace {
 using namespace detail;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMargin = 0.5;        // deg on either side of an angle threshold
 constexpr double kDriftLimit = 0.01;   // of the size
 constexpr double kTiltLimitDeg = 0.5;

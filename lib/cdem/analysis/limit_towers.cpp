@@ -17,7 +17,6 @@ using detail::kEdge;
 using Vec2 = Eigen::Vector2d;
 using Polygon = std::vector<Vec2>;  // convex, counter-clockwise
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kSpiralOffset = 0.2;  // of the size: the spirals' offset per level
 constexpr double kRandomOffset = 0.3;  // of the size: the random towers' largest offset
 constexpr double kRandomMargin = 0.05;  // of the size: the random towers' least margin

@@ -17,8 +17,6 @@
 namespace cdem::analysis {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-
 // Which particles may hold a point: a uniform grid of cells, each listing the particles
 // whose bounding box meets it.
 class PointLocator {
@@ -116,21 +114,11 @@ std::string noCoreReason(const PackingAnalysis& a, const PackingOptions& o, doub
 }
 }  // namespace
 
-PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
-  const SceneDef& scene = world.scene();
-  if (!scene.vessel.present)
-    throw Error("packing analysis: the scene has no [vessel]; the analysis measures a packing "
-                "in a cylindrical vessel");
-  const Particles& p = world.particles();
-  const double R = scene.vessel.radius;
-  PackingAnalysis a;
-  a.particles = static_cast<int>(p.size());
-  if (p.size() == 0) {
-    a.coreReason = "there are no particles";
-    return a;
-  }
+namespace {
 
-  // Sizes, the bed's top, and orientational order.
+// Sizes, the bed's top, and each particle's orientational order, with their means.
+void measureOrder(const World& world, double R, PackingAnalysis& a) {
+  const Particles& p = world.particles();
   for (std::size_t i = 0; i < p.size(); ++i) {
     const geometry::Shape& s = world.shapes()[static_cast<std::size_t>(p.shape[i])];
     a.meanDiameter += s.equivalentDiameter;
@@ -161,44 +149,54 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
     a.p2Wall[static_cast<std::size_t>(k)] /= n;
   }
   a.cubatic /= n;
-  // The core, and the height the radial profiles span.
+}
+
+// The core, and the height the radial profiles span.
+void placeCore(const PackingOptions& o, double R, PackingAnalysis& a) {
   const double d = a.meanDiameter;
   a.coreRadius = R - o.wallExclusion * d;
   a.coreBottom = o.bottomExclusion * d;
   a.coreTop = a.bedTop - o.topExclusion * d;
   a.coreReason = noCoreReason(a, o, R);
   a.coreMeasured = a.coreReason.empty();
+}
 
-  // Order against distance from the wall, by particle centres in the core's height.
-  if (a.coreHeight()) {
-    const double orderBin = o.orderBinWidth * d;
-    const auto nOrderBins = static_cast<std::size_t>(std::ceil(R / orderBin));
-    std::vector<std::array<Mean, 6>> sums(nOrderBins);  // vertical 1..3, wall 1..3
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (p.position[i].z() < a.coreBottom || p.position[i].z() > a.coreTop) continue;
-      const auto b = std::min(nOrderBins - 1,
-                              static_cast<std::size_t>(std::max(0.0, a.order[i].wallDistance) / orderBin));
-      for (std::size_t k = 0; k < 3; ++k) {
-        sums[b][k].add(a.order[i].vertical[k]);
-        sums[b][k + 3].add(a.order[i].wall[k]);
-      }
-    }
-    a.orderRadial.assign(nOrderBins, OrderBin{});
-    for (std::size_t b = 0; b < nOrderBins; ++b) {
-      OrderBin& ob = a.orderRadial[b];
-      ob.x = (static_cast<double>(b) + 0.5) * o.orderBinWidth;
-      ob.particles = sums[b][0].n;
-      ob.sparse = ob.particles < o.minOrderBinParticles;
-      for (std::size_t k = 0; k < 3; ++k) {
-        ob.vertical[k] = sums[b][k].mean();
-        ob.wall[k] = sums[b][k + 3].mean();
-        ob.verticalError[k] = sums[b][k].error();
-        ob.wallError[k] = sums[b][k + 3].error();
-      }
+// Order against distance from the wall, by particle centres in the core's height.
+void orderAgainstWall(const Particles& p, const PackingOptions& o, double R, PackingAnalysis& a) {
+  const double d = a.meanDiameter;
+  if (!a.coreHeight()) return;
+  const double orderBin = o.orderBinWidth * d;
+  const auto nOrderBins = static_cast<std::size_t>(std::ceil(R / orderBin));
+  std::vector<std::array<Mean, 6>> sums(nOrderBins);  // vertical 1..3, wall 1..3
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.position[i].z() < a.coreBottom || p.position[i].z() > a.coreTop) continue;
+    const auto b = std::min(nOrderBins - 1,
+                            static_cast<std::size_t>(std::max(0.0, a.order[i].wallDistance) / orderBin));
+    for (std::size_t k = 0; k < 3; ++k) {
+      sums[b][k].add(a.order[i].vertical[k]);
+      sums[b][k + 3].add(a.order[i].wall[k]);
     }
   }
+  a.orderRadial.assign(nOrderBins, OrderBin{});
+  for (std::size_t b = 0; b < nOrderBins; ++b) {
+    OrderBin& ob = a.orderRadial[b];
+    ob.x = (static_cast<double>(b) + 0.5) * o.orderBinWidth;
+    ob.particles = sums[b][0].n;
+    ob.sparse = ob.particles < o.minOrderBinParticles;
+    for (std::size_t k = 0; k < 3; ++k) {
+      ob.vertical[k] = sums[b][k].mean();
+      ob.wall[k] = sums[b][k + 3].mean();
+      ob.verticalError[k] = sums[b][k].error();
+      ob.wallError[k] = sums[b][k + 3].error();
+    }
+  }
+}
 
-  // Solid fractions by sampling, each point tested exactly.
+// Solid fractions by sampling, each point tested exactly: the whole bed, the core, and the
+// radial and axial profiles, in that order (one random sequence).
+void measureSolidFractions(const World& world, const PackingOptions& o, double R, PackingAnalysis& a) {
+  const Particles& p = world.particles();
+  const double d = a.meanDiameter;
   const PointLocator locator(world);
   Random rng(o.seed);
   a.overallSolidFraction = sampleFraction(locator, rng, 0, R, 0, a.bedTop, o.samples, o.threads);
@@ -238,8 +236,12 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
     const double z = k * bin;
     addBin(a.axial, z + 0.5 * std::min(bin, a.bedTop - z), 0, R, z, std::min(z + bin, a.bedTop));
   }
+}
 
-  // Coordination, walls apart, and what touches.
+// Coordination, walls apart, and what touches.
+void countContacts(const World& world, PackingAnalysis& a) {
+  const Particles& p = world.particles();
+  const double n = static_cast<double>(p.size());
   a.coordination = world.coordinationNumbers();
   a.wallContacts.assign(p.size(), 0);
   int wallContacts = 0;
@@ -264,8 +266,12 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
   }
   a.meanCoordination /= n;
   a.wallContactsPerParticle = wallContacts / n;
+}
 
-  // The same measures per [[shape]] table.
+// The same measures per [[shape]] table.
+void measureByShape(const World& world, PackingAnalysis& a) {
+  const SceneDef& scene = world.scene();
+  const Particles& p = world.particles();
   const std::vector<std::size_t> defOf = shapeDefinitions(scene, world.shapes().size());
   struct Sums {
     std::array<Mean, 6> p2;  // vertical 1..3, wall 1..3
@@ -318,7 +324,28 @@ PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
     std::tie(m.order, m.orderError) = shapeOrder(kinds[k], frames[k]);
     a.byShape.push_back(m);
   }
+}
 
+}  // namespace
+
+PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
+  const SceneDef& scene = world.scene();
+  if (!scene.vessel.present)
+    throw Error("packing analysis: the scene has no [vessel]; the analysis measures a packing "
+                "in a cylindrical vessel");
+  const double R = scene.vessel.radius;
+  PackingAnalysis a;
+  a.particles = static_cast<int>(world.particles().size());
+  if (world.particles().size() == 0) {
+    a.coreReason = "there are no particles";
+    return a;
+  }
+  measureOrder(world, R, a);
+  placeCore(o, R, a);
+  orderAgainstWall(world.particles(), o, R, a);
+  measureSolidFractions(world, o, R, a);
+  countContacts(world, a);
+  measureByShape(world, a);
   a.state = measureBedState(world);
   a.fabric = measureContactFabric(world);
   profileContacts(world, o, a);

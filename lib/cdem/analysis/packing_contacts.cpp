@@ -225,33 +225,11 @@ void profileContacts(const World& world, const PackingOptions& o, PackingAnalysi
   }
 }
 
-ContactFabric measureContactFabric(const World& world) {
-  ContactFabric f;
-  const std::size_t n = world.particles().size();
-  std::vector<Vec3> normals;
-  std::vector<double> forces;
-  std::vector<int> contactsOf(n, 0);
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  for (const ContactRecord& c : world.contacts()) {
-    if (!c.touching) continue;
-    ++contactsOf[static_cast<std::size_t>(c.a)];
-    if (isWall(c.b)) continue;
-    ++contactsOf[static_cast<std::size_t>(c.b)];
-    pairs.emplace_back(static_cast<std::size_t>(c.a), static_cast<std::size_t>(c.b));
-    normals.push_back(c.geometry.normal);
-    forces.push_back(std::abs(c.force.dot(c.geometry.normal)));
-  }
-  f.contacts = static_cast<int>(normals.size());
+namespace {
 
-  const std::size_t m = normals.size();
-  const Fabric fab = fabricOf(normals);
-  f.fabric = fab.tensor;
-  f.fabricError = fab.error;
-  f.eigenvalues = fab.eigenvalues;
-  f.anisotropy = fab.anisotropy;
-  f.anisotropyError = fab.anisotropyError;
-
-  // Normal forces, normalised by their mean.
+// Normal forces, normalised by their mean: the mean, the spread and the distribution.
+void measureNormalForces(const std::vector<double>& forces, ContactFabric& f) {
+  const std::size_t m = forces.size();
   f.meanNormalForce = m > 0 ? std::accumulate(forces.begin(), forces.end(), 0.0) / static_cast<double>(m) : kNaN;
   if (m > 0 && f.meanNormalForce > 0) {
     constexpr double kBin = 0.1;
@@ -269,14 +247,18 @@ ContactFabric measureContactFabric(const World& world) {
       f.forceDensity.push_back(counts[b] / (static_cast<double>(m) * kBin));
     }
   }
+}
 
-  // Rattlers, removed until every particle left has enough contacts.
+// Rattlers, removed until every particle left has enough contacts (`least`); the
+// coordination of those that bear the load.
+void removeRattlers(const std::vector<std::pair<std::size_t, std::size_t>>& pairs, std::vector<int> contactsOf,
+                    int least, ContactFabric& f) {
+  const std::size_t n = contactsOf.size();
   std::vector<std::vector<std::size_t>> neighbours(n);
   for (const auto& [a, b] : pairs) {
     neighbours[a].push_back(b);
     neighbours[b].push_back(a);
   }
-  const int least = loadBearingContacts(world.scene());
   std::vector<std::uint8_t> rattler(n, 0);
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < n; ++i)
@@ -306,6 +288,35 @@ ContactFabric measureContactFabric(const World& world) {
       kept > 1 ? std::sqrt(std::max(0.0, (zSquares - kept * f.mechanicalCoordination * f.mechanicalCoordination) /
                                              (kept - 1)) / kept)
                : kNaN;
+}
+
+}  // namespace
+
+ContactFabric measureContactFabric(const World& world) {
+  ContactFabric f;
+  const std::size_t n = world.particles().size();
+  std::vector<Vec3> normals;
+  std::vector<double> forces;
+  std::vector<int> contactsOf(n, 0);
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (const ContactRecord& c : world.contacts()) {
+    if (!c.touching) continue;
+    ++contactsOf[static_cast<std::size_t>(c.a)];
+    if (isWall(c.b)) continue;
+    ++contactsOf[static_cast<std::size_t>(c.b)];
+    pairs.emplace_back(static_cast<std::size_t>(c.a), static_cast<std::size_t>(c.b));
+    normals.push_back(c.geometry.normal);
+    forces.push_back(std::abs(c.force.dot(c.geometry.normal)));
+  }
+  f.contacts = static_cast<int>(normals.size());
+  const Fabric fab = fabricOf(normals);
+  f.fabric = fab.tensor;
+  f.fabricError = fab.error;
+  f.eigenvalues = fab.eigenvalues;
+  f.anisotropy = fab.anisotropy;
+  f.anisotropyError = fab.anisotropyError;
+  measureNormalForces(forces, f);
+  removeRattlers(pairs, std::move(contactsOf), loadBearingContacts(world.scene()), f);
   return f;
 }
 

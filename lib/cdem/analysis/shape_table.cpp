@@ -1,6 +1,7 @@
 #include "cdem/analysis/shape_table.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "cdem/collision/pose.h"
@@ -46,7 +47,7 @@ std::vector<std::size_t> shapeDefinitions(const SceneDef& scene, std::size_t sha
     const ShapeDef& d = scene.shapes[k];
     defOf.insert(defOf.end(), isPopulation(d) ? static_cast<std::size_t>(d.population.count) : 1, k);
   }
-  if (defOf.size() != shapeCount) throw Error("internal: the shapes do not match the scene's [[shape]] tables");
+  if (defOf.size() != shapeCount) throw std::logic_error("shapeTable: the shapes do not match the scene's [[shape]] tables");
   return defOf;
 }
 

@@ -13,7 +13,6 @@
 namespace cdem::analysis {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 // The bounds.
 constexpr double kDriftLimit = 0.01;     // of the size
 constexpr double kTiltLimitDeg = 0.5;

@@ -216,4 +216,37 @@ void setCap(SupportFeature& f, const Pose& body, double radius, double z) {
   f.ordered = true;
 }
 
+bool cylinderCapOrSide(SupportFeature& f, const Pose& body, const Vec3& d, double cosTol, double sinTol,
+                       double offset) {
+  const geometry::Shape& s = *body.shape;
+  const double H = s.coreHalfLength, R = s.coreRadius;
+  if (std::abs(d.z()) >= cosTol) {
+    // A cap: the flat disc, as an equal-area polygon fixed in the body.
+    setCap(f, body, R, (d.z() > 0 ? 1.0 : -1.0) * (H + offset));
+    return true;
+  }
+  const double dxy = planarLength(d.x(), d.y());
+  if (std::abs(d.z()) <= sinTol && dxy > 0) {
+    // The side's line in direction d.
+    const Vec3 radial(d.x() / dxy * (R + offset), d.y() / dxy * (R + offset), 0);
+    f.kind = FeatureKind::Segment;
+    f.count = 2;
+    f.points[0] = body.position + body.orientation * (radial + Vec3(0, 0, H));
+    f.points[1] = body.position + body.orientation * (radial - Vec3(0, 0, H));
+    return true;
+  }
+  return false;
+}
+
+bool faceFeature(SupportFeature& f, const Pose& body, int face, double offset) {
+  const geometry::ConvexPolyhedron& core = body.shape->core;
+  const geometry::Face& fc = core.faces()[static_cast<std::size_t>(face)];
+  if (static_cast<int>(fc.vertices.size()) > SupportFeature::kMaxPoints) return false;
+  f.kind = FeatureKind::Face;
+  for (int v : fc.vertices)
+    f.points[f.count++] = body.position + body.orientation * (core.vertices()[static_cast<std::size_t>(v)] + offset * fc.normal);
+  f.normal = body.orientation * fc.normal;
+  return true;
+}
+
 }  // namespace cdem::collision::plane

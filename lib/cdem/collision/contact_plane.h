@@ -121,4 +121,15 @@ Mat3 rockingTensor(const Frame& fr, double juu, double jvv, double juv);
 /// same area, fixed in the body.
 void setCap(SupportFeature& f, const Pose& body, double radius, double z);
 
+/// A cylinder's feature along body-frame direction d on its surface grown by `offset` (m:
+/// its rounding, or 0 for the core): a cap if d is within the feature angle of the axis
+/// (|d.z| >= cosTol), the side's line if within it of square to the axis (|d.z| <= sinTol);
+/// else false, and the feature is the support point of the surface meant.
+bool cylinderCapOrSide(SupportFeature& f, const Pose& body, const Vec3& d, double cosTol, double sinTol,
+                       double offset);
+
+/// Face `face` of a polyhedron's core, moved out by `offset` (m) along its normal, as a face
+/// feature; false if it has more vertices than a feature holds.
+bool faceFeature(SupportFeature& f, const Pose& body, int face, double offset);
+
 }  // namespace cdem::collision::plane

@@ -130,26 +130,9 @@ SupportFeature supportFeature(const Pose& body, const Vec3& direction, double fe
     case geometry::ShapeKind::Sphere:
     case geometry::ShapeKind::Ellipsoid:
       break;  // above
-    case geometry::ShapeKind::Cylinder: {
-      const double H = s.coreHalfLength, R = s.coreRadius, r = s.rounding;
-      if (std::abs(d.z()) >= cosTol) {
-        // A cap: the rounded body's flat disc, as an equal-area polygon fixed in the body.
-        plane::setCap(f, body, R, (d.z() > 0 ? 1.0 : -1.0) * (H + r));
-        return f;
-      }
-      const double dxy = planarLength(d.x(), d.y());
-      if (std::abs(d.z()) <= sinTol && dxy > 0) {
-        // The side's line in direction d, on the rounded surface.
-        const Vec3 radial(d.x() / dxy * (R + r), d.y() / dxy * (R + r), 0);
-        f.kind = FeatureKind::Segment;
-        f.count = 2;
-        f.points[0] = toWorld(body, radial + Vec3(0, 0, H));
-        f.points[1] = toWorld(body, radial - Vec3(0, 0, H));
-        return f;
-      }
-      point();
+    case geometry::ShapeKind::Cylinder:
+      if (!plane::cylinderCapOrSide(f, body, d, cosTol, sinTol, s.rounding)) point();
       return f;
-    }
     case geometry::ShapeKind::Polyhedron:
       break;
   }
@@ -157,16 +140,7 @@ SupportFeature supportFeature(const Pose& body, const Vec3& direction, double fe
   const double r = s.rounding;
   // A face within the angle of the direction; the best aligned one.
   const int best = core.alignedFace(d, cosTol);
-  if (best >= 0) {
-    const geometry::Face& face = core.faces()[static_cast<std::size_t>(best)];
-    if (static_cast<int>(face.vertices.size()) <= SupportFeature::kMaxPoints) {
-      f.kind = FeatureKind::Face;
-      for (int v : face.vertices)
-        f.points[f.count++] = toWorld(body, core.vertices()[static_cast<std::size_t>(v)] + r * face.normal);
-      f.normal = body.orientation * face.normal;
-      return f;
-    }
-  }
+  if (best >= 0 && plane::faceFeature(f, body, best, r)) return f;
   // Otherwise the vertices whose direction from the support vertex lies within the angle of
   // the support plane: one is a vertex, two an edge; more (faces meeting at shallow angles)
   // make a near-flat patch, treated as a face square to the direction.

@@ -48,19 +48,7 @@ void setSegment(SupportFeature& f, const Pose& body, const Vec3& p0, const Vec3&
 // A cylinder core's feature along body-frame direction d: a cap, the side's line, or the
 // rim's point.
 void cylinderFeature(SupportFeature& f, const Pose& body, const Vec3& d, double cosTol, double sinTol) {
-  const geometry::Shape& s = *body.shape;
-  const double H = s.coreHalfLength, R = s.coreRadius;
-  if (std::abs(d.z()) >= cosTol) {
-    plane::setCap(f, body, R, (d.z() > 0 ? 1.0 : -1.0) * H);
-    return;
-  }
-  const double dxy = planarLength(d.x(), d.y());
-  if (std::abs(d.z()) <= sinTol && dxy > 0) {
-    const Vec3 radial(d.x() / dxy * R, d.y() / dxy * R, 0);
-    setSegment(f, body, radial + Vec3(0, 0, H), radial - Vec3(0, 0, H));
-    return;
-  }
-  setPoint(f, body, s.coreSupport(d));
+  if (!plane::cylinderCapOrSide(f, body, d, cosTol, sinTol, 0.0)) setPoint(f, body, body.shape->coreSupport(d));
 }
 
 // A polyhedron core's feature along body-frame direction d: the best-aligned face within the
@@ -77,15 +65,7 @@ void polyhedronFeature(SupportFeature& f, const Pose& body, const Vec3& d, doubl
     top = top >= 0 && static_cast<std::size_t>(top) < verts.size() ? core.supportIndexFrom(d, top)
                                                                     : core.supportIndex(d);
   const int best = climbs ? core.alignedFaceAt(d, cosTol, top) : core.alignedFace(d, cosTol);
-  if (best >= 0) {
-    const geometry::Face& face = core.faces()[static_cast<std::size_t>(best)];
-    if (static_cast<int>(face.vertices.size()) <= SupportFeature::kMaxPoints) {
-      f.kind = FeatureKind::Face;
-      for (int v : face.vertices) f.points[f.count++] = toWorld(body, verts[static_cast<std::size_t>(v)]);
-      f.normal = body.orientation * face.normal;
-      return;
-    }
-  }
+  if (best >= 0 && plane::faceFeature(f, body, best, 0.0)) return;
   if (!climbs) top = core.supportIndex(d);
   const Vec3& vTop = verts[static_cast<std::size_t>(top)];
   int other = -1;

@@ -201,6 +201,19 @@ class ContactStore {
       if (!c.empty()) starts_.emplace_back(c.front().key(), k);
       size_ += c.size();
     }
+#ifdef CDEM_CHECKS
+    // The finders walk the store in key order, each key once, and each record's extras
+    // are in its block.
+    bool first = true;
+    std::int64_t last = 0;
+    for (const StoreBlock& b : blocks_)
+      for (const StoredContact& c : b.contacts) {
+        CDEM_ASSERT(first || c.key() > last);
+        CDEM_ASSERT(c.extras < static_cast<std::int32_t>(b.extras.size()));
+        first = false;
+        last = c.key();
+      }
+#endif
   }
   /// A store of one block, already in key order (a restore).
   void assign(StoreBlock packed) {

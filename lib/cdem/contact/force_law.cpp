@@ -8,7 +8,7 @@ namespace cdem {
 double linearContactDuration(double beta) {
   // The clamped force, kn x + gamma_n x', ends when x = -2 beta x' / omega0; in units of
   // 1/omega0 that happens at the time below (x(0) = 0, x'(0) = 1).
-  if (beta <= 0) return M_PI;
+  if (beta <= 0) return kPi;
   // acos and atanh rather than pi - 2 asin and a log of a ratio: they keep their digits near
   // critical damping, where tau -> 2 from both sides (tau = 2 - 2/3 (beta - 1) + ...).
   if (std::abs(beta - 1) < 1e-12) return 2.0;

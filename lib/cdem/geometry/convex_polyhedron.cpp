@@ -13,8 +13,6 @@
 namespace cdem::geometry {
 namespace {
 
-std::string num(double x) { return formatNumber(x, 6); }
-
 }  // namespace
 
 using detail::collectEdges;
@@ -24,7 +22,7 @@ using detail::HullResult;
 
 ConvexPolyhedron ConvexPolyhedron::fromPoints(const std::vector<Vec3>& points, double relTol) {
   if (!(relTol > 0.0) || !std::isfinite(relTol) || relTol >= 1e-2)
-    throw Error("convex hull: relative tolerance must be in (0, 0.01), got " + num(relTol));
+    throw Error("convex hull: relative tolerance must be in (0, 0.01), got " + formatNumber(relTol));
   for (std::size_t k = 0; k < points.size(); ++k)
     if (!points[k].allFinite())
       throw Error("convex hull: NaN or Inf in vertex " + std::to_string(k));
@@ -58,7 +56,7 @@ ConvexPolyhedron ConvexPolyhedron::fromPoints(const std::vector<Vec3>& points, d
   throw Error(
       "convex hull: could not build a consistent hull (input is nearly degenerate at "
       "relative tolerance " +
-      num(relTol) + ")");
+      formatNumber(relTol) + ")");
 }
 
 void ConvexPolyhedron::buildEdges() {
@@ -96,7 +94,7 @@ void ConvexPolyhedron::buildNearFaces() {
   for (const std::vector<int>& around : incident) {
     Vec3 c = Vec3::Zero();
     for (int f : around) c += faces_[static_cast<std::size_t>(f)].normal;
-    double r = M_PI;
+    double r = kPi;
     if (c.norm() > 1e-12) {
       c.normalize();
       r = 0;
@@ -104,7 +102,7 @@ void ConvexPolyhedron::buildNearFaces() {
         r = std::max(r, std::acos(std::clamp(c.dot(faces_[static_cast<std::size_t>(f)].normal), -1.0, 1.0)));
     }
     const double reach = r + kNearFaceAngle + kSlack;
-    const bool all = r + kSlack >= 0.5 * M_PI || reach >= M_PI;
+    const bool all = r + kSlack >= 0.5 * kPi || reach >= kPi;
     for (std::size_t f = 0; f < faces_.size(); ++f)
       if (all || c.dot(faces_[f].normal) >= std::cos(reach)) nearFaces_.push_back(static_cast<int>(f));
     nearFaceStart_.push_back(static_cast<int>(nearFaces_.size()));

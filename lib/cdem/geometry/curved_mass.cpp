@@ -11,13 +11,9 @@
 namespace cdem::geometry {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-std::string num(double x) { return formatNumber(x, 6); }
-
 void checkRounding(const char* what, double r) {
   if (!std::isfinite(r) || r < 0.0)
-    throw Error(std::string(what) + ": rounding radius must be finite and >= 0 (m), got " + num(r));
+    throw Error(std::string(what) + ": rounding radius must be finite and >= 0 (m), got " + formatNumber(r));
 }
 
 // P_n(x) and P_n'(x) by the three-term recurrence (j P_j = (2j-1) x P_{j-1} - (j-1) P_{j-2}).
@@ -157,8 +153,8 @@ double roundedEllipsoidRadius(const Vec3& a, double r, const Vec3& u) {
 
 MassProperties roundedEllipsoidMassProperties(const Vec3& a, double r, double* relativeChange) {
   if (!a.allFinite() || !(a.minCoeff() > 0.0))
-    throw Error("rounded ellipsoid: core semi-axes must be finite and > 0 (m), got (" + num(a.x()) +
-                ", " + num(a.y()) + ", " + num(a.z()) + ")");
+    throw Error("rounded ellipsoid: core semi-axes must be finite and > 0 (m), got (" + formatNumber(a.x()) +
+                ", " + formatNumber(a.y()) + ", " + formatNumber(a.z()) + ")");
   checkRounding("rounded ellipsoid", r);
   int pole = 0;
   a.minCoeff(&pole);
@@ -173,8 +169,8 @@ MassProperties roundedEllipsoidMassProperties(const Vec3& a, double r, double* r
     if (change < 1e-10) break;
   }
   if (!(change < 1e-10))
-    throw Error("rounded ellipsoid with core semi-axes (" + num(a.x()) + ", " + num(a.y()) + ", " +
-                num(a.z()) + ") m and rounding " + num(r) +
+    throw Error("rounded ellipsoid with core semi-axes (" + formatNumber(a.x()) + ", " + formatNumber(a.y()) + ", " +
+                formatNumber(a.z()) + ") m and rounding " + formatNumber(r) +
                 " m: the volume quadrature did not converge (too slender for its rounding; use a"
                 " larger rounding or a smaller aspect ratio)");
   if (relativeChange) *relativeChange = change;
@@ -188,7 +184,7 @@ MassProperties roundedEllipsoidMassProperties(const Vec3& a, double r, double* r
 MassProperties roundedCylinderMassProperties(double a, double h, double r) {
   if (!std::isfinite(a) || !(a > 0.0) || !std::isfinite(h) || !(h > 0.0))
     throw Error("rounded cylinder: core radius and half-length must be finite and > 0 (m), got " +
-                num(a) + " and " + num(h));
+                formatNumber(a) + " and " + formatNumber(h));
   checkRounding("rounded cylinder", r);
   const double pi = kPi;
   const double R = a + r;

@@ -13,10 +13,6 @@
 namespace cdem::geometry {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-std::string num(double x) { return formatNumber(x, 6); }
-
 // ---------------------------------------------------------------------------------------
 // Platform-independent randomness and elementary functions.
 //
@@ -153,16 +149,16 @@ void validate(const PopulationParams& p) {
     throw Error(where + "vertices (points per grain) must be >= 8, got " +
                 std::to_string(p.vertices));
   if (!std::isfinite(p.sizeMean) || !(p.sizeMean > 0.0))
-    throw Error(where + "size mean must be a finite number > 0 (m), got " + num(p.sizeMean));
+    throw Error(where + "size mean must be a finite number > 0 (m), got " + formatNumber(p.sizeMean));
   const auto aspect = [&](const char* name, double mean) {
     if (!(mean > 0.0 && mean <= 1.0))
-      throw Error(where + name + " mean must be in (0, 1], got " + num(mean));
+      throw Error(where + name + " mean must be in (0, 1], got " + formatNumber(mean));
   };
   aspect("elongation", p.elongationMean);
   aspect("flatness", p.flatnessMean);
   const auto spread = [&](const char* name, double s) {
     if (!(s >= 0.0 && s <= 1.0))
-      throw Error(where + name + " spread (std / mean) must be in [0, 1], got " + num(s));
+      throw Error(where + name + " spread (std / mean) must be in [0, 1], got " + formatNumber(s));
   };
   spread("size", p.sizeSpread);
   spread("elongation", p.elongationSpread);
@@ -208,8 +204,8 @@ std::vector<Vec3> unitGrain(SplitMix64& rng, int pointCount, double elongation,
     if (round == kMaxRescales)
       throw Error("random convex population: grain " + std::to_string(index) +
                   " did not reach its target size and aspect ratios (relative errors " +
-                  num(volumeError / 3.0) + ", " + num(elongationError) + ", " +
-                  num(flatnessError) + ")");
+                  formatNumber(volumeError / 3.0) + ", " + formatNumber(elongationError) + ", " +
+                  formatNumber(flatnessError) + ")");
     const Vec3 axis(1.0, elongation * ext.x() / ext.y(),
                     elongation * flatness * ext.x() / ext.z());
     const double uniform = cbrtPortable(unitVolume / (mp.volume * axis.x() * axis.y() * axis.z()));
@@ -221,12 +217,12 @@ std::vector<Vec3> unitGrain(SplitMix64& rng, int pointCount, double elongation,
 
 std::vector<Vec3> tetrahedronVertices(double baseEdge, double heightRatio, double eccentricity) {
   if (!std::isfinite(baseEdge) || !(baseEdge > 0.0))
-    throw Error("tetrahedron: base edge must be a finite number > 0 (m), got " + num(baseEdge));
+    throw Error("tetrahedron: base edge must be a finite number > 0 (m), got " + formatNumber(baseEdge));
   if (!std::isfinite(heightRatio) || !(heightRatio > 0.0))
-    throw Error("tetrahedron: height ratio must be a finite number > 0, got " + num(heightRatio));
+    throw Error("tetrahedron: height ratio must be a finite number > 0, got " + formatNumber(heightRatio));
   if (!std::isfinite(eccentricity) || !(eccentricity >= 0.0))
     throw Error("tetrahedron: eccentricity must be a finite number >= 0, got " +
-                num(eccentricity));
+                formatNumber(eccentricity));
   // Base vertices on the circle of the circumradius R = a / sqrt(3) at angles 0, 120 and 240
   // degrees: (R, 0), (-R/2, +-a/2). The regular tetrahedron's height is sqrt(2/3) a, since the
   // apex above the centroid is at distance a from every base vertex: h^2 = a^2 - R^2.
@@ -253,7 +249,7 @@ std::vector<std::vector<Vec3>> randomConvexPopulation(const PopulationParams& pa
         logNormal(rng, params.flatnessMean, params.flatnessSpread), kMinAspectRatio, 1.0);
     if (!std::isfinite(size) || !(size > 0.0))
       throw Error("random convex population: grain " + std::to_string(i) + " drew size " +
-                  num(size) + " m, outside the range of doubles; choose a size mean nearer 1");
+                  formatNumber(size) + " m, outside the range of doubles; choose a size mean nearer 1");
     std::vector<Vec3> grain = unitGrain(rng, params.vertices, elongation, flatness, i);
     for (Vec3& v : grain) v *= size;
     grains.push_back(std::move(grain));

@@ -82,40 +82,41 @@ class DropSet {
   bool any_ = false;
 };
 
-// Merges coplanar triangles of an exact hull into faces and decides which hull vertices are
-// corners. Points are dropped (and the hull rebuilt without them) in three stages, each
-// within eps of the hull of the remaining points:
-//  1. apexes of slivers, whose height over their longest edge is at most eps;
-//  2. vertices touching fewer than three merged faces (on an edge or inside a face);
-//  3. vertices of a face polygon that do not turn by more than eps (nearly collinear).
-Analysis analyse(const std::vector<Vec3>& p, const std::vector<Triangle>& all, double eps) {
-  Analysis out;
-  std::vector<int> alive;
-  std::vector<int> local(all.size(), -1);
+// The live triangles of the hull, numbered 0..n-1, with their areas and unit normals.
+struct LiveTriangles {
+  std::vector<int> alive;  // local -> index into all
+  std::vector<int> local;  // index into all -> local, or -1
+  std::vector<double> area;
+  std::vector<Vec3> normal;
+  int size() const { return static_cast<int>(alive.size()); }
+};
+
+LiveTriangles liveTriangles(const std::vector<Vec3>& p, const std::vector<Triangle>& all) {
+  LiveTriangles lt;
+  lt.local.assign(all.size(), -1);
   for (int t = 0; t < static_cast<int>(all.size()); ++t)
     if (all[t].alive) {
-      local[t] = static_cast<int>(alive.size());
-      alive.push_back(t);
+      lt.local[t] = static_cast<int>(lt.alive.size());
+      lt.alive.push_back(t);
     }
-  const int nt = static_cast<int>(alive.size());
-  std::vector<double> area(nt);
-  std::vector<Vec3> normal(nt);
+  const int nt = lt.size();
+  lt.area.resize(nt);
+  lt.normal.resize(nt);
   for (int i = 0; i < nt; ++i) {
-    const Triangle& t = all[alive[i]];
+    const Triangle& t = all[lt.alive[i]];
     const Vec3 c = (p[t.v[1]] - p[t.v[0]]).cross(p[t.v[2]] - p[t.v[0]]);
-    area[i] = 0.5 * c.norm();
-    normal[i] = area[i] > 0.0 ? Vec3(c / c.norm()) : Vec3::Zero();
+    lt.area[i] = 0.5 * c.norm();
+    lt.normal[i] = lt.area[i] > 0.0 ? Vec3(c / c.norm()) : Vec3::Zero();
   }
-  DropSet drops(p.size());
-  auto finishDrop = [&]() {
-    out.drop = drops.list();
-    out.faces.clear();
-    return out;
-  };
+  return lt;
+}
 
-  // Stage 1. Afterwards every triangle has a well-conditioned normal.
-  for (int i = 0; i < nt; ++i) {
-    const Triangle& t = all[alive[i]];
+// Stage 1: a triangle thinner than eps drops the corner opposite its longest edge.
+// Afterwards every triangle has a well-conditioned normal.
+void dropSlivers(const std::vector<Vec3>& p, const std::vector<Triangle>& all, const LiveTriangles& lt, double eps,
+                 DropSet& drops) {
+  for (int i = 0; i < lt.size(); ++i) {
+    const Triangle& t = all[lt.alive[i]];
     int longest = 0;
     double longestLength = 0.0;
     for (int k = 0; k < 3; ++k) {
@@ -125,48 +126,55 @@ Analysis analyse(const std::vector<Vec3>& p, const std::vector<Triangle>& all, d
         longest = k;
       }
     }
-    if (2.0 * area[i] <= eps * longestLength)
-      drops.request(t.v[(longest + 2) % 3],
-                    std::array<int, 2>{t.v[longest], t.v[(longest + 1) % 3]});
+    if (2.0 * lt.area[i] <= eps * longestLength)
+      drops.request(t.v[(longest + 2) % 3], std::array<int, 2>{t.v[longest], t.v[(longest + 1) % 3]});
   }
-  if (drops.any()) return finishDrop();
+}
 
-  // Grow each face from its largest unassigned triangle (the best-conditioned plane); a
-  // neighbour joins when all its corners lie within eps of that plane.
+// Grow each face from its largest unassigned triangle (the best-conditioned plane); a
+// neighbour joins when all its corners lie within eps of that plane. Each triangle's face
+// into `group`; returns the count of faces.
+int growFaces(const std::vector<Vec3>& p, const std::vector<Triangle>& all, const LiveTriangles& lt, double eps,
+              std::vector<int>& group) {
+  const int nt = lt.size();
   std::vector<int> order(nt);
   for (int i = 0; i < nt; ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[a] > area[b]; });
-  std::vector<int> group(nt, -1);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return lt.area[a] > lt.area[b]; });
+  group.assign(nt, -1);
   int groups = 0;
   for (int seed : order) {
     if (group[seed] >= 0) continue;
     const int g = groups++;
-    const Vec3 n = normal[seed];
-    const double o = n.dot(p[all[alive[seed]].v[0]]);
+    const Vec3 n = lt.normal[seed];
+    const double o = n.dot(p[all[lt.alive[seed]].v[0]]);
     group[seed] = g;
     std::vector<int> stack{seed};
     while (!stack.empty()) {
       const int i = stack.back();
       stack.pop_back();
-      for (int nbGlobal : all[alive[i]].nb) {
-        const int j = local[nbGlobal];
-        if (group[j] >= 0 || normal[j].dot(n) <= 0.0) continue;
+      for (int nbGlobal : all[lt.alive[i]].nb) {
+        const int j = lt.local[nbGlobal];
+        if (group[j] >= 0 || lt.normal[j].dot(n) <= 0.0) continue;
         bool flat = true;
-        for (int v : all[alive[j]].v) flat = flat && std::abs(n.dot(p[v]) - o) <= eps;
+        for (int v : all[lt.alive[j]].v) flat = flat && std::abs(n.dot(p[v]) - o) <= eps;
         if (!flat) continue;
         group[j] = g;
         stack.push_back(j);
       }
     }
   }
+  return groups;
+}
 
-  // Stage 2.
+// Stage 2: a vertex on fewer than three faces is no corner of the polytope.
+void dropFlatVertices(const std::vector<Vec3>& p, const std::vector<Triangle>& all, const LiveTriangles& lt,
+                      const std::vector<int>& group, DropSet& drops) {
   std::vector<std::vector<int>> vertexGroups(p.size()), link(p.size());
   auto addUnique = [](std::vector<int>& list, int x) {
     if (std::find(list.begin(), list.end(), x) == list.end()) list.push_back(x);
   };
-  for (int i = 0; i < nt; ++i) {
-    const Triangle& t = all[alive[i]];
+  for (int i = 0; i < lt.size(); ++i) {
+    const Triangle& t = all[lt.alive[i]];
     for (int k = 0; k < 3; ++k) {
       addUnique(vertexGroups[t.v[k]], group[i]);
       addUnique(link[t.v[k]], t.v[(k + 1) % 3]);
@@ -174,47 +182,41 @@ Analysis analyse(const std::vector<Vec3>& p, const std::vector<Triangle>& all, d
   }
   for (int v = 0; v < static_cast<int>(p.size()); ++v)
     if (!vertexGroups[v].empty() && vertexGroups[v].size() < 3) drops.request(v, link[v]);
-  if (drops.any()) return finishDrop();
+}
 
-  // Boundary loop of each face, walked along the triangle edges so that neighbouring faces
-  // list the same vertices along their common boundary.
+// Boundary loop of each face, walked along the triangle edges so that neighbouring faces
+// list the same vertices along their common boundary. False if a face's boundary is not
+// one simple loop.
+bool boundaryLoops(const std::vector<Triangle>& all, const LiveTriangles& lt, const std::vector<int>& group,
+                   int groups, std::vector<Face>& faces) {
   std::vector<std::map<int, int>> next(groups);
-  for (int i = 0; i < nt; ++i) {
-    const Triangle& t = all[alive[i]];
+  for (int i = 0; i < lt.size(); ++i) {
+    const Triangle& t = all[lt.alive[i]];
     for (int k = 0; k < 3; ++k) {
-      if (group[local[t.nb[k]]] == group[i]) continue;
-      if (!next[group[i]].emplace(t.v[k], t.v[(k + 1) % 3]).second) {
-        out.failed = true;
-        return out;
-      }
+      if (group[lt.local[t.nb[k]]] == group[i]) continue;
+      if (!next[group[i]].emplace(t.v[k], t.v[(k + 1) % 3]).second) return false;
     }
   }
-  out.faces.resize(groups);
+  faces.resize(groups);
   for (int g = 0; g < groups; ++g) {
     const std::map<int, int>& nx = next[g];
-    if (nx.empty()) {
-      out.failed = true;
-      return out;
-    }
-    std::vector<int>& loop = out.faces[g].vertices;
+    if (nx.empty()) return false;
+    std::vector<int>& loop = faces[g].vertices;
     int v = nx.begin()->first;
     do {
       loop.push_back(v);
       auto it = nx.find(v);
-      if (it == nx.end() || loop.size() > nx.size()) {
-        out.failed = true;
-        return out;
-      }
+      if (it == nx.end() || loop.size() > nx.size()) return false;
       v = it->second;
     } while (v != loop.front());
-    if (loop.size() != nx.size() || loop.size() < 3) {
-      out.failed = true;
-      return out;
-    }
+    if (loop.size() != nx.size() || loop.size() < 3) return false;
   }
+  return true;
+}
 
-  // Stage 3.
-  for (Face& f : out.faces) {
+// Stage 3: a face corner within eps of the chord of its two neighbours is no corner.
+void dropStraightCorners(const std::vector<Vec3>& p, const std::vector<Face>& faces, double eps, DropSet& drops) {
+  for (const Face& f : faces) {
     const std::vector<int>& loop = f.vertices;
     const int k = static_cast<int>(loop.size());
     const Vec3 n = polygonAreaVector(p, loop).normalized();
@@ -229,8 +231,36 @@ Analysis analyse(const std::vector<Vec3>& p, const std::vector<Triangle>& all, d
       if (height <= eps) drops.request(loop[i], std::array<int, 2>{ia, ic});
     }
   }
-  if (drops.any()) return finishDrop();
+}
 
+// Merges coplanar triangles of an exact hull into faces and decides which hull vertices are
+// corners. Points are dropped (and the hull rebuilt without them) in three stages, each
+// within eps of the hull of the remaining points:
+//  1. apexes of slivers, whose height over their longest edge is at most eps;
+//  2. vertices touching fewer than three merged faces (on an edge or inside a face);
+//  3. vertices of a face polygon that do not turn by more than eps (nearly collinear).
+Analysis analyse(const std::vector<Vec3>& p, const std::vector<Triangle>& all, double eps) {
+  Analysis out;
+  const LiveTriangles lt = liveTriangles(p, all);
+  DropSet drops(p.size());
+  auto finishDrop = [&]() {
+    out.drop = drops.list();
+    out.faces.clear();
+    return out;
+  };
+  dropSlivers(p, all, lt, eps, drops);
+  if (drops.any()) return finishDrop();
+  std::vector<int> group;
+  const int groups = growFaces(p, all, lt, eps, group);
+  dropFlatVertices(p, all, lt, group, drops);
+  if (drops.any()) return finishDrop();
+  if (!boundaryLoops(all, lt, group, groups, out.faces)) {
+    out.faces.clear();
+    out.failed = true;
+    return out;
+  }
+  dropStraightCorners(p, out.faces, eps, drops);
+  if (drops.any()) return finishDrop();
   for (Face& f : out.faces) {
     f.normal = polygonAreaVector(p, f.vertices).normalized();
     double sum = 0.0;

@@ -9,10 +9,6 @@
 namespace cdem::geometry {
 namespace {
 
-std::string num(double x) { return formatNumber(x, 6); }
-
-constexpr double kPi = 3.14159265358979323846;
-
 // Zeroth, first and second moments of a region about some reference point:
 // m0 = int dV, m1 = int x dV, m2 = int x x^T dV.
 struct Moments {
@@ -189,7 +185,7 @@ MassProperties massProperties(const ConvexPolyhedron& polyhedron) {
 
 MassProperties roundedMassProperties(const ConvexPolyhedron& core, double r) {
   if (!std::isfinite(r) || r < 0.0)
-    throw Error("rounded mass properties: rounding radius must be finite and >= 0, got " + num(r));
+    throw Error("rounded mass properties: rounding radius must be finite and >= 0, got " + formatNumber(r));
   if (core.faces().empty()) throw Error("rounded mass properties: empty core polyhedron");
   const Vec3 ref = vertexMean(core);
   Moments total = solidMoments(core, ref);
@@ -235,7 +231,7 @@ MassProperties roundedMassProperties(const ConvexPolyhedron& core, double r) {
 
 MassProperties sphereMassProperties(double radius) {
   if (!std::isfinite(radius) || !(radius > 0.0))
-    throw Error("sphere mass properties: radius must be finite and > 0, got " + num(radius));
+    throw Error("sphere mass properties: radius must be finite and > 0, got " + formatNumber(radius));
   MassProperties out;
   out.volume = 4.0 / 3.0 * kPi * radius * radius * radius;
   out.inertia = 0.4 * radius * radius * out.volume * Mat3::Identity();

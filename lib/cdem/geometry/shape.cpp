@@ -12,10 +12,6 @@
 namespace cdem::geometry {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-std::string num(double x) { return formatNumber(x, 6); }
-
 double equivalentDiameterOf(double volume) { return std::cbrt(6.0 * volume / kPi); }
 
 // The outer body core (+) ball(r) is a valid particle only if the core survives with room to
@@ -24,14 +20,14 @@ double equivalentDiameterOf(double volume) { return std::cbrt(6.0 * volume / kPi
 void checkRounding(const std::string& name, double rounding, double size,
                    const std::string& sizeName = "the inradius") {
   if (!std::isfinite(rounding))
-    throw Error("shape '" + name + "': rounding must be finite, got " + num(rounding));
+    throw Error("shape '" + name + "': rounding must be finite, got " + formatNumber(rounding));
   if (rounding < 0.0)
     throw Error("shape '" + name + "': rounding must be >= 0 (or kDefaultRounding = -1 for " +
-                "the default), got " + num(rounding));
+                "the default), got " + formatNumber(rounding));
   if (rounding > 0.25 * size)
-    throw Error("shape '" + name + "': rounding " + num(rounding) +
+    throw Error("shape '" + name + "': rounding " + formatNumber(rounding) +
                 " m is too large; it must be at most a quarter of " + sizeName + ", i.e. <= " +
-                num(0.25 * size) + " m");
+                formatNumber(0.25 * size) + " m");
 }
 
 // A hair more than 1, so that a curved core touching a circumscribing polytope's faces stays
@@ -210,7 +206,7 @@ std::vector<FlatFace> Shape::flatFaces() const {
 Shape makeSphere(const std::string& name, double radius) {
   if (!std::isfinite(radius) || !(radius > 0.0))
     throw Error("sphere '" + name + "': radius must be a finite number > 0 (m), got " +
-                num(radius));
+                formatNumber(radius));
   Shape s;
   s.name = name;
   s.kind = ShapeKind::Sphere;
@@ -270,7 +266,7 @@ Shape makePolyhedron(const std::string& name, const std::vector<Vec3>& vertices,
 Shape makeCuboid(const std::string& name, const Vec3& edges, double rounding) {
   if (!edges.allFinite() || !(edges.minCoeff() > 0.0))
     throw Error("cuboid '" + name + "': edge lengths must be finite numbers > 0 (m), got (" +
-                num(edges.x()) + ", " + num(edges.y()) + ", " + num(edges.z()) + ")");
+                formatNumber(edges.x()) + ", " + formatNumber(edges.y()) + ", " + formatNumber(edges.z()) + ")");
   const Vec3 h = 0.5 * edges;
   std::vector<Vec3> corners;
   for (double sx : {-1.0, 1.0})
@@ -282,7 +278,7 @@ Shape makeCuboid(const std::string& name, const Vec3& edges, double rounding) {
 Shape makeRegularTetrahedron(const std::string& name, double edge, double rounding) {
   if (!std::isfinite(edge) || !(edge > 0.0))
     throw Error("tetrahedron '" + name + "': edge length must be a finite number > 0 (m), got " +
-                num(edge));
+                formatNumber(edge));
   // Alternate corners of a cube of side edge / sqrt(2): all six edges have length `edge`.
   const double a = edge / (2.0 * std::sqrt(2.0));
   return makePolyhedron(name, {Vec3(a, a, a), Vec3(a, -a, -a), Vec3(-a, a, -a), Vec3(-a, -a, a)},
@@ -292,7 +288,7 @@ Shape makeRegularTetrahedron(const std::string& name, double edge, double roundi
 Shape makeEllipsoid(const std::string& name, const Vec3& semiAxes, double rounding) {
   if (!semiAxes.allFinite() || !(semiAxes.minCoeff() > 0.0))
     throw Error("ellipsoid '" + name + "': semi-axes must be finite numbers > 0 (m), got (" +
-                num(semiAxes.x()) + ", " + num(semiAxes.y()) + ", " + num(semiAxes.z()) + ")");
+                formatNumber(semiAxes.x()) + ", " + formatNumber(semiAxes.y()) + ", " + formatNumber(semiAxes.z()) + ")");
   const double smallest = semiAxes.minCoeff();
   if (rounding == kDefaultRounding)
     rounding = std::min(kDefaultRoundingFraction * 2.0 * std::cbrt(semiAxes.prod()),
@@ -323,10 +319,10 @@ Shape makeEllipsoid(const std::string& name, const Vec3& semiAxes, double roundi
 Shape makeCylinder(const std::string& name, double diameter, double length, double rounding) {
   if (!std::isfinite(diameter) || !(diameter > 0.0))
     throw Error("cylinder '" + name + "': diameter must be a finite number > 0 (m), got " +
-                num(diameter));
+                formatNumber(diameter));
   if (!std::isfinite(length) || !(length > 0.0))
     throw Error("cylinder '" + name + "': length must be a finite number > 0 (m), got " +
-                num(length));
+                formatNumber(length));
   const double radius = 0.5 * diameter, halfLength = 0.5 * length;
   const double smallest = std::min(radius, halfLength);
   // Equivalent diameter of the outer cylinder: cbrt(6 V / pi) with V = pi R^2 L.

@@ -10,13 +10,11 @@
 namespace cdem::geometry {
 namespace {
 
-std::string num(double x) { return formatNumber(x, 6); }
-
 }  // namespace
 
 ConvexPolyhedron ConvexPolyhedron::shrunk(double distance) const {
   if (!std::isfinite(distance) || distance < 0.0)
-    throw Error("shrunk: distance must be finite and >= 0, got " + num(distance));
+    throw Error("shrunk: distance must be finite and >= 0, got " + formatNumber(distance));
   if (faces_.empty()) throw Error("shrunk: empty polyhedron");
   if (distance == 0.0) return *this;
 
@@ -82,7 +80,7 @@ ConvexPolyhedron ConvexPolyhedron::shrunk(double distance) const {
     polygons.swap(clipped);
     if (polygons.empty()) break;
   }
-  const Error degenerate("shrunk: moving every face inward by " + num(distance) +
+  const Error degenerate("shrunk: moving every face inward by " + formatNumber(distance) +
                          " m leaves an empty or degenerate polyhedron; the distance must be "
                          "clearly smaller than the radius of the largest inscribed sphere");
   if (polygons.size() < 4) throw degenerate;

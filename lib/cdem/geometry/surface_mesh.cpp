@@ -10,8 +10,6 @@
 namespace cdem::geometry {
 namespace {
 
-std::string num(double x) { return formatNumber(x, 6); }
-
 // Fan triangulation of every (strictly convex, counter-clockwise) face.
 TriangleMesh triangulate(const ConvexPolyhedron& poly) {
   TriangleMesh mesh;
@@ -34,7 +32,7 @@ Vec3 slerp(const Vec3& a, const Vec3& b, double t) {
 
 TriangleMesh sphereMesh(double radius, int subdivisions) {
   if (!std::isfinite(radius) || !(radius > 0.0))
-    throw Error("sphere mesh: radius must be finite and > 0, got " + num(radius));
+    throw Error("sphere mesh: radius must be finite and > 0, got " + formatNumber(radius));
   if (subdivisions < 0 || subdivisions > 7)
     throw Error("sphere mesh: subdivisions must be in 0..7, got " + std::to_string(subdivisions));
   // Icosahedron: the cyclic permutations of (0, +-1, +-phi); its hull gives the 20 triangles
@@ -76,135 +74,166 @@ TriangleMesh sphereMesh(double radius, int subdivisions) {
   return mesh;
 }
 
+namespace {
+
+// Built directly on the topology of the core, so the surface is closed and consistently
+// oriented by construction and costs O(output). All points lie on the rounded surface:
+//  - each face, offset by r along its normal (points v + r n_f);
+//  - each edge a-b, a strip of quads between the arcs a + r u_k and b + r u_k, where u_k
+//    runs from the left face's normal to the right face's in m = arcSegments steps;
+//  - each vertex, a cap on the sphere of radius r: the normal polygon (the normals of the
+//    faces around the vertex, counter-clockwise) is split into triangles about its mean
+//    direction, and each is refined into an m x m triangular grid whose outer row is the
+//    edge arc and whose sides are shared with the neighbouring triangles.
+class RoundedMesh {
+ public:
+  RoundedMesh(const ConvexPolyhedron& core, double r, int m)
+      : vs_(core.vertices()), faces_(core.faces()), edges_(core.edges()), core_(core), r_(r), m_(m) {}
+
+  TriangleMesh build() {
+    offsetFaces();
+    edgeStrips();
+    for (int v = 0; v < static_cast<int>(vs_.size()); ++v) vertexCap(v);
+    return std::move(mesh_);
+  }
+
+ private:
+  int addPoint(const Vec3& x) {
+    mesh_.points.push_back(x);
+    return static_cast<int>(mesh_.points.size()) - 1;
+  }
+
+  // Offset faces. facePoint_[f][i] is the point of face f at its i-th vertex.
+  void offsetFaces() {
+    facePoint_.resize(faces_.size());
+    for (std::size_t f = 0; f < faces_.size(); ++f) {
+      for (int v : faces_[f].vertices) facePoint_[f].push_back(addPoint(vs_[v] + r_ * faces_[f].normal));
+      for (std::size_t k = 1; k + 1 < faces_[f].vertices.size(); ++k)
+        mesh_.triangles.push_back({facePoint_[f][0], facePoint_[f][k], facePoint_[f][k + 1]});
+    }
+  }
+
+  int pointOf(int f, int v) const {
+    const std::vector<int>& loop = faces_[f].vertices;
+    const auto i = std::find(loop.begin(), loop.end(), v) - loop.begin();
+    return facePoint_[f][static_cast<std::size_t>(i)];
+  }
+
+  // Edge strips. arc_[e][end][k] is the point at vertex a (end 0) or b (end 1) in direction
+  // u_k, k = 0..m, the ends being the face points.
+  void edgeStrips() {
+    arc_.resize(edges_.size());
+    for (std::size_t e = 0; e < edges_.size(); ++e) {
+      const auto& ed = edges_[e];
+      edgeIndex_[{ed.a, ed.b}] = static_cast<int>(e);
+      const Vec3& n1 = faces_[ed.faceLeft].normal;
+      const Vec3& n2 = faces_[ed.faceRight].normal;
+      for (int end = 0; end < 2; ++end) {
+        const int v = end == 0 ? ed.a : ed.b;
+        std::vector<int>& line = arc_[e][end];
+        line.push_back(pointOf(ed.faceLeft, v));
+        for (int k = 1; k < m_; ++k) line.push_back(addPoint(vs_[v] + r_ * slerp(n1, n2, static_cast<double>(k) / m_)));
+        line.push_back(pointOf(ed.faceRight, v));
+      }
+      // The left face runs a -> b along its offset edge, so the strip next to it runs b -> a.
+      const std::vector<int>& A = arc_[e][0];
+      const std::vector<int>& B = arc_[e][1];
+      for (int k = 0; k < m_; ++k) {
+        mesh_.triangles.push_back({A[k], A[k + 1], B[k + 1]});
+        mesh_.triangles.push_back({A[k], B[k + 1], B[k]});
+      }
+    }
+  }
+
+  // The cap of vertex v: spoke[i][j], level j = 0..m from the apex towards the normal of
+  // face around[i], and a grid between each two consecutive spokes.
+  void vertexCap(int v) {
+    const std::vector<int> around = core_.facesAround(v);
+    const std::size_t d = around.size();
+    Vec3 centre = Vec3::Zero();
+    for (int f : around) centre += faces_[f].normal;
+    centre.normalize();
+    const int apex = addPoint(vs_[v] + r_ * centre);
+    std::vector<std::vector<int>> spoke(d);
+    for (std::size_t i = 0; i < d; ++i) {
+      const Vec3& n = faces_[around[i]].normal;
+      spoke[i].push_back(apex);
+      for (int j = 1; j < m_; ++j) spoke[i].push_back(addPoint(capPoint(v, centre, m_ - j, j, n, 0.0, n)));
+      spoke[i].push_back(pointOf(around[i], v));
+    }
+    for (std::size_t i = 0; i < d; ++i) capSector(v, centre, around[i], around[(i + 1) % d], spoke[i], spoke[(i + 1) % d]);
+  }
+
+  Vec3 capPoint(int v, const Vec3& centre, double wc, double wa, const Vec3& a, double wb, const Vec3& b) const {
+    return vs_[v] + r_ * (wc * centre + wa * a + wb * b).normalized();
+  }
+
+  // The triangular grid of the cap between the spokes of faces fa and fb, consecutive
+  // around v; its outer row is the arc of their shared edge.
+  void capSector(int v, const Vec3& centre, int fa, int fb, const std::vector<int>& spokeA,
+                 const std::vector<int>& spokeB) {
+    const Vec3& na = faces_[fa].normal;
+    const Vec3& nb = faces_[fb].normal;
+    // Consecutive faces share the edge v-w, w being fa's vertex before v.
+    const std::vector<int>& loop = faces_[fa].vertices;
+    const std::size_t at = static_cast<std::size_t>(std::find(loop.begin(), loop.end(), v) - loop.begin());
+    const int w = loop[(at + loop.size() - 1) % loop.size()];
+    const int e = edgeIndex_.at({std::min(v, w), std::max(v, w)});
+    const std::vector<int>& line = arc_[e][edges_[e].a == v ? 0 : 1];
+    const bool forward = edges_[e].faceLeft == fa;  // the arc runs from na to nb
+    // grid[j][s], s = 0..j: s = 0 on spoke a, s = j on spoke b, row m on the arc.
+    std::vector<std::vector<int>> grid(m_ + 1);
+    for (int j = 0; j <= m_; ++j)
+      for (int s = 0; s <= j; ++s) {
+        int id = -1;
+        if (s == 0) {
+          id = spokeA[j];
+        } else if (s == j) {
+          id = spokeB[j];
+        } else if (j == m_) {
+          id = line[forward ? s : m_ - s];
+        } else {
+          id = addPoint(capPoint(v, centre, m_ - j, j - s, na, s, nb));
+        }
+        grid[j].push_back(id);
+      }
+    for (int j = 0; j < m_; ++j)
+      for (int s = 0; s <= j; ++s) {
+        mesh_.triangles.push_back({grid[j][s], grid[j + 1][s], grid[j + 1][s + 1]});
+        if (s < j) mesh_.triangles.push_back({grid[j][s], grid[j + 1][s + 1], grid[j][s + 1]});
+      }
+  }
+
+  const std::vector<Vec3>& vs_;
+  const std::vector<Face>& faces_;
+  const std::vector<ConvexPolyhedron::Edge>& edges_;
+  const ConvexPolyhedron& core_;
+  const double r_;
+  const int m_;
+  TriangleMesh mesh_;
+  std::vector<std::vector<int>> facePoint_;
+  std::vector<std::array<std::vector<int>, 2>> arc_;
+  std::map<std::pair<int, int>, int> edgeIndex_;
+};
+
+}  // namespace
+
 TriangleMesh roundedPolyhedronMesh(const ConvexPolyhedron& core, double r, int arcSegments) {
   if (!std::isfinite(r) || r < 0.0)
-    throw Error("rounded mesh: rounding radius must be finite and >= 0, got " + num(r));
+    throw Error("rounded mesh: rounding radius must be finite and >= 0, got " + formatNumber(r));
   if (arcSegments < 1 || arcSegments > 64)
     throw Error("rounded mesh: arcSegments must be in 1..64, got " + std::to_string(arcSegments));
   if (core.faces().empty()) throw Error("rounded mesh: empty core polyhedron");
   if (r == 0.0) return triangulate(core);
-
-  // Built directly on the topology of the core, so the surface is closed and consistently
-  // oriented by construction and costs O(output). All points lie on the rounded surface:
-  //  - each face, offset by r along its normal (points v + r n_f);
-  //  - each edge a-b, a strip of quads between the arcs a + r u_k and b + r u_k, where u_k
-  //    runs from the left face's normal to the right face's in m = arcSegments steps;
-  //  - each vertex, a cap on the sphere of radius r: the normal polygon (the normals of the
-  //    faces around the vertex, counter-clockwise) is split into triangles about its mean
-  //    direction, and each is refined into an m x m triangular grid whose outer row is the
-  //    edge arc and whose sides are shared with the neighbouring triangles.
-  const auto& vs = core.vertices();
-  const auto& faces = core.faces();
-  const auto& edges = core.edges();
-  const int m = arcSegments;
-  TriangleMesh mesh;
-  auto addPoint = [&mesh](const Vec3& x) {
-    mesh.points.push_back(x);
-    return static_cast<int>(mesh.points.size()) - 1;
-  };
-
-  // Offset faces. facePoint[f][i] is the point of face f at its i-th vertex.
-  std::vector<std::vector<int>> facePoint(faces.size());
-  for (std::size_t f = 0; f < faces.size(); ++f) {
-    for (int v : faces[f].vertices) facePoint[f].push_back(addPoint(vs[v] + r * faces[f].normal));
-    for (std::size_t k = 1; k + 1 < faces[f].vertices.size(); ++k)
-      mesh.triangles.push_back({facePoint[f][0], facePoint[f][k], facePoint[f][k + 1]});
-  }
-  auto pointOf = [&](int f, int v) {
-    const std::vector<int>& loop = faces[f].vertices;
-    const auto i = std::find(loop.begin(), loop.end(), v) - loop.begin();
-    return facePoint[f][static_cast<std::size_t>(i)];
-  };
-
-  // Edge strips. arc[e][end][k] is the point at vertex a (end 0) or b (end 1) in direction
-  // u_k, k = 0..m, the ends being the face points.
-  std::vector<std::array<std::vector<int>, 2>> arc(edges.size());
-  std::map<std::pair<int, int>, int> edgeIndex;
-  for (std::size_t e = 0; e < edges.size(); ++e) {
-    const auto& ed = edges[e];
-    edgeIndex[{ed.a, ed.b}] = static_cast<int>(e);
-    const Vec3& n1 = faces[ed.faceLeft].normal;
-    const Vec3& n2 = faces[ed.faceRight].normal;
-    for (int end = 0; end < 2; ++end) {
-      const int v = end == 0 ? ed.a : ed.b;
-      std::vector<int>& line = arc[e][end];
-      line.push_back(pointOf(ed.faceLeft, v));
-      for (int k = 1; k < m; ++k)
-        line.push_back(addPoint(vs[v] + r * slerp(n1, n2, static_cast<double>(k) / m)));
-      line.push_back(pointOf(ed.faceRight, v));
-    }
-    // The left face runs a -> b along its offset edge, so the strip next to it runs b -> a.
-    const std::vector<int>& A = arc[e][0];
-    const std::vector<int>& B = arc[e][1];
-    for (int k = 0; k < m; ++k) {
-      mesh.triangles.push_back({A[k], A[k + 1], B[k + 1]});
-      mesh.triangles.push_back({A[k], B[k + 1], B[k]});
-    }
-  }
-
-  // Vertex caps.
-  for (int v = 0; v < static_cast<int>(vs.size()); ++v) {
-    const std::vector<int> around = core.facesAround(v);
-    const std::size_t d = around.size();
-    Vec3 centre = Vec3::Zero();
-    for (int f : around) centre += faces[f].normal;
-    centre.normalize();
-    const int apex = addPoint(vs[v] + r * centre);
-    auto direction = [&](double wc, double wa, const Vec3& a, double wb, const Vec3& b) -> Vec3 {
-      return vs[v] + r * (wc * centre + wa * a + wb * b).normalized();
-    };
-    // spoke[i][j]: level j = 0..m from the apex towards the normal of face around[i].
-    std::vector<std::vector<int>> spoke(d);
-    for (std::size_t i = 0; i < d; ++i) {
-      const Vec3& n = faces[around[i]].normal;
-      spoke[i].push_back(apex);
-      for (int j = 1; j < m; ++j) spoke[i].push_back(addPoint(direction(m - j, j, n, 0.0, n)));
-      spoke[i].push_back(pointOf(around[i], v));
-    }
-    for (std::size_t i = 0; i < d; ++i) {
-      const int fa = around[i], fb = around[(i + 1) % d];
-      const Vec3& na = faces[fa].normal;
-      const Vec3& nb = faces[fb].normal;
-      // Consecutive faces share the edge v-w, w being fa's vertex before v.
-      const std::vector<int>& loop = faces[fa].vertices;
-      const std::size_t at =
-          static_cast<std::size_t>(std::find(loop.begin(), loop.end(), v) - loop.begin());
-      const int w = loop[(at + loop.size() - 1) % loop.size()];
-      const int e = edgeIndex.at({std::min(v, w), std::max(v, w)});
-      const std::vector<int>& line = arc[e][edges[e].a == v ? 0 : 1];
-      const bool forward = edges[e].faceLeft == fa;  // the arc runs from na to nb
-      // grid[j][s], s = 0..j: s = 0 on spoke i, s = j on spoke i + 1, row m on the arc.
-      std::vector<std::vector<int>> grid(m + 1);
-      for (int j = 0; j <= m; ++j)
-        for (int s = 0; s <= j; ++s) {
-          int id = -1;
-          if (s == 0) {
-            id = spoke[i][j];
-          } else if (s == j) {
-            id = spoke[(i + 1) % d][j];
-          } else if (j == m) {
-            id = line[forward ? s : m - s];
-          } else {
-            id = addPoint(direction(m - j, j - s, na, s, nb));
-          }
-          grid[j].push_back(id);
-        }
-      for (int j = 0; j < m; ++j)
-        for (int s = 0; s <= j; ++s) {
-          mesh.triangles.push_back({grid[j][s], grid[j + 1][s], grid[j + 1][s + 1]});
-          if (s < j) mesh.triangles.push_back({grid[j][s], grid[j + 1][s + 1], grid[j][s + 1]});
-        }
-    }
-  }
-  return mesh;
+  return RoundedMesh(core, r, arcSegments).build();
 }
 
 TriangleMesh roundedEllipsoidMesh(const Vec3& a, double r, int subdivisions) {
   if (!a.allFinite() || !(a.minCoeff() > 0.0))
-    throw Error("ellipsoid mesh: semi-axes must be finite and > 0, got (" + num(a.x()) + ", " +
-                num(a.y()) + ", " + num(a.z()) + ")");
+    throw Error("ellipsoid mesh: semi-axes must be finite and > 0, got (" + formatNumber(a.x()) + ", " +
+                formatNumber(a.y()) + ", " + formatNumber(a.z()) + ")");
   if (!std::isfinite(r) || r < 0.0)
-    throw Error("ellipsoid mesh: rounding radius must be finite and >= 0, got " + num(r));
+    throw Error("ellipsoid mesh: rounding radius must be finite and >= 0, got " + formatNumber(r));
   TriangleMesh mesh = sphereMesh(1.0, subdivisions);
   // The icosphere's point w goes to the core point y = A w (A = diag(a)), whose outward normal
   // is A^-1 w normalised, then out by r along it. Both maps are orientation-preserving
@@ -221,9 +250,9 @@ TriangleMesh roundedCylinderMesh(double coreRadius, double coreHalfLength, doubl
   if (!std::isfinite(coreRadius) || !(coreRadius > 0.0) || !std::isfinite(coreHalfLength) ||
       !(coreHalfLength > 0.0))
     throw Error("cylinder mesh: core radius and half-length must be finite and > 0, got " +
-                num(coreRadius) + " and " + num(coreHalfLength));
+                formatNumber(coreRadius) + " and " + formatNumber(coreHalfLength));
   if (!std::isfinite(r) || r < 0.0)
-    throw Error("cylinder mesh: rounding radius must be finite and >= 0, got " + num(r));
+    throw Error("cylinder mesh: rounding radius must be finite and >= 0, got " + formatNumber(r));
   if (segments < 3 || segments > 1024)
     throw Error("cylinder mesh: segments must be in 3..1024, got " + std::to_string(segments));
   if (arcSegments < 1 || arcSegments > 64)

@@ -5,6 +5,7 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -43,10 +44,11 @@ void TriangleHull::assign(int i, const std::vector<int>& candidates) {
   if (best >= 0) tris_[best].outside.push_back(i);
 }
 
-void TriangleHull::build(double eps) {
+// The initial simplex from well-separated points, with its fourth point below the first
+// three; the tolerance tests reject point sets that are collinear or coplanar to within
+// eps (relative to their extent).
+std::array<int, 4> TriangleHull::initialSimplex(double eps) const {
   const int n = static_cast<int>(p_.size());
-  // Initial simplex from well-separated points; the tolerance tests reject point sets that
-  // are collinear or coplanar to within eps (relative to their extent).
   std::array<int, 6> extremes{0, 0, 0, 0, 0, 0};
   for (int i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k) {
@@ -84,108 +86,123 @@ void TriangleHull::build(double eps) {
   int i2 = farthest([&](const Vec3& r) { return (r - r.dot(axis) * axis).norm(); }, "collinear");
   const Vec3 planeNormal = (p_[i1] - p_[i0]).cross(p_[i2] - p_[i0]).normalized();
   const int i3 = farthest([&](const Vec3& r) { return std::abs(planeNormal.dot(r)); }, "coplanar");
-
   if (orient(p_[i0], p_[i1], p_[i2], p_[i3]) > 0) std::swap(i1, i2);
-  // Now i3 is below the triangle (i0, i1, i2).
-  const std::array<std::array<int, 3>, 4> simplex{
-      {{i0, i1, i2}, {i0, i3, i1}, {i1, i3, i2}, {i2, i3, i0}}};
+  return {i0, i1, i2, i3};
+}
+
+// The simplex's four triangles and their neighbours; every other point goes to one it sees.
+void TriangleHull::startFrom(const std::array<int, 4>& v) {
+  const auto [i0, i1, i2, i3] = v;
+  const std::array<std::array<int, 3>, 4> simplex{{{i0, i1, i2}, {i0, i3, i1}, {i1, i3, i2}, {i2, i3, i0}}};
   std::map<std::pair<int, int>, std::pair<int, int>> edgeOwner;
   for (const auto& f : simplex) {
     const int t = addTriangle(f[0], f[1], f[2]);
     for (int k = 0; k < 3; ++k) edgeOwner[{f[k], f[(k + 1) % 3]}] = {t, k};
   }
   for (int t = 0; t < 4; ++t)
-    for (int k = 0; k < 3; ++k)
-      tris_[t].nb[k] = edgeOwner.at({tris_[t].v[(k + 1) % 3], tris_[t].v[k]}).first;
-
+    for (int k = 0; k < 3; ++k) tris_[t].nb[k] = edgeOwner.at({tris_[t].v[(k + 1) % 3], tris_[t].v[k]}).first;
   const std::vector<int> all{0, 1, 2, 3};
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < static_cast<int>(p_.size()); ++i)
     if (i != i0 && i != i1 && i != i2 && i != i3) assign(i, all);
+}
 
+// The outside point of triangle f farthest from its plane (the lowest index of equals).
+int TriangleHull::apexOf(int f) const {
+  int apex = -1;
+  double far = -std::numeric_limits<double>::infinity();
+  for (int i : tris_[f].outside) {
+    const double d = distance(tris_[f], i);
+    if (d > far || (d == far && i < apex)) {
+      far = d;
+      apex = i;
+    }
+  }
+  return apex;
+}
+
+int& TriangleHull::mark(int t) {
+  visibleMark_.resize(tris_.size(), 0);
+  markStamp_.resize(tris_.size(), 0);
+  if (markStamp_[t] != stamp_) {
+    markStamp_[t] = stamp_;
+    visibleMark_[t] = 0;
+  }
+  return visibleMark_[t];
+}
+
+// The triangles the apex sees: a connected region around f (exact signs make it a disc).
+// Marks them 1, and their neighbours that it does not see 2.
+std::vector<int> TriangleHull::visibleFrom(int f, int apex) {
+  ++stamp_;
+  std::vector<int> visible{f};
+  mark(f) = 1;
+  for (std::size_t s = 0; s < visible.size(); ++s) {
+    const Triangle& t = tris_[visible[s]];
+    for (int k = 0; k < 3; ++k) {
+      int& m = mark(t.nb[k]);
+      if (m != 0) continue;
+      if (sees(tris_[t.nb[k]], apex)) {
+        m = 1;
+        visible.push_back(t.nb[k]);
+      } else {
+        m = 2;
+      }
+    }
+  }
+  return visible;
+}
+
+// The horizon of the visible region, each edge turned into a new triangle with the apex,
+// linked to the old triangle beyond it and to its two new neighbours.
+std::vector<int> TriangleHull::coneToApex(const std::vector<int>& visible, int apex) {
+  struct HorizonEdge {
+    int a, b, outer;
+  };
+  std::vector<HorizonEdge> horizon;
+  for (int t : visible)
+    for (int k = 0; k < 3; ++k)
+      if (mark(tris_[t].nb[k]) == 2) horizon.push_back({tris_[t].v[k], tris_[t].v[(k + 1) % 3], tris_[t].nb[k]});
+  startOf_.resize(p_.size(), -1);
+  endOf_.resize(p_.size(), -1);
+  std::vector<int> created;
+  created.reserve(horizon.size());
+  for (const HorizonEdge& h : horizon) {
+    // Exact predicates make the visible region a disc, whose boundary is one simple loop.
+    if (startOf_[h.a] >= 0 || endOf_[h.b] >= 0) throw std::logic_error("convex hull: the horizon is not a simple loop");
+    const int t = addTriangle(h.a, h.b, apex);
+    tris_[t].nb[0] = h.outer;
+    Triangle& outer = tris_[h.outer];
+    for (int k = 0; k < 3; ++k)
+      if (outer.v[k] == h.b && outer.v[(k + 1) % 3] == h.a) outer.nb[k] = t;
+    startOf_[h.a] = t;
+    endOf_[h.b] = t;
+    created.push_back(t);
+  }
+  for (int t : created) {
+    Triangle& tri = tris_[t];
+    tri.nb[1] = startOf_[tri.v[1]];
+    tri.nb[2] = endOf_[tri.v[0]];
+    if (tri.nb[1] < 0 || tri.nb[2] < 0) throw std::logic_error("convex hull: the horizon is not closed");
+  }
+  for (const HorizonEdge& h : horizon) {
+    startOf_[h.a] = -1;
+    endOf_[h.b] = -1;
+  }
+  return created;
+}
+
+// Quickhull: from the simplex, each triangle with points outside takes its farthest as the
+// apex of a cone over the horizon of what that point sees.
+void TriangleHull::build(double eps) {
+  startFrom(initialSimplex(eps));
   std::deque<int> queue{0, 1, 2, 3};
-  std::vector<int> visibleMark;  // per triangle: 0 unknown, 1 visible, 2 not visible
-  std::vector<int> markStamp;
-  std::vector<int> startOf(n, -1), endOf(n, -1);
-  int stamp = 0;
   while (!queue.empty()) {
     const int f = queue.front();
     queue.pop_front();
     if (!tris_[f].alive || tris_[f].outside.empty()) continue;
-
-    int apex = -1;
-    double far = -std::numeric_limits<double>::infinity();
-    for (int i : tris_[f].outside) {
-      const double d = distance(tris_[f], i);
-      if (d > far || (d == far && i < apex)) {
-        far = d;
-        apex = i;
-      }
-    }
-
-    // Visible triangles: a connected region around f (exact signs make it a disc).
-    ++stamp;
-    visibleMark.resize(tris_.size(), 0);
-    markStamp.resize(tris_.size(), 0);
-    auto mark = [&](int t) -> int& {
-      if (markStamp[t] != stamp) {
-        markStamp[t] = stamp;
-        visibleMark[t] = 0;
-      }
-      return visibleMark[t];
-    };
-    std::vector<int> visible{f};
-    mark(f) = 1;
-    for (std::size_t s = 0; s < visible.size(); ++s) {
-      const Triangle& t = tris_[visible[s]];
-      for (int k = 0; k < 3; ++k) {
-        int& m = mark(t.nb[k]);
-        if (m != 0) continue;
-        if (sees(tris_[t.nb[k]], apex)) {
-          m = 1;
-          visible.push_back(t.nb[k]);
-        } else {
-          m = 2;
-        }
-      }
-    }
-
-    // Horizon edges, each turned into a new triangle with the apex.
-    struct HorizonEdge {
-      int a, b, outer;
-    };
-    std::vector<HorizonEdge> horizon;
-    for (int t : visible)
-      for (int k = 0; k < 3; ++k)
-        if (mark(tris_[t].nb[k]) == 2)
-          horizon.push_back({tris_[t].v[k], tris_[t].v[(k + 1) % 3], tris_[t].nb[k]});
-    std::vector<int> created;
-    created.reserve(horizon.size());
-    for (const HorizonEdge& h : horizon) {
-      if (startOf[h.a] >= 0 || endOf[h.b] >= 0)
-        throw Error("convex hull: internal error, horizon is not a simple loop");
-      const int t = addTriangle(h.a, h.b, apex);
-      visibleMark.resize(tris_.size(), 0);
-      markStamp.resize(tris_.size(), 0);
-      tris_[t].nb[0] = h.outer;
-      Triangle& outer = tris_[h.outer];
-      for (int k = 0; k < 3; ++k)
-        if (outer.v[k] == h.b && outer.v[(k + 1) % 3] == h.a) outer.nb[k] = t;
-      startOf[h.a] = t;
-      endOf[h.b] = t;
-      created.push_back(t);
-    }
-    for (int t : created) {
-      Triangle& tri = tris_[t];
-      tri.nb[1] = startOf[tri.v[1]];
-      tri.nb[2] = endOf[tri.v[0]];
-      if (tri.nb[1] < 0 || tri.nb[2] < 0)
-        throw Error("convex hull: internal error, horizon is not closed");
-    }
-    for (const HorizonEdge& h : horizon) {
-      startOf[h.a] = -1;
-      endOf[h.b] = -1;
-    }
-
+    const int apex = apexOf(f);
+    const std::vector<int> visible = visibleFrom(f, apex);
+    const std::vector<int> created = coneToApex(visible, apex);
     // Quickhull reassignment: a point that was outside a visible triangle and now sees
     // no new triangle is inside the new hull. (The open segment from it to an interior
     // point of that triangle lies strictly above the triangle's plane, hence outside the

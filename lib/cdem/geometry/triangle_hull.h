@@ -30,9 +30,20 @@ class TriangleHull {
   // (it is then inside or on the hull, see the Quickhull argument in build()).
   void assign(int i, const std::vector<int>& candidates);
   void build(double eps);
+  std::array<int, 4> initialSimplex(double eps) const;
+  void startFrom(const std::array<int, 4>& simplex);
+  int apexOf(int f) const;
+  int& mark(int t);
+  std::vector<int> visibleFrom(int f, int apex);
+  std::vector<int> coneToApex(const std::vector<int>& visible, int apex);
 
   const std::vector<Vec3>& p_;
   std::vector<Triangle> tris_;
+  // Scratch of the build: per triangle, its mark (0 unknown, 1 visible, 2 not) at the pass
+  // `stamp_`; per point, the new triangle whose horizon edge starts and ends there.
+  std::vector<int> visibleMark_, markStamp_;
+  int stamp_ = 0;
+  std::vector<int> startOf_, endOf_;
 };
 
 }  // namespace cdem::geometry::detail

@@ -306,6 +306,21 @@ std::vector<PlyElement> readPlyHeader(const std::string& path, const std::string
   return elements;
 }
 
+// A binary record takes at least its fixed bytes, an ASCII one a byte per value, and each
+// at least one byte: no count can run a loop that the file, with `left` bytes after its
+// header, cannot feed.
+void refuseCountsBeyondTheFile(const std::string& path, const std::vector<PlyElement>& elements, const PlyTargets& t,
+                               bool ascii, std::size_t left) {
+  long double needed = 0;
+  for (const PlyElement& e : elements) {
+    std::size_t record = 0;
+    for (const PlyProperty& p : e.properties) record += ascii ? 1 : byteSize(p.list ? p.countType : p.type);
+    needed += static_cast<long double>(e.count) * static_cast<long double>(std::max<std::size_t>(record, 1));
+    refuseUnholdable(path, needed, left, fmt::format("{} '{}' elements (line {})", e.count, e.name, e.line));
+  }
+  if (t.face && t.face->count > kMaxMeshTriangles) fail(path, tooManyTriangles(t.face->count));
+}
+
 }  // namespace
 
 PolygonMesh readPly(const std::string& path) {
@@ -319,17 +334,7 @@ PolygonMesh readPly(const std::string& path) {
   const bool bigEndian = format == PlyFormat::BinaryBigEndian;
   const std::size_t left = text.size() - std::min(body, text.size());
 
-  // A binary record takes at least its fixed bytes, an ASCII one a byte per value, and
-  // each at least one byte: no count can run a loop that the file cannot feed.
-  long double needed = 0;
-  for (const PlyElement& e : elements) {
-    std::size_t record = 0;
-    for (const PlyProperty& p : e.properties) record += ascii ? 1 : byteSize(p.list ? p.countType : p.type);
-    needed += static_cast<long double>(e.count) * static_cast<long double>(std::max<std::size_t>(record, 1));
-    refuseUnholdable(path, needed, left,
-                     fmt::format("{} '{}' elements (line {})", e.count, e.name, e.line));
-  }
-  if (t.face && t.face->count > kMaxMeshTriangles) fail(path, tooManyTriangles(t.face->count));
+  refuseCountsBeyondTheFile(path, elements, t, ascii, left);
 
   const long long vertexCount = static_cast<long long>(t.vertex->count);
   PolygonMesh mesh;

@@ -1,6 +1,6 @@
 #pragma once
-// One escaping for the strings cdem writes into TOML (packings) and JSON (reports): both
-// read \" \\ \n \t and \uXXXX the same way.
+// The escaping of the strings cdem writes into TOML (packings, the cases of a study):
+// \" \\ \n \t and \uXXXX.
 #include <cstdio>
 #include <string>
 

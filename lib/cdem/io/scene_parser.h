@@ -21,8 +21,6 @@ namespace cdem::io::detail {
 
 using namespace schema;
 
-inline constexpr double kPi = 3.14159265358979323846;
-
 inline const std::vector<std::string> kRootKeys = {"simulation", "contact", "settle",  "output",
                                             "material",   "interaction", "shape", "vessel",
                                             "plane",      "particle",    "insertion",

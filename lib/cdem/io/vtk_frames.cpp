@@ -24,8 +24,6 @@
 namespace cdem::io {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 vtkSmartPointer<vtkIntArray> intArray(const char* name, vtkIdType tuples) {
   auto a = vtkSmartPointer<vtkIntArray>::New();
   a->SetName(name);

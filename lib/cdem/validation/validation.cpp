@@ -1,6 +1,7 @@
 #include "cdem/validation/validation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -112,7 +113,7 @@ Answer exactWall(const Shape& s, const Pose& p, bool cylinder, double wallRadius
 }
 
 double angleDeg(const Vec3& a, const Vec3& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / kPi;
 }
 
 double quantile(std::vector<double> v, double q) {
@@ -180,6 +181,135 @@ std::vector<geometry::Shape> validationShapes(double size) {
   return shapes;
 }
 
+namespace {
+
+// Bisects the separation along u so that `overlapAt` reaches the target, then returns the
+// separation. overlapAt decreases as the bodies move apart.
+template <class F>
+double place(F overlapAt, double target, double far) {
+  double lo = 0, hi = far;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (overlapAt(mid) > target ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+// Shapes ia and ib in random poses, placed at overlaps in the options' range: the narrow
+// phase against the exact answer and against Bullet's pipeline, a row each.
+std::array<ValidationRow, 2> pairRows(const NarrowPhase& narrow, const BulletReference& bullet,
+                                      const std::vector<Shape>& shapes, std::size_t ia, std::size_t ib,
+                                      const ValidationOptions& options, std::uint64_t stream) {
+  const Shape& sa = shapes[ia];
+  const Shape& sb = shapes[ib];
+  const double size = std::min(sa.equivalentDiameter, sb.equivalentDiameter);
+  Tally exact, bt;
+  exact.row.pair = bt.row.pair = sa.name + "-" + sb.name;
+  exact.row.reference = "exact";
+  bt.row.reference = "bullet";
+  NarrowPhaseStats stats;
+  Random rng(options.seed * 1000003ull + stream);
+  for (int k = 0; k < options.samples; ++k) {
+    const Quat qa = rng.rotation(), qb = rng.rotation();
+    const Vec3 u = rng.rotation() * Vec3::UnitX();
+    const double target = size * rng.uniform(options.overlapMin, options.overlapMax);
+    const Pose a{&sa, Vec3::Zero(), qa};
+    auto poseB = [&](double s) { return Pose{&sb, s * u, qb}; };
+    auto oursAt = [&](double s) {
+      ContactGeometry g;
+      NarrowPhaseStats unused;
+      return narrow.collide(static_cast<ShapeId>(ia), a, static_cast<ShapeId>(ib), poseB(s),
+                            Vec3::Zero(), 2 * size, g, unused)
+                 ? g.overlap
+                 : -2 * size;
+    };
+    const bool haveExact = exactKind(sa) && exactKind(sb);
+    const double far = 2 * (sa.boundingRadius + sb.boundingRadius);
+    const double s = haveExact
+                         ? place([&](double t) { return exactPair(sa, a, sb, poseB(t)).overlap; }, target, far)
+                         : place(oursAt, target, far);
+    const Pose b = poseB(s);
+    ContactGeometry g;
+    const bool ours = narrow.collide(static_cast<ShapeId>(ia), a, static_cast<ShapeId>(ib), b,
+                                     Vec3::Zero(), 0.0, g, stats);
+    ++exact.row.samples;
+    ++bt.row.samples;
+    double truth = ours ? g.overlap : target;
+    if (haveExact) {
+      const Answer ref = exactPair(sa, a, sb, b);
+      truth = ref.overlap;
+      exact.add(ours, g.overlap, g.normal, ref.overlap > 0, ref.overlap, ref.normal, size, truth);
+      if (ours && ref.overlap > 0 && ref.hasPoint) exact.addPoint(g.point, ref.point, size);
+    }
+    const ReferenceContact ref = bullet.pair(static_cast<ShapeId>(ia), a, static_cast<ShapeId>(ib), b);
+    if (ref.available) {
+      bt.add(ours, g.overlap, g.normal, ref.touching, ref.overlap, ref.normal, size, truth);
+      if (ours && ref.touching) bt.addPoint(g.point, ref.point, size);
+    }
+  }
+  return {exact.finish(stats), bt.finish(stats)};
+}
+
+// Shape ia against a wall, a plane (z = 0, free space above) or the inside of a cylinder
+// about z, the same way.
+std::array<ValidationRow, 2> wallRows(const BulletReference& bullet, const Shape& sa, std::size_t ia,
+                                      bool cylinder, const ValidationOptions& options, std::uint64_t stream) {
+  const double size = sa.equivalentDiameter;
+  const double R = 5 * size;
+  Tally exact, bt;
+  exact.row.pair = bt.row.pair = sa.name + (cylinder ? "-cylinder_wall" : "-plane");
+  exact.row.reference = "exact";
+  bt.row.reference = "bullet";
+  NarrowPhaseStats stats;
+  Random rng(options.seed * 1000003ull + stream);
+  for (int k = 0; k < options.samples; ++k) {
+    const Quat q = rng.rotation();
+    const double target = size * rng.uniform(options.overlapMin, options.overlapMax);
+    const double phi = rng.uniform(0, 2 * kPi);
+    const Vec3 out = cylinder ? Vec3(std::cos(phi), std::sin(phi), 0) : Vec3(-Vec3::UnitZ());
+    // The body's centre moves along `out`, from the wall's far side towards it.
+    auto poseAt = [&](double t) {
+      const Vec3 base = cylinder ? Vec3(0, 0, size) : Vec3(0, 0, 2 * size);
+      return Pose{&sa, base + t * out, q};
+    };
+    auto oursAt = [&](double t) {
+      ContactGeometry g;
+      const Pose p = poseAt(t);
+      const bool hit = cylinder ? collideCylinder(p, CylinderWall{R}, 2 * size, g, kWitness)
+                                : collidePlane(p, PlaneWall{Vec3::UnitZ(), 0.0}, 2 * size, g, kWitness);
+      return hit ? g.overlap : -2 * size;
+    };
+    // Moving along `out` deepens the contact: bisect on the negated distance.
+    const double tMax = cylinder ? R + sa.boundingRadius : 2 * size + sa.boundingRadius;
+    double lo = 0, hi = tMax;
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      const Answer ex = exactWall(sa, poseAt(mid), cylinder, R);
+      const double ov = ex.available ? ex.overlap : oursAt(mid);
+      (ov < target ? lo : hi) = mid;
+    }
+    const Pose p = poseAt(lo);
+    ContactGeometry g;
+    const bool ours = cylinder ? collideCylinder(p, CylinderWall{R}, 0.0, g, kWitness)
+                               : collidePlane(p, PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g, kWitness);
+    ++exact.row.samples;
+    ++bt.row.samples;
+    const Answer ref = exactWall(sa, p, cylinder, R);
+    const double truth = ref.available ? ref.overlap : (ours ? g.overlap : target);
+    if (ref.available)
+      exact.add(ours, g.overlap, g.normal, ref.overlap > 0, ref.overlap, ref.normal, size, truth);
+    if (!cylinder) {
+      // Bullet has no inside-of-cylinder shape; the plane has btStaticPlaneShape.
+      const ReferenceContact rb = bullet.plane(static_cast<ShapeId>(ia), p, PlaneWall{Vec3::UnitZ(), 0.0});
+      if (rb.available)
+        bt.add(ours, g.overlap, g.normal, rb.touching, rb.overlap, rb.normal, size, truth);
+    }
+  }
+  return {exact.finish(stats), bt.finish(stats)};
+}
+
+}  // namespace
+
 std::vector<ValidationRow> validateDetection(const std::vector<Shape>& shapes,
                                              const ValidationOptions& options) {
   double L = std::numeric_limits<double>::infinity();
@@ -189,129 +319,12 @@ std::vector<ValidationRow> validateDetection(const std::vector<Shape>& shapes,
   const BulletReference bullet(shapes, L);
   std::vector<ValidationRow> rows;
   std::uint64_t stream = 0;
-
-  // Bisects the separation along u so that `overlapAt` reaches the target, then returns
-  // the separation. overlapAt decreases as the bodies move apart.
-  auto place = [](auto overlapAt, double target, double far) {
-    double lo = 0, hi = far;
-    for (int it = 0; it < 60; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (overlapAt(mid) > target ? lo : hi) = mid;
-    }
-    return hi;
-  };
-
   for (std::size_t ia = 0; ia < shapes.size(); ++ia)
-    for (std::size_t ib = ia; ib < shapes.size(); ++ib) {
-      const Shape& sa = shapes[ia];
-      const Shape& sb = shapes[ib];
-      const double size = std::min(sa.equivalentDiameter, sb.equivalentDiameter);
-      Tally exact, bt;
-      exact.row.pair = bt.row.pair = sa.name + "-" + sb.name;
-      exact.row.reference = "exact";
-      bt.row.reference = "bullet";
-      NarrowPhaseStats stats;
-      Random rng(options.seed * 1000003ull + stream++);
-      for (int k = 0; k < options.samples; ++k) {
-        const Quat qa = rng.rotation(), qb = rng.rotation();
-        const Vec3 u = rng.rotation() * Vec3::UnitX();
-        const double target = size * rng.uniform(options.overlapMin, options.overlapMax);
-        const Pose a{&sa, Vec3::Zero(), qa};
-        auto poseB = [&](double s) { return Pose{&sb, s * u, qb}; };
-        auto oursAt = [&](double s) {
-          ContactGeometry g;
-          NarrowPhaseStats unused;
-          return narrow.collide(static_cast<ShapeId>(ia), a, static_cast<ShapeId>(ib), poseB(s),
-                                Vec3::Zero(), 2 * size, g, unused)
-                     ? g.overlap
-                     : -2 * size;
-        };
-        const bool haveExact = exactKind(sa) && exactKind(sb);
-        const double far = 2 * (sa.boundingRadius + sb.boundingRadius);
-        const double s = haveExact
-                             ? place([&](double t) { return exactPair(sa, a, sb, poseB(t)).overlap; }, target, far)
-                             : place(oursAt, target, far);
-        const Pose b = poseB(s);
-        ContactGeometry g;
-        const bool ours = narrow.collide(static_cast<ShapeId>(ia), a, static_cast<ShapeId>(ib), b,
-                                         Vec3::Zero(), 0.0, g, stats);
-        ++exact.row.samples;
-        ++bt.row.samples;
-        double truth = ours ? g.overlap : target;
-        if (haveExact) {
-          const Answer ref = exactPair(sa, a, sb, b);
-          truth = ref.overlap;
-          exact.add(ours, g.overlap, g.normal, ref.overlap > 0, ref.overlap, ref.normal, size, truth);
-          if (ours && ref.overlap > 0 && ref.hasPoint) exact.addPoint(g.point, ref.point, size);
-        }
-        const ReferenceContact ref = bullet.pair(static_cast<ShapeId>(ia), a, static_cast<ShapeId>(ib), b);
-        if (ref.available) {
-          bt.add(ours, g.overlap, g.normal, ref.touching, ref.overlap, ref.normal, size, truth);
-          if (ours && ref.touching) bt.addPoint(g.point, ref.point, size);
-        }
-      }
-      rows.push_back(exact.finish(stats));
-      rows.push_back(bt.finish(stats));
-    }
-
-  // Walls: a plane (z = 0, free space above) and the inside of a cylinder about z.
+    for (std::size_t ib = ia; ib < shapes.size(); ++ib)
+      for (ValidationRow& r : pairRows(narrow, bullet, shapes, ia, ib, options, stream++)) rows.push_back(std::move(r));
   for (std::size_t ia = 0; ia < shapes.size(); ++ia)
-    for (bool cylinder : {false, true}) {
-      const Shape& sa = shapes[ia];
-      const double size = sa.equivalentDiameter;
-      const double R = 5 * size;
-      Tally exact, bt;
-      exact.row.pair = bt.row.pair = sa.name + (cylinder ? "-cylinder_wall" : "-plane");
-      exact.row.reference = "exact";
-      bt.row.reference = "bullet";
-      NarrowPhaseStats stats;
-      Random rng(options.seed * 1000003ull + stream++);
-      for (int k = 0; k < options.samples; ++k) {
-        const Quat q = rng.rotation();
-        const double target = size * rng.uniform(options.overlapMin, options.overlapMax);
-        const double phi = rng.uniform(0, 2 * M_PI);
-        const Vec3 out = cylinder ? Vec3(std::cos(phi), std::sin(phi), 0) : Vec3(-Vec3::UnitZ());
-        // The body's centre moves along `out`, from the wall's far side towards it.
-        auto poseAt = [&](double t) {
-          const Vec3 base = cylinder ? Vec3(0, 0, size) : Vec3(0, 0, 2 * size);
-          return Pose{&sa, base + t * out, q};
-        };
-        auto oursAt = [&](double t) {
-          ContactGeometry g;
-          const Pose p = poseAt(t);
-          const bool hit = cylinder ? collideCylinder(p, CylinderWall{R}, 2 * size, g, kWitness)
-                                    : collidePlane(p, PlaneWall{Vec3::UnitZ(), 0.0}, 2 * size, g, kWitness);
-          return hit ? g.overlap : -2 * size;
-        };
-        // Moving along `out` deepens the contact: bisect on the negated distance.
-        const double tMax = cylinder ? R + sa.boundingRadius : 2 * size + sa.boundingRadius;
-        double lo = 0, hi = tMax;
-        for (int it = 0; it < 60; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          const Answer ex = exactWall(sa, poseAt(mid), cylinder, R);
-          const double ov = ex.available ? ex.overlap : oursAt(mid);
-          (ov < target ? lo : hi) = mid;
-        }
-        const Pose p = poseAt(lo);
-        ContactGeometry g;
-        const bool ours = cylinder ? collideCylinder(p, CylinderWall{R}, 0.0, g, kWitness)
-                                   : collidePlane(p, PlaneWall{Vec3::UnitZ(), 0.0}, 0.0, g, kWitness);
-        ++exact.row.samples;
-        ++bt.row.samples;
-        const Answer ref = exactWall(sa, p, cylinder, R);
-        const double truth = ref.available ? ref.overlap : (ours ? g.overlap : target);
-        if (ref.available)
-          exact.add(ours, g.overlap, g.normal, ref.overlap > 0, ref.overlap, ref.normal, size, truth);
-        if (!cylinder) {
-          // Bullet has no inside-of-cylinder shape; the plane has btStaticPlaneShape.
-          const ReferenceContact rb = bullet.plane(static_cast<ShapeId>(ia), p, PlaneWall{Vec3::UnitZ(), 0.0});
-          if (rb.available)
-            bt.add(ours, g.overlap, g.normal, rb.touching, rb.overlap, rb.normal, size, truth);
-        }
-      }
-      rows.push_back(exact.finish(stats));
-      rows.push_back(bt.finish(stats));
-    }
+    for (bool cylinder : {false, true})
+      for (ValidationRow& r : wallRows(bullet, shapes[ia], ia, cylinder, options, stream++)) rows.push_back(std::move(r));
   return rows;
 }
 

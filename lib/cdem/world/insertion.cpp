@@ -117,7 +117,7 @@ std::vector<Placement> placeBatch(const InsertionDef& def, std::vector<ShapeId>&
     for (int attempt = 0; attempt < kAttempts && !placed; ++attempt) {
       // Uniform over the disc: radius from the square root of a uniform number.
       const double rho = rhoMax * std::sqrt(rng.uniform());
-      const double phi = rng.uniform(0, 2 * M_PI);
+      const double phi = rng.uniform(0, 2 * kPi);
       const Vec3 c(rho * std::cos(phi), rho * std::sin(phi), rng.uniform(z0, z1));
       if (grid.overlaps(c, r)) continue;
       grid.add(c, r);

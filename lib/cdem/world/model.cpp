@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "cdem/contact/law_table.h"
 #include "cdem/geometry/generators.h"
@@ -13,10 +14,6 @@
 namespace cdem {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-std::string num(double x) { return formatNumber(x, 4); }
 
 geometry::PopulationParams populationParams(const PopulationDef& d) {
   geometry::PopulationParams p;
@@ -54,14 +51,14 @@ geometry::Shape buildShape(const ShapeDef& d, const std::string& file) {
       case ShapeType::Sand:
       case ShapeType::Woodchips:
         // Populations are expanded into their members before any shape is built.
-        throw Error("internal: a population reached buildShape");
+        throw std::logic_error("a population reached buildShape: its members are built instead");
     }
   } catch (const InputError&) {
     throw;
   } catch (const Error& e) {
     throw InputError(file, d.line, 0, "shape '" + d.name + "': " + e.what());
   }
-  throw Error("unknown shape type");
+  throw std::logic_error("buildShape: a shape type it does not know");
 }
 
 // The interaction in the contact layer's terms. Hertz-Mindlin needs both materials' moduli.
@@ -115,7 +112,7 @@ void Compiler::indexMaterials() {
     const MaterialDef& m = scene.materials[k];
     if (!(m.density > 0) || !std::isfinite(m.density))
       throw SceneError(file, "material[" + std::to_string(k) + "].density",
-                       "must be > 0 kg/m^3 (got " + num(m.density) + ") for material '" + m.name +
+                       "must be > 0 kg/m^3 (got " + formatNumber(m.density, 4) + ") for material '" + m.name +
                            "'");
     model.materialIds[m.name] = static_cast<MaterialId>(model.materialIds.size());
   }
@@ -317,20 +314,20 @@ void Compiler::chooseTimeStep() {
   // contact spring diverges, so such a step is an error, not a coarse result.
   if (scene.timeStep > 0.5 * model.tcMin)
     throw SceneError(file, "simulation.time_step",
-                     "time_step " + num(scene.timeStep) + " s is more than half the shortest collision time " +
-                         num(model.tcMin) + " s, where the contacts' integration is unstable; give at most " +
-                         num(0.5 * model.tcMin) + " s (a tenth of it or less for accurate collisions), or \"auto\"");
+                     "time_step " + formatNumber(scene.timeStep, 4) + " s is more than half the shortest collision time " +
+                         formatNumber(model.tcMin, 4) + " s, where the contacts' integration is unstable; give at most " +
+                         formatNumber(0.5 * model.tcMin, 4) + " s (a tenth of it or less for accurate collisions), or \"auto\"");
   // A scene without particles has no collision time to step by; the run refuses it as empty.
   const bool empty = scene.particles.empty() && scene.insertions.empty();
   // One step is a run (probing a configuration's contacts); less than one is not.
   if (!empty && model.dt > scene.endTime * (1 + 1e-12))
     throw SceneError(file, "simulation.time_step",
-                     "the time step " + num(model.dt) + " s is longer than end_time " + num(scene.endTime) +
+                     "the time step " + formatNumber(model.dt, 4) + " s is longer than end_time " + formatNumber(scene.endTime, 4) +
                          " s, so not even one step fits; give a smaller time_step or an end_time of at "
                          "least one step");
   if (scene.timeStep > 0 && scene.timeStep > 0.1 * model.tcMin)
-    model.warnings.push_back("time_step " + num(scene.timeStep) + " s is larger than a tenth of the " +
-                       "shortest collision time " + num(model.tcMin) +
+    model.warnings.push_back("time_step " + formatNumber(scene.timeStep, 4) + " s is larger than a tenth of the " +
+                       "shortest collision time " + formatNumber(model.tcMin, 4) +
                        " s: contacts are resolved in fewer than 10 steps and restitution will be wrong");
 }
 

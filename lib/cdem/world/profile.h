@@ -18,6 +18,13 @@ inline constexpr const char* stageName(Stage s) {
 struct StepProfile {
   std::array<double, static_cast<int>(Stage::Count)> seconds{};
   std::int64_t steps = 0;
+  // Several processes: the processes, the bytes of the step shares this one received (its
+  // own included), the times the particle groups were shared out again, and the busiest
+  // process's estimated work over the mean at the last check (WorldImpl::rebalance).
+  int processes = 1;
+  std::int64_t sharedBytes = 0;
+  std::int64_t rebalances = 0;
+  double workImbalance = 1.0;
   double& operator[](Stage s) { return seconds[static_cast<int>(s)]; }
   double operator[](Stage s) const { return seconds[static_cast<int>(s)]; }
   double total() const {

@@ -33,8 +33,6 @@ constexpr std::int64_t kParallelMinPairs = 128;
 // processes, which own whole groups.
 constexpr std::size_t kGroup = 64;
 
-inline std::string num(double x) { return formatNumber(x, 4); }
-
 // Counters summed over threads; integer sums, so the order does not matter.
 #pragma omp declare reduction(+ : NarrowPhaseStats : omp_out += omp_in)
 

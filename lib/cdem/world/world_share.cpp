@@ -72,21 +72,21 @@ void appendAll(std::string& out, const std::vector<T>& items) {
 
 }  // namespace
 
-// Each process's share: the counts of what it found; the ledger's sums of its blocks and of
-// its chunks of walls, each in order; its contacts' and its wall contacts' results.
-void WorldImpl::stageShare() {
-  ScopedStageTimer t(profile, Stage::Share);
-  // The share is written straight into one buffer that keeps its room from step to step;
-  // a count is written as 0 and set once its items are in.
-  std::string& mine = shareBuffer;
+namespace {
+
+// This process's share, written straight into one buffer that keeps its room from step to
+// step: the counts of what it found; the ledger's sums of its blocks and of its chunks of
+// walls, each in order; its contacts' and its wall contacts' results. A count of items is
+// written as 0 and set once they are in.
+void writeShare(const WorldImpl& w, std::string& mine) {
   mine.clear();
   auto count = [&](std::size_t at, std::uint64_t n) { std::memcpy(mine.data() + at, &n, sizeof n); };
-  forEachCounter(stepFound, [&](std::int64_t v) { append(mine, v); });
-  appendAll(mine, blockEnergy);
+  forEachCounter(w.stepFound, [&](std::int64_t v) { append(mine, v); });
+  appendAll(mine, w.blockEnergy);
   std::size_t at = mine.size();
   std::uint64_t n = 0;
   append(mine, n);
-  for (const StoreBlock& block : store.blocks())
+  for (const StoreBlock& block : w.store.blocks())
     for (const StoredContact& c : block.contacts) {
       if (!c.active) continue;
       PairShare s{};
@@ -101,14 +101,14 @@ void WorldImpl::stageShare() {
       ++n;
     }
   count(at, n);
-  appendAll(mine, wallEnergy);
+  appendAll(mine, w.wallEnergy);
   at = mine.size();
   n = 0;
   append(mine, n);
-  const std::size_t nw = walls.size();
-  const auto [begin, end] = ownedParticles();
+  const std::size_t nw = w.walls.size();
+  const auto [begin, end] = w.ownedParticles();
   for (std::size_t slot = begin * nw; slot < end * nw; ++slot) {
-    const StoredContact& c = wallSlots[slot];
+    const StoredContact& c = w.wallSlots[slot];
     if (!c.active) continue;
     WallShare s{};
     s.slot = slot;
@@ -120,44 +120,52 @@ void WorldImpl::stageShare() {
     ++n;
   }
   count(at, n);
+}
 
-  // Every share read once, in rank order, in passes that sum each part as one process does:
-  // the counts, the blocks' sums, the contacts in key order, the chunks' sums, then the walls
-  // in slot order. Each share is laid out in that order.
-  const std::vector<std::string> parts = comm->allGather(mine);
-  std::vector<ShareReader> readers(parts.begin(), parts.end());
+// The counts, then the ledger's sums of the blocks, of every share.
+void sumSharedCounts(WorldImpl& w, std::vector<ShareReader>& readers) {
   for (ShareReader& r : readers) {
     NarrowPhaseStats found;
     forEachCounter(found, [&](std::int64_t& v) { v = r.next<std::int64_t>(); });
-    stats += found;
+    w.stats += found;
   }
-  ledger.step = ContactEnergy{};
+  w.ledger.step = ContactEnergy{};
   for (ShareReader& r : readers)
-    for (auto k = r.next<std::uint64_t>(); k > 0; --k) ledger.step += r.next<ContactEnergy>();
-  touchingCount = 0;
-  activeInGroup.assign(ownedGroups.back(), 0);
+    for (auto k = r.next<std::uint64_t>(); k > 0; --k) w.ledger.step += r.next<ContactEnergy>();
+}
+
+// Every active contact into its two bodies' sums, in key order.
+void sumSharedPairs(WorldImpl& w, std::vector<ShareReader>& readers) {
+  w.touchingCount = 0;
+  w.activeInGroup.assign(w.ownedGroups.back(), 0);
   for (ShareReader& r : readers)
     for (auto k = r.next<std::uint64_t>(); k > 0; --k) {
       const auto s = r.next<PairShare>();
-      sumContact(s.a, s.b, get3(s.force), get3(s.torqueA), get3(s.torqueB), s.overlap);
-      touchingCount += s.touching;
-      ++activeInGroup[static_cast<std::size_t>(s.a) / kGroup];
+      w.sumContact(s.a, s.b, get3(s.force), get3(s.torqueA), get3(s.torqueB), s.overlap);
+      w.touchingCount += s.touching;
+      ++w.activeInGroup[static_cast<std::size_t>(s.a) / kGroup];
     }
+}
+
+// The ledger's sums of the chunks of walls, then every wall contact into its particle's
+// sums and slot, in slot order.
+void sumSharedWalls(WorldImpl& w, std::vector<ShareReader>& readers) {
   for (ShareReader& r : readers)
-    for (auto k = r.next<std::uint64_t>(); k > 0; --k) ledger.step += r.next<ContactEnergy>();
-  std::size_t lastParticle = particles.size();
+    for (auto k = r.next<std::uint64_t>(); k > 0; --k) w.ledger.step += r.next<ContactEnergy>();
+  const std::size_t nw = w.walls.size();
+  std::size_t lastParticle = w.particles.size();
   double deepest = 0;
   for (ShareReader& r : readers)
     for (auto k = r.next<std::uint64_t>(); k > 0; --k) {
       const auto s = r.next<WallShare>();
       const std::size_t i = s.slot / nw;
-      particles.force[i] -= get3(s.force);
-      particles.torque[i] += get3(s.torqueA);
-      touchingCount += s.touching;
-      StoredContact& c = wallSlots[s.slot];
+      w.particles.force[i] -= get3(s.force);
+      w.particles.torque[i] += get3(s.torqueA);
+      w.touchingCount += s.touching;
+      StoredContact& c = w.wallSlots[s.slot];
       c.overlap = s.overlap;
       c.touching = s.touching != 0;
-      if (!owns(static_cast<ParticleId>(i))) {
+      if (!w.owns(static_cast<ParticleId>(i))) {
         c.a = static_cast<ParticleId>(i);
         c.b = kWallBase + static_cast<std::int32_t>(s.slot % nw);
       }
@@ -166,29 +174,57 @@ void WorldImpl::stageShare() {
       lastParticle = i;
       if (c.touching && c.overlap > deepest) {
         deepest = c.overlap;
-        wallDeepest[i] = static_cast<std::int64_t>(s.slot);
+        w.wallDeepest[i] = static_cast<std::int64_t>(s.slot);
       }
     }
-  if (nw > 0) noteDeepestWallContact();
+  if (nw > 0) w.noteDeepestWallContact();
 }
 
-void WorldImpl::rebalance(const std::vector<collision::ParticlePair>& candidates) {
-  const std::size_t groups = ownedGroups.back(), ranks = ownedGroups.size() - 1;
+}  // namespace
+
+// Every share read once, in rank order, in passes that sum each part as one process does:
+// the counts, the blocks' sums, the contacts in key order, the chunks' sums, then the walls
+// in slot order. Each share is laid out in that order.
+void WorldImpl::stageShare() {
+  ScopedStageTimer t(profile, Stage::Share);
+  writeShare(*this, shareBuffer);
+  const std::vector<std::string> parts = comm->allGather(shareBuffer);
+  for (const std::string& part : parts) profile.sharedBytes += static_cast<std::int64_t>(part.size());
+  std::vector<ShareReader> readers(parts.begin(), parts.end());
+  sumSharedCounts(*this, readers);
+  sumSharedPairs(*this, readers);
+  sumSharedWalls(*this, readers);
+  for ([[maybe_unused]] const ShareReader& r : readers) CDEM_ASSERT(r.done());  // each share read whole
+}
+
+namespace {
+
+// The rank that owns `particle` under the cut `bounds` (WorldImpl::ownedGroups).
+std::size_t ownerIn(const std::vector<std::size_t>& bounds, std::size_t particle) {
+  const std::size_t g = particle / kGroup;
+  return static_cast<std::size_t>(std::upper_bound(bounds.begin(), bounds.end(), g) - bounds.begin()) - 1;
+}
+
+// Each group's work, the busiest rank's over the mean (into the profile), and when that is
+// more than 1.1, the runs of groups cut again at equal work; else none.
+std::vector<std::size_t> recut(WorldImpl& w, const std::vector<collision::ParticlePair>& candidates) {
+  const std::size_t groups = w.ownedGroups.back(), ranks = w.ownedGroups.size() - 1;
   // A candidate apart costs a test or a skip; one in contact its law and its point, several
   // times more (the settled 2 000-cube pour: about 400 ns against 50).
   constexpr std::int64_t kContactWork = 8;
   std::vector<std::int64_t> work(groups, 0);
   for (const collision::ParticlePair& p : candidates) ++work[static_cast<std::size_t>(p.first) / kGroup];
-  for (std::size_t g = 0; g < std::min(groups, activeInGroup.size()); ++g) work[g] += kContactWork * activeInGroup[g];
-  for (std::size_t i = 0; i < particles.size(); ++i) work[i / kGroup] += static_cast<std::int64_t>(walls.size());
+  for (std::size_t g = 0; g < std::min(groups, w.activeInGroup.size()); ++g) work[g] += kContactWork * w.activeInGroup[g];
+  for (std::size_t i = 0; i < w.particles.size(); ++i) work[i / kGroup] += static_cast<std::int64_t>(w.walls.size());
   std::int64_t total = 0, busiest = 0;
   for (std::size_t r = 0; r < ranks; ++r) {
     std::int64_t mine = 0;
-    for (std::size_t g = ownedGroups[r]; g < ownedGroups[r + 1]; ++g) mine += work[g];
+    for (std::size_t g = w.ownedGroups[r]; g < w.ownedGroups[r + 1]; ++g) mine += work[g];
     total += mine;
     busiest = std::max(busiest, mine);
   }
-  if (10 * busiest * static_cast<std::int64_t>(ranks) <= 11 * total) return;
+  if (total > 0) w.profile.workImbalance = static_cast<double>(busiest) * static_cast<double>(ranks) / static_cast<double>(total);
+  if (10 * busiest * static_cast<std::int64_t>(ranks) <= 11 * total) return {};
   // Rank r starts at the first group whose work before it reaches r / ranks of the total.
   std::vector<std::size_t> next(ranks + 1, groups);
   next[0] = 0;
@@ -199,41 +235,42 @@ void WorldImpl::rebalance(const std::vector<collision::ParticlePair>& candidates
       next[rank++] = g;
     before += work[g];
   }
-  if (next == ownedGroups) return;  // no better share of these groups
-  auto ownerIn = [&](const std::vector<std::size_t>& bounds, std::size_t particle) {
-    const std::size_t g = particle / kGroup;
-    return static_cast<std::size_t>(std::upper_bound(bounds.begin(), bounds.end(), g) - bounds.begin()) - 1;
-  };
+  return next;
+}
+
+// The records of the pairs and the wall slots that change owner, to their new owners: what
+// this rank gives away, and from every rank what it owns next.
+void moveRecords(WorldImpl& w, const std::vector<std::size_t>& next) {
   // What this rank gives away: the records of its pairs and wall slots that others own next.
-  const auto me = static_cast<std::size_t>(comm->rank());
-  const std::size_t nw = walls.size();
+  const auto me = static_cast<std::size_t>(w.comm->rank());
+  const std::size_t nw = w.walls.size();
   std::string mine;
-  ByteWriter w(mine);
+  ByteWriter out(mine);
   std::vector<std::pair<ContactRecord, bool>> staying, leaving;  // a record, and whether it has extras
-  store.forEach([&](const StoredContact& c, const ContactExtras* x) {
+  w.store.forEach([&](const StoredContact& c, const ContactExtras* x) {
     (ownerIn(next, static_cast<std::size_t>(c.a)) == me ? staying : leaving).emplace_back(toRecord(c, x), x != nullptr);
   });
-  w.put(static_cast<std::uint64_t>(leaving.size()));
+  out.put(static_cast<std::uint64_t>(leaving.size()));
   for (const auto& [record, extras] : leaving) {
-    w.put(extras);
-    putRecord(w, record);
+    out.put(extras);
+    putRecord(out, record);
   }
-  const bool liveKnown = wallLive.size() == wallSlots.size();
-  const auto [begin, end] = ownedParticles();
+  const bool liveKnown = w.wallLive.size() == w.wallSlots.size();
+  const auto [begin, end] = w.ownedParticles();
   std::vector<std::size_t> given;
   for (std::size_t i = begin; i < end; ++i)
     if (ownerIn(next, i) != me) given.push_back(i);
-  w.put(static_cast<std::uint64_t>(given.size()));
+  out.put(static_cast<std::uint64_t>(given.size()));
   for (const std::size_t i : given) {
-    w.put(static_cast<std::uint64_t>(i));
+    out.put(static_cast<std::uint64_t>(i));
     for (std::size_t slot = i * nw; slot < (i + 1) * nw; ++slot) {
-      putRecord(w, wallRecord(slot));
-      w.put(static_cast<std::uint8_t>(liveKnown ? wallLive[slot] : 1));
+      putRecord(out, w.wallRecord(slot));
+      out.put(static_cast<std::uint8_t>(liveKnown ? w.wallLive[slot] : 1));
     }
   }
   // What it takes: from every rank, what it owns next.
   std::vector<std::pair<ContactRecord, bool>> arriving;
-  for (const std::string& part : comm->allGather(mine)) {
+  for (const std::string& part : w.comm->allGather(mine)) {
     ByteReader r(part, "rebalance");
     for (auto n = r.get<std::uint64_t>(); n > 0; --n) {
       const bool extras = r.get<std::uint8_t>() != 0;
@@ -246,8 +283,8 @@ void WorldImpl::rebalance(const std::vector<collision::ParticlePair>& candidates
         const ContactRecord record = getRecord(r);
         const auto live = r.get<std::uint8_t>();
         if (ownerIn(next, i) != me) continue;
-        fromRecord(record, wallSlots[slot], wallExtras[slot]);
-        if (liveKnown) wallLive[slot] = live;
+        fromRecord(record, w.wallSlots[slot], w.wallExtras[slot]);
+        if (liveKnown) w.wallLive[slot] = live;
       }
     }
   }
@@ -256,8 +293,18 @@ void WorldImpl::rebalance(const std::vector<collision::ParticlePair>& candidates
   std::sort(staying.begin(), staying.end(), [](const auto& x, const auto& y) { return x.first.key < y.first.key; });
   StoreBlock merged;
   for (const auto& [record, extras] : staying) merged.append(record, extras);
-  store.assign(std::move(merged));
+  w.store.assign(std::move(merged));
+}
+
+}  // namespace
+
+void WorldImpl::rebalance(const std::vector<collision::ParticlePair>& candidates) {
+  std::vector<std::size_t> next = recut(*this, candidates);
+  if (next.empty() || next == ownedGroups) return;  // no better share of these groups
+  ++profile.rebalances;
+  moveRecords(*this, next);
   ownedGroups = std::move(next);
+  CDEM_ASSERT(ownedGroups.front() == 0 && std::is_sorted(ownedGroups.begin(), ownedGroups.end()));
 }
 
 void WorldImpl::shareRecords() {

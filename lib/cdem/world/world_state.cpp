@@ -107,11 +107,22 @@ std::string World::saveState() const {
   return out;
 }
 
-void World::restoreState(const std::string& state) {
-  WorldImpl& m = *impl_;
-  ByteReader r(state, "checkpoint");
-  const auto time = r.get<double>();
-  const auto steps = r.get<std::int64_t>();
+namespace {
+
+// A checkpoint's state, read whole and checked before any of it replaces the world's.
+struct SavedState {
+  double time = 0;
+  std::int64_t steps = 0;
+  Particles particles;
+  std::vector<double> travel;
+  std::vector<ContactRecord> contacts, wallSlots;
+  std::vector<WorldImpl::Feed> feeds;
+  WorldImpl::Ledger ledger;
+  NarrowPhaseStats stats;
+};
+
+// The counts of walls and shapes, and each shape's fingerprint: a checkpoint of this scene.
+void checkScene(const WorldImpl& m, ByteReader& r) {
   const auto walls = r.get<std::uint64_t>();
   const auto shapes = r.get<std::uint64_t>();
   if (walls != m.walls.size() || shapes != m.shapes.size())
@@ -123,8 +134,11 @@ void World::restoreState(const std::string& state) {
       throw Error("checkpoint: shape '" + shape.name + "' is not the one the checkpoint was written "
                   "with (was its mesh file or its table in the scene changed?); restart with the "
                   "files of the original run, or start a new run from its packing.toml");
-  Particles p;
-  std::vector<double> travel;
+}
+
+void readParticles(const WorldImpl& m, ByteReader& r, SavedState& s) {
+  Particles& p = s.particles;
+  std::vector<double>& travel = s.travel;
   const std::size_t n = r.count(kParticleBytes);
   if (n > m.particleRoom)
     throw Error("checkpoint: it holds " + std::to_string(n) + " particles, more than the " +
@@ -149,9 +163,16 @@ void World::restoreState(const std::string& state) {
         p.material.back() < 0 || static_cast<std::size_t>(p.material.back()) >= m.materialCount)
       throw Error("checkpoint: particle " + std::to_string(i) + " has a shape or material this scene lacks");
   }
-  std::vector<ContactRecord> contacts(r.count(recordBytes()));
+}
+
+// The pairs' records in key order, and the wall slots, a record each.
+void readContacts(const WorldImpl& m, ByteReader& r, SavedState& s) {
+  const std::size_t n = s.particles.size();
+  std::vector<ContactRecord>& contacts = s.contacts;
+  contacts.resize(r.count(recordBytes()));
   for (ContactRecord& c : contacts) c = getRecord(r);
-  std::vector<ContactRecord> wallSlots(r.count(recordBytes()));
+  std::vector<ContactRecord>& wallSlots = s.wallSlots;
+  wallSlots.resize(r.count(recordBytes()));
   for (ContactRecord& c : wallSlots) c = getRecord(r);
   if (wallSlots.size() != n * m.walls.size()) throw Error("checkpoint: wall contacts do not match the particles");
   for (std::size_t k = 0; k < contacts.size(); ++k) {
@@ -162,12 +183,15 @@ void World::restoreState(const std::string& state) {
     if (c.key != contactKey(c.a, c.b) || (k > 0 && contacts[k - 1].key >= c.key))
       throw Error("checkpoint: the contact store is not in pair order");
   }
+}
+
+void readFeeds(const WorldImpl& m, ByteReader& r, SavedState& saved) {
   const std::size_t feeds = r.count(8);
   if (feeds != m.feeds.size())
     throw Error("checkpoint: it has " + std::to_string(feeds) + " insertions, the scene " +
                 std::to_string(m.feeds.size()));
-  std::vector<WorldImpl::Feed> restored = m.feeds;
-  for (WorldImpl::Feed& f : restored) {
+  saved.feeds = m.feeds;
+  for (WorldImpl::Feed& f : saved.feeds) {
     f.queue.assign(r.count(4), 0);
     for (ShapeId& s : f.queue) s = r.get<ShapeId>();
     f.placed = static_cast<std::size_t>(r.get<std::uint64_t>());
@@ -175,41 +199,58 @@ void World::restoreState(const std::string& state) {
     f.rng = Random(r.get<std::uint64_t>());
     if (f.placed > f.queue.size()) throw Error("checkpoint: an insertion placed more than it holds");
   }
-  WorldImpl::Ledger ledger;
-  for (double* v : ledgerFields(ledger)) *v = r.get<double>();
-  NarrowPhaseStats st;
-  forEachCounter(st, [&](std::int64_t& v) { v = r.get<std::int64_t>(); });
-  if (!r.atEnd()) throw Error("checkpoint: unexpected bytes after the state");
+}
+
+// The state read replaces the world's.
+void adopt(WorldImpl& m, SavedState s) {
   // All read and checked: now replace.
-  m.time = time;
-  m.steps = steps;
-  m.particles.copyFrom(p);
+  m.time = s.time;
+  m.steps = s.steps;
+  m.particles.copyFrom(s.particles);
   // Several processes: each keeps the pairs it owns, and all of them for the queries.
   StoreBlock store, all;
-  for (const ContactRecord& c : contacts) {
+  for (const ContactRecord& c : s.contacts) {
     if (m.owns(c.a)) store.append(c);
     if (m.distributed()) all.append(c);
   }
   m.store.assign(std::move(store));
   m.shared.assign(std::move(all));
-  m.sharedStep = steps;
-  m.wallSlots.assign(wallSlots.size(), StoredContact{});
-  m.wallExtras.assign(wallSlots.size(), ContactExtras{});
-  for (std::size_t slot = 0; slot < wallSlots.size(); ++slot)
-    fromRecord(wallSlots[slot], m.wallSlots[slot], m.wallExtras[slot]);
-  m.travel = std::move(travel);
+  m.sharedStep = s.steps;
+  m.wallSlots.assign(s.wallSlots.size(), StoredContact{});
+  m.wallExtras.assign(s.wallSlots.size(), ContactExtras{});
+  for (std::size_t slot = 0; slot < s.wallSlots.size(); ++slot)
+    fromRecord(s.wallSlots[slot], m.wallSlots[slot], m.wallExtras[slot]);
+  m.travel = std::move(s.travel);
   // A slot is live exactly when its last look found it within reach; before the first step
   // every slot is looked at.
   m.wallLive.clear();
-  if (steps > 0)
+  if (s.steps > 0)
     for (const StoredContact& c : m.wallSlots) m.wallLive.push_back(c.active ? 1 : 0);
-  m.feeds = std::move(restored);
-  m.stats = st;
-  m.ledger = ledger;
+  m.feeds = std::move(s.feeds);
+  m.stats = s.stats;
+  m.ledger = s.ledger;
   m.allContactsStep = -1;
   // A fresh broad phase: the old one may hold proxies of particles the state does not have.
   m.broad = std::make_unique<collision::BroadPhase>(m.lengthScale);
   if (m.sphereList) m.sphereList = std::make_unique<collision::SphereList>();
+}
+
+}  // namespace
+
+void World::restoreState(const std::string& state) {
+  WorldImpl& m = *impl_;
+  ByteReader r(state, "checkpoint");
+  SavedState s;
+  s.time = r.get<double>();
+  s.steps = r.get<std::int64_t>();
+  checkScene(m, r);
+  readParticles(m, r, s);
+  readContacts(m, r, s);
+  readFeeds(m, r, s);
+  for (double* v : ledgerFields(s.ledger)) *v = r.get<double>();
+  forEachCounter(s.stats, [&](std::int64_t& v) { v = r.get<std::int64_t>(); });
+  if (!r.atEnd()) throw Error("checkpoint: unexpected bytes after the state");
+  adopt(m, std::move(s));
 }
 
 }  // namespace cdem

@@ -123,6 +123,13 @@ void WorldImpl::stageNarrowPhase() {
     n = firstAt(end) - first;
   }
   const collision::ParticlePair* candidates = all.data() + first;
+  // The blocks, the finders' walk of the store and the owners' runs need (a, b), a < b, in
+  // increasing order.
+  CDEM_ASSERT(std::adjacent_find(all.begin(), all.end(), [](const collision::ParticlePair& p,
+                                                              const collision::ParticlePair& q) {
+                return contactKey(p.first, p.second) >= contactKey(q.first, q.second);
+              }) == all.end());
+  CDEM_ASSERT(std::all_of(all.begin(), all.end(), [](const collision::ParticlePair& p) { return p.first < p.second; }));
   // Only the pairs worth a record get one (within reach, or apart with an axis to try
   // first next step, which the narrow phase leaves in the normal): most candidates of a
   // loose bed are apart, and writing a whole record for each of them cost more than
@@ -335,6 +342,7 @@ void WorldImpl::stageWalls() {
   const std::size_t nw = walls.size();
   wallEnergy.clear();
   if (nw == 0) return;
+  CDEM_ASSERT(wallSlots.size() == particles.size() * nw);
   // This process's particles: all of them, or with several processes those it owns.
   const auto [ownBegin, ownEnd] = ownedParticles();
   const auto np = static_cast<std::int64_t>(ownEnd), start = static_cast<std::int64_t>(ownBegin);
@@ -501,7 +509,7 @@ void WorldImpl::stageKick() {
 }
 
 void WorldImpl::checkState() const {
-  const std::string advice = " (dt = " + num(dt) + " s, smallest collision time " + num(tcMin) +
+  const std::string advice = " (dt = " + formatNumber(dt, 4) + " s, smallest collision time " + formatNumber(tcMin, 4) +
                              " s): reduce time_step or time_step_fraction, or raise the stiffness";
   for (std::size_t i = 0; i < particles.size(); ++i) {
     const bool finite = particles.position[i].allFinite() && particles.velocity[i].allFinite() &&
@@ -515,8 +523,8 @@ void WorldImpl::checkState() const {
                                                    : "particle " + std::to_string(maxOverlapB);
     throw Error("step " + std::to_string(steps) + ": overlap of particle " +
                 std::to_string(maxOverlapA) + " with " + other + " is " +
-                num(100 * maxOverlapRatio) + "% of the particle size, above max_overlap_fraction " +
-                num(100 * scene.maxOverlapFraction) + "%" + advice);
+                formatNumber(100 * maxOverlapRatio, 4) + "% of the particle size, above max_overlap_fraction " +
+                formatNumber(100 * scene.maxOverlapFraction, 4) + "%" + advice);
   }
   if (scene.vessel.present) {
     const double margin = 2 * lengthScale;
@@ -525,7 +533,7 @@ void WorldImpl::checkState() const {
       const Vec3& x = particles.position[i];
       if (x.x() * x.x() + x.y() * x.y() > outside || x.z() < -margin)
         throw Error("step " + std::to_string(steps) + ": particle " + std::to_string(i) +
-                    " left the vessel at (" + num(x.x()) + ", " + num(x.y()) + ", " + num(x.z()) +
+                    " left the vessel at (" + formatNumber(x.x(), 4) + ", " + formatNumber(x.y(), 4) + ", " + formatNumber(x.z(), 4) +
                     ") m" + advice);
     }
   }
