@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <initializer_list>
 #include <string>
 
 #include "cdem/io/scene_file.h"
+#include "cdem/io/study_file.h"
 
 #include "support/helpers.h"
 
@@ -586,25 +588,26 @@ TEST(SceneFile, LoadMissingFile) {
   }
 }
 
-TEST(SceneFile, ShippedScenesLoad) {
-  const SceneDef demo = loadScene(CDEM_SOURCE_DIR "/data/scenes/demo.toml");
-  EXPECT_TRUE(demo.vessel.present);
-  EXPECT_DOUBLE_EQ(demo.vessel.radius, 0.03);
-  ASSERT_EQ(demo.insertions.size(), 1u);
-  // The README promises a few hundred to a thousand grains.
-  EXPECT_GE(demo.insertions[0].count, 300);
-  EXPECT_LE(demo.insertions[0].count, 1000);
-  EXPECT_EQ(demo.insertions[0].seed, 42u);
-  EXPECT_EQ(demo.shapes.size(), 3u);
-  EXPECT_EQ(demo.outputDirectory, "out/demo");
-  EXPECT_GT(demo.settleEnergyRatio, 0.0);
-
-  const SceneDef small = loadScene(CDEM_SOURCE_DIR "/data/scenes/tests/small_pour.toml");
-  EXPECT_TRUE(small.vessel.present);
-  ASSERT_EQ(small.insertions.size(), 1u);
-  EXPECT_EQ(small.insertions[0].count, 100);
-  EXPECT_GT(small.settleSpeedRatio, 0.0);
-  EXPECT_LT(small.endTime, 1.0);
+// Every scene and study the project ships reads without an error: a key renamed in the
+// reader, or a value it now refuses, is found here rather than by a user.
+TEST(SceneFile, EveryShippedSceneAndStudyReads) {
+  std::size_t scenes = 0, studies = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(CDEM_SOURCE_DIR "/data/scenes")) {
+    if (e.path().extension() != ".toml") continue;
+    const std::string path = e.path().string();
+    SCOPED_TRACE(path);
+    // A study names its base scene at its top; a scene has no such key.
+    if (readText(e.path()).rfind("base = ", 0) == 0 || readText(e.path()).find("\nbase = ") != std::string::npos) {
+      const Study study = readStudy(path);
+      EXPECT_FALSE(makeCases(study, "out").empty());
+      ++studies;
+    } else {
+      EXPECT_NO_THROW(loadScene(path));
+      ++scenes;
+    }
+  }
+  EXPECT_GE(scenes, 50u);
+  EXPECT_GE(studies, 4u);
 }
 
 }  // namespace

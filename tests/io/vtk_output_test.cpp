@@ -1,6 +1,7 @@
 // VtkSeriesWriter on a running World: two frames of a tiny pour, read back with VTK.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -89,8 +90,17 @@ TEST(VtkSeriesWriter, TwoFramesOfATinyWorld) {
   EXPECT_EQ(first.cells, triangles);
   const VtpContents contacts = readVtp((dir / "tiny_contacts_000001.vtp").string());
   EXPECT_EQ(contacts.cellData.count("normal_force"), 1u);
+  // The vessel as ParaView draws it: 96 quads round its side and a fan of 96 triangles for
+  // its floor, every side point on the radius (to float precision) and the floor at z = 0.
   const VtpContents walls = readVtp((dir / "walls.vtp").string());
-  EXPECT_GT(walls.cells, 0);
+  EXPECT_EQ(walls.cells, 192);
+  EXPECT_EQ(std::count(walls.cellSizes.begin(), walls.cellSizes.end(), 4), 96);
+  EXPECT_EQ(std::count(walls.cellSizes.begin(), walls.cellSizes.end(), 3), 96);
+  for (const Vec3& x : walls.points) {
+    const double rho = std::hypot(x.x(), x.y());
+    EXPECT_TRUE(std::abs(rho - scene.vessel.radius) < 1e-6 * scene.vessel.radius || rho == 0.0) << rho;
+    EXPECT_TRUE(x.z() == 0.0 || std::abs(x.z() - scene.vessel.height) < 1e-6 * scene.vessel.height) << x.z();
+  }
 
   const std::string pvd = readText(writer.pvdPath());
   EXPECT_EQ(countOf(pvd, "part=\"0\""), 2u) << pvd;

@@ -158,6 +158,12 @@ TEST(AllShapes, StoredWallContactsAreTheWallTestsAnswers) {
   EXPECT_GT(onTheSide[geometry::ShapeKind::Polyhedron], 0);
 }
 
+// The surface mesh is inscribed in the rounded surface: its chords cut the rounded edges
+// and corners of a polyhedron (1e-5 to 1.4e-4 of its volume here) and the curved sides of
+// cylinders and ellipsoids (0.65 % and 0.86 %, their meshes' resolution). So it encloses a
+// little less than the body, never more.
+constexpr double kPolyhedronMeshDeficit = 5e-4, kCurvedMeshDeficit = 0.015;
+
 TEST(AllShapes, ThePapersShapeCatalogueBuilds) {
   // shapes/papers.toml holds [[shape]] tables only; wrap it in a minimal scene.
   std::ifstream in(std::string(CDEM_SOURCE_DIR) + "/shapes/papers.toml");
@@ -170,7 +176,14 @@ TEST(AllShapes, ThePapersShapeCatalogueBuilds) {
   const World w(scene);
   EXPECT_GE(w.shapes().size(), 14u + 50u + 50u - 2u);
   for (const auto& s : w.shapes()) {
-    EXPECT_GT(s.volume, 0) << s.name;
+    // The volume from the mass properties against the one its surface mesh encloses (the
+    // divergence theorem over its triangles), two computations that share no code.
+    double enclosed = 0;
+    for (const auto& t : s.surface.triangles)
+      enclosed += s.surface.points[t[0]].dot(s.surface.points[t[1]].cross(s.surface.points[t[2]])) / 6;
+    const bool flat = s.kind == geometry::ShapeKind::Polyhedron;
+    EXPECT_LE(enclosed, s.volume * (1 + 1e-12)) << s.name;
+    EXPECT_GT(enclosed, s.volume * (1 - (flat ? kPolyhedronMeshDeficit : kCurvedMeshDeficit))) << s.name;
     // Sized near 5 mm; the woodchips are larger by design (8 mm mean, 20% spread).
     EXPECT_GT(s.equivalentDiameter, 0.002) << s.name;
     EXPECT_LT(s.equivalentDiameter, 0.015) << s.name;

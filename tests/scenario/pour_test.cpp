@@ -1,7 +1,9 @@
 // A small pour into the vessel, from the scene file that the app runs too.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/io/scene_file.h"
@@ -26,17 +28,32 @@ TEST(Pour, SettlesAtRestInsideTheVesselWithSmallOverlaps) {
   }
   ASSERT_TRUE(w.settled()) << "not settled by t = " << w.time() << " s";
 
-  // Kinetic energy below the threshold: the settling criterion, restated independently.
+  // At rest means it stays at rest. Over 10 000 more steps (18 ms) the kinetic energy never
+  // rises above its settling threshold and ends below where it was, no grain's centre moves
+  // by a tenth of its size, and the contacts do no work on the bed: the energy ledger's
+  // residual moves by less than 1 % of what the contacts dissipate meanwhile (measured
+  // 3e-4 of it; the energy lost is 1e-8 J against a potential energy of 2e-4 J).
   const Particles& p = w.particles();
   const double g = scene.gravity.norm();
-  double mgd = 0, vmax = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double d = w.shapes()[p.shape[i]].equivalentDiameter;
-    mgd += p.mass[i] * g * d;
-    vmax = std::max(vmax, p.velocity[i].norm() / std::sqrt(g * d));
+  double mgd = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) mgd += p.mass[i] * g * w.shapes()[p.shape[i]].equivalentDiameter;
+  const double settledEnergy = w.kineticEnergy();
+  const EnergyLedger before = w.energy();
+  const std::vector<Vec3> settledAt = p.position;
+  double highest = 0;
+  for (int k = 0; k < 10000; ++k) {
+    w.step();
+    highest = std::max(highest, w.kineticEnergy());
   }
-  EXPECT_LT(w.kineticEnergy(), scene.settleEnergyRatio * mgd);
-  EXPECT_LT(vmax, scene.settleSpeedRatio);
+  EXPECT_LT(highest, scene.settleEnergyRatio * mgd);
+  EXPECT_LT(w.kineticEnergy(), settledEnergy) << "the kinetic energy of a bed at rest decays";
+  for (std::size_t i = 0; i < p.size(); ++i)
+    EXPECT_LT((p.position[i] - settledAt[i]).norm(), 0.1 * w.shapes()[p.shape[i]].equivalentDiameter) << i;
+  const EnergyLedger after = w.energy();
+  const double lost = after.dissipated() - before.dissipated();
+  EXPECT_GT(lost, 0.0);
+  EXPECT_LT(std::abs(after.residual - before.residual), 0.01 * lost);
+  EXPECT_LE(after.potential, before.potential + 0.01 * lost) << "nothing is lifted";
 
   // Every particle inside the vessel: the surface points in 500 directions stay within the
   // bottom and the side, up to 1% of the particle size (the contact overlap).
