@@ -8,55 +8,14 @@
 #include "cdem/io/checkpoint_file.h"
 #include "cdem/io/scene_file.h"
 #include "cdem/world/world.h"
+#include "support/helpers.h"
 
 namespace cdem {
 namespace {
 
 // Spheres and cubes poured in three batches; the checkpoint falls between the second and
 // the third, while particles fly, collide and slide.
-const std::string kScene = R"(
-[simulation]
-time_step = 2.5e-6
-end_time = 1.0
-[[material]]
-name = "glass"
-density = 2500.0
-[[material]]
-name = "steel"
-density = 7800.0
-[[interaction]]
-materials = ["glass", "glass"]
-collision_time = 1e-4
-restitution = 0.3
-friction = 0.4
-rolling_friction = 0.02
-[[interaction]]
-materials = ["glass", "steel"]
-collision_time = 1e-4
-restitution = 0.3
-friction = 0.4
-[[shape]]
-name = "ball"
-type = "sphere"
-radius = 0.002
-[[shape]]
-name = "cube"
-type = "cuboid"
-edges = [0.003, 0.003, 0.003]
-[vessel]
-radius = 0.012
-height = 0.1
-material = "steel"
-[[insertion]]
-count = 60
-shapes = { ball = 0.5, cube = 0.5 }
-material = "glass"
-region = { radius = 0.011, z_min = 0.003, z_max = 0.03 }
-mode = "batches"
-batches = 3
-interval = 0.05
-seed = 5
-)";
+const std::string kScene = test::readText(std::string(CDEM_SOURCE_DIR) + "/data/scenes/tests/checkpoint_batches.toml");
 
 constexpr int kBefore = 36000, kAfter = 20000;  // 0.09 s, then 0.05 s more, at dt = 2.5 us
 
