@@ -33,6 +33,45 @@ std::vector<Param> params() {
 
 void PrintTo(const Param& p, std::ostream* os) { *os << p.c.name << " at t_c " << p.collisionTime << " s"; }
 
+// What statics says the watched body does, with the tolerances the suite is judged by
+// (sizes are the cube root of the body's volume):
+// - stands: moves less than 1 % of its size, turns less than 0.5 deg, and at the end its
+//   contact forces balance its weight to 1 % and act on a line within 1 % of its size of
+//   its centre of mass;
+// - tips: turns past 30 deg;
+// - slides: accelerates within 5 % of g (sin theta - mu cos theta);
+// - settles from an edge: comes to rest within 0.05 deg of face down, its forces balanced as
+//   when it stands, and never holds more than 1 % of the potential energy it released.
+void expectWhatStaticsSays(const analysis::LimitCase& c, const analysis::LimitResult& r) {
+  ASSERT_EQ(r.failure.rfind("run stopped", 0), std::string::npos) << r.failure;
+  switch (c.expectation) {
+    case analysis::LimitExpectation::Stand:
+      EXPECT_LT(r.drift, 0.01) << "stands";
+      EXPECT_LT(r.tiltDegrees, 0.5) << "stands";
+      EXPECT_LT(r.forceError, 0.01) << "its weight is carried";
+      EXPECT_LT(r.lineOffset, 0.01) << "under its centre of mass";
+      break;
+    case analysis::LimitExpectation::Tip:
+      EXPECT_GT(r.tiltDegrees, 30.0) << "tips";
+      break;
+    case analysis::LimitExpectation::Slide:
+      EXPECT_LT(r.motionError, 0.05) << "slides as Coulomb says";
+      EXPECT_LT(r.tiltDegrees, 0.5) << "slides without tipping";
+      break;
+    case analysis::LimitExpectation::Settle:
+      EXPECT_LT(r.tiltDegrees, 0.05) << "rests face down";
+      EXPECT_LT(r.energyError, 0.01) << "never gains energy";
+      EXPECT_LT(r.forceError, 0.01) << "its weight is carried";
+      EXPECT_LT(r.lineOffset, 0.01) << "under its centre of mass";
+      break;
+    case analysis::LimitExpectation::Conserve:
+    case analysis::LimitExpectation::Rest:
+      ADD_FAILURE() << "judged by the tests below";
+  }
+  // The suite's own verdict, which `cdem stability` tables, says the same.
+  EXPECT_TRUE(r.passed) << r.failure;
+}
+
 class LimitSuite : public ::testing::TestWithParam<Param> {};
 
 TEST_P(LimitSuite, PassesWithTheDefaultPoint) {
@@ -43,7 +82,7 @@ TEST_P(LimitSuite, PassesWithTheDefaultPoint) {
               p.c.name.c_str(), p.collisionTime, r.passed ? "passed" : "FAILED", r.drift, r.tiltDegrees,
               r.motionError, r.forceError, r.lineOffset, r.energyError, r.failure.empty() ? "" : ": ",
               r.failure.c_str());
-  EXPECT_TRUE(r.passed) << r.failure;
+  expectWhatStaticsSays(p.c, r);
 }
 
 std::string caseName(const Param& p) {
@@ -104,10 +143,10 @@ TEST_P(Towers, StandWhereStaticsSaysAndComeToRest) {
     EXPECT_GT(r.tiltDegrees, 30.0) << "the stack past its limit falls";
   } else {
     EXPECT_GT(margin, 0.0) << "statics says it stands";
-    EXPECT_LT(r.drift, 0.01);
-    EXPECT_LT(r.energyError, 1e-9);
+    EXPECT_LT(r.drift, 0.01) << "no block moves 1 % of its size";
+    EXPECT_LT(r.energyError, 1e-9) << "at rest: kinetic energy over the last 0.5 s below 1e-9 of m g L";
   }
-  EXPECT_TRUE(r.passed) << r.failure;
+  EXPECT_TRUE(r.passed) << r.failure;  // the suite's own verdict says the same
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, Towers, ::testing::ValuesIn(towerParams()),
@@ -148,6 +187,7 @@ TEST(LimitSuite, UndampedBodiesKeepTheirEnergyAsTheStepIsRefined) {
     const analysis::LimitResult r = analysis::runLimitCase(c, ContactPointOptions{}, 5e-4, 400);
     std::printf("%s at t_c 5e-4, dt = t_c / 400: energy %.2e%s%s\n", c.name.c_str(), r.energyError,
                 r.failure.empty() ? "" : ": ", r.failure.c_str());
+    EXPECT_LT(r.energyError, 1e-3) << c.name << ": keeps its mechanical energy";
     EXPECT_TRUE(r.passed) << c.name << ": " << r.failure;
   }
 }

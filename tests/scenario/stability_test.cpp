@@ -22,10 +22,36 @@ void print(const analysis::StabilityResult& r) {
               r.forceError, r.lineOffset, r.failure.empty() ? "" : ": ", r.failure.c_str());
 }
 
+// What the case's physics says, with the suite's tolerances (sizes are the cube root of
+// the body's volume):
+// - rests: moves less than 1 % of its size, turns less than 0.5 deg, its contact forces
+//   balance its weight to 1 % on a line within 1 % of its size of its centre of mass;
+// - slides down the incline: travels g (sin theta - mu cos theta) T^2 / 2 within 2 %,
+//   without tipping;
+// - stops: after v0^2 / (2 mu g) within 2 %, without pitching 0.5 deg;
+// - tips: turns past 30 deg.
 TEST_P(StabilitySuite, PassesWithTheDefaultPoint) {
-  const analysis::StabilityResult r = analysis::runStabilityCase(GetParam(), kScenes, {});
+  const analysis::StabilityCase& c = GetParam();
+  const analysis::StabilityResult r = analysis::runStabilityCase(c, kScenes, {});
   print(r);
-  EXPECT_TRUE(r.passed) << r.failure;
+  ASSERT_EQ(r.failure.rfind("run stopped", 0), std::string::npos) << r.failure;
+  switch (c.expectation) {
+    case analysis::Expectation::Rest:
+      EXPECT_LT(r.drift, 0.01) << "rests";
+      EXPECT_LT(r.tiltDegrees, 0.5) << "rests";
+      EXPECT_LT(r.forceError, 0.01) << "its weight is carried";
+      EXPECT_LT(r.lineOffset, 0.01) << "under its centre of mass";
+      break;
+    case analysis::Expectation::Slide:
+    case analysis::Expectation::Stop:
+      EXPECT_LT(r.motionError, 0.02) << "travels as Coulomb says";
+      EXPECT_LT(r.tiltDegrees, 0.5) << "without tipping";
+      break;
+    case analysis::Expectation::Tip:
+      EXPECT_GT(r.tiltDegrees, 30.0) << "tips";
+      break;
+  }
+  EXPECT_TRUE(r.passed) << r.failure;  // the suite's own verdict says the same
   EXPECT_EQ(r.centroidFallbacks, 0);
 }
 
