@@ -69,6 +69,11 @@ function(cdem_app_test name script timeout)
   add_test(NAME App.${name}
     COMMAND ${CMAKE_COMMAND} -DCDEM=$<TARGET_FILE:cdem_app> ${ARGN}
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_${script} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/${script}_test.cmake)
+  # Sanitized builds run the pours 10 to 20 times slower: the README's first scene, 83 s in
+  # a release build, took over 900 s under ASan.
+  if(CDEM_SANITIZE)
+    math(EXPR timeout "${timeout} * 5")
+  endif()
   set_tests_properties(App.${name} PROPERTIES TIMEOUT ${timeout} SKIP_REGULAR_EXPRESSION "SKIPPED:")
 endfunction()
 
