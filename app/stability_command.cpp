@@ -5,44 +5,22 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <functional>
 #include <iostream>
 #include <mutex>
 #include <thread>
 
-#include "cdem/analysis/limit_suite.h"
-#include "cdem/analysis/stability.h"
 #include "cdem/common.h"
 #include "cdem/io/atomic_file.h"
+#include "cdem/validation/statics.h"
 
 namespace cdem::app {
 
 namespace {
 
-using namespace cdem::analysis;
-
-const char* expectationName(Expectation e) {
-  switch (e) {
-    case Expectation::Rest: return "rest";
-    case Expectation::Slide: return "slide";
-    case Expectation::Stop: return "stop";
-    case Expectation::Tip: return "tip";
-  }
-  return "?";
-}
-
-const char* expectationName(LimitExpectation e) {
-  switch (e) {
-    case LimitExpectation::Stand: return "stand";
-    case LimitExpectation::Tip: return "tip";
-    case LimitExpectation::Slide: return "slide";
-    case LimitExpectation::Settle: return "settle";
-    case LimitExpectation::Conserve: return "conserve";
-    case LimitExpectation::Rest: return "rest";
-  }
-  return "?";
-}
+using namespace cdem::validation;
 
 std::string csvText(std::string s) {
   std::replace(s.begin(), s.end(), ',', ';');
@@ -67,11 +45,19 @@ std::vector<ContactPointOptions> selectedMethods(const std::vector<std::string>&
   return out;
 }
 
-// The near-limit suite, its towers and, charted beside them, the hard landings.
-std::vector<LimitCase> limitCases() {
-  std::vector<LimitCase> cases = limitSuite();
-  for (LimitCase& c : towerCases()) cases.push_back(std::move(c));
-  for (LimitCase& c : impactCases()) cases.push_back(std::move(c));
+// The cases of the suites asked for: the comfortable scene files, and the near-limit cases,
+// their towers and, charted beside them, the hard landings.
+std::vector<StaticsCase> suiteCases(const StabilityOptions& o) {
+  std::vector<StaticsCase> cases;
+  auto add = [&](std::vector<StaticsCase> more) {
+    for (StaticsCase& c : more) cases.push_back(std::move(c));
+  };
+  if (o.suite != "limits") add(comfortableCases(o.sceneDir));
+  if (o.suite != "comfortable") {
+    add(limitCases());
+    add(towerCases());
+    add(impactCases());
+  }
   return cases;
 }
 
@@ -81,130 +67,113 @@ bool selected(const std::vector<std::string>& cases, const std::string& name) {
                      [&](const std::string& c) { return name.compare(0, c.size(), c) == 0; });
 }
 
-// Every --cases entry must name (or begin) a case of a suite that runs.
-void checkCases(const StabilityOptions& o) {
-  std::vector<std::string> names;
-  if (o.suite != "limits")
-    for (const StabilityCase& c : stabilitySuite()) names.push_back(c.name);
-  if (o.suite != "comfortable")
-    for (const LimitCase& c : limitCases()) names.push_back(c.name);
+// Every --cases entry must name (or begin) a case of a suite that runs, and every scene file
+// of the comfortable suite must be there.
+void checkCases(const StabilityOptions& o, const std::vector<StaticsCase>& cases) {
+  for (const StaticsCase& c : cases)
+    if (c.family == "scene" && selected(o.cases, c.name) && !std::filesystem::is_regular_file(c.sceneFile))
+      throw InputError("cdem stability --scenes", 0, 0,
+                       fmt::format("no scene file {} (--scenes names the folder of the comfortable suite's "
+                                   "scenes, data/scenes/stability in the project)",
+                                   c.sceneFile));
   for (const std::string& c : o.cases) {
-    if (std::any_of(names.begin(), names.end(), [&](const std::string& n) { return selected({c}, n); }))
+    if (std::any_of(cases.begin(), cases.end(), [&](const StaticsCase& k) { return selected({c}, k.name); }))
       continue;
     std::string valid;
-    for (const std::string& n : names) valid += (valid.empty() ? "" : ", ") + n;
+    for (const StaticsCase& k : cases) valid += (valid.empty() ? "" : ", ") + k.name;
     throw InputError("cdem stability --cases", 0, 0,
                      fmt::format("no case of suite '{}' is or begins with '{}' (valid: {})", o.suite, c, valid));
   }
 }
 
+struct Job {
+  StaticsCase c;
+  StaticsRun run;
+  StaticsResult r;
+};
+
+// Each selected case with each method; a built case at each collision time, a scene file at
+// its own.
+std::vector<Job> jobsOf(const StabilityOptions& o, const std::vector<StaticsCase>& cases,
+                        const std::vector<ContactPointOptions>& methods) {
+  std::vector<Job> jobs;
+  for (const StaticsCase& c : cases) {
+    if (!selected(o.cases, c.name)) continue;
+    const std::vector<double> times = c.family == "scene" ? std::vector<double>{0.0} : o.collisionTimes;
+    for (double tc : times)
+      for (const ContactPointOptions& m : methods) jobs.push_back({c, {m, tc, o.stepsPerCollision}, {}});
+  }
+  return jobs;
+}
+
 // Runs job(k) for k in [0, count) on `jobs` threads; each job writes its own slot, so the
-// results come out in order whatever the threads.
+// results come out in order whatever the threads. The first error a job throws stops the
+// others from starting and is thrown again here, once every thread has ended.
 void forEachJob(std::size_t count, int jobs, const std::function<void(std::size_t)>& job) {
   std::atomic<std::size_t> next{0};
+  std::exception_ptr error;
+  std::mutex errorLock;
   auto worker = [&] {
-    for (std::size_t k = next++; k < count; k = next++) job(k);
+    for (std::size_t k = next++; k < count; k = next++) {
+      try {
+        job(k);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(errorLock);
+        if (!error) error = std::current_exception();
+        next = count;
+      }
+    }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < jobs; ++t) pool.emplace_back(worker);
   worker();
   for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
 }
 
-void writeCsv(const std::string& outDir, const std::string& name, const std::string& csv) {
-  std::filesystem::create_directories(outDir);
-  const std::string path = (std::filesystem::path(outDir) / name).string();
-  io::writeFileAtomic(path, csv);
-  std::cerr << "  CSV: " << path << "\n";
-}
-
-int comfortableSuite(const StabilityOptions& o, const std::vector<ContactPointOptions>& methods) {
-  struct Job {
-    StabilityCase c;
-    ContactPointOptions method;
-    StabilityResult r;
-  };
-  std::vector<Job> jobs;
-  for (const StabilityCase& c : stabilitySuite())
-    if (selected(o.cases, c.name))
-      for (const ContactPointOptions& m : methods) jobs.push_back({c, m, {}});
-  if (jobs.empty()) return 0;  // --cases names none of this suite's: its CSV stays
-  std::mutex print;
-  std::cout << fmt::format("{:<16} {:<19} {:>4} {:>9} {:>8} {:>8} {:>8} {:>7}  {}\n", "case",
-                           "method", "ok", "drift", "tilt°", "motion", "line", "us/c", "why");
-  forEachJob(jobs.size(), o.jobs, [&](std::size_t k) {
-    Job& j = jobs[k];
-    j.r = runStabilityCase(j.c, o.sceneDir, j.method);
-    const std::lock_guard<std::mutex> lock(print);
-    std::cout << fmt::format("{:<16} {:<19} {:>4} {:>9.2e} {:>8.3f} {:>8.2e} {:>8.2e} {:>7.2f}  {}\n",
-                             j.c.name, methodName(j.method), j.r.passed ? "yes" : "NO", j.r.drift,
-                             j.r.tiltDegrees, j.r.motionError, j.r.lineOffset, j.r.microsPerContact,
-                             j.r.failure)
-              << std::flush;
-  });
-  std::string csv =
-      "case,method,expectation,passed,drift,tilt_deg,motion_error,force_error,line_offset,"
-      "largest_overlap,us_per_contact,wall_s,centroid_fallbacks,failure\n";
-  int passed = 0;
-  for (const Job& j : jobs) {
-    const StabilityResult& r = j.r;
-    csv += fmt::format("{},{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g},{},{}\n",
-                       j.c.name, methodName(j.method), expectationName(j.c.expectation), r.passed ? 1 : 0,
-                       r.drift, r.tiltDegrees, r.motionError, r.forceError, r.lineOffset,
-                       r.largestOverlap, r.microsPerContact, r.wallSeconds, r.centroidFallbacks,
-                       csvText(r.failure));
-    passed += r.passed ? 1 : 0;
-  }
-  std::cerr << fmt::format("comfortable suite: {} of {} runs passed\n", passed, jobs.size());
-  writeCsv(o.outDir, "stability.csv", csv);
-  std::cerr << fmt::format("  chart: /usr/bin/python3 docs/plot_stability.py {}\n",
-                           (std::filesystem::path(o.outDir) / "stability.csv").string());
-  return 0;
-}
-
-int limitSuiteRuns(const StabilityOptions& o, const std::vector<ContactPointOptions>& methods) {
-  struct Job {
-    LimitCase c;
-    ContactPointOptions method;
-    double tc;
-    LimitResult r;
-  };
-  std::vector<Job> jobs;
-  for (double tc : o.collisionTimes)
-    for (const ContactPointOptions& m : methods)
-      for (const LimitCase& c : limitCases())
-        if (selected(o.cases, c.name)) jobs.push_back({c, m, tc, {}});
-  if (jobs.empty()) return 0;
+void runJobs(std::vector<Job>& jobs, int threads) {
   std::mutex print;
   std::cout << fmt::format("{:<20} {:<19} {:>7} {:>4} {:>9} {:>8} {:>8} {:>8} {:>7}  {}\n", "case",
                            "method", "t_c", "ok", "drift", "tilt°", "motion", "energy", "us/c", "why");
-  forEachJob(jobs.size(), o.jobs, [&](std::size_t k) {
+  forEachJob(jobs.size(), threads, [&](std::size_t k) {
     Job& j = jobs[k];
-    j.r = runLimitCase(j.c, j.method, j.tc, o.stepsPerCollision);
+    j.r = runStaticsCase(j.c, j.run);
     const std::lock_guard<std::mutex> lock(print);
     std::cout << fmt::format("{:<20} {:<19} {:>7.1e} {:>4} {:>9.2e} {:>8.3f} {:>8.2e} {:>8.2e} {:>7.2f}  {}\n",
-                             j.c.name, methodName(j.method), j.tc, j.r.passed ? "yes" : "NO", j.r.drift,
-                             j.r.tiltDegrees, j.r.motionError, j.r.energyError, j.r.microsPerContact,
-                             j.r.failure)
+                             j.c.name, methodName(j.r.options), j.r.collisionTime, j.r.passed ? "yes" : "NO",
+                             j.r.drift, j.r.tiltDegrees, j.r.motionError, j.r.energyError,
+                             j.r.microsPerContact, j.r.failure)
               << std::flush;
   });
+}
+
+// One CSV of the jobs `pick` keeps, with the count that passed. Nothing is written when
+// it keeps none (--cases named none of its suite's): an earlier CSV stays.
+void writeCsv(const StabilityOptions& o, const std::vector<Job>& jobs, const std::string& name,
+              const std::string& label, const std::function<bool(const Job&)>& pick) {
   std::string csv =
-      "case,family,method,collision_time,expectation,value,threshold,quantity,passed,drift,"
-      "tilt_deg,motion_error,force_error,line_offset,energy_error,us_per_contact,steps,wall_s,"
-      "failure\n";
-  int passed = 0;
+      "case,family,method,collision_time,outcome,value,threshold,quantity,passed,drift,tilt_deg,"
+      "motion_error,force_error,line_offset,energy_error,largest_overlap,us_per_contact,steps,wall_s,"
+      "centroid_fallbacks,failure\n";
+  int passed = 0, kept = 0;
   for (const Job& j : jobs) {
-    const LimitResult& r = j.r;
-    csv += fmt::format("{},{},{},{:g},{},{:.6g},{:.6g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{},{:.4g},{}\n",
-                       j.c.name, j.c.family, methodName(j.method), j.tc, expectationName(j.c.expectation),
-                       j.c.value, j.c.threshold, csvText(j.c.quantity), r.passed ? 1 : 0, r.drift,
-                       r.tiltDegrees, r.motionError, r.forceError, r.lineOffset, r.energyError,
-                       r.microsPerContact, r.steps, r.wallSeconds, csvText(r.failure));
+    if (!pick(j)) continue;
+    const StaticsResult& r = j.r;
+    csv += fmt::format(
+        "{},{},{},{:g},{},{:.6g},{:.6g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{},{:.4g},{},{}\n",
+        j.c.name, j.c.family, methodName(r.options), r.collisionTime, outcomeName(j.c.outcome), j.c.value,
+        j.c.threshold, csvText(j.c.quantity), r.passed ? 1 : 0, r.drift, r.tiltDegrees, r.motionError,
+        r.forceError, r.lineOffset, r.energyError, r.largestOverlap, r.microsPerContact, r.steps, r.wallSeconds,
+        r.centroidFallbacks, csvText(r.failure));
     passed += r.passed ? 1 : 0;
+    ++kept;
   }
-  std::cerr << fmt::format("near-limit suite and impacts: {} of {} runs passed\n", passed, jobs.size());
-  writeCsv(o.outDir, "limits.csv", csv);
-  return 0;
+  if (kept == 0) return;
+  std::cerr << fmt::format("{}: {} of {} runs passed\n", label, passed, kept);
+  std::filesystem::create_directories(o.outDir);
+  const std::string path = (std::filesystem::path(o.outDir) / name).string();
+  io::writeFileAtomic(path, csv);
+  std::cerr << "  CSV: " << path << "\n";
 }
 
 }  // namespace
@@ -240,9 +209,16 @@ CLI::App* addStabilityCommand(CLI::App& app, StabilityOptions& options) {
 int stabilityCommand(const StabilityOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<ContactPointOptions> methods = selectedMethods(o.methods);
-  checkCases(o);
-  if (o.suite != "limits") comfortableSuite(o, methods);
-  if (o.suite != "comfortable") limitSuiteRuns(o, methods);
+  const std::vector<StaticsCase> cases = suiteCases(o);
+  checkCases(o, cases);
+  std::vector<Job> jobs = jobsOf(o, cases, methods);
+  runJobs(jobs, o.jobs);
+  auto comfortable = [](const Job& j) { return j.c.family == "scene"; };
+  writeCsv(o, jobs, "stability.csv", "comfortable suite", comfortable);
+  writeCsv(o, jobs, "limits.csv", "near-limit suite and impacts", [&](const Job& j) { return !comfortable(j); });
+  if (std::any_of(jobs.begin(), jobs.end(), comfortable))
+    std::cerr << fmt::format("  chart: /usr/bin/python3 docs/plot_stability.py {}\n",
+                             (std::filesystem::path(o.outDir) / "stability.csv").string());
   std::cerr << fmt::format("{:.0f} s\n",
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return 0;

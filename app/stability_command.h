@@ -1,5 +1,5 @@
 #pragma once
-// cdem stability: the stability suites with every contact-point method, as tables and CSVs.
+// cdem stability: the statics suite with every contact-point method, as tables and CSVs.
 #include <string>
 #include <vector>
 
@@ -15,7 +15,7 @@ struct StabilityOptions {
   std::vector<std::string> methods;                ///< empty: every method
   std::vector<std::string> cases;                  ///< names or name prefixes; empty: all
   int jobs = 1;                                    ///< cases run at once
-  /// The near-limit suite's step, t_c / this; 0: each case's own (runLimitCase)
+  /// The near-limit suite's step, t_c / this; 0: each case's own (validation::StaticsRun)
   int stepsPerCollision = 0;
 };
 

@@ -159,7 +159,7 @@ def print_tables(path):
                       if r["method"] == m and r["collision_time"] == t and r["passed"] != "1"]
             if failed:
                 print(f"| `{m}` | {float(t):g} | " + ", ".join(failed) + " |")
-    undamped = [r for r in every if r["expectation"] == "conserve"]
+    undamped = [r for r in every if r["outcome"] == "conserve"]
     if not undamped:
         return
     names = list(dict.fromkeys(r["case"] for r in undamped))

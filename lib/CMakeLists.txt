@@ -1,9 +1,9 @@
 # Layers, one target each, linked one way:
 #   geometry, contact, dynamics -> collision -> world (cdem) -> io -> analysis
 # and parallel (the world's processes over MPI, beside io),
-# and validation (the narrow phase against exact answers and Bullet's own pipeline), which
-# only the app and the tests link. Only cdem/collision/bullet_*.cpp and
-# cdem/validation/bullet_*.cpp include Bullet headers.
+# and validation (the narrow phase against exact answers and Bullet's own pipeline, and the
+# statics suite; beside analysis), which only the app and the tests link. Only
+# cdem/collision/bullet_*.cpp and cdem/validation/bullet_*.cpp include Bullet headers.
 
 # Pure geometry: support functions, hulls, mass properties, surface meshes.
 file(GLOB CDEM_GEOMETRY_SOURCES CONFIGURE_DEPENDS cdem/geometry/*.cpp)
@@ -35,10 +35,6 @@ add_library(cdem STATIC ${CDEM_WORLD_SOURCES})
 target_link_libraries(cdem PUBLIC cdem_collision cdem_dynamics cdem_contact cdem_geometry
   OpenMP::OpenMP_CXX PRIVATE fmt::fmt cdem_warnings)
 
-# The narrow phase checked against exact answers and Bullet's own pipeline.
-file(GLOB CDEM_VALIDATION_SOURCES CONFIGURE_DEPENDS cdem/validation/*.cpp)
-add_library(cdem_validation STATIC ${CDEM_VALIDATION_SOURCES})
-target_link_libraries(cdem_validation PUBLIC cdem_collision PRIVATE cdem_bullet cdem_warnings)
 
 # The processes of one run over MPI, as the world's Communicator: only the app links it, so
 # the world, the tests of one process and the Python module need no MPI.
@@ -62,10 +58,16 @@ target_link_libraries(cdem_io PUBLIC cdem nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt assimp::assimp
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML cdem_warnings)
 
-# Measurements on runs and packings: the stability suite, packing analysis.
+# Measurements on packings: solid fraction, profiles, order, coordination, contact fabric.
 file(GLOB CDEM_ANALYSIS_SOURCES CONFIGURE_DEPENDS cdem/analysis/*.cpp)
 add_library(cdem_analysis STATIC ${CDEM_ANALYSIS_SOURCES})
 target_link_libraries(cdem_analysis PUBLIC cdem cdem_io PRIVATE fmt::fmt cdem_warnings)
+
+# The narrow phase checked against exact answers and Bullet's own pipeline, and the statics
+# suite: scenes with the answer rigid statics or Coulomb friction gives.
+file(GLOB CDEM_VALIDATION_SOURCES CONFIGURE_DEPENDS cdem/validation/*.cpp)
+add_library(cdem_validation STATIC ${CDEM_VALIDATION_SOURCES})
+target_link_libraries(cdem_validation PUBLIC cdem cdem_io PRIVATE cdem_bullet fmt::fmt cdem_warnings)
 
 # build_info.h: the commit and build type, regenerated at every build (build_info.cmake).
 set(CDEM_BUILD_INFO_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -30,7 +30,7 @@ cdem_test_suite(geometry_tests geometry cdem_geometry)
 cdem_test_suite(contact_tests contact cdem_contact)
 cdem_test_suite(collision_tests collision cdem cdem_validation cdem_bullet)
 cdem_test_suite(dynamics_tests dynamics cdem)
-cdem_test_suite(scenario_tests scenario cdem cdem_io cdem_analysis)
+cdem_test_suite(scenario_tests scenario cdem cdem_io cdem_analysis cdem_validation)
 cdem_test_suite(io_tests io cdem cdem_io)
 
 # One run shared by several processes, against the same run on one process: the program runs
@@ -97,6 +97,7 @@ if(CDEM_BUILD_APP)
   endif()
   cdem_app_test(ReadmeFirstSceneIsTheSceneFileAndComesToRest readme_scene 900 -DSOURCE=${PROJECT_SOURCE_DIR})
   cdem_app_test(ShapesMatchClosedFormsAndTheReport shapes 120 -DSCENE=${scenes}/tests/shapes_report.toml)
+  cdem_app_test(StabilityWritesTheVerdictsAndRefusesBadOptions stability 300 -DSCENES=${scenes}/stability)
   # CROWDED: a count the region's fill estimate lets pass but random placement cannot place.
   cdem_app_test(SweepRunsEachCaseOnceAndGathersTheResults sweep 180 -DSTUDY=${scenes}/tests/sweep/study.toml
                 -DCROWDED=26)

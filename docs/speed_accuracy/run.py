@@ -780,7 +780,7 @@ def sweep_contact(runner, quick, scenes_dir, given_csv):
     rows = []
     for m in methods:
         rs = [r for r in rows_in if r["method"] == m]
-        rest = [r for r in rs if r["expectation"] == "rest"]
+        rest = [r for r in rs if r["outcome"] == "stand"]
         tilt = max(float(r["tilt_deg"]) for r in rest)
         drift = max(float(r["drift"]) for r in rest)
         failed = [r["case"] for r in rs if r["passed"] != "1"]

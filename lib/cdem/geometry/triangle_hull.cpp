@@ -27,6 +27,8 @@ int TriangleHull::addTriangle(int a, int b, int c) {
   t.normal = len > 0.0 ? Vec3(n / len) : Vec3::Zero();
   t.offset = t.normal.dot(p_[a]);
   tris_.push_back(std::move(t));
+  visibleMark_.push_back(0);
+  markStamp_.push_back(0);
   return static_cast<int>(tris_.size()) - 1;
 }
 
@@ -121,8 +123,6 @@ int TriangleHull::apexOf(int f) const {
 }
 
 int& TriangleHull::mark(int t) {
-  visibleMark_.resize(tris_.size(), 0);
-  markStamp_.resize(tris_.size(), 0);
   if (markStamp_[t] != stamp_) {
     markStamp_[t] = stamp_;
     visibleMark_[t] = 0;

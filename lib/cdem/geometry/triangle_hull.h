@@ -39,8 +39,9 @@ class TriangleHull {
 
   const std::vector<Vec3>& p_;
   std::vector<Triangle> tris_;
-  // Scratch of the build: per triangle, its mark (0 unknown, 1 visible, 2 not) at the pass
-  // `stamp_`; per point, the new triangle whose horizon edge starts and ends there.
+  // Scratch of the build: per triangle (grown by addTriangle), its mark (0 unknown, 1
+  // visible, 2 not) at the pass `stamp_`; per point, the new triangle whose horizon edge
+  // starts and ends there.
   std::vector<int> visibleMark_, markStamp_;
   int stamp_ = 0;
   std::vector<int> startOf_, endOf_;

@@ -1,15 +1,15 @@
-// The near-limit suite's towers: blocks each resting on the one below, loaded off their
+// The statics suite's towers: blocks each resting on the one below, loaded off their
 // centres in several directions, with a static margin computed from the geometry.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "cdem/analysis/limit_scenes.h"
-#include "cdem/analysis/limit_suite.h"
+#include "cdem/geometry/generators.h"
 #include "cdem/random.h"
+#include "cdem/validation/statics_scenes.h"
 
-namespace cdem::analysis {
+namespace cdem::validation {
 
 namespace {
 
@@ -142,12 +142,12 @@ TowerSpec crossedBricks(int n) {
   return t;
 }
 
-LimitCase towerCase(const std::string& name, TowerSpec t, LimitExpectation e, double threshold = 0.0) {
-  LimitCase c;
+StaticsCase towerCase(const std::string& name, TowerSpec t, Outcome e, double threshold = 0.0) {
+  StaticsCase c;
   c.name = name;
   c.family = "tower";
   c.parameter = static_cast<double>(t.blocks.size());
-  c.expectation = e;
+  c.outcome = e;
   c.value = towerMargin(t) / kEdge;
   c.threshold = threshold;
   c.quantity = "margin, of the size";
@@ -173,9 +173,9 @@ double towerMargin(const TowerSpec& t) {
   return least;
 }
 
-std::vector<LimitCase> towerCases() {
-  using E = LimitExpectation;
-  std::vector<LimitCase> cases;
+std::vector<StaticsCase> towerCases() {
+  using E = Outcome;
+  std::vector<StaticsCase> cases;
   for (int n : {2, 4, 6, 10})
     cases.push_back(towerCase(fmt::format("tower_spiral{}", n), spiral("cube", n, kSpiralOffset, 1.0, kFriction), E::Rest));
   for (int n : {2, 6})
@@ -191,7 +191,7 @@ std::vector<LimitCase> towerCases() {
   cases.push_back(towerCase("tower_discs6", spiral("cylinder", 6, 0.15, 1.0, kFriction), E::Rest));
   for (int n : {3, 4, 6, 8})
     for (double f : {0.9, 0.95, 0.97, 1.03}) {
-      LimitCase c = towerCase(fmt::format("stack{}_{}", n, f), harmonicStack(n, f), f < 1 ? E::Rest : E::Tip, 0.0);
+      StaticsCase c = towerCase(fmt::format("stack{}_{}", n, f), harmonicStack(n, f), f < 1 ? E::Rest : E::Tip, 0.0);
       c.value = f;
       c.threshold = 1.0;
       c.quantity = "of the critical overhang";
@@ -200,7 +200,7 @@ std::vector<LimitCase> towerCases() {
   return cases;
 }
 
-SceneDef towerScene(const TowerSpec& t, double collisionTime) {
+SceneDef detail::towerScene(const TowerSpec& t, double collisionTime) {
   SceneDef s = detail::baseScene(collisionTime, t.friction, 0.3);
   s.timeStep = 0;  // the automatic step, as a user runs it
   s.gravityRamp = detail::kRamp;
@@ -228,4 +228,4 @@ SceneDef towerScene(const TowerSpec& t, double collisionTime) {
   return s;
 }
 
-}  // namespace cdem::analysis
+}  // namespace cdem::validation
