@@ -70,8 +70,9 @@ bool selected(const std::vector<std::string>& cases, const std::string& name) {
 // Every --cases entry must name (or begin) a case of a suite that runs, and every scene file
 // of the comfortable suite must be there.
 void checkCases(const StabilityOptions& o, const std::vector<StaticsCase>& cases) {
+  std::error_code unreadable;
   for (const StaticsCase& c : cases)
-    if (c.family == "scene" && selected(o.cases, c.name) && !std::filesystem::is_regular_file(c.sceneFile))
+    if (c.family == "scene" && selected(o.cases, c.name) && !std::filesystem::is_regular_file(c.sceneFile, unreadable))
       throw InputError("cdem stability --scenes", 0, 0,
                        fmt::format("no scene file {} (--scenes names the folder of the comfortable suite's "
                                    "scenes, data/scenes/stability in the project)",
@@ -133,15 +134,15 @@ void forEachJob(std::size_t count, int jobs, const std::function<void(std::size_
 
 void runJobs(std::vector<Job>& jobs, int threads) {
   std::mutex print;
-  std::cout << fmt::format("{:<20} {:<19} {:>7} {:>4} {:>9} {:>8} {:>8} {:>8} {:>7}  {}\n", "case",
-                           "method", "t_c", "ok", "drift", "tilt°", "motion", "energy", "us/c", "why");
+  std::cout << fmt::format("{:<20} {:<19} {:>7} {:>4} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7}  {}\n", "case",
+                           "method", "t_c", "ok", "drift", "tilt°", "motion", "line", "energy", "us/c", "why");
   forEachJob(jobs.size(), threads, [&](std::size_t k) {
     Job& j = jobs[k];
     j.r = runStaticsCase(j.c, j.run);
     const std::lock_guard<std::mutex> lock(print);
-    std::cout << fmt::format("{:<20} {:<19} {:>7.1e} {:>4} {:>9.2e} {:>8.3f} {:>8.2e} {:>8.2e} {:>7.2f}  {}\n",
+    std::cout << fmt::format("{:<20} {:<19} {:>7.1e} {:>4} {:>9.2e} {:>8.3f} {:>8.2e} {:>8.2e} {:>8.2e} {:>7.2f}  {}\n",
                              j.c.name, methodName(j.r.options), j.r.collisionTime, j.r.passed ? "yes" : "NO",
-                             j.r.drift, j.r.tiltDegrees, j.r.motionError, j.r.energyError,
+                             j.r.drift, j.r.tiltDegrees, j.r.motionError, j.r.lineOffset, j.r.energyError,
                              j.r.microsPerContact, j.r.failure)
               << std::flush;
   });

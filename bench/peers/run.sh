@@ -238,14 +238,21 @@ print(json.dumps(extra))' "$line")"
 }
 
 # bed_pour SCENE: cdem pours data/scenes/bench/SCENE.toml to BED_TIME into BED_DIR/SCENE
-# (once; a finished pour is reused), on one thread.
+# (once; a finished pour is reused), on one thread. Its frames hold every surface
+# (`surfaces = "full"`, a copy of the scene beside the pour): YADE reads the particles'
+# triangles from the last one.
 bed_pour() {
-  local scene="$1" dir="$BED_DIR/$1"
-  if [ ! -f "$dir/packing.toml" ]; then
+  local scene="$1" dir="$BED_DIR/$1" full="$BED_DIR/$1-full-surfaces.toml"
+  if [ ! -f "$dir/packing.toml" ] || [ ! -f "$full" ]; then
     echo "== cdem pours $scene to $BED_TIME s for the bed (once; kept in $dir)"
-    "$CDEM" run "$ROOT/data/scenes/bench/$scene.toml" --threads 1 --quiet \
+    mkdir -p "$BED_DIR"
+    grep -q '^\[output\]' "$ROOT/data/scenes/bench/$scene.toml" ||
+      { echo "run.sh: $ROOT/data/scenes/bench/$scene.toml has no [output] table" >&2; exit 1; }
+    sed 's/^\[output\]$/[output]\nsurfaces = "full"/' "$ROOT/data/scenes/bench/$scene.toml" >"$full.tmp"
+    mv "$full.tmp" "$full"
+    "$CDEM" run "$full" --threads 1 --quiet --overwrite \
       --end-time "$BED_TIME" --out "$dir" >"$LOG_DIR/bed-pour-$scene.log" 2>&1 ||
-      { echo "   the pour failed; see $LOG_DIR/bed-pour-$scene.log" >&2; exit 1; }
+      { rm -f "$full"; echo "   the pour failed; see $LOG_DIR/bed-pour-$scene.log" >&2; exit 1; }
   fi
 }
 

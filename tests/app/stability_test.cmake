@@ -34,8 +34,8 @@ endforeach()
 
 # Refused before anything runs, exit 2, with what would be valid.
 foreach(case "--scenes;${OUT}/none;no scene file ${OUT}/none/cube_on_plane.toml"
-             "--cases;nothing;no case of suite 'all' is or begins with 'nothing' \\(valid: tower_cubes, "
-             "--methods;witness;unknown method 'witness' \\(valid: crowned, face_centroid")
+             "--cases;nothing;no case of suite 'all' is or begins with 'nothing' (valid: tower_cubes, "
+             "--methods;witness;unknown method 'witness' (valid: crowned, face_centroid")
   list(GET case 0 option)
   list(GET case 1 value)
   list(GET case 2 expected)
@@ -46,7 +46,8 @@ foreach(case "--scenes;${OUT}/none;no scene file ${OUT}/none/cube_on_plane.toml"
   execute_process(COMMAND ${CDEM} stability ${scenes} --out ${OUT}/refused --cases cube_on_plane
                           ${option} ${value}
                   RESULT_VARIABLE rc OUTPUT_VARIABLE table ERROR_VARIABLE err)
-  if(NOT rc EQUAL 2 OR NOT err MATCHES "${expected}")
+  string(FIND "${err}" "${expected}" at)
+  if(NOT rc EQUAL 2 OR at LESS 0)
     message(FATAL_ERROR "${option} ${value}: expected exit 2 and '${expected}', got ${rc}:\n${err}")
   endif()
   if(EXISTS ${OUT}/refused)

@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <ostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -62,9 +63,9 @@ StaticsResult run(const StaticsCase& c, double collisionTime, ContactPointOption
 //   its centre of mass;
 // - tips: turns past 30 deg;
 // - slides: travels as at g (sin theta - mu cos theta), within 2 % from rest on the
-//   comfortable incline (35 deg, mu = 0.5: 0.17 g), and 5 % from 0.05 s after gravity is
+//   comfortable incline (35 deg, mu = 0.5: 0.16 g), and 5 % from 0.05 s after gravity is
 //   full at 0.5 deg past the friction angle (a hundredth of g, where the same error of the
-//   friction force is five times larger);
+//   friction force is about fifteen times larger);
 // - stops: after v0^2 / (2 mu g) within 2 %;
 // - slides and stops without turning 0.5 deg;
 // - settles from an edge: comes to rest within 0.05 deg of face down, its forces balanced as
@@ -191,11 +192,11 @@ std::vector<Param> towerParams() {
 INSTANTIATE_TEST_SUITE_P(Towers, StaticsSuite, ::testing::ValuesIn(towerParams()),
                          [](const auto& p) { return caseName(p.param); });
 
+// A case of the table by name; a name the table lacks fails the test.
 StaticsCase caseNamed(const std::vector<StaticsCase>& cases, const std::string& name) {
   for (const StaticsCase& c : cases)
     if (c.name == name) return c;
-  ADD_FAILURE() << "no case " << name;
-  return {};
+  throw std::invalid_argument("the statics suite has no case " + name);
 }
 
 // The witness point puts the force at a corner of the touching area: a body on a flat face

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "cdem/io/scene_file.h"
 #include "cdem/validation/statics_scenes.h"
@@ -31,18 +32,18 @@ constexpr double kRestWindow = 0.5;          // s: a structure's last, where it 
 constexpr double kRestEnergyLimit = 1e-9;    // of its m g L
 // s after gravity, ramped, is full: a slide is judged from then on, once the body has settled
 // into the contact (the friction limit swings with the normal force while it does). Without
-// a ramp it is judged from the start, its first transient included.
+// a ramp it is judged from t = 0, its first transient included.
 constexpr double kSlideSettle = 0.05;
 
-World worldOf(const StaticsCase& c, const StaticsRun& run) {
-  if (c.family != "scene") return World(builtScene(c, run));
+// A scene file's model, with the run's contact point.
+Model fileModel(const StaticsCase& c, const StaticsRun& run) {
   Model model = io::loadModel(c.sceneFile);
   model.scene.contactPoint = run.options;
-  return World(std::move(model));
+  return model;
 }
 
 // What a run is judged by, gathered step by step: the watched particle (the scene's last)
-// from its start, the energies, and the slide's velocity once gravity is full.
+// from its start, the energies, and where and how fast a slide was when it is first judged.
 struct Watch {
   const World& world;
   const StaticsCase& c;
@@ -86,15 +87,18 @@ struct Watch {
     const Particles& p = w.particles();
     for (std::size_t i = 0; i < p.size(); ++i)
       mgL += p.mass[i] * kG * std::cbrt(w.shapes()[static_cast<std::size_t>(p.shape[i])].volume);
+    if (c.outcome == Outcome::Slide && slideStart <= 0.0) startSlide();
+  }
+
+  void startSlide() {
+    slideStartTime = world.time();
+    slideStartPosition = world.particles().position[id];
+    slideStartVelocity = world.particles().velocity[id].dot(downhill);
   }
 
   void observe() {
     const Particles& p = world.particles();
-    if (c.outcome == Outcome::Slide && slideStartTime < 0 && world.time() >= slideStart) {
-      slideStartTime = world.time();
-      slideStartPosition = p.position[id];
-      slideStartVelocity = p.velocity[id].dot(downhill);
-    }
+    if (c.outcome == Outcome::Slide && slideStartTime < 0 && world.time() >= slideStart) startSlide();
     tiltDegrees = std::max(tiltDegrees, deg(p.orientation[id].angularDistance(q0)));
     largestOverlap = std::max(largestOverlap, world.maxOverlapRatio());
     const std::size_t touching = world.contacts().size();
@@ -226,11 +230,16 @@ Statics staticsOf(const World& world, ParticleId particle, const Vec3& gravity, 
 }
 
 StaticsResult runStaticsCase(const StaticsCase& c, const StaticsRun& run) {
+  if ((c.outcome == Outcome::Slide || c.outcome == Outcome::Stop) && !(c.tolerance > 0.0))
+    throw std::logic_error("statics case " + c.name + ": a slide or a stop needs a tolerance above 0");
   StaticsResult r;
   r.statics = c;
   r.options = run.options;
-  const auto t0 = std::chrono::steady_clock::now();
-  World world = worldOf(c, run);
+  const bool fromFile = c.family == "scene";
+  Model model = fromFile ? fileModel(c, run) : Model{};
+  const SceneDef built = fromFile ? SceneDef{} : builtScene(c, run);
+  const auto t0 = std::chrono::steady_clock::now();  // the run, not the reading of its scene
+  World world = fromFile ? World(std::move(model)) : World(built);
   r.collisionTime = world.scene().interactions.front().collisionTime;
   world.setThreads(1);
   Watch watch(world, c);

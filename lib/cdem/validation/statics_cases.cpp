@@ -14,7 +14,8 @@ using namespace detail;
 constexpr double kMargin = 0.5;           // deg on either side of an angle threshold
 constexpr double kSceneMotionLimit = 0.02;  // a comfortable slide's or stop's relative error
 // 0.5 deg past the friction angle, the acceleration is a hundredth of g: the same error of
-// the friction force is five times as large against it as against the comfortable slide's.
+// the friction force is about fifteen times as large against it as against the comfortable
+// slide's (0.16 g).
 constexpr double kLimitSlideLimit = 0.05;
 
 StaticsCase sceneCase(const std::string& sceneDir, const std::string& name, Outcome o) {
