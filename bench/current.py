@@ -126,7 +126,7 @@ def table(out):
         dates.append(d["date"])
     when = max(dates)[:10] if dates else "never"
     return "\n".join(rows) + f"\n\nMeasured {when} by `/usr/bin/python3 bench/current.py` on " \
-        f"{machine()}, one part after the other.\n"
+        f"{machine()}, one part after the other; its files are in `bench/results/current/`.\n"
 
 
 def machine():
