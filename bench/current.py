@@ -126,7 +126,9 @@ def table(out):
         dates.append(d["date"])
     when = max(dates)[:10] if dates else "never"
     return "\n".join(rows) + f"\n\nMeasured {when} by `/usr/bin/python3 bench/current.py` on " \
-        f"{machine()}, one part after the other; its files are in `bench/results/current/`.\n"
+        f"{machine()}, one part after the other; its files are in `bench/results/current/`. " \
+        "Each rate and the 2-process wall time are one run, not medians of paired runs: " \
+        "repeated runs of one binary have differed by up to 12 % here (`docs/performance.md`).\n"
 
 
 def machine():

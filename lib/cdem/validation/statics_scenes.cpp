@@ -9,7 +9,6 @@
 
 namespace cdem::validation::detail {
 
-
 SceneDef baseScene(double collisionTime, double friction, double restitution) {
   SceneDef s;
   s.materials.push_back({"glass", 2500.0});
