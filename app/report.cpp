@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 
 #include "cdem/analysis/packing.h"
@@ -68,6 +69,12 @@ Json processesJson(const StepProfile& prof) {
 
 }  // namespace
 
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 io::Json stageSecondsJson(const StepProfile& profile) {
   Json out = Json::object();
   for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
@@ -76,8 +83,8 @@ io::Json stageSecondsJson(const StepProfile& profile) {
 }
 
 std::string writeRunReport(const World& world, const SceneDef& scene, const std::string& scenePath,
-                           const std::string& status, double setupSeconds, double runSeconds,
-                           double settledAt, const RunExtremes& extremes) {
+                           const std::string& status, const RunTimes& times, double settledAt,
+                           const RunExtremes& extremes) {
   const auto n = world.particles().size();
   const StepProfile& prof = world.profile();
   // The steps this run took (a restart's world count also holds the steps before it).
@@ -94,9 +101,10 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       {"time_step_s", jsonNumber(world.timeStep())},
       {"settled_at_s", settledAt >= 0 ? jsonNumber(settledAt) : Json()},
       {"kinetic_energy_J", jsonNumber(world.kineticEnergy())},
-      {"setup_wall_s", jsonNumber(setupSeconds, 4)},
-      {"run_wall_s", jsonNumber(runSeconds, 4)},
-      {"particle_steps_per_s", jsonNumber(runSeconds > 0 ? particleSteps / runSeconds : 0.0)},
+      {"setup_wall_s", jsonNumber(times.setupWall, 4)},
+      {"run_wall_s", jsonNumber(times.runWall, 4)},
+      {"run_cpu_s", jsonNumber(times.runCpu, 4)},
+      {"particle_steps_per_s", jsonNumber(times.runWall > 0 ? particleSteps / times.runWall : 0.0)},
       {"peak_memory_MB", io::jsonDecimals(peakMegabytes(), 1)},
       {"largest_overlap_fraction", io::jsonDecimals(extremes.maxOverlap, 5)},
       {"energy_J", energyJson(world.energy())},

@@ -319,6 +319,7 @@ class RunSession {
  private:
   bool agree(bool mine) const { return processes_ ? processes_->anyTrue(mine) : mine; }
   double runSeconds() const { return std::chrono::duration<double>(Clock::now() - tRun_).count(); }
+  RunTimes times() const { return {setupSeconds_, runSeconds(), processCpuSeconds() - cpuAtRun_}; }
 
   // The scene compiled (its shapes built once), the world made from it, restored, checked.
   void setUp() {
@@ -416,6 +417,7 @@ class RunSession {
     keepEvery_ = args_.checkpointEvery > 0 ? args_.checkpointEvery : 1000;
     lastGood_ = world.saveState();
     tRun_ = Clock::now();
+    cpuAtRun_ = processCpuSeconds();
     stepsAtStart_ = lastGoodStep_ = world.stepCount();
     progress_.emplace(args_.quiet, args_.progressEvery, world, scene.endTime);
   }
@@ -524,8 +526,7 @@ class RunSession {
     if (!lead_) return 3;
     const std::string stopped = "stopped: " + why;
     attempt("report", [&] {
-      writeRunReport(world, world.scene(), files().scenePath, stopped, setupSeconds_, runSeconds(), settledAt_,
-                     extremes_);
+      writeRunReport(world, world.scene(), files().scenePath, stopped, times(), settledAt_, extremes_);
       files().noteReport(world);
     });
     attempt("checkpoint", [&] { files().saveCheckpoint(world); });
@@ -543,7 +544,8 @@ class RunSession {
   // and the report, then the summary.
   int finish() {
     World& world = *world_;
-    const double wall = runSeconds();
+    const RunTimes spent = times();
+    const double wall = spent.runWall;
     world.share();
     if (!lead_) return g_stopSignal ? 4 : 0;
     std::string reportPath;
@@ -552,8 +554,7 @@ class RunSession {
       log_->write(world, wall);
       files().saveCheckpoint(world);
       files().savePacking(world, status_);
-      reportPath = writeRunReport(world, world.scene(), files().scenePath, status_, setupSeconds_, wall, settledAt_,
-                                  extremes_);
+      reportPath = writeRunReport(world, world.scene(), files().scenePath, status_, spent, settledAt_, extremes_);
       files().noteReport(world);
     } catch (const io::WriteError& e) {
       std::cerr << "error: " << e.what() << "\n";
@@ -604,6 +605,7 @@ class RunSession {
   std::int64_t lastGoodStep_ = 0;  // the state before the step under way
   std::string lastGood_;
   Clock::time_point tRun_;
+  double cpuAtRun_ = 0;  ///< s: processCpuSeconds() when the run loop began
   double settledAt_ = -1;
   RunExtremes extremes_;
   std::string status_ = "end_time";

@@ -17,8 +17,8 @@ namespace {
 
 using io::Json;
 
-const char* const kReportColumns[] = {"time_s", "settled_at_s", "steps", "run_wall_s", "particle_steps_per_s",
-                                      "largest_overlap_fraction", "peak_memory_MB"};
+const char* const kReportColumns[] = {"time_s", "settled_at_s", "steps", "run_wall_s", "run_cpu_s",
+                                      "particle_steps_per_s", "largest_overlap_fraction", "peak_memory_MB"};
 
 struct Row {
   std::string status;
