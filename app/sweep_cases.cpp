@@ -8,13 +8,13 @@ namespace cdem::app::sweep {
 
 bool finishedStatus(const std::string& s) { return s == "settled" || s == "end_time"; }
 
-CaseFiles caseFiles(const fs::path& outDir, const io::StudyCase& c) {
+CaseFiles caseFiles(const fs::path& outDir, const io::StudyCase& c, bool analyse) {
   CaseFiles f;
   f.dir = fs::path("runs") / c.name;
   const fs::path d = outDir / f.dir;
   std::error_code ec;
   f.status = textField(readJson(d / "report.json"), "status", "");
-  const bool analysed = fs::exists(d / "analysis" / "analysis.json", ec);
+  const bool analysed = !analyse || fs::exists(d / "analysis" / "analysis.json", ec);
   if (finishedStatus(f.status))
     f.state = analysed ? State::Done : State::Analyse;
   else if (f.status.rfind("stopped", 0) == 0)

@@ -27,7 +27,7 @@ struct CaseFiles {
 /// A run's status that leaves a packing to analyse.
 bool finishedStatus(const std::string& status);
 /// What is on disk of case c in the study's output folder.
-CaseFiles caseFiles(const fs::path& outDir, const io::StudyCase& c);
+CaseFiles caseFiles(const fs::path& outDir, const io::StudyCase& c, bool analyse);
 
 /// A file's text; "" when it cannot be read.
 std::string readText(const std::string& path);

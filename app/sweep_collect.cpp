@@ -71,7 +71,8 @@ void addAnalysis(const Json& analysis, Row& r, Measures& m) {
   }
 }
 
-std::vector<Row> readRows(const fs::path& outDir, const std::vector<io::StudyCase>& cases, Measures& m) {
+std::vector<Row> readRows(const io::Study& s, const fs::path& outDir, const std::vector<io::StudyCase>& cases,
+                          Measures& m) {
   for (const char* c : kReportColumns) m.add(c);
   std::vector<Row> rows(cases.size());
   for (std::size_t k = 0; k < cases.size(); ++k) {
@@ -82,7 +83,8 @@ std::vector<Row> readRows(const fs::path& outDir, const std::vector<io::StudyCas
     r.status = textField(report, "status", "not run");
     for (const char* c : kReportColumns)
       if (const Json* v = member(report, c); v && v->is_number()) r.values[c] = v->get<double>();
-    r.analysed = !analysis.is_null();
+    // A study that asks no analysis counts every run as measured, by its report alone.
+    r.analysed = !analysis.is_null() || !s.run.analyze;
     addAnalysis(analysis, r, m);
   }
   return rows;
@@ -212,7 +214,7 @@ void drawCharts(const fs::path& outDir, const std::vector<std::string>& measures
 int collect(const io::Study& s, const fs::path& outDir, const std::vector<io::StudyCase>& cases, bool charts,
             const std::vector<std::string>& chartMeasures) {
   Measures m;
-  const std::vector<Row> rows = readRows(outDir, cases, m);
+  const std::vector<Row> rows = readRows(s, outDir, cases, m);
   io::writeFileAtomic((outDir / "results.csv").string(), resultsCsv(s, cases, rows, m));
   std::vector<std::size_t> groupAxes;
   for (std::size_t j = 0; j < s.axes.size(); ++j)
@@ -229,8 +231,9 @@ int collect(const io::Study& s, const fs::path& outDir, const std::vector<io::St
     if (const auto it = r.values.find("settled"); it != r.values.end() && it->second == 0.0)
       moving.push_back(cases[k].name);
   }
-  std::cerr << fmt::format("{} of {} cases analysed; results: {}, over the seeds: {}\n", cases.size() - missing.size(),
-                           cases.size(), (outDir / "results.csv").string(), (outDir / "summary.csv").string());
+  std::cerr << fmt::format("{} of {} cases {}; results: {}, over the seeds: {}\n", cases.size() - missing.size(),
+                           cases.size(), s.run.analyze ? "analysed" : "run", (outDir / "results.csv").string(),
+                           (outDir / "summary.csv").string());
   printList("not finished ({}):\n", missing);
   printList("warning: not at rest when analysed ({}; results.csv: settled = 0):\n", moving);
   if (charts && !groups.empty()) drawCharts(outDir, chartMeasures);

@@ -89,7 +89,7 @@ class CasePool {
     std::vector<std::size_t> todo;
     int restarts = 0, analyses = 0;
     for (std::size_t k = 0; k < cases_.size(); ++k) {
-      files_.push_back(caseFiles(outDir_, cases_[k]));
+      files_.push_back(caseFiles(outDir_, cases_[k], s_.run.analyze));
       const State st = files_.back().state;
       if (st == State::Done) ++o.done;
       if (st == State::Stopped) {
@@ -191,8 +191,12 @@ class CasePool {
       return;
     }
     if (rc == 3)
-      std::cerr << fmt::format("{}: the run stopped ({}); analysing its last good state\n", cases_[c.index].name,
-                               errorLine(dir / "run.log"));
+      std::cerr << fmt::format("{}: the run stopped ({}){}\n", cases_[c.index].name, errorLine(dir / "run.log"),
+                               s_.run.analyze ? "; analysing its last good state" : "");
+    if (!s_.run.analyze) {
+      ended(c.index, o);
+      return;
+    }
     if (g_stopSignal) return;
     startAnalysis(c);
     running_.push_back(c);
@@ -213,6 +217,12 @@ class CasePool {
       fail(c.index, fmt::format("cdem analyze exited with {}", rc), dir / "analysis.log", o);
       return;
     }
+    ended(c.index, o);
+  }
+
+  // A case done: its run's status and cost, and the core's solid fraction if analysed.
+  void ended(std::size_t index, Outcome& o) {
+    const fs::path dir = outDir_ / files_[index].dir;
     ++finished_;
     const io::Json report = readJson(dir / "report.json");
     const io::Json analysis = readJson(dir / "analysis" / "analysis.json");
@@ -221,9 +231,10 @@ class CasePool {
     if (status.rfind("stopped", 0) == 0) ++o.stopped;
     const io::Json* summary = member(analysis, "summary");
     const io::Json* core = summary ? member(*summary, "core_solid_fraction") : nullptr;
-    std::cerr << fmt::format("[{}/{}] {}: {}, {:.1f} s, core solid fraction {}\n", finished_, total_,
-                             cases_[c.index].name, status, numberField(report, "run_wall_s", 0.0),
-                             core && core->is_number() ? fmt::format("{:.4f}", core->get<double>()) : "not measured");
+    std::string measured = s_.run.analyze ? "core solid fraction not measured" : "not analysed";
+    if (core && core->is_number()) measured = fmt::format("core solid fraction {:.4f}", core->get<double>());
+    std::cerr << fmt::format("[{}/{}] {}: {}, {:.1f} s, {}\n", finished_, total_, cases_[index].name, status,
+                             numberField(report, "run_wall_s", 0.0), measured);
   }
 
   const io::Study& s_;

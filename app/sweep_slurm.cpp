@@ -27,8 +27,17 @@ std::string shellLine(const std::vector<std::string>& args) {
   return out;
 }
 
-}  // namespace
+// The analysis of a run that left its packing, unless the study asks none.
+std::string analysisLines(const io::Study& s, const CaseFiles& f) {
+  if (!s.run.analyze) return "";
+  return fmt::format(
+      "if [ ! -f \"$dir/analysis/analysis.json\" ] && [ -f \"$dir/packing.toml\" ]; then\n"
+      "  \"$CDEM\"{} > \"$dir/analysis.log\" 2>&1 || {{ echo \"$name: cdem analyze failed, see $dir/analysis.log\"; exit 3; }}\n"
+      "fi\n",
+      shellLine(s.run.analyzeArguments(f.dir.string())));
+}
 
+}  // namespace
 
 void writeSlurm(const io::Study& s, const SweepOptions& o, const fs::path& outDir, const std::vector<io::StudyCase>& cases) {
   const fs::path abs = fs::absolute(outDir).lexically_normal();
@@ -83,12 +92,10 @@ void writeSlurm(const io::Study& s, const SweepOptions& o, const fs::path& outDi
       "fi\n"
       "if [ $rc -eq 4 ]; then echo \"$name: interrupted, its checkpoint is kept\"; exit 4; fi\n"
       "if [ $rc -ne 0 ] && [ $rc -ne 3 ]; then echo \"$name: cdem run failed ($rc), see $dir/run.log\"; exit $rc; fi\n"
-      "if [ ! -f \"$dir/analysis/analysis.json\" ] && [ -f \"$dir/packing.toml\" ]; then\n"
-      "  \"$CDEM\"{3} > \"$dir/analysis.log\" 2>&1 || {{ echo \"$name: cdem analyze failed, see $dir/analysis.log\"; exit 3; }}\n"
-      "fi\n"
+      "{3}"
       "echo \"$name: $(sed -n 's/^  \"status\": \"\\(.*\\)\",$/\\1/p' \"$dir/report.json\")\"\n"
       "exit $rc\n",
-      cases.size() - 1, shellLine(s.run.runArguments(f.dir.string(), true)), shellLine(s.run.runArguments(f.dir.string(), false)), shellLine(s.run.analyzeArguments(f.dir.string())),
+      cases.size() - 1, shellLine(s.run.runArguments(f.dir.string(), true)), shellLine(s.run.runArguments(f.dir.string(), false)), analysisLines(s, f),
       // Several tasks share each case's run (docs/decomposition.md); its analysis is one process.
       o.slurmTasks > 1 ? "srun " : "");
   io::writeFileAtomic((outDir / "slurm.sh").string(), text);

@@ -103,6 +103,8 @@ if(CDEM_BUILD_APP)
                 -DCROWDED=26)
   cdem_app_test(PaperStudiesMakeThePaperScenes paper_studies 120 -DPAPERS=${scenes}/papers
                 -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/app/same_scenes.py)
+  cdem_app_test(SpeedAccuracyStudiesBuildEveryCase speed_accuracy_studies 300
+                -DSTUDIES=${PROJECT_SOURCE_DIR}/docs/speed_accuracy/studies)
   # ParaView's own view of compact frames (pvbatch, off screen); skipped without ParaView.
   cdem_app_test(ParaViewDrawsCompactFramesAsTheFullSurfaces paraview_view 300 -DSCENE=${scenes}/tests/glyph_view.toml
                 -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/app/paraview_check.py -DPARAVIEW_PYTHON=${CDEM_PARAVIEW_PYTHON})

@@ -190,8 +190,35 @@ file(STRINGS ${S}/summary.csv summary)
 list(GET summary 2 row2)
 must_match("${row2}" "^0.6,1," "summary.csv without the missing case")
 
-# Bad studies: exit 2, the file and the key named, nothing written.
 get_filename_component(base ${STUDY} DIRECTORY)
+
+# A study that asks no analysis ([run] analyze = false): each case is run, never analysed, and
+# is done once its run is; results.csv has the runs' own columns; slurm.sh analyses nothing.
+set(R ${OUT}/run_only)
+file(WRITE ${OUT}/run_only.toml "base = \"${base}/base.toml\"\nname = \"runonly\"\n"
+           "[parameters]\n\"interaction[0].friction\" = [0.2, 0.6]\n[run]\nanalyze = false\n")
+sweep(0 ${OUT}/run_only.toml --out ${R} --jobs 2 --no-charts)
+must_match("${err}" "\\] runonly__friction=0.6: end_time, [0-9.]+ s, not analysed" "a run-only case's line")
+must_match("${err}" "2 of 2 cases run; results:" "a run-only study's count")
+file(GLOB analyses ${R}/runs/*/analysis)
+if(analyses)
+  message(FATAL_ERROR "a study with analyze = false analysed: ${analyses}")
+endif()
+file(STRINGS ${R}/results.csv rows)
+list(LENGTH rows n)
+list(GET rows 2 row)
+if(NOT n EQUAL 3 OR NOT row MATCHES "^runonly__friction=0.6,0.6,end_time,0.030*[0-9]*,")
+  message(FATAL_ERROR "the run-only study's results.csv:\n${rows}")
+endif()
+sweep(0 ${OUT}/run_only.toml --out ${R} --no-charts)
+must_match("${err}" "2 of 2 cases done, 0 to run" "a run-only study run again")
+sweep(0 ${OUT}/run_only.toml --out ${R} --slurm)
+file(READ ${R}/slurm.sh slurm)
+if(slurm MATCHES " analyze ")
+  message(FATAL_ERROR "slurm.sh of a run-only study analyses:\n${slurm}")
+endif()
+
+# Bad studies: exit 2, the file and the key named, nothing written.
 set(bad ${OUT}/bad)
 file(MAKE_DIRECTORY ${bad})
 function(refused name body regex)

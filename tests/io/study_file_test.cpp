@@ -38,6 +38,7 @@ TEST(StudyFile, AxesCasesAndTheirScenes) {
   EXPECT_TRUE(s.axes[1].seed) << "the [seeds] axis comes last";
   EXPECT_EQ(s.run.samples, 2000);
   EXPECT_EQ(s.run.threads, 1);
+  EXPECT_TRUE(s.run.analyze) << "a case is analysed unless the study says not";
 
   const std::vector<StudyCase> cases = makeCases(s, "OUT");
   ASSERT_EQ(cases.size(), 4u);
@@ -61,6 +62,16 @@ TEST(StudyFile, RangesGiveTheValuesMeant) {
   EXPECT_EQ(s.axes[0].labels, (std::vector<std::string>{"0.1", "0.2", "0.3", "0.4", "0.5"}));
   EXPECT_EQ(s.axes[1].labels, (std::vector<std::string>{"1", "2", "3"})) << "integers stay integers";
   EXPECT_EQ(makeCases(s, "OUT").size(), 15u);
+}
+
+TEST(StudyFile, AStudyMayRunItsCasesWithoutAnalysis) {
+  const Study s = readStudy(writeStudy("run_only", "[parameters]\n\"interaction[0].friction\" = [0.1, 0.4]\n"
+                                                   "[run]\nanalyze = false\n"));
+  EXPECT_FALSE(s.run.analyze);
+  EXPECT_THROW(readStudy(writeStudy("run_only_bad", "[parameters]\n\"interaction[0].friction\" = [0.1]\n"
+                                                    "[run]\nanalyze = 0\n")),
+               InputError)
+      << "analyze takes true or false";
 }
 
 TEST(StudyFile, GroupsChangeTogether) {

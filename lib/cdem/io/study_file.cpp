@@ -304,7 +304,7 @@ class StudyReader {
   void readRun(const toml::table& t, StudyRun& run) {
     const schema::TableReader r(rep_, t, "run",
                                 {"end_time", "threads", "checkpoint_every", "samples", "bottom", "wall", "top",
-                                 "analysis_seed", "plots"},
+                                 "analysis_seed", "plots", "analyze"},
                                 "[run]");
     run.endTime = r.number("end_time", 0, schema::positive());
     run.threads = static_cast<int>(r.integer("threads", 1, 1, 1024));
@@ -315,6 +315,7 @@ class StudyReader {
     run.top = r.number("top", -1, schema::nonNegative());
     run.analysisSeed = r.integer("analysis_seed", -1, 0, std::numeric_limits<std::int64_t>::max());
     run.plots = r.boolean("plots", false);
+    run.analyze = r.boolean("analyze", true);
   }
 
   const std::string& base() const { return basePath_; }

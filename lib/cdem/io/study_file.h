@@ -29,6 +29,9 @@ struct StudyRun {
   double bottom = -1, wall = -1, top = -1;  ///< the core's margins (diameters); < 0: the default
   std::int64_t analysisSeed = -1;           ///< < 0: cdem analyze's default
   bool plots = false;                       ///< each case's own profile plots
+  /// false: the cases are run, not analysed (a scene without a vessel holds no packing to
+  /// measure; its study reads the runs' own files).
+  bool analyze = true;
 
   /// `cdem run`'s arguments for the case in `caseDir`, a folder relative to the study's
   /// output folder, where the command runs: from its scene, or from its checkpoint.
