@@ -352,11 +352,30 @@ TEST(MeshFile, InconsistentOrientationIsRepaired) {
   TestMesh m = unitCube();
   std::swap(m.triangles[3][1], m.triangles[3][2]);  // one triangle faces inward
   writeObj(m, dir.file("mixed.obj"));
+  writeObj(unitCube(), dir.file("unit.obj"));
   const MeshData raw = readMesh(dir.file("mixed.obj"));
   EXPECT_EQ(raw.misorientedEdges, 3u);
+  // The pair named holds the turned triangle, which is the file's fourth.
+  const auto [a, b] = raw.misorientedPair;
+  ASSERT_GE(std::min(a, b), 0);
+  EXPECT_TRUE(raw.fileTriangle[static_cast<std::size_t>(a)] == 3 || raw.fileTriangle[static_cast<std::size_t>(b)] == 3)
+      << a << " " << b;
+  EXPECT_EQ(readMesh(dir.file("unit.obj")).misorientedPair, (std::array<int, 2>{-1, -1}));
   const MeshData fixed = loadMesh(dir.file("mixed.obj"));
   EXPECT_NEAR(fixed.volume, 1.0, 1e-12);
   EXPECT_EQ(fixed.triangleCount(), 12u);
+}
+
+TEST(MeshFile, TrianglesKeepTheirNumberInTheFile) {
+  TempDir dir;
+  TestMesh m = unitCube();
+  // A sliver (two corners the same) at the file's third triangle vanishes in welding.
+  m.triangles.insert(m.triangles.begin() + 2, {m.triangles[0][0], m.triangles[0][0], m.triangles[0][1]});
+  writeObj(m, dir.file("sliver.obj"));
+  const MeshData read = readMesh(dir.file("sliver.obj"));
+  EXPECT_EQ(read.collapsedTriangles, 1u);
+  ASSERT_EQ(read.fileTriangle.size(), 12u);
+  for (std::size_t t = 0; t < 12; ++t) EXPECT_EQ(read.fileTriangle[t], t < 2 ? t : t + 1) << t;
 }
 
 TEST(MeshFile, InsideOutMeshFacesOutward) {

@@ -316,7 +316,8 @@ void weld(const RawMesh& raw, double tol, MeshData& out) {
 
   // Renumber so that only vertices of surviving triangles remain, in order of first use.
   std::vector<int> renumber(welded.size(), -1);
-  for (const auto& t : raw.triangles) {
+  for (std::size_t n = 0; n < raw.triangles.size(); ++n) {
+    const std::array<int, 3>& t = raw.triangles[n];
     const std::array<int, 3> w = {mapTo[static_cast<std::size_t>(t[0])],
                                   mapTo[static_cast<std::size_t>(t[1])],
                                   mapTo[static_cast<std::size_t>(t[2])]};
@@ -334,6 +335,7 @@ void weld(const RawMesh& raw, double tol, MeshData& out) {
       tri[static_cast<std::size_t>(k)] = r;
     }
     out.triangles.push_back(tri);
+    out.fileTriangle.push_back(n);
   }
 }
 
@@ -380,14 +382,20 @@ int findRoot(std::vector<int>& parent, int x) {
 
 void computeTopology(MeshData& m) {
   m.boundaryEdges = m.nonManifoldEdges = m.misorientedEdges = 0;
+  m.misorientedPair = {-1, -1};
+  m.nonManifoldExample.clear();
   const std::vector<HalfEdge> edges = sortedHalfEdges(m.triangles);
   std::vector<int> parent(m.triangles.size());
   for (std::size_t t = 0; t < parent.size(); ++t) parent[t] = static_cast<int>(t);
   forEachEdge(edges, [&](std::size_t i, std::size_t j) {
     const std::size_t uses = j - i;
     if (uses == 1) ++m.boundaryEdges;
-    if (uses > 2) ++m.nonManifoldEdges;
-    if (uses == 2 && edges[i].forward == edges[i + 1].forward) ++m.misorientedEdges;
+    if (uses > 2 && m.nonManifoldEdges++ == 0) {
+      m.nonManifoldExample = {edges[i].lo, edges[i].hi};
+      for (std::size_t k = i; k < j; ++k) m.nonManifoldExample.push_back(edges[k].triangle);
+    }
+    if (uses == 2 && edges[i].forward == edges[i + 1].forward && m.misorientedEdges++ == 0)
+      m.misorientedPair = {edges[i].triangle, edges[i + 1].triangle};
     for (std::size_t k = i + 1; k < j; ++k)
       parent[static_cast<std::size_t>(findRoot(parent, edges[k].triangle))] =
           findRoot(parent, edges[i].triangle);

@@ -21,6 +21,9 @@ struct MeshData {
   std::string path;                           ///< as given, for messages
   std::vector<Vec3> vertices;                 ///< m (file coordinates times the scale)
   std::vector<std::array<int, 3>> triangles;  ///< indices into `vertices`
+  /// Per triangle, its number in the file (from 0, polygons counted as the fans they are
+  /// split into), so that a message can name the triangle the user's file holds.
+  std::vector<std::size_t> fileTriangle;
   /// Welding tolerance used (m): vertices closer than this became one.
   double weldTolerance = 0.0;
   /// Triangles dropped because welding made two of their corners one (slivers).
@@ -28,8 +31,14 @@ struct MeshData {
   /// Edges used by one triangle only (holes) and by more than two (non-manifold).
   std::size_t boundaryEdges = 0;
   std::size_t nonManifoldEdges = 0;
+  /// The first edge (by vertex order) that more than two triangles share: its two vertices
+  /// and the triangles on it, each an index into `triangles`; empty while there is none.
+  std::vector<int> nonManifoldExample;
   /// Edges whose two triangles run along them the same way (inconsistent orientation).
   std::size_t misorientedEdges = 0;
+  /// The two triangles (indices into `triangles`) of the first such edge, by vertex order;
+  /// -1 while there is none.
+  std::array<int, 2> misorientedPair = {-1, -1};
   /// Every edge is shared by exactly two triangles.
   bool closed = false;
   /// Connected pieces (triangles joined through shared edges).
