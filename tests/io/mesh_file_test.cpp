@@ -96,17 +96,10 @@ INSTANTIATE_TEST_SUITE_P(Formats, MeshFormats,
                                            Format::BigEndianPly),
                          [](const auto& p) { return std::string(formatName(p.param)); });
 
-/// loadMesh(path) must throw cdem::Error whose text contains the path and every part.
+/// loadMesh(path) must throw cdem::Error whose text starts with the path and holds every part.
 void expectRefused(const std::string& path, std::initializer_list<std::string> parts,
                    double scale = 1.0) {
-  try {
-    loadMesh(path, scale);
-    ADD_FAILURE() << "no error for " << path;
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
-    for (const std::string& p : parts) EXPECT_NE(what.find(p), std::string::npos) << what;
-  }
+  expectRefusedAs([&] { loadMesh(path, scale); }, path, parts);
 }
 
 TEST(MeshFile, MissingFile) {

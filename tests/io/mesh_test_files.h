@@ -9,6 +9,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <initializer_list>
 #include <random>
 #include <string>
 #include <vector>
@@ -249,6 +251,19 @@ inline void writeMesh(const TestMesh& m, Format f, const std::filesystem::path& 
     case Format::AsciiPly: writeAsciiPly(m, path); break;
     case Format::BinaryPly: writeBytes(binaryPly(m, false), path); break;
     case Format::BigEndianPly: writeBytes(binaryPly(m, true), path); break;
+  }
+}
+
+/// read() must throw cdem::Error whose message starts with "path: " and holds every part.
+inline void expectRefusedAs(const std::function<void()>& read, const std::string& path,
+                            std::initializer_list<std::string> parts) {
+  try {
+    read();
+    ADD_FAILURE() << "no error for " << path;
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+    for (const std::string& p : parts) EXPECT_NE(what.find(p), std::string::npos) << what;
   }
 }
 

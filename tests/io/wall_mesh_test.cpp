@@ -7,7 +7,6 @@
 
 #include "cdem/io/wall_mesh.h"
 #include "mesh_test_files.h"
-#include "support/helpers.h"
 
 namespace cdem::io {
 namespace {
@@ -39,14 +38,7 @@ TestMesh floor4() {
 }
 
 void expectRefused(const std::string& path, std::initializer_list<std::string> parts) {
-  try {
-    readWallMesh(path);
-    ADD_FAILURE() << "no error for " << path;
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
-    for (const std::string& p : parts) EXPECT_NE(what.find(p), std::string::npos) << what;
-  }
+  expectRefusedAs([&] { readWallMesh(path); }, path, parts);
 }
 
 TEST(WallMesh, AnOpenCupIsReadAsItFacesAndHasConcaveCreases) {
