@@ -1,0 +1,32 @@
+#pragma once
+// A body against a mesh wall's features (mesh_wall.h). A flat patch is touched as its plane
+// is: the same support query and contact point as a [[plane]], so that a body on a floor of
+// triangles has the plane's bits, however the floor is cut.
+#include "cdem/collision/mesh_wall.h"
+#include "cdem/collision/narrow_phase.h"
+#include "cdem/collision/walls.h"
+
+namespace cdem::collision {
+
+/// The patch's plane as a plane wall: free space where normal . x >= offset.
+inline PlaneWall planeOf(const MeshWall::Patch& p) { return {p.normal, p.offset}; }
+
+/// The patch triangle that `point` lies over (projected along the patch's normal), its
+/// edges included to within `slack` (m); -1 when over none. The lowest triangle id wins,
+/// so a point on a shared edge has one answer.
+int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double slack);
+
+/// What a body does against one patch.
+enum class PatchTouch {
+  Apart,    ///< beyond `reach` of its plane (out.apartBy says by how much)
+  Inside,   ///< touching, its contact point over the patch: `out` is collidePlane's answer
+  Outside,  ///< touching the plane, but beside the patch: the patch's edges decide
+};
+
+/// The body against patch `patch` of `wall`, as collidePlane against the patch's plane;
+/// Inside when the contact point lies over one of the patch's triangles. A body touching a
+/// floor's plane beside the floor (a table's extension) is Outside, with no contact.
+PatchTouch collidePatch(const Pose& body, const MeshWall& wall, int patch, double reach, ContactGeometry& out,
+                        const ContactPointOptions& options = {});
+
+}  // namespace cdem::collision
