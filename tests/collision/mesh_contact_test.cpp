@@ -112,9 +112,17 @@ TEST(MeshContact, OnARoofOnlyTheSideUnderTheBodyIsTouched) {
   ASSERT_EQ(collidePatch(body, roof, left, kReach, g), PatchTouch::Inside);
   EXPECT_NEAR(g.overlap, 1e-6, 1e-12);
   EXPECT_NEAR((g.normal + nLeft).norm(), 0.0, 1e-15) << "from the body into the wall";
-  // The right slope's plane, continued past the ridge, runs through the sphere.
-  ASSERT_EQ(collidePatch(body, roof, 1 - left, kReach, g), PatchTouch::Outside);
-  EXPECT_GT(g.overlap, 1e-3);
+  // The right slope's plane, continued past the ridge, has the sphere's centre behind it:
+  // as a plane it would hold the sphere 5 mm deep; as a patch it is not touched.
+  ContactGeometry plane;
+  ASSERT_TRUE(collidePlane(body, planeOf(roof.patches[static_cast<std::size_t>(1 - left)]), kReach, plane));
+  EXPECT_GT(plane.overlap, 5e-3);
+  EXPECT_EQ(collidePatch(body, roof, 1 - left, kReach, g), PatchTouch::Apart);
+  // Over the ridge, 1 mm to its left and 2 mm up: in front of the right plane, and touching
+  // it beside the right patch, Outside.
+  const Pose high{&sphere, Vec3(-0.001, 0.05, 0.002), Quat::Identity()};
+  ASSERT_TRUE(collidePlane(high, planeOf(roof.patches[static_cast<std::size_t>(1 - left)]), kReach, plane));
+  EXPECT_EQ(collidePatch(high, roof, 1 - left, kReach, g), PatchTouch::Outside);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "cdem/collision/mesh_contact.h"
 
+#include <algorithm>
+
 namespace cdem::collision {
 namespace {
 
@@ -31,10 +33,138 @@ int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double sla
 
 PatchTouch collidePatch(const Pose& body, const MeshWall& wall, int patch, double reach, ContactGeometry& out,
                         const ContactPointOptions& options) {
-  if (!collidePlane(body, planeOf(wall.patches[at(patch)]), reach, out, options)) return PatchTouch::Apart;
+  const PlaneWall plane = planeOf(wall.patches[at(patch)]);
+  if (plane.normal.dot(body.position) < plane.offset) {
+    out = ContactGeometry{};
+    return PatchTouch::Apart;
+  }
+  if (!collidePlane(body, plane, reach, out, options)) return PatchTouch::Apart;
   // A point on a shared edge, or a hair beyond the patch's rim by round-off, is over it.
   const double slack = 1e-12 * wall.size;
   return triangleUnder(wall, patch, out.point, slack) >= 0 ? PatchTouch::Inside : PatchTouch::Outside;
+}
+
+namespace {
+
+/// Where on a triangle the point nearest p lies: inside, on edge k (corners k and k + 1),
+/// or at corner k (Ericson, Real-Time Collision Detection, 5.1.5).
+struct Nearest {
+  enum Kind { Face, Edge, Corner } kind = Face;
+  int k = 0;
+  Vec3 point = Vec3::Zero();
+};
+
+Nearest nearestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return {Nearest::Corner, 0, a};
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return {Nearest::Corner, 1, b};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return {Nearest::Edge, 0, a + d1 / (d1 - d3) * ab};
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return {Nearest::Corner, 2, c};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return {Nearest::Edge, 2, a + d2 / (d2 - d6) * ac};
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return {Nearest::Edge, 1, b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b)};
+  const double denom = 1.0 / (va + vb + vc);
+  return {Nearest::Face, 0, a + ab * (vb * denom) + ac * (vc * denom)};
+}
+
+/// The feature the point nearest the sphere lies on, as a contact would be kept under:
+/// flat edges and vertices are their patch's; grooves and concave corners none (-1).
+int featureOf(const MeshWall& m, int t, const Nearest& n) {
+  using EdgeKind = MeshWall::EdgeKind;
+  using VertexKind = MeshWall::VertexKind;
+  const int patch = m.patchFeature(m.patchOf[at(t)]);
+  if (n.kind == Nearest::Edge) {
+    const int e = m.triangleEdges[at(t)][at(n.k)];
+    const EdgeKind kind = m.edges[at(e)].kind;
+    return kind == EdgeKind::Flat ? patch : kind == EdgeKind::Concave ? -1 : m.edgeFeature(e);
+  }
+  if (n.kind == Nearest::Corner) {
+    const int v = m.triangles[at(t)][at(n.k)];
+    const VertexKind kind = m.vertexKinds[at(v)];
+    return kind == VertexKind::Flat ? patch : kind == VertexKind::Concave ? -1 : m.vertexFeature(v);
+  }
+  return patch;
+}
+
+/// The sphere touching the wall at q, a point of a ridge, a rim or a vertex.
+bool touchAt(const Pose& sphere, const Vec3& q, double reach, ContactGeometry& g) {
+  const Vec3 d = sphere.position - q;
+  const double distance = d.norm();
+  const double overlap = sphere.shape->radius - distance;
+  if (!(distance > 0) || overlap <= -reach) return false;
+  const Vec3 u = d / distance;
+  g = ContactGeometry{};
+  g.normal = -u;
+  g.overlap = overlap;
+  g.point = q - 0.5 * overlap * u;  // midway through the overlap, as on a plane
+  return true;
+}
+
+/// Edge e, touched within its normal cone: the centre strictly away from each triangle on
+/// it (u . d < 0 for the direction d into the triangle, square to the edge).
+bool edgeHit(const Pose& sphere, const MeshWall& m, int e, double reach, ContactGeometry& g) {
+  const MeshWall::Edge& edge = m.edges[at(e)];
+  const Vec3& a = m.vertices[at(edge.v0)];
+  const Vec3 ab = m.vertices[at(edge.v1)] - a;
+  const double s = (sphere.position - a).dot(ab) / ab.squaredNorm();
+  if (!(s > 0 && s < 1)) return false;  // past an end: the vertex's
+  const Vec3 q = a + s * ab;
+  const Vec3 u = sphere.position - q;
+  for (const int t : {edge.tri0, edge.tri1}) {
+    if (t < 0) continue;
+    const Vec3 into = m.normals[at(t)].cross(ab);
+    const Vec3 w = m.vertices[at(m.triangles[at(t)][0] + m.triangles[at(t)][1] + m.triangles[at(t)][2] - edge.v0 - edge.v1)];
+    const double side = into.dot(w - a) > 0 ? 1.0 : -1.0;
+    if (!(side * into.dot(u) < 0)) return false;
+  }
+  return touchAt(sphere, q, reach, g);
+}
+
+/// Vertex v, touched within its normal cone: the centre strictly away from every edge of
+/// every triangle at it.
+bool vertexHit(const Pose& sphere, const MeshWall& m, int v, double reach, ContactGeometry& g) {
+  const Vec3& p = m.vertices[at(v)];
+  const Vec3 u = sphere.position - p;
+  for (int k = m.vertexFirst[at(v)]; k < m.vertexFirst[at(v) + 1]; ++k)
+    for (const int w : m.triangles[at(m.vertexTriangles[at(k)])])
+      if (w != v && !(u.dot(m.vertices[at(w)] - p) < 0)) return false;
+  return touchAt(sphere, p, reach, g);
+}
+
+}  // namespace
+
+void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::vector<int>& near, double reach,
+                           std::vector<MeshHit>& hits, const ContactPointOptions& options) {
+  hits.clear();
+  const Vec3& c = sphere.position;
+  const double within = sphere.shape->radius + reach;
+  std::vector<int> features;
+  for (const int t : near) {
+    const auto& k = wall.triangles[at(t)];
+    const Nearest n = nearestOnTriangle(c, wall.vertices[at(k[0])], wall.vertices[at(k[1])], wall.vertices[at(k[2])]);
+    if ((c - n.point).squaredNorm() >= within * within) continue;
+    // The patch always: a centre right over its rim belongs to the patch, not the rim.
+    features.push_back(wall.patchFeature(wall.patchOf[at(t)]));
+    if (const int f = featureOf(wall, t, n); f >= 0) features.push_back(f);
+  }
+  std::sort(features.begin(), features.end());
+  features.erase(std::unique(features.begin(), features.end()), features.end());
+  const int edges = wall.edgeFeature(0), vertices = wall.vertexFeature(0);
+  for (const int f : features) {
+    MeshHit h;
+    h.feature = f;
+    const bool touched = f < edges      ? collidePatch(sphere, wall, f, reach, h.geometry, options) == PatchTouch::Inside
+                         : f < vertices ? edgeHit(sphere, wall, f - edges, reach, h.geometry)
+                                        : vertexHit(sphere, wall, f - vertices, reach, h.geometry);
+    if (touched) hits.push_back(h);
+  }
 }
 
 }  // namespace cdem::collision

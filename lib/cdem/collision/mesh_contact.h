@@ -2,6 +2,8 @@
 // A body against a mesh wall's features (mesh_wall.h). A flat patch is touched as its plane
 // is: the same support query and contact point as a [[plane]], so that a body on a floor of
 // triangles has the plane's bits, however the floor is cut.
+#include <vector>
+
 #include "cdem/collision/mesh_wall.h"
 #include "cdem/collision/narrow_phase.h"
 #include "cdem/collision/walls.h"
@@ -25,8 +27,27 @@ enum class PatchTouch {
 
 /// The body against patch `patch` of `wall`, as collidePlane against the patch's plane;
 /// Inside when the contact point lies over one of the patch's triangles. A body touching a
-/// floor's plane beside the floor (a table's extension) is Outside, with no contact.
+/// floor's plane beside the floor (a table's extension) is Outside, with no contact. A body
+/// whose centre is behind the plane has passed through the wall: Apart (walls are
+/// one-sided).
 PatchTouch collidePatch(const Pose& body, const MeshWall& wall, int patch, double reach, ContactGeometry& out,
                         const ContactPointOptions& options = {});
+
+/// A wall feature touched: its key (MeshWall::patchFeature, edgeFeature, vertexFeature)
+/// and the contact.
+struct MeshHit {
+  int feature = -1;
+  ContactGeometry geometry;
+};
+
+/// A sphere against the wall's triangles `near` (every triangle whose box meets the
+/// sphere's grown by `reach`, as TriangleTree::query gives them): one hit per feature it
+/// touches within reach, by feature. A patch is touched as its plane (collidePatch). A
+/// ridge, a rim or a vertex is touched at its point nearest the centre, only where that
+/// point is nearer than the faces and edges beside it (the centre within the feature's
+/// normal cone, strictly, so that a patch and its rim never both hold a contact). Grooves
+/// and flat edges are never touched on their own: a sphere in a groove touches both faces.
+void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::vector<int>& near, double reach,
+                           std::vector<MeshHit>& hits, const ContactPointOptions& options = {});
 
 }  // namespace cdem::collision

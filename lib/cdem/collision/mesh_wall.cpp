@@ -141,6 +141,17 @@ void describePatches(MeshWall& m) {
   }
 }
 
+void listVertexTriangles(MeshWall& m) {
+  m.vertexFirst.assign(m.vertices.size() + 1, 0);
+  for (const auto& c : m.triangles)
+    for (int v : c) ++m.vertexFirst[at(v) + 1];
+  for (std::size_t v = 0; v < m.vertices.size(); ++v) m.vertexFirst[v + 1] += m.vertexFirst[v];
+  m.vertexTriangles.assign(3 * m.triangles.size(), -1);
+  std::vector<int> next(m.vertexFirst.begin(), m.vertexFirst.end() - 1);
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (int v : m.triangles[t]) m.vertexTriangles[at(next[at(v)]++)] = static_cast<int>(t);
+}
+
 void classifyVertices(MeshWall& m) {
   enum : std::uint8_t { kConvex = 1, kConcave = 2, kRim = 4 };
   std::vector<std::uint8_t> seen(m.vertices.size(), 0);
@@ -185,6 +196,7 @@ MeshWall buildMeshWall(std::vector<Vec3> vertices, std::vector<std::array<int, 3
   growPatches(m, tolerance);
   describePatches(m);
   classifyVertices(m);
+  listVertexTriangles(m);
   return m;
 }
 

@@ -48,7 +48,16 @@ struct MeshWall {
   std::vector<Patch> patches;                     ///< in the order of their first triangle
   std::vector<int> patchTriangles;                ///< each patch's triangles, ascending
   std::vector<VertexKind> vertexKinds;
+  /// Each vertex's triangles, ascending: vertexTriangles[vertexFirst[v], vertexFirst[v + 1]).
+  std::vector<int> vertexFirst, vertexTriangles;
   double size = 0.0;  ///< m: the bounding box's diagonal
+
+  /// Features by one number, patches first, then edges, then vertices: the key a contact
+  /// with the wall is kept under.
+  int patchFeature(int p) const { return p; }
+  int edgeFeature(int e) const { return static_cast<int>(patches.size()) + e; }
+  int vertexFeature(int v) const { return static_cast<int>(patches.size() + edges.size()) + v; }
+  int featureCount() const { return static_cast<int>(patches.size() + edges.size() + vertices.size()); }
 };
 
 /// How far two triangles may be from one plane and still be one patch: the sine of the
