@@ -1,6 +1,10 @@
 #include "cdem/collision/mesh_contact.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cdem/collision/contact_point.h"
 
 namespace cdem::collision {
 namespace {
@@ -163,6 +167,163 @@ void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::
     const bool touched = f < edges      ? collidePatch(sphere, wall, f, reach, h.geometry, options) == PatchTouch::Inside
                          : f < vertices ? edgeHit(sphere, wall, f - edges, reach, h.geometry)
                                         : vertexHit(sphere, wall, f - vertices, reach, h.geometry);
+    if (touched) hits.push_back(h);
+  }
+}
+
+namespace {
+
+/// The directions an edge can be touched along: n(theta) = cos theta n0 + sin theta m,
+/// theta in [0, span].
+struct Cone {
+  Vec3 n0, m;
+  double span = 0.0;
+  Vec3 at(double theta) const { return std::cos(theta) * n0 + std::sin(theta) * m; }
+};
+
+/// A ridge's cone runs from one face's normal to the other's; a rim's from its face's
+/// normal round the outside (away from the triangle) to the face's back.
+bool coneOf(const MeshWall& w, const MeshWall::Edge& e, Cone& cone) {
+  const Vec3& a = w.vertices[at(e.v0)];
+  const Vec3 t = (w.vertices[at(e.v1)] - a).normalized();
+  cone.n0 = w.normals[at(e.tri0)];
+  if (e.kind == MeshWall::EdgeKind::Boundary) {
+    const auto& c = w.triangles[at(e.tri0)];
+    const Vec3 inside = w.vertices[at(c[0] + c[1] + c[2] - e.v0 - e.v1)] - a;
+    cone.m = t.cross(cone.n0);
+    if (cone.m.dot(inside) > 0) cone.m = -cone.m;
+    cone.span = kPi;
+    return true;
+  }
+  if (e.kind != MeshWall::EdgeKind::Convex) return false;
+  const Vec3& n1 = w.normals[at(e.tri1)];
+  cone.m = (n1 - n1.dot(cone.n0) * cone.n0).normalized();
+  cone.span = std::atan2(n1.dot(cone.m), n1.dot(cone.n0));
+  return cone.span > 0;
+}
+
+/// The body's depth past the edge's line along n: n . a + h(-n).
+double depthAlong(const Pose& body, const Vec3& a, const Vec3& n) { return n.dot(a - supportWorld(body, -n)); }
+
+/// The least depth over the cone: the least of 16 samples, then golden sections about it.
+double leastDepthAngle(const Pose& body, const Vec3& a, const Cone& cone) {
+  constexpr int kSamples = 16;
+  int best = 0;
+  double least = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= kSamples; ++k) {
+    const double d = depthAlong(body, a, cone.at(cone.span * k / kSamples));
+    if (d < least) {
+      least = d;
+      best = k;
+    }
+  }
+  double lo = cone.span * std::max(0, best - 1) / kSamples, hi = cone.span * std::min(kSamples, best + 1) / kSamples;
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+  double f1 = depthAlong(body, a, cone.at(x1)), f2 = depthAlong(body, a, cone.at(x2));
+  for (int it = 0; it < 60 && hi - lo > 1e-13 * cone.span; ++it) {
+    if (f1 <= f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - g * (hi - lo);
+      f1 = depthAlong(body, a, cone.at(x1));
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + g * (hi - lo);
+      f2 = depthAlong(body, a, cone.at(x2));
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+/// Where along the edge (from a, along unit t, within [0, length]) the body's touching
+/// feature lies, seen along n: the middle of the stretch it covers; the deepest point's
+/// place when the feature misses the line by round-off.
+double middleOfTouch(const Pose& body, const Vec3& a, const Vec3& t, double length, const Vec3& n,
+                     const ContactPointOptions& options) {
+  const SupportFeature f = supportFeature(body, -n, options.featureAngle);
+  const Vec3 w = n.cross(t);  // across the edge, in the plane square to n
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  auto cross = [&](const Vec3& p, const Vec3& q) {
+    const double wp = w.dot(p - a), wq = w.dot(q - a);
+    if (wp == wq) {
+      if (wp == 0) {
+        lo = std::min({lo, t.dot(p - a), t.dot(q - a)});
+        hi = std::max({hi, t.dot(p - a), t.dot(q - a)});
+      }
+      return;
+    }
+    if ((wp > 0) == (wq > 0) && wp != 0 && wq != 0) return;
+    const double s = wp / (wp - wq);
+    const double along = t.dot(p - a) + s * (t.dot(q - a) - t.dot(p - a));
+    lo = std::min(lo, along);
+    hi = std::max(hi, along);
+  };
+  if (f.kind == FeatureKind::Face && f.ordered) {
+    for (int k = 0; k < f.count; ++k) cross(f.points[k], f.points[(k + 1) % f.count]);
+  } else {
+    for (int i = 0; i < f.count; ++i)
+      for (int j = i + 1; j < f.count; ++j) cross(f.points[i], f.points[j]);
+  }
+  if (!(lo <= hi)) lo = hi = t.dot(supportWorld(body, -n) - a);
+  return 0.5 * (std::clamp(lo, 0.0, length) + std::clamp(hi, 0.0, length));
+}
+
+}  // namespace
+
+bool collideEdge(const Pose& body, const MeshWall& wall, int edge, double reach, ContactGeometry& out,
+                 const ContactPointOptions& options) {
+  const MeshWall::Edge& e = wall.edges[at(edge)];
+  Cone cone;
+  if (!coneOf(wall, e, cone)) return false;
+  const Vec3& a = wall.vertices[at(e.v0)];
+  const Vec3 ab = wall.vertices[at(e.v1)] - a;
+  const double length = ab.norm();
+  const Vec3 t = ab / length;
+  const double theta = leastDepthAngle(body, a, cone);
+  // At an end of the cone a face is as deep: the face holds the contact.
+  const double margin = 1e-9 * cone.span;
+  if (!(theta > margin && theta < cone.span - margin)) return false;
+  const Vec3 n = cone.at(theta);
+  const Vec3 deepest = supportWorld(body, -n);
+  const double overlap = n.dot(a - deepest);
+  if (overlap <= -reach) return false;
+  const double along = t.dot(deepest - a);
+  if (!(along > 0 && along < length)) return false;  // past an end: the corner's
+  out = ContactGeometry{};
+  out.normal = -n;
+  out.overlap = overlap;
+  out.point = a + middleOfTouch(body, a, t, length, n, options) * t - 0.5 * overlap * n;
+  return true;
+}
+
+void collideWithMesh(const Pose& body, const MeshWall& wall, const std::vector<int>& near, double reach,
+                     std::vector<MeshHit>& hits, const ContactPointOptions& options) {
+  if (body.shape->kind == geometry::ShapeKind::Sphere) {
+    collideSphereWithMesh(body, wall, near, reach, hits, options);
+    return;
+  }
+  hits.clear();
+  std::vector<int> features;
+  for (const int t : near) {
+    features.push_back(wall.patchFeature(wall.patchOf[at(t)]));
+    for (const int e : wall.triangleEdges[at(t)]) {
+      const MeshWall::EdgeKind kind = wall.edges[at(e)].kind;
+      if (kind == MeshWall::EdgeKind::Convex || kind == MeshWall::EdgeKind::Boundary)
+        features.push_back(wall.edgeFeature(e));
+    }
+  }
+  std::sort(features.begin(), features.end());
+  features.erase(std::unique(features.begin(), features.end()), features.end());
+  const int edges = wall.edgeFeature(0);
+  for (const int f : features) {
+    MeshHit h;
+    h.feature = f;
+    const bool touched = f < edges ? collidePatch(body, wall, f, reach, h.geometry, options) == PatchTouch::Inside
+                                   : collideEdge(body, wall, f - edges, reach, h.geometry, options);
     if (touched) hits.push_back(h);
   }
 }

@@ -50,4 +50,22 @@ struct MeshHit {
 void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::vector<int>& near, double reach,
                            std::vector<MeshHit>& hits, const ContactPointOptions& options = {});
 
+/// Any body against ridge or rim `edge`: the depth along the directions of the edge's
+/// normal cone (from one face's normal round to the other's, or for a rim from the face's
+/// round the outside to its back), n . a + h(-n) from support queries, least at n; touched
+/// when that least depth lies strictly inside the cone, beyond -reach, and the body's
+/// deepest point along -n projects onto the edge between its ends. The point is the middle
+/// of the stretch of the edge the body's touching feature (a face, an edge, a point) covers,
+/// midway through the overlap, so that a flat face across a ridge is held under its
+/// middle. False for flat edges and grooves.
+bool collideEdge(const Pose& body, const MeshWall& wall, int edge, double reach, ContactGeometry& out,
+                 const ContactPointOptions& options = {});
+
+/// Any body against the wall's triangles `near` (TriangleTree::query of its box grown by
+/// `reach`): a sphere as collideSphereWithMesh; another shape touches patches
+/// (collidePatch) and ridges and rims (collideEdge), one hit per feature, by feature. Its
+/// contacts with the wall's corners are not yet found.
+void collideWithMesh(const Pose& body, const MeshWall& wall, const std::vector<int>& near, double reach,
+                     std::vector<MeshHit>& hits, const ContactPointOptions& options = {});
+
 }  // namespace cdem::collision
