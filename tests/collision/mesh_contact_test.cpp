@@ -1,8 +1,9 @@
 // A body on a mesh wall's patch against the same body on the plane: on floors of 2, 8 and
 // 200 triangles, every shape at random poses and right over shared vertices and edges gets
 // the plane's contact, bit for bit, from the one patch under it; beside the floor it gets
-// none; and on a roof only the side under it is touched, though the other side's plane
-// runs through the body.
+// none; on a roof only the side under it is touched, though the other side's plane runs
+// through the body; and a face overhanging the patch's rim by more than half is held at the
+// rim, continuously, so that its weight beyond tips it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -123,6 +124,58 @@ TEST(MeshContact, OnARoofOnlyTheSideUnderTheBodyIsTouched) {
   const Pose high{&sphere, Vec3(-0.001, 0.05, 0.002), Quat::Identity()};
   ASSERT_TRUE(collidePlane(high, planeOf(roof.patches[static_cast<std::size_t>(1 - left)]), kReach, plane));
   EXPECT_EQ(collidePatch(high, roof, 1 - left, kReach, g), PatchTouch::Outside);
+}
+
+TEST(MeshContact, AFaceOverhangingARidgeIsHeldAtTheRidge) {
+  // The roof of 10 degree slopes; a block lying flush on the left slope, slid down over the
+  // ridge from 30 % to 70 % of its face past it.
+  const double a = 10.0 * kPi / 180.0, t = std::tan(a), w = 0.05, depth = 1e-6;
+  const MeshWall roof = buildMeshWall({{0, 0, 0}, {0, 0.1, 0}, {-w, 0, -w * t}, {-w, 0.1, -w * t}, {w, 0, -w * t},
+                                       {w, 0.1, -w * t}},
+                                      {{0, 1, 3}, {0, 3, 2}, {1, 0, 4}, {1, 4, 5}});
+  const int left = roof.patches[0].normal.x() < 0 ? 0 : 1;
+  const Vec3 n = roof.patches[static_cast<std::size_t>(left)].normal;
+  const Vec3 down(-std::cos(a), 0, -std::sin(a));  // down the left slope, square to the ridge
+  const geometry::Shape block = geometry::makeCuboid("b", Vec3(0.01, 0.008, 0.006));
+  // Its largest face flush with the slope: the body axis of the smallest extent along n.
+  Quat q = Quat::FromTwoVectors(Vec3::UnitZ(), n);
+  const Pose probe{&block, Vec3::Zero(), q};
+  const double half = down.dot(supportWorld(probe, down));  // the face's half-length down the slope
+  ContactGeometry g, previous;
+  const double ridgeY = 0.05;
+  for (int k = 0; k <= 80; ++k) {
+    const double past = 0.3 + 0.4 * k / 80.0;       // the face's fraction past the ridge
+    const double centre = half * (1.0 - 2.0 * past);  // its middle's distance down the slope
+    Pose body{&block, Vec3(0, ridgeY, 0) + centre * down, q};
+    body.position += (-depth - n.dot(supportWorld(body, -n))) * n;
+    const PatchTouch touch = collidePatch(body, roof, left, kReach, g);
+    // Where the contact acts, down the slope from the ridge.
+    const double at = down.dot(g.point);
+    if (centre > 1e-12) {
+      ASSERT_EQ(touch, PatchTouch::Inside) << past;
+      ContactGeometry plane;
+      ASSERT_TRUE(collidePlane(body, planeOf(roof.patches[static_cast<std::size_t>(left)]), kReach, plane));
+      EXPECT_EQ(g.point, plane.point) << "the plane's bits while the point is over the patch";
+    } else if (centre < -1e-12) {  // (at the halfway point exactly, either holds it)
+      ASSERT_EQ(touch, PatchTouch::Rim) << past;
+      EXPECT_NEAR(at, 0.5 * depth * down.dot(-n), 1e-12) << "on the ridge, midway through the overlap";
+      EXPECT_NEAR(g.point.y(), ridgeY, 1e-9);
+      // The weight acts past the support: the block tips over the ridge.
+      EXPECT_LT(down.dot(body.position), at);
+      // The whole roof: that one contact; not the ridge too, nor the other slope.
+      std::vector<MeshHit> hits;
+      collideWithMesh(body, roof, {0, 1, 2, 3}, kReach, hits);
+      ASSERT_EQ(hits.size(), 1u) << past;
+      EXPECT_EQ(hits[0].feature, roof.patchFeature(left));
+    }
+    EXPECT_NEAR(g.overlap, depth, 1e-9) << past;
+    EXPECT_NEAR((g.normal + n).norm(), 0.0, 1e-12);
+    // No jump as the support reaches the ridge: it moves no more than the block does.
+    if (k > 0) {
+      EXPECT_LE((g.point - previous.point).norm(), 0.4 * 2 * half / 80.0 + 1e-9) << past;
+    }
+    previous = g;
+  }
 }
 
 }  // namespace

@@ -24,32 +24,6 @@ bool over(const MeshWall& m, int t, const Vec3& n, const Vec3& p, double slack) 
   return true;
 }
 
-}  // namespace
-
-int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double slack) {
-  const MeshWall::Patch& p = wall.patches[at(patch)];
-  for (int k = p.first; k < p.first + p.count; ++k) {
-    const int t = wall.patchTriangles[at(k)];
-    if (over(wall, t, p.normal, point, slack)) return t;
-  }
-  return -1;
-}
-
-PatchTouch collidePatch(const Pose& body, const MeshWall& wall, int patch, double reach, ContactGeometry& out,
-                        const ContactPointOptions& options) {
-  const PlaneWall plane = planeOf(wall.patches[at(patch)]);
-  if (plane.normal.dot(body.position) < plane.offset) {
-    out = ContactGeometry{};
-    return PatchTouch::Apart;
-  }
-  if (!collidePlane(body, plane, reach, out, options)) return PatchTouch::Apart;
-  // A point on a shared edge, or a hair beyond the patch's rim by round-off, is over it.
-  const double slack = 1e-12 * wall.size;
-  return triangleUnder(wall, patch, out.point, slack) >= 0 ? PatchTouch::Inside : PatchTouch::Outside;
-}
-
-namespace {
-
 /// Where on a triangle the point nearest p lies: inside, on edge k (corners k and k + 1),
 /// or at corner k (Ericson, Real-Time Collision Detection, 5.1.5).
 struct Nearest {
@@ -77,6 +51,83 @@ Nearest nearestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec
   const double denom = 1.0 / (va + vb + vc);
   return {Nearest::Face, 0, a + ab * (vb * denom) + ac * (vc * denom)};
 }
+
+/// Whether `x` (in the plane square to n) lies within the face's outline seen along n.
+bool underFace(const SupportFeature& f, const Vec3& n, const Vec3& x, double slack) {
+  double turn = 0.0;  // the outline's sense round n
+  for (int k = 0; k < f.count; ++k) turn += n.dot(f.points[k].cross(f.points[(k + 1) % f.count]));
+  const double sense = turn >= 0 ? 1.0 : -1.0;
+  for (int k = 0; k < f.count; ++k) {
+    const Vec3& a = f.points[k];
+    const Vec3 edge = f.points[(k + 1) % f.count] - a;
+    if (sense * n.dot(edge.cross(x - a)) < -slack * edge.norm()) return false;
+  }
+  return true;
+}
+
+/// A face across the patch's rim, its contact point beyond: the patch's point nearest the
+/// contact point, if the face lies over it, at the face's depth there (its plane's, without
+/// the crown).
+bool ontoRim(const Pose& body, const MeshWall& wall, int patch, double reach, const ContactPointOptions& options,
+             ContactGeometry& out) {
+  const MeshWall::Patch& p = wall.patches[at(patch)];
+  const Vec3& n = p.normal;
+  const SupportFeature f = supportFeature(body, -n, options.featureAngle);
+  if (f.kind != FeatureKind::Face || !f.ordered || f.count < 3) return false;
+  Vec3 x = Vec3::Zero();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int k = p.first; k < p.first + p.count; ++k) {
+    const auto& c = wall.triangles[at(wall.patchTriangles[at(k)])];
+    const Vec3 q = nearestOnTriangle(out.point, wall.vertices[at(c[0])], wall.vertices[at(c[1])], wall.vertices[at(c[2])]).point;
+    if (const double d = (q - out.point).squaredNorm(); d < nearest) {
+      nearest = d;
+      x = q;
+    }
+  }
+  if (!underFace(f, n, x, 1e-12 * wall.size)) return false;
+  // The face's surface above x, along n: f.normal . (x + s n - f0) = 0.
+  const double along = f.normal.dot(n);
+  if (!(along < 0)) return false;
+  const double overlap = -f.normal.dot(f.points[0] - x) / along;
+  if (overlap <= -reach) return false;
+  const FeatureKind kind = out.featureA;
+  out = ContactGeometry{};
+  out.normal = -n;
+  out.overlap = overlap;
+  out.point = x - 0.5 * overlap * n;
+  out.featureA = kind;
+  return true;
+}
+
+}  // namespace
+
+int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double slack) {
+  const MeshWall::Patch& p = wall.patches[at(patch)];
+  for (int k = p.first; k < p.first + p.count; ++k) {
+    const int t = wall.patchTriangles[at(k)];
+    if (over(wall, t, p.normal, point, slack)) return t;
+  }
+  return -1;
+}
+
+PatchTouch collidePatch(const Pose& body, const MeshWall& wall, int patch, double reach, ContactGeometry& out,
+                        const ContactPointOptions& options) {
+  const PlaneWall plane = planeOf(wall.patches[at(patch)]);
+  if (plane.normal.dot(body.position) < plane.offset) {
+    out = ContactGeometry{};
+    return PatchTouch::Apart;
+  }
+  if (!collidePlane(body, plane, reach, out, options)) return PatchTouch::Apart;
+  // A point on a shared edge, or a hair beyond the patch's rim by round-off, is over it.
+  const double slack = 1e-12 * wall.size;
+  if (triangleUnder(wall, patch, out.point, slack) >= 0) return PatchTouch::Inside;
+  return ontoRim(body, wall, patch, reach, options, out) ? PatchTouch::Rim : PatchTouch::Outside;
+}
+
+namespace {
+
+/// A patch that holds a contact: under the contact point, or at its rim.
+bool holds(PatchTouch t) { return t == PatchTouch::Inside || t == PatchTouch::Rim; }
 
 /// The feature the point nearest the sphere lies on, as a contact would be kept under:
 /// flat edges and vertices are their patch's; grooves and concave corners none (-1).
@@ -164,7 +215,7 @@ void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::
   for (const int f : features) {
     MeshHit h;
     h.feature = f;
-    const bool touched = f < edges      ? collidePatch(sphere, wall, f, reach, h.geometry, options) == PatchTouch::Inside
+    const bool touched = f < edges      ? holds(collidePatch(sphere, wall, f, reach, h.geometry, options))
                          : f < vertices ? edgeHit(sphere, wall, f - edges, reach, h.geometry)
                                         : vertexHit(sphere, wall, f - vertices, reach, h.geometry);
     if (touched) hits.push_back(h);
@@ -322,7 +373,7 @@ void collideWithMesh(const Pose& body, const MeshWall& wall, const std::vector<i
   for (const int f : features) {
     MeshHit h;
     h.feature = f;
-    const bool touched = f < edges ? collidePatch(body, wall, f, reach, h.geometry, options) == PatchTouch::Inside
+    const bool touched = f < edges ? holds(collidePatch(body, wall, f, reach, h.geometry, options))
                                    : collideEdge(body, wall, f - edges, reach, h.geometry, options);
     if (touched) hits.push_back(h);
   }

@@ -22,14 +22,18 @@ int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double sla
 enum class PatchTouch {
   Apart,    ///< beyond `reach` of its plane (out.apartBy says by how much)
   Inside,   ///< touching, its contact point over the patch: `out` is collidePlane's answer
+  Rim,      ///< a face across the patch's rim, its contact point beyond: moved onto the rim
   Outside,  ///< touching the plane, but beside the patch: the patch's edges decide
 };
 
 /// The body against patch `patch` of `wall`, as collidePlane against the patch's plane;
-/// Inside when the contact point lies over one of the patch's triangles. A body touching a
-/// floor's plane beside the floor (a table's extension) is Outside, with no contact. A body
-/// whose centre is behind the plane has passed through the wall: Apart (walls are
-/// one-sided).
+/// Inside when the contact point lies over one of the patch's triangles. A face lying
+/// across the patch's rim with its contact point beyond it (a cube overhanging a table's
+/// edge by more than half) is held at the patch's point nearest that contact point, at the
+/// face's depth there: Rim. So the support moves to the rim, and the weight beyond it tips
+/// the body, as statics says. A body touching a floor's plane beside the floor is Outside,
+/// with no contact. A body whose centre is behind the plane has passed through the wall:
+/// Apart (walls are one-sided).
 PatchTouch collidePatch(const Pose& body, const MeshWall& wall, int patch, double reach, ContactGeometry& out,
                         const ContactPointOptions& options = {});
 
