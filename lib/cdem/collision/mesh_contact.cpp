@@ -334,6 +334,11 @@ bool collideEdge(const Pose& body, const MeshWall& wall, int edge, double reach,
   const Vec3 ab = wall.vertices[at(e.v1)] - a;
   const double length = ab.norm();
   const Vec3 t = ab / length;
+  // A body whose bounding sphere stays beyond reach of the segment cannot touch it: the
+  // cone's search (some 50 support queries) is for bodies at the edge.
+  const Vec3 nearest = a + std::clamp(t.dot(body.position - a), 0.0, length) * t;
+  const double bound = body.shape->boundingRadius + reach;
+  if ((body.position - nearest).squaredNorm() > bound * bound) return false;
   const double theta = leastDepthAngle(body, a, cone);
   // At an end of the cone a face is as deep: the face holds the contact.
   const double margin = 1e-9 * cone.span;
