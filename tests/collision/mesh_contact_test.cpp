@@ -33,11 +33,6 @@ Pose placed(const geometry::Shape& s, double x, double y, const Quat& q, double 
   return p;
 }
 
-Quat randomTurn(std::mt19937& rng) {
-  std::normal_distribution<double> g;
-  return Quat(g(rng), g(rng), g(rng), g(rng)).normalized();
-}
-
 void expectThePlanesContact(const Pose& body, const MeshWall& floor, const std::string& where) {
   ContactGeometry plane, patch;
   const bool touches = collidePlane(body, PlaneWall{Vec3::UnitZ(), 0.0}, kReach, plane);
@@ -61,7 +56,7 @@ TEST(MeshContact, APatchIsTouchedAsItsPlaneOnEveryFloor) {
       const double r = s.boundingRadius;
       std::uniform_real_distribution<double> xy(r, kFloor - r), depth(-0.5 * kReach, 1e-5);
       for (int k = 0; k < 100; ++k)
-        expectThePlanesContact(placed(s, xy(rng), xy(rng), randomTurn(rng), depth(rng)), floor,
+        expectThePlanesContact(placed(s, xy(rng), xy(rng), testing::randomTurn(rng), depth(rng)), floor,
                                s.name + " at random, " + std::to_string(n) + " x " + std::to_string(n));
       // Right over the inner vertices and the midpoints of the inner edges, upright: a sphere's
       // and a cube's contact point then falls on them.

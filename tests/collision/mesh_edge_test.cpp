@@ -32,11 +32,6 @@ int ridgeOf(const MeshWall& m) {
   return -1;
 }
 
-Quat randomTurn(std::mt19937& rng) {
-  std::normal_distribution<double> g;
-  return Quat(g(rng), g(rng), g(rng), g(rng)).normalized();
-}
-
 TEST(MeshEdge, TheConeSearchIsTheSpheresClosedForm) {
   const MeshWall wall = roof();
   const int ridge = ridgeOf(wall);
@@ -80,7 +75,7 @@ TEST(MeshEdge, TheConeSearchFindsTheLeastDepthOfADenseScan) {
     int edges = 0;
     for (int k = 0; k < 100; ++k) {
       // Over the ridge, turned at random, lowered onto the line of the ridge by a little.
-      Pose body{&s, Vec3(0, 0.05, 0), randomTurn(rng)};
+      Pose body{&s, Vec3(0, 0.05, 0), testing::randomTurn(rng)};
       body.position.z() = -supportWorld(body, -Vec3::UnitZ()).z() - 2e-6;
       // The depth n . a + h(-n) over 20 001 directions of the cone, a at the origin.
       double least = std::numeric_limits<double>::infinity();

@@ -1,5 +1,5 @@
 #pragma once
-// Mesh walls the collision tests share: tessellated floors and the unit cube's faces.
+// What the mesh-wall tests share: tessellated floors, the unit cube's faces, random turns.
 #include <array>
 #include <random>
 #include <vector>
@@ -58,6 +58,12 @@ inline MeshWall cube(bool inward, bool lid = true) {
     t.push_back(b);
   }
   return buildMeshWall(std::move(v), std::move(t));
+}
+
+/// An orientation drawn uniformly.
+inline Quat randomTurn(std::mt19937& rng) {
+  std::normal_distribution<double> g;
+  return Quat(g(rng), g(rng), g(rng), g(rng)).normalized();
 }
 
 }  // namespace cdem::collision::testing

@@ -9,19 +9,26 @@
 namespace cdem::collision {
 namespace {
 
-std::size_t at(int i) { return static_cast<std::size_t>(i); }
-
-/// Whether p projects into triangle t along n: on the inner side of each edge, to `slack`.
-bool over(const MeshWall& m, int t, const Vec3& n, const Vec3& p, double slack) {
-  const auto& c = m.triangles[at(t)];
-  for (int k = 0; k < 3; ++k) {
-    const Vec3& a = m.vertices[at(c[at(k)])];
-    const Vec3& b = m.vertices[at(c[at((k + 1) % 3)])];
-    const Vec3 edge = b - a;
-    // Signed distance of p from the edge, in the plane, positive inside (counter-clockwise).
-    if (n.dot(edge.cross(p - a)) < -slack * edge.norm()) return false;
+/// Whether x, seen along n, lies within the convex outline `points` (either way round),
+/// its edges included to within `slack` (m).
+bool withinOutline(const Vec3* points, int count, const Vec3& n, const Vec3& x, double slack) {
+  double turn = 0.0;  // the outline's sense round n
+  for (int k = 0; k < count; ++k) turn += n.dot(points[k].cross(points[(k + 1) % count]));
+  const double sense = turn >= 0 ? 1.0 : -1.0;
+  for (int k = 0; k < count; ++k) {
+    const Vec3& a = points[k];
+    const Vec3 edge = points[(k + 1) % count] - a;
+    // The signed distance of x from the edge, in the plane, positive inside.
+    if (sense * n.dot(edge.cross(x - a)) < -slack * edge.norm()) return false;
   }
   return true;
+}
+
+/// Whether p projects into triangle t along n.
+bool over(const MeshWall& m, int t, const Vec3& n, const Vec3& p, double slack) {
+  const auto& c = m.triangles[meshIndex(t)];
+  const Vec3 corners[3] = {m.vertices[meshIndex(c[0])], m.vertices[meshIndex(c[1])], m.vertices[meshIndex(c[2])]};
+  return withinOutline(corners, 3, n, p, slack);
 }
 
 /// Where on a triangle the point nearest p lies: inside, on edge k (corners k and k + 1),
@@ -52,39 +59,26 @@ Nearest nearestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec
   return {Nearest::Face, 0, a + ab * (vb * denom) + ac * (vc * denom)};
 }
 
-/// Whether `x` (in the plane square to n) lies within the face's outline seen along n.
-bool underFace(const SupportFeature& f, const Vec3& n, const Vec3& x, double slack) {
-  double turn = 0.0;  // the outline's sense round n
-  for (int k = 0; k < f.count; ++k) turn += n.dot(f.points[k].cross(f.points[(k + 1) % f.count]));
-  const double sense = turn >= 0 ? 1.0 : -1.0;
-  for (int k = 0; k < f.count; ++k) {
-    const Vec3& a = f.points[k];
-    const Vec3 edge = f.points[(k + 1) % f.count] - a;
-    if (sense * n.dot(edge.cross(x - a)) < -slack * edge.norm()) return false;
-  }
-  return true;
-}
-
 /// A face across the patch's rim, its contact point beyond: the patch's point nearest the
 /// contact point, if the face lies over it, at the face's depth there (its plane's, without
 /// the crown).
 bool ontoRim(const Pose& body, const MeshWall& wall, int patch, double reach, const ContactPointOptions& options,
              ContactGeometry& out) {
-  const MeshWall::Patch& p = wall.patches[at(patch)];
+  const MeshWall::Patch& p = wall.patches[meshIndex(patch)];
   const Vec3& n = p.normal;
   const SupportFeature f = supportFeature(body, -n, options.featureAngle);
   if (f.kind != FeatureKind::Face || !f.ordered || f.count < 3) return false;
   Vec3 x = Vec3::Zero();
   double nearest = std::numeric_limits<double>::infinity();
   for (int k = p.first; k < p.first + p.count; ++k) {
-    const auto& c = wall.triangles[at(wall.patchTriangles[at(k)])];
-    const Vec3 q = nearestOnTriangle(out.point, wall.vertices[at(c[0])], wall.vertices[at(c[1])], wall.vertices[at(c[2])]).point;
+    const auto& c = wall.triangles[meshIndex(wall.patchTriangles[meshIndex(k)])];
+    const Vec3 q = nearestOnTriangle(out.point, wall.vertices[meshIndex(c[0])], wall.vertices[meshIndex(c[1])], wall.vertices[meshIndex(c[2])]).point;
     if (const double d = (q - out.point).squaredNorm(); d < nearest) {
       nearest = d;
       x = q;
     }
   }
-  if (!underFace(f, n, x, 1e-12 * wall.size)) return false;
+  if (!withinOutline(f.points, f.count, n, x, 1e-12 * wall.size)) return false;
   // The face's surface above x, along n: f.normal . (x + s n - f0) = 0.
   const double along = f.normal.dot(n);
   if (!(along < 0)) return false;
@@ -102,9 +96,9 @@ bool ontoRim(const Pose& body, const MeshWall& wall, int patch, double reach, co
 }  // namespace
 
 int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double slack) {
-  const MeshWall::Patch& p = wall.patches[at(patch)];
+  const MeshWall::Patch& p = wall.patches[meshIndex(patch)];
   for (int k = p.first; k < p.first + p.count; ++k) {
-    const int t = wall.patchTriangles[at(k)];
+    const int t = wall.patchTriangles[meshIndex(k)];
     if (over(wall, t, p.normal, point, slack)) return t;
   }
   return -1;
@@ -112,7 +106,7 @@ int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double sla
 
 PatchTouch collidePatch(const Pose& body, const MeshWall& wall, int patch, double reach, ContactGeometry& out,
                         const ContactPointOptions& options) {
-  const PlaneWall plane = planeOf(wall.patches[at(patch)]);
+  const PlaneWall plane = planeOf(wall.patches[meshIndex(patch)]);
   if (plane.normal.dot(body.position) < plane.offset) {
     out = ContactGeometry{};
     return PatchTouch::Apart;
@@ -134,15 +128,15 @@ bool holds(PatchTouch t) { return t == PatchTouch::Inside || t == PatchTouch::Ri
 int featureOf(const MeshWall& m, int t, const Nearest& n) {
   using EdgeKind = MeshWall::EdgeKind;
   using VertexKind = MeshWall::VertexKind;
-  const int patch = m.patchFeature(m.patchOf[at(t)]);
+  const int patch = m.patchFeature(m.patchOf[meshIndex(t)]);
   if (n.kind == Nearest::Edge) {
-    const int e = m.triangleEdges[at(t)][at(n.k)];
-    const EdgeKind kind = m.edges[at(e)].kind;
+    const int e = m.triangleEdges[meshIndex(t)][meshIndex(n.k)];
+    const EdgeKind kind = m.edges[meshIndex(e)].kind;
     return kind == EdgeKind::Flat ? patch : kind == EdgeKind::Concave ? -1 : m.edgeFeature(e);
   }
   if (n.kind == Nearest::Corner) {
-    const int v = m.triangles[at(t)][at(n.k)];
-    const VertexKind kind = m.vertexKinds[at(v)];
+    const int v = m.triangles[meshIndex(t)][meshIndex(n.k)];
+    const VertexKind kind = m.vertexKinds[meshIndex(v)];
     return kind == VertexKind::Flat ? patch : kind == VertexKind::Concave ? -1 : m.vertexFeature(v);
   }
   return patch;
@@ -165,17 +159,17 @@ bool touchAt(const Pose& sphere, const Vec3& q, double reach, ContactGeometry& g
 /// Edge e, touched within its normal cone: the centre strictly away from each triangle on
 /// it (u . d < 0 for the direction d into the triangle, square to the edge).
 bool edgeHit(const Pose& sphere, const MeshWall& m, int e, double reach, ContactGeometry& g) {
-  const MeshWall::Edge& edge = m.edges[at(e)];
-  const Vec3& a = m.vertices[at(edge.v0)];
-  const Vec3 ab = m.vertices[at(edge.v1)] - a;
+  const MeshWall::Edge& edge = m.edges[meshIndex(e)];
+  const Vec3& a = m.vertices[meshIndex(edge.v0)];
+  const Vec3 ab = m.vertices[meshIndex(edge.v1)] - a;
   const double s = (sphere.position - a).dot(ab) / ab.squaredNorm();
   if (!(s > 0 && s < 1)) return false;  // past an end: the vertex's
   const Vec3 q = a + s * ab;
   const Vec3 u = sphere.position - q;
   for (const int t : {edge.tri0, edge.tri1}) {
     if (t < 0) continue;
-    const Vec3 into = m.normals[at(t)].cross(ab);
-    const Vec3 w = m.vertices[at(m.triangles[at(t)][0] + m.triangles[at(t)][1] + m.triangles[at(t)][2] - edge.v0 - edge.v1)];
+    const Vec3 into = m.normals[meshIndex(t)].cross(ab);
+    const Vec3 w = m.vertices[meshIndex(m.triangles[meshIndex(t)][0] + m.triangles[meshIndex(t)][1] + m.triangles[meshIndex(t)][2] - edge.v0 - edge.v1)];
     const double side = into.dot(w - a) > 0 ? 1.0 : -1.0;
     if (!(side * into.dot(u) < 0)) return false;
   }
@@ -185,11 +179,11 @@ bool edgeHit(const Pose& sphere, const MeshWall& m, int e, double reach, Contact
 /// Vertex v, touched within its normal cone: the centre strictly away from every edge of
 /// every triangle at it.
 bool vertexHit(const Pose& sphere, const MeshWall& m, int v, double reach, ContactGeometry& g) {
-  const Vec3& p = m.vertices[at(v)];
+  const Vec3& p = m.vertices[meshIndex(v)];
   const Vec3 u = sphere.position - p;
-  for (int k = m.vertexFirst[at(v)]; k < m.vertexFirst[at(v) + 1]; ++k)
-    for (const int w : m.triangles[at(m.vertexTriangles[at(k)])])
-      if (w != v && !(u.dot(m.vertices[at(w)] - p) < 0)) return false;
+  for (int k = m.vertexFirst[meshIndex(v)]; k < m.vertexFirst[meshIndex(v) + 1]; ++k)
+    for (const int w : m.triangles[meshIndex(m.vertexTriangles[meshIndex(k)])])
+      if (w != v && !(u.dot(m.vertices[meshIndex(w)] - p) < 0)) return false;
   return touchAt(sphere, p, reach, g);
 }
 
@@ -200,13 +194,14 @@ void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::
   hits.clear();
   const Vec3& c = sphere.position;
   const double within = sphere.shape->radius + reach;
-  std::vector<int> features;
+  thread_local std::vector<int> features;  // kept from call to call: no allocation a step
+  features.clear();
   for (const int t : near) {
-    const auto& k = wall.triangles[at(t)];
-    const Nearest n = nearestOnTriangle(c, wall.vertices[at(k[0])], wall.vertices[at(k[1])], wall.vertices[at(k[2])]);
+    const auto& k = wall.triangles[meshIndex(t)];
+    const Nearest n = nearestOnTriangle(c, wall.vertices[meshIndex(k[0])], wall.vertices[meshIndex(k[1])], wall.vertices[meshIndex(k[2])]);
     if ((c - n.point).squaredNorm() >= within * within) continue;
     // The patch always: a centre right over its rim belongs to the patch, not the rim.
-    features.push_back(wall.patchFeature(wall.patchOf[at(t)]));
+    features.push_back(wall.patchFeature(wall.patchOf[meshIndex(t)]));
     if (const int f = featureOf(wall, t, n); f >= 0) features.push_back(f);
   }
   std::sort(features.begin(), features.end());
@@ -235,19 +230,19 @@ struct Cone {
 /// A ridge's cone runs from one face's normal to the other's; a rim's from its face's
 /// normal round the outside (away from the triangle) to the face's back.
 bool coneOf(const MeshWall& w, const MeshWall::Edge& e, Cone& cone) {
-  const Vec3& a = w.vertices[at(e.v0)];
-  const Vec3 t = (w.vertices[at(e.v1)] - a).normalized();
-  cone.n0 = w.normals[at(e.tri0)];
+  const Vec3& a = w.vertices[meshIndex(e.v0)];
+  const Vec3 t = (w.vertices[meshIndex(e.v1)] - a).normalized();
+  cone.n0 = w.normals[meshIndex(e.tri0)];
   if (e.kind == MeshWall::EdgeKind::Boundary) {
-    const auto& c = w.triangles[at(e.tri0)];
-    const Vec3 inside = w.vertices[at(c[0] + c[1] + c[2] - e.v0 - e.v1)] - a;
+    const auto& c = w.triangles[meshIndex(e.tri0)];
+    const Vec3 inside = w.vertices[meshIndex(c[0] + c[1] + c[2] - e.v0 - e.v1)] - a;
     cone.m = t.cross(cone.n0);
     if (cone.m.dot(inside) > 0) cone.m = -cone.m;
     cone.span = kPi;
     return true;
   }
   if (e.kind != MeshWall::EdgeKind::Convex) return false;
-  const Vec3& n1 = w.normals[at(e.tri1)];
+  const Vec3& n1 = w.normals[meshIndex(e.tri1)];
   cone.m = (n1 - n1.dot(cone.n0) * cone.n0).normalized();
   cone.span = std::atan2(n1.dot(cone.m), n1.dot(cone.n0));
   return cone.span > 0;
@@ -327,11 +322,11 @@ double middleOfTouch(const Pose& body, const Vec3& a, const Vec3& t, double leng
 
 bool collideEdge(const Pose& body, const MeshWall& wall, int edge, double reach, ContactGeometry& out,
                  const ContactPointOptions& options) {
-  const MeshWall::Edge& e = wall.edges[at(edge)];
+  const MeshWall::Edge& e = wall.edges[meshIndex(edge)];
   Cone cone;
   if (!coneOf(wall, e, cone)) return false;
-  const Vec3& a = wall.vertices[at(e.v0)];
-  const Vec3 ab = wall.vertices[at(e.v1)] - a;
+  const Vec3& a = wall.vertices[meshIndex(e.v0)];
+  const Vec3 ab = wall.vertices[meshIndex(e.v1)] - a;
   const double length = ab.norm();
   const Vec3 t = ab / length;
   // A body whose bounding sphere stays beyond reach of the segment cannot touch it: the
@@ -363,11 +358,12 @@ void collideWithMesh(const Pose& body, const MeshWall& wall, const std::vector<i
     return;
   }
   hits.clear();
-  std::vector<int> features;
+  thread_local std::vector<int> features;  // kept from call to call: no allocation a step
+  features.clear();
   for (const int t : near) {
-    features.push_back(wall.patchFeature(wall.patchOf[at(t)]));
-    for (const int e : wall.triangleEdges[at(t)]) {
-      const MeshWall::EdgeKind kind = wall.edges[at(e)].kind;
+    features.push_back(wall.patchFeature(wall.patchOf[meshIndex(t)]));
+    for (const int e : wall.triangleEdges[meshIndex(t)]) {
+      const MeshWall::EdgeKind kind = wall.edges[meshIndex(e)].kind;
       if (kind == MeshWall::EdgeKind::Convex || kind == MeshWall::EdgeKind::Boundary)
         features.push_back(wall.edgeFeature(e));
     }

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <tuple>
+
+#include "cdem/geometry/triangle_edges.h"
 
 namespace cdem::collision {
 namespace {
@@ -11,14 +12,12 @@ namespace {
 using EdgeKind = MeshWall::EdgeKind;
 using VertexKind = MeshWall::VertexKind;
 
-std::size_t at(int i) { return static_cast<std::size_t>(i); }
-
 /// Twice the triangle's area along its normal: summed over a patch, the patch's normal
 /// weighted by area, exact where the triangles lie in a coordinate plane.
 Vec3 areaNormal(const MeshWall& m, std::size_t t) {
   const auto& c = m.triangles[t];
-  const Vec3& a = m.vertices[at(c[0])];
-  return (m.vertices[at(c[1])] - a).cross(m.vertices[at(c[2])] - a);
+  const Vec3& a = m.vertices[meshIndex(c[0])];
+  return (m.vertices[meshIndex(c[1])] - a).cross(m.vertices[meshIndex(c[2])] - a);
 }
 
 /// -0 becomes +0, so that a floor's normal is the bits of (0, 0, 1) a plane has.
@@ -40,31 +39,17 @@ int cornerOff(const MeshWall& m, std::size_t t, const MeshWall::Edge& e) {
 /// Ridge or groove, seen from the particles' side: a ridge puts the second triangle's far
 /// corner behind the first triangle's plane.
 EdgeKind bend(const MeshWall& m, const MeshWall::Edge& e) {
-  const Vec3& n0 = m.normals[at(e.tri0)];
-  const Vec3 w = m.vertices[at(cornerOff(m, at(e.tri1), e))];
-  return n0.dot(w - m.vertices[at(e.v0)]) < 0.0 ? EdgeKind::Convex : EdgeKind::Concave;
+  const Vec3& n0 = m.normals[meshIndex(e.tri0)];
+  const Vec3 w = m.vertices[meshIndex(cornerOff(m, meshIndex(e.tri1), e))];
+  return n0.dot(w - m.vertices[meshIndex(e.v0)]) < 0.0 ? EdgeKind::Convex : EdgeKind::Concave;
 }
 
 /// Every edge once, with its triangles; an edge whose triangles' normals agree within the
 /// tolerance is flat for now (the patches may still split it).
 void findEdges(MeshWall& m, const FlatTolerance& tol) {
-  struct Use {
-    int lo, hi, triangle, corner;
-  };
-  std::vector<Use> uses;
-  uses.reserve(3 * m.triangles.size());
-  for (std::size_t t = 0; t < m.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const int a = m.triangles[t][at(k)], b = m.triangles[t][at((k + 1) % 3)];
-      uses.push_back({std::min(a, b), std::max(a, b), static_cast<int>(t), k});
-    }
-  std::sort(uses.begin(), uses.end(), [](const Use& x, const Use& y) {
-    return std::tie(x.lo, x.hi, x.triangle) < std::tie(y.lo, y.hi, y.triangle);
-  });
+  const std::vector<geometry::EdgeUse> uses = geometry::sortedEdgeUses(m.triangles);
   m.triangleEdges.assign(m.triangles.size(), {-1, -1, -1});
-  for (std::size_t i = 0; i < uses.size();) {
-    std::size_t j = i + 1;
-    while (j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi) ++j;
+  geometry::forEachEdge(uses, [&](std::size_t i, std::size_t j) {
     CDEM_ASSERT(j - i <= 2);  // the wall reader refuses edges of three triangles or more
     MeshWall::Edge e;
     e.v0 = uses[i].lo;
@@ -74,15 +59,14 @@ void findEdges(MeshWall& m, const FlatTolerance& tol) {
     if (e.tri1 < 0) {
       e.kind = EdgeKind::Boundary;
     } else {
-      const Vec3& n0 = m.normals[at(e.tri0)];
-      const Vec3& n1 = m.normals[at(e.tri1)];
+      const Vec3& n0 = m.normals[meshIndex(e.tri0)];
+      const Vec3& n1 = m.normals[meshIndex(e.tri1)];
       e.kind = n0.dot(n1) > 0.0 && n0.cross(n1).norm() <= tol.sine ? EdgeKind::Flat : bend(m, e);
     }
     const int id = static_cast<int>(m.edges.size());
-    for (std::size_t k = i; k < j; ++k) m.triangleEdges[at(uses[k].triangle)][at(uses[k].corner)] = id;
+    for (std::size_t k = i; k < j; ++k) m.triangleEdges[meshIndex(uses[k].triangle)][meshIndex(uses[k].corner)] = id;
     m.edges.push_back(e);
-    i = j;
-  }
+  });
 }
 
 /// Grows each patch from its lowest triangle across flat edges, in triangle order, taking
@@ -96,30 +80,30 @@ void growPatches(MeshWall& m, const FlatTolerance& tol) {
     if (m.patchOf[seed] >= 0) continue;
     const int patch = static_cast<int>(m.patches.size());
     const Vec3& n = m.normals[seed];
-    const double offset = n.dot(m.vertices[at(m.triangles[seed][0])]);
+    const double offset = n.dot(m.vertices[meshIndex(m.triangles[seed][0])]);
     m.patchOf[seed] = patch;
     queue.assign(1, static_cast<int>(seed));
     for (std::size_t q = 0; q < queue.size(); ++q)
-      for (int e : m.triangleEdges[at(queue[q])]) {
-        const MeshWall::Edge& edge = m.edges[at(e)];
+      for (int e : m.triangleEdges[meshIndex(queue[q])]) {
+        const MeshWall::Edge& edge = m.edges[meshIndex(e)];
         if (edge.kind != EdgeKind::Flat) continue;
         const int next = edge.tri0 == queue[q] ? edge.tri1 : edge.tri0;
-        if (m.patchOf[at(next)] >= 0) continue;
-        const Vec3& w = m.vertices[at(cornerOff(m, at(next), edge))];
+        if (m.patchOf[meshIndex(next)] >= 0) continue;
+        const Vec3& w = m.vertices[meshIndex(cornerOff(m, meshIndex(next), edge))];
         if (std::abs(n.dot(w) - offset) > within) continue;
-        m.patchOf[at(next)] = patch;
+        m.patchOf[meshIndex(next)] = patch;
         queue.push_back(next);
       }
     m.patches.push_back({});
   }
   for (MeshWall::Edge& e : m.edges)
-    if (e.kind == EdgeKind::Flat && m.patchOf[at(e.tri0)] != m.patchOf[at(e.tri1)]) e.kind = bend(m, e);
+    if (e.kind == EdgeKind::Flat && m.patchOf[meshIndex(e.tri0)] != m.patchOf[meshIndex(e.tri1)]) e.kind = bend(m, e);
 }
 
 /// Each patch's triangles, normal (by area) and offset (the mean over its corners).
 void describePatches(MeshWall& m) {
   std::vector<int> count(m.patches.size(), 0);
-  for (int p : m.patchOf) ++count[at(p)];
+  for (int p : m.patchOf) ++count[meshIndex(p)];
   int first = 0;
   for (std::size_t p = 0; p < m.patches.size(); ++p) {
     m.patches[p].first = first;
@@ -127,16 +111,16 @@ void describePatches(MeshWall& m) {
   }
   m.patchTriangles.assign(m.triangles.size(), -1);
   for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    MeshWall::Patch& p = m.patches[at(m.patchOf[t])];
-    m.patchTriangles[at(p.first + p.count++)] = static_cast<int>(t);
+    MeshWall::Patch& p = m.patches[meshIndex(m.patchOf[t])];
+    m.patchTriangles[meshIndex(p.first + p.count++)] = static_cast<int>(t);
   }
   for (MeshWall::Patch& p : m.patches) {
     Vec3 sum = Vec3::Zero();
-    for (int k = p.first; k < p.first + p.count; ++k) sum += areaNormal(m, at(m.patchTriangles[at(k)]));
+    for (int k = p.first; k < p.first + p.count; ++k) sum += areaNormal(m, meshIndex(m.patchTriangles[meshIndex(k)]));
     p.normal = unitWithoutNegativeZeros(sum);
     double offset = 0.0;
     for (int k = p.first; k < p.first + p.count; ++k)
-      for (int v : m.triangles[at(m.patchTriangles[at(k)])]) offset += p.normal.dot(m.vertices[at(v)]);
+      for (int v : m.triangles[meshIndex(m.patchTriangles[meshIndex(k)])]) offset += p.normal.dot(m.vertices[meshIndex(v)]);
     p.offset = offset / (3.0 * p.count);
   }
 }
@@ -144,12 +128,12 @@ void describePatches(MeshWall& m) {
 void listVertexTriangles(MeshWall& m) {
   m.vertexFirst.assign(m.vertices.size() + 1, 0);
   for (const auto& c : m.triangles)
-    for (int v : c) ++m.vertexFirst[at(v) + 1];
+    for (int v : c) ++m.vertexFirst[meshIndex(v) + 1];
   for (std::size_t v = 0; v < m.vertices.size(); ++v) m.vertexFirst[v + 1] += m.vertexFirst[v];
   m.vertexTriangles.assign(3 * m.triangles.size(), -1);
   std::vector<int> next(m.vertexFirst.begin(), m.vertexFirst.end() - 1);
   for (std::size_t t = 0; t < m.triangles.size(); ++t)
-    for (int v : m.triangles[t]) m.vertexTriangles[at(next[at(v)]++)] = static_cast<int>(t);
+    for (int v : m.triangles[t]) m.vertexTriangles[meshIndex(next[meshIndex(v)]++)] = static_cast<int>(t);
 }
 
 void classifyVertices(MeshWall& m) {
@@ -160,8 +144,8 @@ void classifyVertices(MeshWall& m) {
                              : e.kind == EdgeKind::Concave ? kConcave
                              : e.kind == EdgeKind::Boundary ? kRim
                                                             : 0;
-    seen[at(e.v0)] |= bit;
-    seen[at(e.v1)] |= bit;
+    seen[meshIndex(e.v0)] |= bit;
+    seen[meshIndex(e.v1)] |= bit;
   }
   m.vertexKinds.resize(m.vertices.size());
   for (std::size_t v = 0; v < seen.size(); ++v) {

@@ -6,12 +6,17 @@
 // crease. So a particle crossing the shared edge of two coplanar triangles feels one plane,
 // and no bump. Built once; read by every thread.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "cdem/common.h"
 
 namespace cdem::collision {
+
+/// A mesh wall's ids (vertices, triangles, edges, patches) are ints; its tables are indexed
+/// by them.
+inline std::size_t meshIndex(int id) { return static_cast<std::size_t>(id); }
 
 struct MeshWall {
   enum class EdgeKind : std::uint8_t {

@@ -32,6 +32,7 @@
 
 #include "cdem/geometry/convex_polyhedron.h"
 #include "cdem/geometry/mass_properties.h"
+#include "cdem/geometry/triangle_edges.h"
 #include "cdem/io/mesh_readers.h"
 
 namespace cdem::io {
@@ -339,37 +340,8 @@ void weld(const RawMesh& raw, double tol, MeshData& out) {
   }
 }
 
-/// One use of an undirected edge by a triangle.
-struct HalfEdge {
-  int lo, hi;
-  int triangle;
-  bool forward;  ///< the triangle runs lo -> hi
-};
-
-std::vector<HalfEdge> sortedHalfEdges(const std::vector<std::array<int, 3>>& triangles) {
-  std::vector<HalfEdge> edges;
-  edges.reserve(3 * triangles.size());
-  for (std::size_t t = 0; t < triangles.size(); ++t)
-    for (std::size_t k = 0; k < 3; ++k) {
-      const int a = triangles[t][k], b = triangles[t][(k + 1) % 3];
-      edges.push_back({std::min(a, b), std::max(a, b), static_cast<int>(t), a < b});
-    }
-  std::sort(edges.begin(), edges.end(), [](const HalfEdge& x, const HalfEdge& y) {
-    return std::tie(x.lo, x.hi, x.triangle) < std::tie(y.lo, y.hi, y.triangle);
-  });
-  return edges;
-}
-
-/// Calls f(first, last) for each run of half-edges on the same undirected edge.
-template <class F>
-void forEachEdge(const std::vector<HalfEdge>& edges, F&& f) {
-  for (std::size_t i = 0; i < edges.size();) {
-    std::size_t j = i + 1;
-    while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
-    f(i, j);
-    i = j;
-  }
-}
+using geometry::EdgeUse;
+using geometry::forEachEdge;
 
 int findRoot(std::vector<int>& parent, int x) {
   while (parent[static_cast<std::size_t>(x)] != x) {
@@ -384,7 +356,7 @@ void computeTopology(MeshData& m) {
   m.boundaryEdges = m.nonManifoldEdges = m.misorientedEdges = 0;
   m.misorientedPair = {-1, -1};
   m.nonManifoldExample.clear();
-  const std::vector<HalfEdge> edges = sortedHalfEdges(m.triangles);
+  const std::vector<EdgeUse> edges = geometry::sortedEdgeUses(m.triangles);
   std::vector<int> parent(m.triangles.size());
   for (std::size_t t = 0; t < parent.size(); ++t) parent[t] = static_cast<int>(t);
   forEachEdge(edges, [&](std::size_t i, std::size_t j) {
@@ -460,11 +432,11 @@ std::size_t orientConsistently(MeshData& m) {
   const std::size_t n = m.triangles.size();
   // Neighbour across each shared edge, and whether the two run it the same way.
   std::vector<std::vector<std::pair<int, bool>>> adjacent(n);
-  const std::vector<HalfEdge> edges = sortedHalfEdges(m.triangles);
+  const std::vector<EdgeUse> edges = geometry::sortedEdgeUses(m.triangles);
   forEachEdge(edges, [&](std::size_t i, std::size_t j) {
     if (j - i != 2) return;
-    const HalfEdge& a = edges[i];
-    const HalfEdge& b = edges[i + 1];
+    const EdgeUse& a = edges[i];
+    const EdgeUse& b = edges[i + 1];
     const bool same = a.forward == b.forward;
     adjacent[static_cast<std::size_t>(a.triangle)].push_back({b.triangle, same});
     adjacent[static_cast<std::size_t>(b.triangle)].push_back({a.triangle, same});
