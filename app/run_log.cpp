@@ -67,7 +67,7 @@ RunLog::RunLog(const std::string& path, std::int64_t every) : path_(path), every
     throw io::WriteError(path_, fmt::format("cannot write the run log '{}': {}", path_, std::strerror(errno)));
   out_ << "step,time_s,particles,pending,touching_contacts,stored_pairs,broad_phase_pairs,"
           "kinetic_energy_J,potential_energy_J,elastic_energy_J,dissipated_energy_J,external_work_J,"
-          "energy_residual_J,max_overlap_fraction,rss_MB,wall_s\n";
+          "energy_residual_J,max_overlap_fraction,outside_walls,rss_MB,wall_s\n";
 }
 
 void RunLog::maybeWrite(const World& world, double wallSeconds) {
@@ -78,11 +78,11 @@ void RunLog::write(const World& world, double wallSeconds) {
   if (every_ <= 0 || world.stepCount() == lastStep_) return;
   lastStep_ = world.stepCount();
   const EnergyLedger e = world.energy();
-  out_ << fmt::format("{},{:.9g},{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.1f},{:.3f}\n",
+  out_ << fmt::format("{},{:.9g},{},{},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{:.1f},{:.3f}\n",
                       world.stepCount(), world.time(), world.particles().size(), world.pendingInsertions(),
                       world.contacts().size(), world.storedPairs(), world.broadPhasePairs(), e.kinetic,
                       e.potential, e.elastic(), e.dissipated(), e.externalWork + e.inserted, e.residual,
-                      world.maxOverlapRatio(), residentMegabytes(), wallSeconds);
+                      world.maxOverlapRatio(), world.outsideMeshWalls(), residentMegabytes(), wallSeconds);
   out_.flush();
   // The rows before stay: the file is appended to, never rewritten.
   if (!out_)

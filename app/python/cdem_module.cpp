@@ -204,7 +204,8 @@ void stepWorld(py::object self, std::int64_t n) {
 }
 
 // The touching contacts: every field of the contact schema (forEachContactField) as an array,
-// the bodies in the module's convention (b = -1 and `wall` for a wall) and the contact's type.
+// the bodies in the module's convention (b = -1 and `wall` for a wall, with the `feature` of
+// a [[wall]] of triangles, else -1) and the contact's type.
 py::dict contactArrays(PyWorld& w) {
   const InUse inUse(w);
   const std::vector<ContactRecord>& cs = w.world->contacts();
@@ -212,7 +213,8 @@ py::dict contactArrays(PyWorld& w) {
   py::dict d;
   d["a"] = scalarCopy<std::int32_t>(m, [&](std::size_t i) { return cs[i].a; });
   d["b"] = scalarCopy<std::int32_t>(m, [&](std::size_t i) { return isWall(cs[i].b) ? -1 : cs[i].b; });
-  d["wall"] = scalarCopy<std::int32_t>(m, [&](std::size_t i) { return isWall(cs[i].b) ? cs[i].b - kWallBase : -1; });
+  d["wall"] = scalarCopy<std::int32_t>(m, [&](std::size_t i) { return w.world->wallFeature(cs[i].b).wall; });
+  d["feature"] = scalarCopy<std::int32_t>(m, [&](std::size_t i) { return w.world->wallFeature(cs[i].b).feature; });
   d["type"] = scalarCopy<std::uint8_t>(
       m, [&](std::size_t i) { return static_cast<std::uint8_t>(contactType(cs[i].geometry)); });
   auto skipped = [](const char* name) {

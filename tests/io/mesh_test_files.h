@@ -30,6 +30,15 @@ inline void addQuad(TestMesh& m, int a, int b, int c, int d) {
   m.triangles.push_back({a, c, d});
 }
 
+/// A 2 x 1 floor of four triangles in z = 0, facing up.
+inline TestMesh floor4() {
+  TestMesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 1, 0}};
+  addQuad(m, 0, 1, 4, 3);
+  addQuad(m, 1, 2, 5, 4);
+  return m;
+}
+
 /// Unit cube [0, 1]^3: volume 1.
 inline TestMesh unitCube() {
   TestMesh m;

@@ -28,15 +28,6 @@ TestMesh cup() {
   return m;
 }
 
-/// A 2 x 1 floor of four triangles in z = 0, facing up.
-TestMesh floor4() {
-  TestMesh m;
-  m.points = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 1, 0}};
-  addQuad(m, 0, 1, 4, 3);
-  addQuad(m, 1, 2, 5, 4);
-  return m;
-}
-
 void expectRefused(const std::string& path, std::initializer_list<std::string> parts) {
   expectRefusedAs([&] { readWallMesh(path); }, path, parts);
 }

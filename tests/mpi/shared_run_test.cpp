@@ -97,10 +97,11 @@ TEST_P(SharedRun, KeepsTheBitsInContactAndRestartsAcrossCounts) {
 
 // Polyhedra with spheres (the tree's candidates, kept features, certificates); every shape
 // type (curved cores, meshes, woodchips); spheres alone (the neighbour list) with rolling
-// resistance. Each lands and collides within its end time.
+// resistance; a vessel of triangles (its contacts found by every process alike). Each lands
+// and collides within its end time.
 INSTANTIATE_TEST_SUITE_P(Beds, SharedRun,
                          ::testing::Values(Bed{"small_pour.toml", 7, 0.1}, Bed{"all_shapes.toml", 5, 0.2},
-                                           Bed{"sphere_pour.toml", 3, 0.2}),
+                                           Bed{"sphere_pour.toml", 3, 0.2}, Bed{"cone_pour.toml", 3, 0.15}),
                          [](const ::testing::TestParamInfo<Bed>& p) {
                            std::string name = p.param.scene;
                            return name.substr(0, name.find('.'));

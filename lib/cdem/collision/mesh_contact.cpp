@@ -24,11 +24,18 @@ bool withinOutline(const Vec3* points, int count, const Vec3& n, const Vec3& x, 
   return true;
 }
 
-/// Whether p projects into triangle t along n.
+/// Whether p projects into triangle t of a patch of normal n, its edges included to within
+/// `slack` (m): withinOutline for a triangle known to run counter-clockwise round n (every
+/// triangle of a patch does), with no square root but at the edges.
 bool over(const MeshWall& m, int t, const Vec3& n, const Vec3& p, double slack) {
   const auto& c = m.triangles[meshIndex(t)];
-  const Vec3 corners[3] = {m.vertices[meshIndex(c[0])], m.vertices[meshIndex(c[1])], m.vertices[meshIndex(c[2])]};
-  return withinOutline(corners, 3, n, p, slack);
+  for (int k = 0; k < 3; ++k) {
+    const Vec3& a = m.vertices[meshIndex(c[meshIndex(k)])];
+    const Vec3 edge = m.vertices[meshIndex(c[meshIndex((k + 1) % 3)])] - a;
+    const double inside = n.dot(edge.cross(p - a));  // |edge| times the distance inside
+    if (inside < 0 && inside * inside > slack * slack * edge.squaredNorm()) return false;
+  }
+  return true;
 }
 
 /// Where on a triangle the point nearest p lies: inside, on edge k (corners k and k + 1),
@@ -95,8 +102,11 @@ bool ontoRim(const Pose& body, const MeshWall& wall, int patch, double reach, co
 
 }  // namespace
 
-int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double slack) {
+int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double slack, const std::vector<int>* near) {
   const MeshWall::Patch& p = wall.patches[meshIndex(patch)];
+  if (near)
+    for (const int t : *near)
+      if (wall.patchOf[meshIndex(t)] == patch && over(wall, t, p.normal, point, slack)) return t;
   for (int k = p.first; k < p.first + p.count; ++k) {
     const int t = wall.patchTriangles[meshIndex(k)];
     if (over(wall, t, p.normal, point, slack)) return t;
@@ -105,7 +115,7 @@ int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double sla
 }
 
 PatchTouch collidePatch(const Pose& body, const MeshWall& wall, int patch, double reach, ContactGeometry& out,
-                        const ContactPointOptions& options) {
+                        const ContactPointOptions& options, const std::vector<int>* near) {
   const PlaneWall plane = planeOf(wall.patches[meshIndex(patch)]);
   if (plane.normal.dot(body.position) < plane.offset) {
     out = ContactGeometry{};
@@ -114,7 +124,7 @@ PatchTouch collidePatch(const Pose& body, const MeshWall& wall, int patch, doubl
   if (!collidePlane(body, plane, reach, out, options)) return PatchTouch::Apart;
   // A point on a shared edge, or a hair beyond the patch's rim by round-off, is over it.
   const double slack = 1e-12 * wall.size;
-  if (triangleUnder(wall, patch, out.point, slack) >= 0) return PatchTouch::Inside;
+  if (triangleUnder(wall, patch, out.point, slack, near) >= 0) return PatchTouch::Inside;
   return ontoRim(body, wall, patch, reach, options, out) ? PatchTouch::Rim : PatchTouch::Outside;
 }
 
@@ -210,7 +220,7 @@ void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::
   for (const int f : features) {
     MeshHit h;
     h.feature = f;
-    const bool touched = f < edges      ? holds(collidePatch(sphere, wall, f, reach, h.geometry, options))
+    const bool touched = f < edges      ? holds(collidePatch(sphere, wall, f, reach, h.geometry, options, &near))
                          : f < vertices ? edgeHit(sphere, wall, f - edges, reach, h.geometry)
                                         : vertexHit(sphere, wall, f - vertices, reach, h.geometry);
     if (touched) hits.push_back(h);
@@ -351,6 +361,100 @@ bool collideEdge(const Pose& body, const MeshWall& wall, int edge, double reach,
   return true;
 }
 
+namespace {
+
+/// Whether a vertex of this kind is touched on its own: not inside a patch, nor a hollow.
+bool touchableCorner(MeshWall::VertexKind k) {
+  return k != MeshWall::VertexKind::Flat && k != MeshWall::VertexKind::Concave;
+}
+
+/// The directions from vertex v along its edges (each edge once, unit).
+void spokesOf(const MeshWall& m, int v, std::vector<Vec3>& out) {
+  out.clear();
+  const Vec3& p = m.vertices[meshIndex(v)];
+  for (int k = m.vertexFirst[meshIndex(v)]; k < m.vertexFirst[meshIndex(v) + 1]; ++k)
+    for (const int w : m.triangles[meshIndex(m.vertexTriangles[meshIndex(k)])]) {
+      if (w == v) continue;
+      const Vec3 s = (m.vertices[meshIndex(w)] - p).normalized();
+      if (std::none_of(out.begin(), out.end(), [&](const Vec3& o) { return (o - s).squaredNorm() < 1e-24; }))
+        out.push_back(s);
+    }
+}
+
+/// Whether n points away from every spoke by more than `margin` (a sine): the vertex's
+/// normal cone, as vertexHit's; `margin` 0 takes its boundary in.
+bool inCornerCone(const Vec3& n, const std::vector<Vec3>& spokes, double margin) {
+  return std::all_of(spokes.begin(), spokes.end(), [&](const Vec3& s) { return n.dot(s) <= -margin; });
+}
+
+}  // namespace
+
+bool collideVertex(const Pose& body, const MeshWall& wall, int v, double reach, ContactGeometry& out,
+                   const ContactPointOptions& /*options*/) {
+  if (!touchableCorner(wall.vertexKinds[meshIndex(v)])) return false;
+  const Vec3& p = wall.vertices[meshIndex(v)];
+  const double bound = body.shape->boundingRadius + reach;
+  if ((body.position - p).squaredNorm() > bound * bound) return false;
+  thread_local std::vector<Vec3> spokes;
+  spokesOf(wall, v, spokes);
+  // Seeds: toward the body, the triangles' normals and the ways between them and their
+  // mean, and a cover of the sphere (a rim's cone reaches round the outside).
+  thread_local std::vector<Vec3> seeds;
+  seeds.clear();
+  Vec3 mean = Vec3::Zero();
+  for (int k = wall.vertexFirst[meshIndex(v)]; k < wall.vertexFirst[meshIndex(v) + 1]; ++k)
+    mean += wall.normals[meshIndex(wall.vertexTriangles[meshIndex(k)])];
+  if (mean.squaredNorm() > 0) mean.normalize();
+  seeds.push_back(mean);
+  if ((body.position - p).squaredNorm() > 0) seeds.push_back((body.position - p).normalized());
+  for (int k = wall.vertexFirst[meshIndex(v)]; k < wall.vertexFirst[meshIndex(v) + 1]; ++k) {
+    const Vec3& n = wall.normals[meshIndex(wall.vertexTriangles[meshIndex(k)])];
+    for (const double s : {0.35, 0.7, 0.95}) seeds.push_back((mean + s * (n - mean)).normalized());
+  }
+  constexpr int kCover = 64;
+  for (int k = 0; k < kCover; ++k) {
+    const double z = 1 - (2 * k + 1.0) / kCover, r = std::sqrt(1 - z * z), phi = k * kPi * (3 - std::sqrt(5.0));
+    seeds.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+  }
+  Vec3 n = Vec3::Zero();
+  double least = std::numeric_limits<double>::infinity();
+  for (const Vec3& s : seeds) {
+    if (!(s.squaredNorm() > 0) || !inCornerCone(s, spokes, 0.0)) continue;
+    if (const double d = depthAlong(body, p, s); d < least) {
+      least = d;
+      n = s;
+    }
+  }
+  if (!(least < std::numeric_limits<double>::infinity())) return false;
+  // Compass search over the cone, sixteen ways round (the depth of a flat-faced body has
+  // creases), halving the step when none is better.
+  constexpr int kWays = 16;
+  for (double step = 0.25; step > 1e-11;) {
+    const Vec3 u = n.unitOrthogonal(), w = n.cross(u);
+    bool moved = false;
+    for (int k = 0; k < kWays && !moved; ++k) {
+      const double a = 2 * kPi * k / kWays;
+      const Vec3 m = (n + step * (std::cos(a) * u + std::sin(a) * w)).normalized();
+      if (!inCornerCone(m, spokes, 0.0)) continue;
+      if (const double d = depthAlong(body, p, m); d < least) {
+        least = d;
+        n = m;
+        moved = true;
+      }
+    }
+    if (!moved) step *= 0.5;
+  }
+  // On the cone's boundary an edge or a face is as deep: it holds the contact.
+  if (!inCornerCone(n, spokes, 1e-9)) return false;
+  const double overlap = n.dot(p - supportWorld(body, -n));
+  if (overlap <= -reach) return false;
+  out = ContactGeometry{};
+  out.normal = -n;
+  out.overlap = overlap;
+  out.point = p - 0.5 * overlap * n;
+  return true;
+}
+
 void collideWithMesh(const Pose& body, const MeshWall& wall, const std::vector<int>& near, double reach,
                      std::vector<MeshHit>& hits, const ContactPointOptions& options) {
   if (body.shape->kind == geometry::ShapeKind::Sphere) {
@@ -367,15 +471,18 @@ void collideWithMesh(const Pose& body, const MeshWall& wall, const std::vector<i
       if (kind == MeshWall::EdgeKind::Convex || kind == MeshWall::EdgeKind::Boundary)
         features.push_back(wall.edgeFeature(e));
     }
+    for (const int v : wall.triangles[meshIndex(t)])
+      if (touchableCorner(wall.vertexKinds[meshIndex(v)])) features.push_back(wall.vertexFeature(v));
   }
   std::sort(features.begin(), features.end());
   features.erase(std::unique(features.begin(), features.end()), features.end());
-  const int edges = wall.edgeFeature(0);
+  const int edges = wall.edgeFeature(0), vertices = wall.vertexFeature(0);
   for (const int f : features) {
     MeshHit h;
     h.feature = f;
-    const bool touched = f < edges ? holds(collidePatch(body, wall, f, reach, h.geometry, options))
-                                   : collideEdge(body, wall, f - edges, reach, h.geometry, options);
+    const bool touched = f < edges      ? holds(collidePatch(body, wall, f, reach, h.geometry, options, &near))
+                         : f < vertices ? collideEdge(body, wall, f - edges, reach, h.geometry, options)
+                                        : collideVertex(body, wall, f - vertices, reach, h.geometry, options);
     if (touched) hits.push_back(h);
   }
 }

@@ -13,10 +13,13 @@ namespace cdem::collision {
 /// The patch's plane as a plane wall: free space where normal . x >= offset.
 inline PlaneWall planeOf(const MeshWall::Patch& p) { return {p.normal, p.offset}; }
 
-/// The patch triangle that `point` lies over (projected along the patch's normal), its
-/// edges included to within `slack` (m); -1 when over none. The lowest triangle id wins,
-/// so a point on a shared edge has one answer.
-int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double slack);
+/// A patch triangle that `point` lies over (projected along the patch's normal), its edges
+/// included to within `slack` (m); -1 when over none. The triangles `near` (a body's, from
+/// TriangleTree::query) are looked at first, then the patch's in order, so that a large
+/// patch costs its near triangles alone when the point lies over one of them: the answer
+/// is -1 or not whatever `near` holds, and without it the lowest triangle id.
+int triangleUnder(const MeshWall& wall, int patch, const Vec3& point, double slack,
+                  const std::vector<int>* near = nullptr);
 
 /// What a body does against one patch.
 enum class PatchTouch {
@@ -33,9 +36,9 @@ enum class PatchTouch {
 /// face's depth there: Rim. So the support moves to the rim, and the weight beyond it tips
 /// the body, as statics says. A body touching a floor's plane beside the floor is Outside,
 /// with no contact. A body whose centre is behind the plane has passed through the wall:
-/// Apart (walls are one-sided).
+/// Apart (walls are one-sided). `near`: as for triangleUnder.
 PatchTouch collidePatch(const Pose& body, const MeshWall& wall, int patch, double reach, ContactGeometry& out,
-                        const ContactPointOptions& options = {});
+                        const ContactPointOptions& options = {}, const std::vector<int>* near = nullptr);
 
 /// A wall feature touched: its key (MeshWall::patchFeature, edgeFeature, vertexFeature)
 /// and the contact.
@@ -65,10 +68,18 @@ void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::
 bool collideEdge(const Pose& body, const MeshWall& wall, int edge, double reach, ContactGeometry& out,
                  const ContactPointOptions& options = {});
 
+/// Any body against corner `vertex` (convex, saddle or on the rim; never one inside a patch
+/// or a hollow): the least depth n . p + h(-n) over the corner's normal cone (the directions
+/// away from every edge at it), from support queries (seeds, then a compass search); touched
+/// when it lies strictly inside the cone and beyond -reach, at the corner, midway through
+/// the overlap. On the cone's boundary an edge or a face is as deep and holds the contact.
+bool collideVertex(const Pose& body, const MeshWall& wall, int vertex, double reach, ContactGeometry& out,
+                   const ContactPointOptions& options = {});
+
 /// Any body against the wall's triangles `near` (TriangleTree::query of its box grown by
 /// `reach`): a sphere as collideSphereWithMesh; another shape touches patches
-/// (collidePatch) and ridges and rims (collideEdge), one hit per feature, by feature. Its
-/// contacts with the wall's corners are not yet found.
+/// (collidePatch), ridges and rims (collideEdge) and corners (collideVertex), one hit per
+/// feature, by feature.
 void collideWithMesh(const Pose& body, const MeshWall& wall, const std::vector<int>& near, double reach,
                      std::vector<MeshHit>& hits, const ContactPointOptions& options = {});
 

@@ -162,7 +162,8 @@ inline const char* contactTypeName(ContactType t) {
   return "point";
 }
 
-/// A pair in the contact store, keyed by (a, b) with a < b. Walls use b = kWallBase + wall.
+/// A pair in the contact store, keyed by (a, b) with a < b. Walls use b = kWallBase + wall,
+/// a mesh wall's features kMeshFeatureBase + feature.
 /// The store holds touching pairs and pairs within a step's travel of touching.
 struct ContactRecord {
   std::int64_t key = 0;        ///< (a << 32) | b, sorts like (a, b)
@@ -235,6 +236,11 @@ void forEachContactField(Record& c, F&& f) {
 
 inline constexpr std::int32_t kWallBase = 1 << 30;
 inline bool isWall(std::int32_t b) { return b >= kWallBase; }
+/// A mesh wall's feature (a patch, an edge, a vertex) is a body of its own: b =
+/// kMeshFeatureBase + its number among the features of all the scene's mesh walls, in their
+/// order. The analytic walls (the vessel's, the planes) number below 2^20.
+inline constexpr std::int32_t kMeshFeatureBase = kWallBase + (1 << 20);
+inline bool isMeshFeature(std::int32_t b) { return b >= kMeshFeatureBase; }
 
 inline std::int64_t contactKey(std::int32_t a, std::int32_t b) {
   return (static_cast<std::int64_t>(a) << 32) | static_cast<std::uint32_t>(b);

@@ -44,8 +44,11 @@ void writePacking(const World& world, const std::string& scenePath, const std::s
   for (const char* k : {"insertion", "particle", "packing"}) scene.erase(k);
   const fs::path sceneDir = fs::absolute(fs::path(scenePath)).parent_path();
   const fs::path packingDir = fs::absolute(fs::path(path)).parent_path();
-  if (auto* shapes = scene["shape"].as_array()) {
-    for (auto& s : *shapes) {
+  // Mesh files are found from the packing's folder.
+  for (const char* table : {"shape", "wall"}) {
+    auto* entries = scene[table].as_array();
+    if (!entries) continue;
+    for (auto& s : *entries) {
       auto* t = s.as_table();
       if (!t) continue;
       if (const auto* file = (*t)["file"].as_string()) {
@@ -67,7 +70,7 @@ void writePacking(const World& world, const std::string& scenePath, const std::s
       scenePath);
   // The scene's tables in the order its documentation uses, then any others.
   const std::vector<std::string> order = {"simulation", "contact", "settle", "output", "material",
-                                          "interaction", "shape", "vessel", "plane"};
+                                          "interaction", "shape", "vessel", "plane", "wall"};
   toml::table rest = scene;
   for (const std::string& k : order) {
     const toml::node* n = scene.get(k);
@@ -102,7 +105,12 @@ void writePacking(const World& world, const std::string& scenePath, const std::s
   }
   for (const ContactRecord& c : world.contacts()) {
     out += "\n[[packing.contacts]]\n";
-    if (isWall(c.b)) out += fmt::format("particle = {}\nwall = {}\n", c.a, c.b - kWallBase);
+    if (isMeshFeature(c.b)) {
+      const World::WallFeature f = world.wallFeature(c.b);
+      out += fmt::format("particle = {}\nwall = {}\nfeature = {}\n", c.a, f.wall, f.feature);
+    } else if (isWall(c.b)) {
+      out += fmt::format("particle = {}\nwall = {}\n", c.a, c.b - kWallBase);
+    }
     else out += fmt::format("particles = [{}, {}]\n", c.a, c.b);
     out += fmt::format("type = \"{}\"\n", contactTypeName(contactType(c.geometry)));
     forEachContactField(c, [&](const char* name, const auto& field, auto uses) {

@@ -42,6 +42,7 @@ SceneDef SceneParser::parse() {
   readEach(top, "shape", &SceneParser::readShape);
   if (const auto* t = top.subTable("vessel")) readVessel(*t);
   readEach(top, "plane", &SceneParser::readPlane);
+  readEach(top, "wall", &SceneParser::readWall);
   readEach(top, "particle", &SceneParser::readParticle);
   readEach(top, "insertion", &SceneParser::readInsertion);
   if (const auto* t = top.subTable("packing")) readPacking(*t);

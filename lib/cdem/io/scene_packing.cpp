@@ -45,10 +45,11 @@ void SceneParser::readPacking(const toml::table& t) {
         "they are not part of it, and a run of the packing does not insert them",
         r.path("pending_insertions"), pending));
   const auto contacts = r.tableArray("contacts");
-  const std::size_t walls = (scene_.vessel.present ? 2 : 0) + scene_.planes.size();
+  const std::size_t analyticWalls = (scene_.vessel.present ? 2 : 0) + scene_.planes.size();
+  const std::size_t walls = analyticWalls + scene_.meshWalls.size();
   const auto particles = static_cast<std::int64_t>(scene_.particles.size());
   // The keys of a saved contact: its bodies, its type, and the schema's packing fields.
-  std::vector<std::string> keys = {"particles", "particle", "wall", "type"};
+  std::vector<std::string> keys = {"particles", "particle", "wall", "feature", "type"};
   const ContactRecord blank;
   forEachContactField(blank, [&](const char* name, const auto&, auto uses) {
     if constexpr ((decltype(uses)::value & kInPacking) != 0) keys.emplace_back(name);
@@ -56,6 +57,7 @@ void SceneParser::readPacking(const toml::table& t) {
   for (std::size_t i = 0; i < contacts.size(); ++i) {
     const TableReader c(rep_, *contacts[i], indexPath(r.path("contacts"), i), keys, "[[packing.contacts]]");
     ContactRecord sc;
+    std::int32_t feature = -1;
     if (c.has("particles")) {
       const toml::node& pair = c.required("particles");
       const auto* a = pair.as_array();
@@ -72,6 +74,15 @@ void SceneParser::readPacking(const toml::table& t) {
       sc.b = kWallBase + static_cast<std::int32_t>(readInteger(
                              rep_, c.required("wall"), c.path("wall"), 0,
                              static_cast<std::int64_t>(walls) - 1));
+      // A mesh wall's contact names the feature it touches (the world checks its range).
+      const bool mesh = static_cast<std::size_t>(sc.b - kWallBase) >= analyticWalls;
+      if (mesh)
+        feature = static_cast<std::int32_t>(
+            readInteger(rep_, c.required("feature"), c.path("feature"), 0, std::numeric_limits<std::int32_t>::max()));
+      else if (const toml::node* f = c.get("feature"))
+        rep_.fail(f->source(), fmt::format("{}: only a contact with a [[wall]] of triangles names a feature; wall {} "
+                                           "is the vessel's or a plane",
+                                           c.path("feature"), sc.b - kWallBase));
     }
     sc.key = contactKey(sc.a, sc.b);
     if (c.has("type")) choice(c, "type", kContactTypes, 0);
@@ -83,6 +94,7 @@ void SceneParser::readPacking(const toml::table& t) {
       rep_.fail(c.get("normal")->source(), fmt::format("{}: must not be zero", c.path("normal")));
     sc.geometry.normal.normalize();
     p.contacts.push_back(sc);
+    p.contactFeatures.push_back(feature);
   }
 }
 

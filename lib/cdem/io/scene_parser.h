@@ -23,7 +23,7 @@ using namespace schema;
 
 inline const std::vector<std::string> kRootKeys = {"simulation", "contact", "settle",  "output",
                                             "material",   "interaction", "shape", "vessel",
-                                            "plane",      "particle",    "insertion",
+                                            "plane",      "wall",        "particle",    "insertion",
                                             "packing"};
 inline const std::vector<std::string> kContactPoints = {"face_centroid", "epa", "bullet_manifold", "crowned"};
 inline const std::vector<std::string> kCentroidWeights = {"depth", "area"};
@@ -123,6 +123,9 @@ class SceneParser {
   void readVessel(const toml::table& t);
 
   void readPlane(const toml::table& t, std::size_t i);
+  /// [[wall]]: a mesh file's triangles, placed; refused, naming the file and the triangles,
+  /// when they disagree on which side faces the particles.
+  void readWall(const toml::table& t, std::size_t i);
 
   /// One particle placed by hand (towers, impacts).
   void readParticle(const toml::table& t, std::size_t i);

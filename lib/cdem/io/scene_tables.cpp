@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cdem/io/scene_parser.h"
+#include "cdem/io/wall_mesh.h"
 
 namespace cdem::io::detail {
 
@@ -198,6 +199,36 @@ void SceneParser::readPlane(const toml::table& t, std::size_t i) {
   p.point = r.vec3("point", p.point, anyFinite());
   p.material = materialRef(r.required("material"), r.path("material"));
   scene_.planes.push_back(p);
+}
+
+void SceneParser::readWall(const toml::table& t, std::size_t i) {
+  const TableReader r(rep_, t, indexPath("wall", i),
+                      {"file", "scale", "position", "orientation", "material", "until", "velocity", "angular_velocity"},
+                      "[[wall]]");
+  for (const char* moving : {"velocity", "angular_velocity"})
+    if (const toml::node* n = r.get(moving))
+      rep_.fail(n->source(), fmt::format("{}: moving walls are not built yet; a [[wall]] stands still (remove "
+                                         "the key)",
+                                         r.path(moving)));
+  WallDef w;
+  const toml::node& fileNode = r.required("file");
+  const std::string file = readString(rep_, fileNode, r.path("file"));
+  w.scale = r.number("scale", w.scale, positive());
+  w.position = r.vec3("position", w.position, anyFinite());
+  if (const toml::node* n = r.get("orientation")) w.orientation = readOrientation(*n, r.path("orientation"));
+  w.material = materialRef(r.required("material"), r.path("material"));
+  w.until = r.number("until", w.until, positive());
+  w.sourceFile = resolveMeshPath(file);
+  MeshData mesh;
+  try {
+    mesh = readWallMesh(w.sourceFile, w.scale);
+  } catch (const Error& e) {
+    rep_.fail(fileNode.source(), fmt::format("{}: {}", r.path("file"), e.what()));
+  }
+  w.vertices.reserve(mesh.vertices.size());
+  for (const Vec3& v : mesh.vertices) w.vertices.push_back(w.orientation * v + w.position);
+  w.triangles = std::move(mesh.triangles);
+  scene_.meshWalls.push_back(std::move(w));
 }
 
 void SceneParser::readParticle(const toml::table& t, std::size_t i) {

@@ -397,6 +397,14 @@ void writeWallsVtp(const std::string& path, const SceneDef& scene, const Particl
     addCell({a, b, c, d}, materialIndex(scene, plane.material));  // normal n: u x v = n
   }
 
+  // The [[wall]]s of triangles as they are, each facing the particles (counter-clockwise).
+  for (const WallDef& wall : scene.meshWalls) {
+    const int mat = materialIndex(scene, wall.material);
+    const vtkIdType first = points->GetNumberOfPoints();
+    for (const Vec3& x : wall.vertices) addPoint(x);
+    for (const auto& t : wall.triangles) addCell({first + t[0], first + t[1], first + t[2]}, mat);
+  }
+
   vtkNew<vtkPolyData> data;
   data->SetPoints(points);
   data->SetPolys(polys);

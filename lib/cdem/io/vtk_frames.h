@@ -59,7 +59,8 @@ void writeContactsVtp(const std::string& path, const Particles& particles,
 
 /// The scene's walls: the vessel as its open side (z from 0 to its height) and bottom disc,
 /// each plane as a square patch centred on its point, large enough to hold the vessel,
-/// the insertion regions and `particles`. Cell field: material (index in scene.materials).
+/// the insertion regions and `particles`, and each [[wall]]'s triangles. Cell field: material
+/// (index in scene.materials).
 void writeWallsVtp(const std::string& path, const SceneDef& scene, const Particles& particles);
 
 /// One DataSet line of a .pvd collection.

@@ -13,6 +13,15 @@
 
 namespace cdem {
 
+MeshWallInfo::MeshWallInfo(collision::MeshWall built) : mesh(std::move(built)), tree(mesh) {
+  bounds.lo = bounds.hi = mesh.vertices.front();
+  for (const Vec3& v : mesh.vertices) {
+    bounds.lo = bounds.lo.cwiseMin(v);
+    bounds.hi = bounds.hi.cwiseMax(v);
+  }
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) boxes.push_back(collision::boxOf(mesh, static_cast<int>(t)));
+}
+
 namespace {
 
 geometry::PopulationParams populationParams(const PopulationDef& d) {
@@ -100,6 +109,7 @@ struct Compiler {
   void indexMaterials();
   void buildShapes();
   void buildWalls();
+  void buildMeshWalls();
   void checkParticles() const;
   void buildFeeds();
   void checkRoom(std::size_t k, const FeedPlan& f) const;
@@ -160,6 +170,23 @@ void Compiler::buildWalls() {
     const Vec3 n = p.normal.normalized();
     model.walls.push_back(WallInfo{WallInfo::Kind::Plane, n, n.dot(p.point), 0.0, 0.0,
                              material(p.material, "plane")});
+  }
+}
+
+void Compiler::buildMeshWalls() {
+  std::int64_t features = 0;
+  for (std::size_t k = 0; k < scene.meshWalls.size(); ++k) {
+    const WallDef& d = scene.meshWalls[k];
+    const std::string where = "wall[" + std::to_string(k) + "]";
+    auto info = std::make_shared<MeshWallInfo>(collision::buildMeshWall(d.vertices, d.triangles));
+    info->material = material(d.material, where);
+    info->firstFeature = static_cast<std::int32_t>(features);
+    info->sourceFile = d.sourceFile;
+    info->until = d.until;
+    features += info->mesh.featureCount();
+    if (features >= std::numeric_limits<std::int32_t>::max() - kMeshFeatureBase)
+      throw InputError(file, 0, 0, where + ": the mesh walls have more than a billion features; decimate the meshes");
+    model.meshWalls.push_back(std::move(info));
   }
 }
 
@@ -340,6 +367,7 @@ Model compileModel(const SceneDef& scene) {
   c.indexMaterials();
   c.buildShapes();
   c.buildWalls();
+  c.buildMeshWalls();
   c.checkParticles();
   c.buildFeeds();
   model.lengthScale = std::numeric_limits<double>::infinity();

@@ -3,10 +3,15 @@
 // walls, the law of every material pair, the insertion queues and the time step. A World
 // is made from it; io compiles a scene file into one to check what only the built shapes
 // can tell (a region's room, a shape's rounding).
+#include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "cdem/collision/broad_phase.h"
+#include "cdem/collision/mesh_wall.h"
+#include "cdem/collision/triangle_tree.h"
 #include "cdem/common.h"
 #include "cdem/contact/force_law.h"
 #include "cdem/geometry/shape.h"
@@ -23,6 +28,23 @@ struct WallInfo {
   double radius = 0.0;          ///< cylinder: inner radius, axis z (m)
   double height = 0.0;          ///< cylinder: drawn height (m)
   MaterialId material = 0;
+};
+
+/// A [[wall]] of triangles as the world touches it: its features, the tree of its
+/// triangles, its bounding box, its material, and where its features start among those of
+/// all mesh walls (a contact's b is kMeshFeatureBase + firstFeature + feature).
+struct MeshWallInfo {
+  explicit MeshWallInfo(collision::MeshWall built);
+  collision::MeshWall mesh;
+  collision::TriangleTree tree;  // over `mesh`, which therefore never moves
+  collision::Aabb bounds;        // m
+  std::vector<collision::Aabb> boxes;  // per triangle (m)
+  MaterialId material = 0;
+  std::int32_t firstFeature = 0;
+  std::string sourceFile;
+  double until = std::numeric_limits<double>::infinity();  // s: taken away from this time on
+  /// Whether the wall acts on the forces of time t (s).
+  bool presentAt(double t) const { return t < until; }
 };
 
 /// One [[insertion]], ready to place: its shapes in placement order and the random stream
@@ -43,6 +65,8 @@ struct Model {
   /// A population's members (name#k) under its name, or the shape itself.
   std::map<std::string, std::vector<ShapeId>> shapeGroups;
   std::vector<WallInfo> walls;
+  /// After `walls` in the wall numbers; shared, since they never change.
+  std::vector<std::shared_ptr<const MeshWallInfo>> meshWalls;
   std::size_t materialCount = 0;
   std::vector<ContactLaw> laws;  ///< materialCount^2, by (a, b)
   bool anyRollingLaw = false;

@@ -2,9 +2,11 @@
 // What a scene asks for, as plain data with SI units and defaults. The io layer fills it
 // from a TOML file; tests and benchmarks may fill it directly.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -137,6 +139,21 @@ struct PlaneDef {
   std::string material;
 };
 
+/// A wall of triangles read from a mesh file ([[wall]]), standing still: its triangles as
+/// the scene places them (the file's scaled by `scale`, turned by `orientation`, then moved
+/// by `position`), each facing the particles' side as the file has it.
+struct WallDef {
+  std::string sourceFile;  ///< the mesh file as found, for messages and the report
+  double scale = 1.0;      ///< the file's units in metres
+  Vec3 position = Vec3::Zero();        ///< m
+  Quat orientation = Quat::Identity();
+  std::vector<Vec3> vertices;          ///< m, placed
+  std::vector<std::array<int, 3>> triangles;  ///< counter-clockwise seen from the particles
+  std::string material;
+  /// s: the wall is taken away at this time (an outlet that opens); infinite: it stays.
+  double until = std::numeric_limits<double>::infinity();
+};
+
 /// Number fraction of one shape in an insertion.
 struct ShapeFraction {
   std::string shape;
@@ -221,6 +238,9 @@ struct PackingDef {
   /// Each with its particles, normal, point, overlap, force and springs: the fields the
   /// contact schema marks for the packing file (cdem/contact/contact.h).
   std::vector<ContactRecord> contacts;
+  /// Per contact: the mesh wall's feature it touches, or -1. A mesh wall's contact has b =
+  /// kWallBase + its wall number until the world numbers the features (kMeshFeatureBase).
+  std::vector<std::int32_t> contactFeatures;
 };
 
 struct SceneDef {
@@ -242,6 +262,7 @@ struct SceneDef {
   std::vector<ShapeDef> shapes;
   VesselDef vessel;
   std::vector<PlaneDef> planes;
+  std::vector<WallDef> meshWalls;      ///< after the vessel's and the planes, in wall numbers
   std::vector<InsertionDef> insertions;
   std::vector<ParticleDef> particles;  ///< placed before the insertions
   PackingDef packing;                  ///< when the scene is a saved packing

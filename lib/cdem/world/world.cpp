@@ -50,6 +50,7 @@ void WorldImpl::forgetClearances() {
   for (StoreBlock& block : store.blocks())
     for (ContactExtras& x : block.extras) x.clearance = 0.0;
   for (ContactExtras& x : wallExtras) x.clearance = 0.0;
+  meshNearUntil.assign(meshNearUntil.size(), 0.0);
 }
 
 const std::vector<ContactRecord>& World::contacts() const {
@@ -60,6 +61,9 @@ const std::vector<ContactRecord>& World::contacts() const {
     });
     for (std::size_t slot = 0; slot < impl_->wallSlots.size(); ++slot)
       if (impl_->wallSlots[slot].touching) impl_->allContacts.push_back(impl_->wallRecord(slot));
+    for (const StoreBlock& block : impl_->meshStore)
+      for (const StoredContact& c : block.contacts)
+        if (c.touching) impl_->allContacts.push_back(toRecord(c, &block.extras[static_cast<std::size_t>(c.extras)]));
     std::sort(impl_->allContacts.begin(), impl_->allContacts.end(),
               [](const ContactRecord& x, const ContactRecord& y) { return x.key < y.key; });
     impl_->allContactsStep = impl_->steps;

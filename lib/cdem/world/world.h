@@ -47,6 +47,18 @@ class World {
   const Particles& particles() const;
   const std::vector<geometry::Shape>& shapes() const;
   const std::vector<WallInfo>& walls() const;
+  /// The [[wall]]s of triangles, numbered after walls() (shared by every copy of the scene).
+  const std::vector<std::shared_ptr<const MeshWallInfo>>& meshWalls() const;
+  /// A wall contact's wall by its number (walls(), then meshWalls()), and for a mesh wall the
+  /// feature it touches (MeshWall::patchFeature...), else -1.
+  struct WallFeature {
+    int wall = -1;
+    int feature = -1;
+  };
+  WallFeature wallFeature(std::int32_t b) const;
+  /// Particles whose centre lies outside the box of the [[wall]]s standing now: those that
+  /// have left a vessel of triangles (a hopper's discharge); 0 without such walls.
+  std::size_t outsideMeshWalls() const;
   const SceneDef& scene() const;
   /// Touching contacts of the last step, sorted by key.
   const std::vector<ContactRecord>& contacts() const;

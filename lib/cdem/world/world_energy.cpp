@@ -113,6 +113,9 @@ void World::watchContactWork(double seconds) {
   WorldImpl& m = *impl_;
   if (m.distributed() && seconds > 0)
     throw Error("the contact-work diagnostic runs on one process: run without mpirun");
+  if (!m.meshWalls.empty() && seconds > 0)
+    throw Error("the contact-work diagnostic does not follow the contacts of [[wall]]s of triangles yet: run it on "
+                "a scene without them");
   m.workWindow = seconds > 0 ? seconds : 0.0;
   m.workWindowStart = m.time;
   m.workTracks.clear();

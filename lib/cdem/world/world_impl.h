@@ -72,6 +72,33 @@ class WorldImpl {
   ContactExtras* wallGeometry(ParticleId p, const WallInfo& wall, const ContactLaw& wallLaw, StoredContact& c,
                               ContactExtras& x, double& apartBy) const;
   void noteDeepestWallContact();
+  /// The [[wall]]s of triangles against every particle (world_mesh_walls.cpp), after the
+  /// shared forces: every process does it all, alike.
+  void stageMeshWalls();
+  /// World::wallFeature.
+  World::WallFeature wallFeatureOf(std::int32_t b) const;
+  /// What one group of particles found against the mesh walls, summed in group order.
+  struct MeshTally {
+    ContactEnergy energy;
+    std::int64_t fallbacks = 0, touching = 0;
+    double releasing = 0.0;  // J: held by the contacts of walls taken away at the next step
+    double deepest = 0.0;  // overlap over the particle's size
+    ParticleId deepestA = -1;
+    std::int32_t deepestB = -1;
+  };
+  /// Group g's particles against the mesh walls: their contacts into nextMeshStore[g].
+  void meshWallGroup(std::size_t g, MeshTally& tally);
+  /// Particle p against every mesh wall near it, with its records [from, to) of last step's
+  /// block `old`: its contacts, forces and torques, into `out`.
+  void meshWallsOf(ParticleId p, const StoreBlock& old, std::size_t from, std::size_t to, StoreBlock& out,
+                   MeshTally& tally);
+  /// Particle i's triangles that meet `box` grown by the skin, into meshNear[i].
+  void lookUpNearTriangles(std::size_t i, const collision::Aabb& box);
+  /// One contact of particle p with mesh feature b, its springs from `before` (or none):
+  /// its record into `out`, its force and torque into p's sums, its terms into `tally`;
+  /// `leaving`: its wall is taken away at the next step.
+  void meshWallContact(ParticleId p, std::int32_t b, const ContactGeometry& geometry, const StoredRef& before,
+                       const ContactLaw& wallLaw, bool leaving, StoreBlock& out, MeshTally& tally);
   void stageLocalDamping();
   /// `energy` gets the contact's terms of the ledger.
   void applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
@@ -93,6 +120,9 @@ class WorldImpl {
   void placeParticles(const Model& model);
   /// Springs of a saved packing's contacts, for the first narrow phase to continue.
   void restoreContacts();
+  /// A saved packing's contact with feature `feature` of mesh wall saved.b - kWallBase, as
+  /// the mesh walls' store keeps it.
+  ContactRecord meshWallRecord(const ContactRecord& saved, std::int32_t feature) const;
   void checkState() const;
   /// Appends a particle of shape s; `placed` is true for one inserted during the run,
   /// whose leapfrog state then starts from its weight alone (it touches nothing).
@@ -269,6 +299,7 @@ class WorldImpl {
   // Some law has rolling resistance: without one, no candidate looks its law up for it.
   bool anyRollingLaw = false;
   std::vector<WallInfo> walls;
+  std::vector<std::shared_ptr<const MeshWallInfo>> meshWalls;
   Particles particles;
   /// Every particle the scene places, by hand and by its insertions: the particle arrays
   /// have room for them from the start, so that their storage never moves.
@@ -301,6 +332,8 @@ class WorldImpl {
   /// sphere and a wall, are apart exactly when their bounding spheres are): it keeps no
   /// counters, which cost it 5 % of its step.
   bool skipsApart() const { return scene.contactPoint.skipApart && !sphereList; }
+  /// Whether the travel counters are kept: for the pairs skipped, or for the mesh walls.
+  bool countsTravel() const { return skipsApart() || (scene.contactPoint.skipApart && !meshWalls.empty()); }
   /// Every pair is tested at the next step, as after a restore (the state was edited).
   void forgetClearances();
   double dt = 0.0;
@@ -329,6 +362,19 @@ class WorldImpl {
   // contact is a face contact for any flat-faced particle).
   std::vector<StoredContact> wallSlots;
   std::vector<ContactExtras> wallExtras;
+  // The mesh walls' contacts: one block per group of kGroup particles, each in (particle,
+  // feature) order, every contact with extras; the step writes the next while it reads these.
+  std::vector<StoreBlock> meshStore, nextMeshStore;
+  std::vector<MeshTally> meshTallies;
+  double meshReleasing = 0.0;  // J: MeshTally::releasing of this step, summed
+  // Per particle: the mesh walls' triangles within the skin of its box when last looked up,
+  // by wall and triangle, and the travel counter's value (less the reach) up to which they
+  // hold every triangle within its reach; 0: look up again. Forgotten with the clearances.
+  struct NearTriangle {
+    std::int32_t wall, triangle;
+  };
+  std::vector<std::vector<NearTriangle>> meshNear;
+  std::vector<double> meshNearUntil;
   std::vector<std::int64_t> wallDeepest; // per particle: its deepest wall slot, or -1
   // Per wall slot: 0 once reset and out of reach. Apart from the records, so that a far
   // particle's check reads a byte, not a record's cache lines.

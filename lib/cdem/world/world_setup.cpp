@@ -16,6 +16,7 @@ WorldImpl::WorldImpl(Model model, std::shared_ptr<Communicator> processes)
       laws(std::move(model.laws)),
       anyRollingLaw(model.anyRollingLaw),
       walls(std::move(model.walls)),
+      meshWalls(std::move(model.meshWalls)),
       lengthScale(model.lengthScale),
       skin(scene.skinFraction * model.lengthScale),
       dt(model.dt),
@@ -64,7 +65,14 @@ void WorldImpl::placeParticles(const Model& model) {
 void WorldImpl::restoreContacts() {
   const std::size_t nw = walls.size();
   std::vector<ContactRecord> packed;
-  for (const ContactRecord& c : scene.packing.contacts) {
+  std::vector<ContactRecord> meshPacked;  // in the packing's order, which is key order
+  for (std::size_t k = 0; k < scene.packing.contacts.size(); ++k) {
+    const ContactRecord& c = scene.packing.contacts[k];
+    const std::int32_t feature = k < scene.packing.contactFeatures.size() ? scene.packing.contactFeatures[k] : -1;
+    if (feature >= 0) {
+      meshPacked.push_back(meshWallRecord(c, feature));
+      continue;
+    }
     if (isWall(c.b)) {
       const std::size_t slot =
           static_cast<std::size_t>(c.a) * nw + static_cast<std::size_t>(c.b - kWallBase);
@@ -89,6 +97,32 @@ void WorldImpl::restoreContacts() {
   for (const ContactRecord& r : packed)
     if (owns(r.a)) restored.append(r);
   store.assign(std::move(restored));
+  std::sort(meshPacked.begin(), meshPacked.end(),
+            [](const ContactRecord& x, const ContactRecord& y) { return x.key < y.key; });
+  meshStore.assign((particles.size() + kGroup - 1) / kGroup, StoreBlock{});
+  for (const ContactRecord& r : meshPacked) meshStore[static_cast<std::size_t>(r.a) / kGroup].append(r, true);
+}
+
+ContactRecord WorldImpl::meshWallRecord(const ContactRecord& saved, std::int32_t feature) const {
+  const std::size_t k = static_cast<std::size_t>(saved.b - kWallBase) - walls.size();
+  const MeshWallInfo& wall = *meshWalls[k];
+  if (feature >= wall.mesh.featureCount())
+    throw SceneError(scene.sourceFile, "packing.contacts",
+                     fmt::format("particle {}: feature {} of wall {} does not exist (it has {} features); the "
+                                 "packing was written for another mesh",
+                                 saved.a, feature, saved.b - kWallBase, wall.mesh.featureCount()));
+  ContactRecord r;
+  r.a = saved.a;
+  r.b = kMeshFeatureBase + wall.firstFeature + feature;
+  r.key = contactKey(r.a, r.b);
+  r.tangentialSpring = saved.tangentialSpring;
+  r.rollingSpring = saved.rollingSpring;
+  r.twistingSpring = saved.twistingSpring;
+  r.lastNormal = saved.geometry.normal;
+  // Touching, so that the first step hands its springs on should the feature change.
+  r.geometry.point = saved.geometry.point;
+  r.touching = true;
+  return r;
 }
 
 ParticleId WorldImpl::addParticle(ShapeId id, MaterialId m, const Vec3& x, const Quat& q,

@@ -361,6 +361,8 @@ std::size_t World::touchingContacts() const {
   std::size_t n = 0;
   m.store.forEach([&](const StoredContact& c, const ContactExtras*) { n += c.touching ? 1 : 0; });
   for (const StoredContact& c : m.wallSlots) n += c.touching ? 1 : 0;
+  for (const StoreBlock& block : m.meshStore)
+    for (const StoredContact& c : block.contacts) n += c.touching ? 1 : 0;
   return n;
 }
 

@@ -65,7 +65,7 @@ std::string World::saveState() const {
   ByteWriter w(out);
   w.put(m.time);
   w.put(m.steps);
-  w.put(static_cast<std::uint64_t>(m.walls.size()));
+  w.put(static_cast<std::uint64_t>(m.walls.size() + m.meshWalls.size()));
   w.put(static_cast<std::uint64_t>(m.shapes.size()));
   for (const geometry::Shape& shape : m.shapes) w.put(shapeFingerprint(shape));
   const Particles& p = m.particles;
@@ -92,6 +92,15 @@ std::string World::saveState() const {
   store.forEach([&](const StoredContact& c, const ContactExtras* x) { putRecord(w, toRecord(c, x)); });
   w.put(static_cast<std::uint64_t>(m.wallSlots.size()));
   for (std::size_t slot = 0; slot < m.wallSlots.size(); ++slot) putRecord(w, m.wallRecord(slot));
+  // The mesh walls' contacts, when the scene has such walls: in (particle, feature) order.
+  if (!m.meshWalls.empty()) {
+    std::uint64_t meshContacts = 0;
+    for (const StoreBlock& block : m.meshStore) meshContacts += block.contacts.size();
+    w.put(meshContacts);
+    for (const StoreBlock& block : m.meshStore)
+      for (const StoredContact& c : block.contacts) putRecord(w, toRecord(c, &block.extras[static_cast<std::size_t>(c.extras)]));
+    w.put(m.meshReleasing);
+  }
   w.put(static_cast<std::uint64_t>(m.feeds.size()));
   for (const WorldImpl::Feed& f : m.feeds) {
     w.put(static_cast<std::uint64_t>(f.queue.size()));
@@ -115,7 +124,8 @@ struct SavedState {
   std::int64_t steps = 0;
   Particles particles;
   std::vector<double> travel;
-  std::vector<ContactRecord> contacts, wallSlots;
+  std::vector<ContactRecord> contacts, wallSlots, meshContacts;
+  double meshReleasing = 0;
   std::vector<WorldImpl::Feed> feeds;
   WorldImpl::Ledger ledger;
   NarrowPhaseStats stats;
@@ -125,10 +135,10 @@ struct SavedState {
 void checkScene(const WorldImpl& m, ByteReader& r) {
   const auto walls = r.get<std::uint64_t>();
   const auto shapes = r.get<std::uint64_t>();
-  if (walls != m.walls.size() || shapes != m.shapes.size())
+  if (walls != m.walls.size() + m.meshWalls.size() || shapes != m.shapes.size())
     throw Error("checkpoint: it was written for a scene with " + std::to_string(walls) +
                 " walls and " + std::to_string(shapes) + " shapes, this one has " +
-                std::to_string(m.walls.size()) + " and " + std::to_string(m.shapes.size()));
+                std::to_string(m.walls.size() + m.meshWalls.size()) + " and " + std::to_string(m.shapes.size()));
   for (const geometry::Shape& shape : m.shapes)
     if (r.get<std::uint64_t>() != shapeFingerprint(shape))
       throw Error("checkpoint: shape '" + shape.name + "' is not the one the checkpoint was written "
@@ -175,6 +185,20 @@ void readContacts(const WorldImpl& m, ByteReader& r, SavedState& s) {
   wallSlots.resize(r.count(recordBytes()));
   for (ContactRecord& c : wallSlots) c = getRecord(r);
   if (wallSlots.size() != n * m.walls.size()) throw Error("checkpoint: wall contacts do not match the particles");
+  if (!m.meshWalls.empty()) {
+    s.meshContacts.resize(r.count(recordBytes()));
+    for (ContactRecord& c : s.meshContacts) c = getRecord(r);
+    std::int32_t features = 0;
+    for (const auto& wall : m.meshWalls) features += wall->mesh.featureCount();
+    for (std::size_t k = 0; k < s.meshContacts.size(); ++k) {
+      const ContactRecord& c = s.meshContacts[k];
+      if (c.a < 0 || static_cast<std::size_t>(c.a) >= n || !isMeshFeature(c.b) || c.b - kMeshFeatureBase >= features)
+        throw Error("checkpoint: a contact with a mesh wall names a particle or a feature that does not exist");
+      if (c.key != contactKey(c.a, c.b) || (k > 0 && s.meshContacts[k - 1].key >= c.key))
+        throw Error("checkpoint: the mesh walls' contacts are not in order");
+    }
+    s.meshReleasing = r.get<double>();
+  }
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     const ContactRecord& c = contacts[k];
     if (c.a < 0 || static_cast<std::size_t>(c.a) >= n || c.b <= c.a || static_cast<std::size_t>(c.b) >= n)
@@ -220,7 +244,11 @@ void adopt(WorldImpl& m, SavedState s) {
   m.wallExtras.assign(s.wallSlots.size(), ContactExtras{});
   for (std::size_t slot = 0; slot < s.wallSlots.size(); ++slot)
     fromRecord(s.wallSlots[slot], m.wallSlots[slot], m.wallExtras[slot]);
+  m.meshStore.assign((s.particles.size() + kGroup - 1) / kGroup, StoreBlock{});
+  for (const ContactRecord& c : s.meshContacts) m.meshStore[static_cast<std::size_t>(c.a) / kGroup].append(c, true);
   m.travel = std::move(s.travel);
+  m.meshNearUntil.clear();
+  m.meshReleasing = s.meshReleasing;
   // A slot is live exactly when its last look found it within reach; before the first step
   // every slot is looked at.
   m.wallLive.clear();

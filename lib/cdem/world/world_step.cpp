@@ -44,6 +44,7 @@ void WorldImpl::computeForces() {
   stageForces();
   stageWalls();
   if (distributed()) stageShare();
+  stageMeshWalls();
   stageLocalDamping();
 }
 
@@ -74,7 +75,7 @@ void WorldImpl::stageBroadPhase() {
   // point moves at most |v| + |omega| r_bound.
   double fastest = 0;
   travel.resize(particles.size(), 0.0);
-  const bool counts = skipsApart();
+  const bool counts = countsTravel();
   for (std::size_t i = 0; i < particles.size(); ++i) {
     const double r = particles.boundingRadius[i];
     fastest = std::max(fastest, particles.velocity[i].norm() + particles.omegaBody[i].norm() * r);
@@ -519,7 +520,9 @@ void WorldImpl::checkState() const {
                   " has a non-finite position or velocity" + advice);
   }
   if (maxOverlapRatio > scene.maxOverlapFraction) {
-    const std::string other = isWall(maxOverlapB) ? "wall " + std::to_string(maxOverlapB - kWallBase)
+    const World::WallFeature wall = wallFeatureOf(maxOverlapB);
+    const std::string other = isWall(maxOverlapB) ? "wall " + std::to_string(wall.wall) +
+                                                        (wall.feature >= 0 ? " (feature " + std::to_string(wall.feature) + ")" : "")
                                                    : "particle " + std::to_string(maxOverlapB);
     throw Error("step " + std::to_string(steps) + ": overlap of particle " +
                 std::to_string(maxOverlapA) + " with " + other + " is " +
