@@ -112,7 +112,7 @@ void writeParaViewFiles(const World& world, const analysis::PackingAnalysis& a, 
                         a.coordination, time, fields);
   io::writeContactsVtp((dir / "contacts.vtp").string(), world.particles(), world.contacts(),
                        time);
-  io::writeWallsVtp((dir / "walls.vtp").string(), world.scene(), world.particles());
+  io::writeWallsVtp((dir / "walls.vtp").string(), world.scene(), world.particles(), world.time());
 }
 
 std::string plusMinus(double x) { return std::isfinite(x) ? fmt::format(" ± {:.3f}", x) : std::string(); }

@@ -267,11 +267,96 @@ TEST(MeshWallScene, AWallTakenAwayLetsGoAndKeepsTheLedger) {
   EXPECT_LT(std::abs(w.energy().residual - before), 1e-3 * held) << "the ledger keeps the spring's energy";
 }
 
-// A heap of cubes and spheres poured into a groove and onto a ridge's end: many features,
-// springs passed on from face to edge, a few hundred contacts with the walls.
+// A floor moving at u carries a body as a still floor carries one moving u slower: the same
+// motion relative to the floor, to round-off (Galilean invariance of the contact law), and
+// the energy the moving floor puts in is in the ledger, which balances.
+TEST(MeshWallScene, AMovingFloorCarriesABodyAsAStillOneSeenFromIt) {
+  const Vec3 u(0.3, -0.1, 0.0);
+  SceneDef s = baseScene(Vec3(0, 0, -9.81), 0.5);
+  const Quat q(Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()));
+  SceneDef still = s, moving = s;
+  still.particles = {particle("cube", Vec3(0, 0, 0.012), Vec3(0.1, 0.05, 0) - u, Vec3(3, -2, 1), q)};
+  moving.particles = {particle("cube", Vec3(0, 0, 0.012), Vec3(0.1, 0.05, 0), Vec3(3, -2, 1), q)};
+  still.meshWalls.push_back(floorOfTriangles(10));
+  WallDef belt = floorOfTriangles(10);
+  belt.motion.velocity = u;
+  moving.meshWalls.push_back(belt);
+  World a(still), b(moving);
+  double largest = 0;
+  while (a.time() < 0.2) {
+    a.step();
+    b.step();
+    const Vec3 seen = b.particles().position[0] - b.time() * u;
+    largest = std::max(largest, (seen - a.particles().position[0]).norm());
+  }
+  ASSERT_EQ(b.contacts().size(), a.contacts().size());
+  ASSERT_GT(a.contacts().size(), 0u) << "the cube should end on the floor";
+  EXPECT_LT(largest, 1e-9) << "m: the motion relative to the floor";
+  EXPECT_LT((b.particles().velocity[0] - u - a.particles().velocity[0]).norm(), 1e-9);
+  // Carried at u in the end, the cube holds m u^2 / 2 more than on the still floor: work the
+  // belt did, less what friction took while the cube caught up.
+  const EnergyLedger e = b.energy();
+  EXPECT_GT(e.externalWork, 0.0);
+  // The residual is the still floor's (its impacts' step error), the belt's work all in the
+  // ledger: left out, the residual would be that work.
+  EXPECT_NEAR(e.residual, a.energy().residual, 1e-6 * e.externalWork) << "the belt's work is in the ledger";
+}
+
+// A drum turning about its horizontal axis with a ball inside: the ball settles at the
+// bottom rolling without slipping, its surface at the drum's speed, spinning at omega R / r
+// the same way round as the drum.
+TEST(MeshWallScene, ABallInATurningDrumRollsAtTheDrumsSurfaceSpeed) {
+  const double R = 0.05, r = 0.005, omega = 2.0;
+  SceneDef s = baseScene(Vec3(0, 0, -9.81), 0.5, 0.3);
+  // A cylinder of 256 facets round the y axis, 0.04 m long, open at both ends, facing in.
+  WallDef drum;
+  drum.sourceFile = "drum.obj";
+  drum.material = "grain";
+  constexpr int kFacets = 256;
+  for (int k = 0; k < kFacets; ++k) {
+    const double a = 2 * kPi * k / kFacets;
+    drum.vertices.emplace_back(R * std::cos(a), -0.02, R * std::sin(a));
+    drum.vertices.emplace_back(R * std::cos(a), 0.02, R * std::sin(a));
+  }
+  for (int k = 0; k < kFacets; ++k) {
+    const int a0 = 2 * k, a1 = 2 * k + 1, b0 = 2 * ((k + 1) % kFacets), b1 = b0 + 1;
+    drum.triangles.push_back({a0, b0, b1});
+    drum.triangles.push_back({a0, b1, a1});
+  }
+  drum.motion.angularVelocity = Vec3(0, omega, 0);
+  s.meshWalls.push_back(drum);
+  s.particles = {particle("ball", Vec3(0, 0, -R + r + 1e-4))};
+  World w(s);
+  ASSERT_EQ(w.meshWalls()[0]->mesh.patches.size(), static_cast<std::size_t>(kFacets)) << "facing in, one patch a facet";
+  // It swings about the bottom as a rolling pendulum (a period of about 0.5 s, barely
+  // damped while it rolls without slipping): its spin and place averaged over the last 0.5 s.
+  while (w.time() < 1.0) w.step();
+  double spin = 0, x = 0;
+  int n = 0;
+  for (; w.time() < 1.5; ++n) {
+    w.step();
+    spin += w.particles().omegaWorld(0).y();
+    x += w.particles().position[0].x();
+  }
+  // The facets' flats lie within R (1 - cos(pi / 256)) = 4e-6 of the circle; the swing's
+  // half-period average leaves a few per cent.
+  EXPECT_NEAR(spin / n, omega * R / r, 0.03 * omega * R / r);
+  EXPECT_LT(std::abs(x / n), 0.2 * r) << "about the bottom";
+  // The drum's work is in the ledger: left out, the residual would be all of it. The ball
+  // passes some 125 creases between facets, each held by one facet at a time
+  // (mergeShallowCreases): pressed by two at once there, it left 10 % of the work.
+  const EnergyLedger e = w.energy();
+  EXPECT_GT(e.externalWork, e.kinetic);
+  EXPECT_LT(std::abs(e.residual), 1e-3 * e.externalWork);
+}
+
+// A heap of cubes and spheres poured into a groove turning slowly about the vertical: many
+// features, springs passed on from face to edge, a moving wall's frame.
 SceneDef pourOnTriangles() {
   SceneDef s = baseScene(Vec3(0, 0, -9.81), 0.5);
-  s.meshWalls.push_back(groove(0.5, 0.06));
+  WallDef turning = groove(0.5, 0.06);
+  turning.motion.angularVelocity = Vec3(0, 0, 0.5);
+  s.meshWalls.push_back(turning);
   for (int k = 0; k < 24; ++k) {
     const double x = -0.02 + 0.04 * ((k * 7) % 24) / 23.0, y = -0.04 + 0.08 * ((k * 5) % 24) / 23.0;
     s.particles.push_back(particle(k % 2 ? "cube" : "ball", Vec3(x, y, 0.03 + 0.012 * (k % 3)), Vec3(0, 0, -0.2),

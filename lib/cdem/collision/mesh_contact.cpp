@@ -133,6 +133,29 @@ namespace {
 /// A patch that holds a contact: under the contact point, or at its rim.
 bool holds(PatchTouch t) { return t == PatchTouch::Inside || t == PatchTouch::Rim; }
 
+}  // namespace
+
+void mergeShallowCreases(const MeshWall& wall, std::vector<MeshHit>& hits) {
+  const double cosine = std::cos(kShallowCrease);
+  const int patches = wall.edgeFeature(0);
+  for (std::size_t i = 0; i < hits.size(); ++i) {
+    if (hits[i].feature >= patches) continue;
+    for (std::size_t j = 0; j < hits.size(); ++j) {
+      if (j == i || hits[j].feature >= patches) continue;
+      const ContactGeometry &a = hits[i].geometry, &b = hits[j].geometry;
+      // The deeper holds; of two as deep, the patch that comes first.
+      const bool beaten = b.overlap > a.overlap || (b.overlap == a.overlap && j < i);
+      if (beaten && a.normal.dot(b.normal) > cosine) {
+        hits[i].feature = -1;
+        break;
+      }
+    }
+  }
+  hits.erase(std::remove_if(hits.begin(), hits.end(), [](const MeshHit& h) { return h.feature < 0; }), hits.end());
+}
+
+namespace {
+
 /// The feature the point nearest the sphere lies on, as a contact would be kept under:
 /// flat edges and vertices are their patch's; grooves and concave corners none (-1).
 int featureOf(const MeshWall& m, int t, const Nearest& n) {
@@ -225,6 +248,7 @@ void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::
                                         : vertexHit(sphere, wall, f - vertices, reach, h.geometry);
     if (touched) hits.push_back(h);
   }
+  mergeShallowCreases(wall, hits);
 }
 
 namespace {
@@ -485,6 +509,7 @@ void collideWithMesh(const Pose& body, const MeshWall& wall, const std::vector<i
                                         : collideVertex(body, wall, f - vertices, reach, h.geometry, options);
     if (touched) hits.push_back(h);
   }
+  mergeShallowCreases(wall, hits);
 }
 
 }  // namespace cdem::collision

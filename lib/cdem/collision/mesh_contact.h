@@ -53,7 +53,8 @@ struct MeshHit {
 /// ridge, a rim or a vertex is touched at its point nearest the centre, only where that
 /// point is nearer than the faces and edges beside it (the centre within the feature's
 /// normal cone, strictly, so that a patch and its rim never both hold a contact). Grooves
-/// and flat edges are never touched on their own: a sphere in a groove touches both faces.
+/// and flat edges are never touched on their own: a sphere in a groove touches both faces,
+/// or in a crease shallower than kShallowCrease the deeper alone (mergeShallowCreases).
 void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::vector<int>& near, double reach,
                            std::vector<MeshHit>& hits, const ContactPointOptions& options = {});
 
@@ -76,10 +77,22 @@ bool collideEdge(const Pose& body, const MeshWall& wall, int edge, double reach,
 bool collideVertex(const Pose& body, const MeshWall& wall, int vertex, double reach, ContactGeometry& out,
                    const ContactPointOptions& options = {});
 
+/// Patches whose planes meet at less than this (rad) are one curved surface cut into facets
+/// (a cylinder of 36 facets or more): a body in the shallow groove between two of them
+/// overlaps both planes by nearly the same depth, and two contacts would press it about
+/// twice as hard as the surface does, for as long as it lies over both.
+constexpr double kShallowCrease = 10.0 * kPi / 180.0;
+
+/// Of the patches' contacts in `hits` whose normals lie within kShallowCrease of each other,
+/// the deepest alone (of equal depths, the first): as a body moves across such a crease its
+/// contact passes from one facet to the next where the two are as deep, so that its force
+/// keeps its size and turns by the crease's angle.
+void mergeShallowCreases(const MeshWall& wall, std::vector<MeshHit>& hits);
+
 /// Any body against the wall's triangles `near` (TriangleTree::query of its box grown by
 /// `reach`): a sphere as collideSphereWithMesh; another shape touches patches
 /// (collidePatch), ridges and rims (collideEdge) and corners (collideVertex), one hit per
-/// feature, by feature.
+/// feature, by feature; shallow creases merged (mergeShallowCreases), as for a sphere.
 void collideWithMesh(const Pose& body, const MeshWall& wall, const std::vector<int>& near, double reach,
                      std::vector<MeshHit>& hits, const ContactPointOptions& options = {});
 

@@ -98,7 +98,8 @@ def show_series(folder=None, series=SERIES, view=None, color_by="velocity"):
     if paths(CONTACTS):
         out["contacts"] = XMLPolyDataReader(registrationName="contacts", FileName=paths(CONTACTS))
     if paths(WALLS):
-        out["walls"] = XMLPolyDataReader(registrationName="walls", FileName=paths(WALLS)[:1])
+        walls = paths(WALLS)  # one file, or with moving walls one a frame
+        out["walls"] = XMLPolyDataReader(registrationName="walls", FileName=walls if len(set(walls)) > 1 else walls[:1])
         Show(out["walls"], view).Opacity = 0.25
     # From the side and above (gravity is -z), fitted to what is shown.
     view.CameraFocalPoint, view.CameraPosition, view.CameraViewUp = [0, 0, 0], [1, -2, 1.2], [0, 0, 1]

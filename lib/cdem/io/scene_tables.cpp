@@ -205,11 +205,6 @@ void SceneParser::readWall(const toml::table& t, std::size_t i) {
   const TableReader r(rep_, t, indexPath("wall", i),
                       {"file", "scale", "position", "orientation", "material", "until", "velocity", "angular_velocity"},
                       "[[wall]]");
-  for (const char* moving : {"velocity", "angular_velocity"})
-    if (const toml::node* n = r.get(moving))
-      rep_.fail(n->source(), fmt::format("{}: moving walls are not built yet; a [[wall]] stands still (remove "
-                                         "the key)",
-                                         r.path(moving)));
   WallDef w;
   const toml::node& fileNode = r.required("file");
   const std::string file = readString(rep_, fileNode, r.path("file"));
@@ -218,6 +213,9 @@ void SceneParser::readWall(const toml::table& t, std::size_t i) {
   if (const toml::node* n = r.get("orientation")) w.orientation = readOrientation(*n, r.path("orientation"));
   w.material = materialRef(r.required("material"), r.path("material"));
   w.until = r.number("until", w.until, positive());
+  w.motion.origin = w.position;
+  w.motion.velocity = r.vec3("velocity", w.motion.velocity, anyFinite());
+  w.motion.angularVelocity = r.vec3("angular_velocity", w.motion.angularVelocity, anyFinite());
   w.sourceFile = resolveMeshPath(file);
   MeshData mesh;
   try {

@@ -327,7 +327,7 @@ void writeContactsVtp(const std::string& path, const Particles& particles,
   writePolyDataAtomic(data, path);
 }
 
-void writeWallsVtp(const std::string& path, const SceneDef& scene, const Particles& particles) {
+void writeWallsVtp(const std::string& path, const SceneDef& scene, const Particles& particles, double time) {
   // Enough segments that the cylinder looks round at the particle scale of a typical scene.
   constexpr int kSegments = 96;
   auto points = vtkSmartPointer<vtkPoints>::New();
@@ -401,7 +401,7 @@ void writeWallsVtp(const std::string& path, const SceneDef& scene, const Particl
   for (const WallDef& wall : scene.meshWalls) {
     const int mat = materialIndex(scene, wall.material);
     const vtkIdType first = points->GetNumberOfPoints();
-    for (const Vec3& x : wall.vertices) addPoint(x);
+    for (const Vec3& x : wall.vertices) addPoint(wall.motion.toWorld(time, x));
     for (const auto& t : wall.triangles) addCell({first + t[0], first + t[1], first + t[2]}, mat);
   }
 

@@ -61,7 +61,8 @@ void writeContactsVtp(const std::string& path, const Particles& particles,
 /// each plane as a square patch centred on its point, large enough to hold the vessel,
 /// the insertion regions and `particles`, and each [[wall]]'s triangles. Cell field: material
 /// (index in scene.materials).
-void writeWallsVtp(const std::string& path, const SceneDef& scene, const Particles& particles);
+/// A moving [[wall]] is drawn where it is at `time` (s).
+void writeWallsVtp(const std::string& path, const SceneDef& scene, const Particles& particles, double time = 0.0);
 
 /// One DataSet line of a .pvd collection.
 struct PvdEntry {

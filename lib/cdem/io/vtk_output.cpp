@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <system_error>
 
@@ -53,6 +54,10 @@ void VtkSeriesWriter::writeFrame(const World& world) {
     }
   }
   const double t = world.time();
+  // Moving walls are drawn where they are, a file a frame.
+  const bool wallsMove = std::any_of(world.scene().meshWalls.begin(), world.scene().meshWalls.end(),
+                                     [](const WallDef& w) { return w.motion.moving(); });
+  const std::string wallsFile = wallsMove ? fmt::format("{}walls_{:06d}.vtp", prefix, frame_) : kWallsFile;
   const std::string particlesFile = fmt::format("{}particles_{:06d}.vtp", prefix, frame_);
   const std::string contactsFile = fmt::format("{}contacts_{:06d}.vtp", prefix, frame_);
   // A frame is its two files and its line in the .pvd, or nothing: a failed write takes
@@ -68,13 +73,19 @@ void VtkSeriesWriter::writeFrame(const World& world) {
     written.push_back(inDir(particlesFile));
     writeContactsVtp(inDir(contactsFile), world.particles(), world.contacts(), t);
     written.push_back(inDir(contactsFile));
+    if (wallsMove) {
+      writeWallsVtp(inDir(wallsFile), world.scene(), world.particles(), t);
+      written.push_back(inDir(wallsFile));
+    }
     particleFrames_.emplace_back(t, particlesFile);
     contactFrames_.emplace_back(t, contactsFile);
+    wallFrames_.push_back(wallsFile);
     writePvd();
   } catch (...) {
     if (particleFrames_.size() > static_cast<std::size_t>(frame_)) {
       particleFrames_.pop_back();
       contactFrames_.pop_back();
+      wallFrames_.pop_back();
     }
     std::error_code ec;
     for (const std::string& f : written) std::filesystem::remove(f, ec);
@@ -97,7 +108,7 @@ void VtkSeriesWriter::writePvd() {
     const double t = particleFrames_[k].first;
     entries.push_back({t, kParticlesPart, particleFrames_[k].second});
     entries.push_back({t, kContactsPart, contactFrames_[k].second});
-    entries.push_back({t, kWallsPart, kWallsFile});
+    entries.push_back({t, kWallsPart, wallFrames_[k]});
   }
   writeFileAtomic(pvdPath_, pvdText(entries));
 }

@@ -43,6 +43,7 @@ class VtkSeriesWriter {
   bool wallsWritten_ = false;
   std::vector<std::pair<double, std::string>> particleFrames_;
   std::vector<std::pair<double, std::string>> contactFrames_;
+  std::vector<std::string> wallFrames_;  // a file a frame: walls.vtp, or with moving walls their own
 };
 
 }  // namespace cdem::io

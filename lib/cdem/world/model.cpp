@@ -183,6 +183,7 @@ void Compiler::buildMeshWalls() {
     info->firstFeature = static_cast<std::int32_t>(features);
     info->sourceFile = d.sourceFile;
     info->until = d.until;
+    info->motion = d.motion;
     features += info->mesh.featureCount();
     if (features >= std::numeric_limits<std::int32_t>::max() - kMeshFeatureBase)
       throw InputError(file, 0, 0, where + ": the mesh walls have more than a billion features; decimate the meshes");

@@ -139,9 +139,30 @@ struct PlaneDef {
   std::string material;
 };
 
-/// A wall of triangles read from a mesh file ([[wall]]), standing still: its triangles as
-/// the scene places them (the file's scaled by `scale`, turned by `orientation`, then moved
-/// by `position`), each facing the particles' side as the file has it.
+/// How a [[wall]] moves: its origin (where the scene placed the file's origin) moves at
+/// `velocity`, and the wall turns about it at `angularVelocity`, from its place at t = 0.
+/// Its pose is a function of the time, never summed from step to step.
+struct WallMotion {
+  Vec3 origin = Vec3::Zero();           ///< m, at t = 0
+  Vec3 velocity = Vec3::Zero();         ///< m/s
+  Vec3 angularVelocity = Vec3::Zero();  ///< rad/s, world frame
+  bool moving() const { return velocity != Vec3::Zero() || angularVelocity != Vec3::Zero(); }
+  Vec3 originAt(double t) const { return origin + t * velocity; }
+  /// The turn since t = 0.
+  Quat turnAt(double t) const {
+    const double w = angularVelocity.norm();
+    return w > 0 ? Quat(Eigen::AngleAxisd(w * t, angularVelocity / w)) : Quat::Identity();
+  }
+  /// Where the wall's point that was at x at t = 0 is at time t, and back.
+  Vec3 toWorld(double t, const Vec3& x) const { return originAt(t) + turnAt(t) * (x - origin); }
+  Vec3 toPlaced(double t, const Vec3& x) const { return origin + turnAt(t).conjugate() * (x - originAt(t)); }
+  /// The velocity of the wall's point now at x, at time t (m/s).
+  Vec3 velocityAt(double t, const Vec3& x) const { return velocity + angularVelocity.cross(x - originAt(t)); }
+};
+
+/// A wall of triangles read from a mesh file ([[wall]]): its triangles as the scene places
+/// them at t = 0 (the file's scaled by `scale`, turned by `orientation`, then moved by
+/// `position`), each facing the particles' side as the file has it, and how it moves.
 struct WallDef {
   std::string sourceFile;  ///< the mesh file as found, for messages and the report
   double scale = 1.0;      ///< the file's units in metres
@@ -152,6 +173,7 @@ struct WallDef {
   std::string material;
   /// s: the wall is taken away at this time (an outlet that opens); infinite: it stays.
   double until = std::numeric_limits<double>::infinity();
+  WallMotion motion;  ///< origin = position; still by default
 };
 
 /// Number fraction of one shape in an insertion.

@@ -82,6 +82,7 @@ class WorldImpl {
     ContactEnergy energy;
     std::int64_t fallbacks = 0, touching = 0;
     double releasing = 0.0;  // J: held by the contacts of walls taken away at the next step
+    double wallWork = 0.0;   // J: done on the bodies by moving walls over this step
     double deepest = 0.0;  // overlap over the particle's size
     ParticleId deepestA = -1;
     std::int32_t deepestB = -1;
@@ -96,9 +97,16 @@ class WorldImpl {
   void lookUpNearTriangles(std::size_t i, const collision::Aabb& box);
   /// One contact of particle p with mesh feature b, its springs from `before` (or none):
   /// its record into `out`, its force and torque into p's sums, its terms into `tally`;
-  /// `leaving`: its wall is taken away at the next step.
+  /// `touch`: the law, the wall's motion at the time of the forces, whether it is taken away
+  /// at the next step.
+  struct MeshWallTouch {
+    const ContactLaw& law;
+    const WallMotion& motion;
+    double time;   // s: of the wall's pose and velocity
+    bool leaving;  // taken away at the next step
+  };
   void meshWallContact(ParticleId p, std::int32_t b, const ContactGeometry& geometry, const StoredRef& before,
-                       const ContactLaw& wallLaw, bool leaving, StoreBlock& out, MeshTally& tally);
+                       const MeshWallTouch& touch, StoreBlock& out, MeshTally& tally);
   void stageLocalDamping();
   /// `energy` gets the contact's terms of the ledger.
   void applyLaw(const ContactLaw& pairLaw, const ContactKinematics& kin, const Vec3& xa,
@@ -134,6 +142,7 @@ class WorldImpl {
                            particles.position[i], particles.orientation[i]};
   }
   collision::Aabb tightBox(ParticleId i) const;
+  static collision::Aabb tightBox(const Pose& p);
   /// Valid from the start of the force stage to the end of the step's forces.
   Vec3 contactVelocity(ParticleId i, const Vec3& point) const {
     return particles.velocity[i] + omegaWorld[i].cross(point - particles.position[i]);
@@ -300,6 +309,7 @@ class WorldImpl {
   bool anyRollingLaw = false;
   std::vector<WallInfo> walls;
   std::vector<std::shared_ptr<const MeshWallInfo>> meshWalls;
+  bool anyMeshWallMoves = false;
   Particles particles;
   /// Every particle the scene places, by hand and by its insertions: the particle arrays
   /// have room for them from the start, so that their storage never moves.

@@ -13,6 +13,15 @@ namespace cdem {
 
 namespace {
 
+// A moving wall's contact found in its frame, into the world's.
+void toWorldFrame(const WallMotion& motion, double t, ContactGeometry& g) {
+  const Mat3 R = motion.turnAt(t).toRotationMatrix();
+  g.normal = R * g.normal;
+  g.point = motion.toWorld(t, g.point);
+  g.rocking = R * g.rocking * R.transpose();
+  g.springTilt = R * g.springTilt;
+}
+
 // Last step's record of particle p's contact with feature b, among p's records
 // [from, to) of `old` (in feature order); else the record it moves on from: a touching
 // contact with another feature of the same wall (b in [first, last)) that this step's
@@ -68,6 +77,7 @@ void WorldImpl::stageMeshWalls() {
   for (const MeshTally& tally : meshTallies) {
     ledger.step += tally.energy;
     meshReleasing += tally.releasing;
+    if (stepping) ledger.external += tally.wallWork;
     stats.centroidFallbacks += tally.fallbacks;
     if (distributed()) touchingCount += static_cast<std::size_t>(tally.touching);
     if (tally.deepest > maxOverlapRatio) {
@@ -95,46 +105,59 @@ void WorldImpl::meshWallGroup(std::size_t g, MeshTally& tally) {
 void WorldImpl::meshWallsOf(ParticleId p, const StoreBlock& old, std::size_t from, std::size_t to, StoreBlock& out,
                             MeshTally& tally) {
   const auto i = static_cast<std::size_t>(p);
-  // The triangles within the skin of its box when last looked up hold all those within
-  // reach until its points have moved by the skin: its box lies inside the one looked up.
+  // The triangles of the walls that stand still within the skin of its box when last looked
+  // up hold all those within reach until its points have moved by the skin: its box lies
+  // inside the one looked up. A moving wall's are looked up in its own frame every step.
   std::vector<NearTriangle>& cached = meshNear[i];
   const bool known = travel[i] + reach < meshNearUntil[i];
-  if (known && cached.empty()) return;
-  collision::Aabb box = tightBox(p);
+  if (known && cached.empty() && !anyMeshWallMoves) return;
+  const Pose pose = poseOf(p);
+  collision::Aabb box = tightBox(pose);
   box.lo -= Vec3::Constant(reach);
   box.hi += Vec3::Constant(reach);
   if (!known) lookUpNearTriangles(i, box);
-  if (cached.empty()) return;
   thread_local std::vector<int> near;
   thread_local std::vector<collision::MeshHit> hits;
   thread_local std::vector<std::int32_t> touched;
   thread_local std::vector<std::uint8_t> taken;
   taken.assign(to - from, 0);
-  const Pose pose = poseOf(p);
   // The forces are those of the next time (as gravity's); the next step's after that.
   const double now = static_cast<double>(steps + 1) * dt, next = static_cast<double>(steps + (stepping ? 2 : 1)) * dt;
-  for (auto it = cached.begin(); it != cached.end();) {
-    const MeshWallInfo* wall = meshWalls[static_cast<std::size_t>(it->wall)].get();
-    // This wall's triangles within reach, ascending: those the tree gives for `box` that
-    // meet the box its skin around (none that does not meet `box` can touch the body).
+  auto it = cached.begin();
+  for (std::size_t w = 0; w < meshWalls.size(); ++w) {
+    const MeshWallInfo& wall = *meshWalls[w];
     near.clear();
-    for (const std::int32_t w = it->wall; it != cached.end() && it->wall == w; ++it)
-      if (box.overlaps(wall->boxes[static_cast<std::size_t>(it->triangle)])) near.push_back(it->triangle);
-    if (near.empty() || !wall->presentAt(now)) continue;
-    const bool leaving = !wall->presentAt(next);
-    collision::collideWithMesh(pose, wall->mesh, near, reach, hits, scene.contactPoint);
-    const std::int32_t first = kMeshFeatureBase + wall->firstFeature;
-    const std::int32_t last = first + wall->mesh.featureCount();
+    Pose local = pose;
+    if (wall.motion.moving()) {
+      // The body in the wall's frame, where its triangles stand as placed at t = 0.
+      local.position = wall.motion.toPlaced(now, pose.position);
+      local.orientation = wall.motion.turnAt(now).conjugate() * pose.orientation;
+      collision::Aabb inWall = tightBox(local);
+      inWall.lo -= Vec3::Constant(reach);
+      inWall.hi += Vec3::Constant(reach);
+      if (inWall.overlaps(wall.bounds)) wall.tree.query(inWall, near);
+    } else {
+      // Its triangles within reach, ascending: those the tree gives for `box` that meet the
+      // box its skin around (none that does not meet `box` can touch the body).
+      for (; it != cached.end() && static_cast<std::size_t>(it->wall) == w; ++it)
+        if (box.overlaps(wall.boxes[static_cast<std::size_t>(it->triangle)])) near.push_back(it->triangle);
+    }
+    if (near.empty() || !wall.presentAt(now)) continue;
+    collision::collideWithMesh(local, wall.mesh, near, reach, hits, scene.contactPoint);
+    if (wall.motion.moving())
+      for (collision::MeshHit& h : hits) toWorldFrame(wall.motion, now, h.geometry);
+    const std::int32_t first = kMeshFeatureBase + wall.firstFeature;
+    const std::int32_t last = first + wall.mesh.featureCount();
     touched.clear();
     for (const collision::MeshHit& h : hits) touched.push_back(first + h.feature);
-    const ContactLaw& wallLaw = law(particles.material[i], wall->material);
+    const MeshWallTouch touch{law(particles.material[i], wall.material), wall.motion, now, !wall.presentAt(next)};
     for (const collision::MeshHit& h : hits) {
       const std::int32_t b = first + h.feature;
       const StoredContact* before = historyOf(old, from, to, b, first, last, touched, h.geometry.point,
                                               particles.boundingRadius[i], taken);
       const StoredRef history =
           before ? StoredRef{before, &old.extras[static_cast<std::size_t>(before->extras)]} : StoredRef{};
-      meshWallContact(p, b, h.geometry, history, wallLaw, leaving, out, tally);
+      meshWallContact(p, b, h.geometry, history, touch, out, tally);
     }
   }
 }
@@ -148,7 +171,7 @@ void WorldImpl::lookUpNearTriangles(std::size_t i, const collision::Aabb& box) {
   thread_local std::vector<int> found;
   for (std::size_t w = 0; w < meshWalls.size(); ++w) {
     const collision::MeshWall& mesh = meshWalls[w]->mesh;
-    if (!wide.overlaps(meshWalls[w]->bounds)) continue;
+    if (meshWalls[w]->motion.moving() || !wide.overlaps(meshWalls[w]->bounds)) continue;
     meshWalls[w]->tree.query(wide, found);
     // Only those that meet the box: of a fan of long triangles round a floor's centre,
     // every one's box meets a body's near the centre, but few of the triangles do.
@@ -164,7 +187,7 @@ void WorldImpl::lookUpNearTriangles(std::size_t i, const collision::Aabb& box) {
 }
 
 void WorldImpl::meshWallContact(ParticleId p, std::int32_t b, const ContactGeometry& geometry, const StoredRef& before,
-                                const ContactLaw& wallLaw, bool leaving, StoreBlock& out, MeshTally& tally) {
+                                const MeshWallTouch& touch, StoreBlock& out, MeshTally& tally) {
   const auto i = static_cast<std::size_t>(p);
   out.extras.emplace_back();
   StoredContact& c = out.contacts.emplace_back();
@@ -180,13 +203,16 @@ void WorldImpl::meshWallContact(ParticleId p, std::int32_t b, const ContactGeome
     x.rollingSpring = before.extras->rollingSpring;
     x.twistingSpring = before.extras->twistingSpring;
   }
-  const ContactKinematics kin{-contactVelocity(p, c.point), contactMass(p, b, c.point, c.normal), contactRadius(p)};
-  // The wall stands still; its torque is not kept.
+  const Vec3 wallVelocity = touch.motion.velocityAt(touch.time, c.point);
+  const ContactKinematics kin{wallVelocity - contactVelocity(p, c.point), contactMass(p, b, c.point, c.normal),
+                              contactRadius(p)};
   ContactEnergy energy;
-  applyLaw(wallLaw, kin, particles.position[i], omegaWorld[i], c.point, Vec3::Zero(), c, &x, energy);
+  applyLaw(touch.law, kin, particles.position[i], omegaWorld[i], c.point, touch.motion.angularVelocity, c, &x, energy);
   tally.energy += energy;
-  if (leaving) tally.releasing += energy.elastic();
-  c.torqueB = Vec3::Zero();
+  if (touch.leaving) tally.releasing += energy.elastic();
+  // A moving wall works on the bodies: minus what the contact's force and torque on it do.
+  if (touch.motion.moving()) tally.wallWork -= (c.force.dot(wallVelocity) + c.torqueB.dot(touch.motion.angularVelocity)) * dt;
+  c.torqueB = Vec3::Zero();  // the wall's is not kept
   particles.force[i] -= c.force;
   particles.torque[i] += c.torqueA;
   if (!c.touching) return;

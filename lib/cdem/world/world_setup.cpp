@@ -23,6 +23,7 @@ WorldImpl::WorldImpl(Model model, std::shared_ptr<Communicator> processes)
       tcMin(model.tcMin),
       warnings(std::move(model.warnings)) {
   if (processes && processes->size() > 1) comm = std::move(processes);
+  for (const auto& wall : meshWalls) anyMeshWallMoves = anyMeshWallMoves || wall->motion.moving();
   profile.processes = comm ? comm->size() : 1;
   for (const geometry::Shape& s : shapes) {
     shapeRadii.push_back(s.boundingRadius);

@@ -7,16 +7,17 @@
 
 namespace cdem {
 
-collision::Aabb WorldImpl::tightBox(ParticleId i) const {
-  const geometry::Shape& s = shapes[particles.shape[i]];
-  const Vec3& x = particles.position[i];
+collision::Aabb WorldImpl::tightBox(ParticleId i) const { return tightBox(poseOf(i)); }
+
+collision::Aabb WorldImpl::tightBox(const Pose& p) {
+  const geometry::Shape& s = *p.shape;
+  const Vec3& x = p.position;
   if (s.kind == geometry::ShapeKind::Sphere) {
     const Vec3 r = Vec3::Constant(s.radius);
     return collision::Aabb{x - r, x + r};
   }
   if (s.kind != geometry::ShapeKind::Polyhedron) {
     // Curved cores: six analytic support queries give the exact box.
-    const Pose p = poseOf(i);
     collision::Aabb box;
     for (int k = 0; k < 3; ++k) {
       box.hi[k] = collision::supportWorld(p, Vec3::Unit(k))[k];
@@ -26,7 +27,7 @@ collision::Aabb WorldImpl::tightBox(ParticleId i) const {
   }
   // The core's vertices turned into the world once: cheaper than six support queries, and
   // than six climbs over a sand grain's 76 vertices (a scan vectorises, a climb branches).
-  const Mat3 R = particles.orientation[i].toRotationMatrix();
+  const Mat3 R = p.orientation.toRotationMatrix();
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (const Vec3& v : s.core.vertices()) {
     const Vec3 w = R * v;

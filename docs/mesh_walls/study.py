@@ -1,0 +1,111 @@
+#!/usr/bin/env python3
+"""A vessel of triangles against the analytic one: data/scenes/first_scene.toml (400 cubes
+poured into a cylinder 4 cm across) in its [vessel], and in cylinders of 64 and 256 facets
+read as [[wall]]s, over several seeds. Each meshed packing is measured by `cdem analyze` in
+the analytic vessel of the same radius (the analysis wants a [vessel]); the table compares
+the core solid fraction and the coordination with the seed-to-seed spread.
+
+    python3 docs/mesh_walls/study.py [--cdem PATH] [--out DIR] [--seeds 1 2 3] [--jobs 2]
+
+Writes DIR/results.csv and DIR/summary.md (DIR: out/mesh_walls_study)."""
+import argparse
+import concurrent.futures
+import csv
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+VESSEL = re.compile(r"^\[vessel\]\n(?:[^\[\n].*\n|\n)*", re.M)
+
+
+def vessels(out):
+    """Name -> the scene's walls: the analytic vessel, or a mesh of n facets of its size."""
+    yield "analytic", None
+    for n in (64, 256):
+        path = os.path.join(out, f"cylinder_{n}.obj")
+        subprocess.run([sys.executable, os.path.join(ROOT, "data", "walls", "make_walls.py"), "cylinder", "0.02",
+                        "0.12", str(n), path], check=True)
+        yield f"facets_{n}", path
+
+
+def scene_text(base, walls, seed, folder):
+    text = base.replace("seed = 1\n", f"seed = {seed}\n")
+    text = re.sub(r'^directory = .*$', f'directory = "{folder}"', text, flags=re.M)
+    if walls:
+        text = VESSEL.sub(f'[[wall]]\nfile = "{walls}"\nmaterial = "glass"\n\n', text)
+    return text
+
+
+def analysis_scene(packing):
+    """The packing in the analytic vessel: its [[wall]] swapped for the [vessel], its saved
+    wall contacts left out (the world finds them again)."""
+    text = open(packing).read()
+    text = re.sub(r'^\[\[wall\]\]\n(?:[^\[\n].*\n)*', '[vessel]\nradius = 0.02\nheight = 0.12\nmaterial = "glass"\n',
+                  text, flags=re.M)
+    blocks = text.split("\n[[packing.contacts]]\n")
+    kept = [blocks[0]] + [b for b in blocks[1:] if not re.search(r"^wall = ", b, re.M)]
+    path = packing.replace(".toml", "_in_vessel.toml")
+    open(path, "w").write("\n[[packing.contacts]]\n".join(kept))
+    return path
+
+
+def run_case(cdem, out, name, walls, seed):
+    folder = os.path.join(out, f"{name}_seed{seed}")
+    os.makedirs(folder, exist_ok=True)
+    done = os.path.join(folder, "case.json")  # a case finished is not run again
+    if os.path.exists(done):
+        return json.load(open(done))
+    scene = os.path.join(folder, "scene.toml")
+    base = open(os.path.join(ROOT, "data", "scenes", "first_scene.toml")).read()
+    open(scene, "w").write(scene_text(base, walls, seed, folder))
+    subprocess.run([cdem, "run", scene, "--quiet", "--overwrite"], check=True, stdout=subprocess.DEVNULL)
+    measured = analysis_scene(os.path.join(folder, "packing.toml"))
+    subprocess.run([cdem, "analyze", measured, "--out", os.path.join(folder, "analysis"), "--no-plots"], check=True,
+                   stdout=subprocess.DEVNULL)
+    a = json.load(open(os.path.join(folder, "analysis", "analysis.json")))
+    r = json.load(open(os.path.join(folder, "report.json")))
+    s = a["summary"]
+    row = {"vessel": name, "seed": seed, "core_solid_fraction": s["core_solid_fraction"],
+            "core_error": s["core_standard_error"], "overall_solid_fraction": s["overall_solid_fraction"],
+            "coordination": s["mean_coordination"], "settled_at_s": r.get("settled_at_s", ""),
+            "run_cpu_s": r["run_cpu_s"], "steps": r["steps"]}
+    json.dump(row, open(done, "w"))
+    return row
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--cdem", default=os.path.join(ROOT, "build", "release", "app", "cdem"))
+    p.add_argument("--out", default=os.path.join(ROOT, "out", "mesh_walls_study"))
+    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    p.add_argument("--jobs", type=int, default=2)
+    o = p.parse_args()
+    out = os.path.abspath(o.out)
+    os.makedirs(out, exist_ok=True)
+    cases = [(name, walls, seed) for name, walls in vessels(out) for seed in o.seeds]
+    with concurrent.futures.ThreadPoolExecutor(o.jobs) as pool:
+        rows = list(pool.map(lambda c: run_case(o.cdem, out, *c), cases))
+    with open(os.path.join(out, "results.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["| vessel | core solid fraction | coordination | CPU s per 1000 steps |", "|---|---|---|---|"]
+    for name in dict.fromkeys(r["vessel"] for r in rows):
+        mine = [r for r in rows if r["vessel"] == name]
+        phi = [r["core_solid_fraction"] for r in mine]
+        z = [r["coordination"] for r in mine]
+        cost = [1000 * r["run_cpu_s"] / r["steps"] for r in mine]
+        sd = lambda v: statistics.stdev(v) if len(v) > 1 else 0.0
+        lines.append(f"| {name} | {statistics.mean(phi):.4f} ± {sd(phi):.4f} | {statistics.mean(z):.3f} ± {sd(z):.3f} | "
+                     f"{statistics.mean(cost):.3f} |")
+    open(os.path.join(out, "summary.md"), "w").write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
