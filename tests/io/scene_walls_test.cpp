@@ -122,8 +122,10 @@ void expectRefused(const std::string& text, const std::string& at, std::initiali
 }
 
 TEST(SceneWalls, BadWallsAreRefusedAtTheirLineNamingTheFile) {
-  expectRefused(replaced(kScene, "material = \"m\"\n[[particle]]", "material = \"m\"\nvelocity = [0.0, 0.0, 1.0]\n[[particle]]"),
-                "velocity = [0.0, 0.0, 1.0]", {"wall[0].velocity", "moving walls are not built yet"});
+  expectRefused(replaced(kScene, "material = \"m\"\n[[particle]]", "material = \"m\"\nvelocity = [0.0, nan, 1.0]\n[[particle]]"),
+                "velocity = [0.0, nan, 1.0]", {"wall[0].velocity"});
+  expectRefused(replaced(kScene, "material = \"m\"\n[[particle]]", "material = \"m\"\nuntil = 0.0\n[[particle]]"),
+                "until = 0.0", {"wall[0].until"});
   expectRefused(replaced(kScene, "file = \"floor.obj\"", "file = \"missing.obj\""), "file = \"missing.obj\"",
                 {"wall[0].file", "missing.obj"});
   expectRefused(replaced(kScene, "scale = 0.1", "scale = -0.1"), "scale = -0.1", {"wall[0].scale"});
