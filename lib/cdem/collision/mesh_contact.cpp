@@ -440,35 +440,49 @@ bool collideVertex(const Pose& body, const MeshWall& wall, int v, double reach, 
     const double z = 1 - (2 * k + 1.0) / kCover, r = std::sqrt(1 - z * z), phi = k * kPi * (3 - std::sqrt(5.0));
     seeds.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
   }
+  // The least depth over every direction, not the cone's alone: inside a flat-faced body
+  // each face's direction is a least of its own, and the cone may hold a far face's while
+  // the nearest lies outside it, where a face or an edge of the wall holds the contact. A
+  // compass search from each of the three best seeds, sixteen ways round (the depth of a
+  // flat-faced body has creases, where one search may stall), halving its step when none
+  // is better; the least of the three.
+  thread_local std::vector<std::pair<double, Vec3>> starts;
+  starts.clear();
+  for (const Vec3& s : seeds)
+    if (s.squaredNorm() > 0) starts.emplace_back(depthAlong(body, p, s), s);
+  // A seed along which the body lies wholly beyond the plane through the corner by more
+  // than reach proves it apart: no search (the least depth is below any seed's).
+  for (const auto& [d, s] : starts)
+    if (d <= -reach) return false;
+  const std::size_t tries = std::min<std::size_t>(3, starts.size());
+  std::partial_sort(starts.begin(), starts.begin() + static_cast<std::ptrdiff_t>(tries), starts.end(),
+                    [](const auto& a, const auto& b) { return a.first < b.first; });
   Vec3 n = Vec3::Zero();
   double least = std::numeric_limits<double>::infinity();
-  for (const Vec3& s : seeds) {
-    if (!(s.squaredNorm() > 0) || !inCornerCone(s, spokes, 0.0)) continue;
-    if (const double d = depthAlong(body, p, s); d < least) {
+  constexpr int kWays = 16;
+  for (std::size_t t = 0; t < tries; ++t) {
+    auto [d, m] = starts[t];
+    for (double step = 0.25; step > 1e-9;) {
+      const Vec3 u = m.unitOrthogonal(), w = m.cross(u);
+      bool moved = false;
+      for (int k = 0; k < kWays && !moved; ++k) {
+        const double a = 2 * kPi * k / kWays;
+        const Vec3 x = (m + step * (std::cos(a) * u + std::sin(a) * w)).normalized();
+        if (const double dx = depthAlong(body, p, x); dx < d) {
+          d = dx;
+          m = x;
+          moved = true;
+        }
+      }
+      if (!moved) step *= 0.5;
+    }
+    if (d < least) {
       least = d;
-      n = s;
+      n = m;
     }
   }
   if (!(least < std::numeric_limits<double>::infinity())) return false;
-  // Compass search over the cone, sixteen ways round (the depth of a flat-faced body has
-  // creases), halving the step when none is better.
-  constexpr int kWays = 16;
-  for (double step = 0.25; step > 1e-11;) {
-    const Vec3 u = n.unitOrthogonal(), w = n.cross(u);
-    bool moved = false;
-    for (int k = 0; k < kWays && !moved; ++k) {
-      const double a = 2 * kPi * k / kWays;
-      const Vec3 m = (n + step * (std::cos(a) * u + std::sin(a) * w)).normalized();
-      if (!inCornerCone(m, spokes, 0.0)) continue;
-      if (const double d = depthAlong(body, p, m); d < least) {
-        least = d;
-        n = m;
-        moved = true;
-      }
-    }
-    if (!moved) step *= 0.5;
-  }
-  // On the cone's boundary an edge or a face is as deep: it holds the contact.
+  // Outside the cone, or on its boundary, an edge or a face is as deep: it holds the contact.
   if (!inCornerCone(n, spokes, 1e-9)) return false;
   const double overlap = n.dot(p - supportWorld(body, -n));
   if (overlap <= -reach) return false;

@@ -70,10 +70,10 @@ bool collideEdge(const Pose& body, const MeshWall& wall, int edge, double reach,
                  const ContactPointOptions& options = {});
 
 /// Any body against corner `vertex` (convex, saddle or on the rim; never one inside a patch
-/// or a hollow): the least depth n . p + h(-n) over the corner's normal cone (the directions
-/// away from every edge at it), from support queries (seeds, then a compass search); touched
-/// when it lies strictly inside the cone and beyond -reach, at the corner, midway through
-/// the overlap. On the cone's boundary an edge or a face is as deep and holds the contact.
+/// or a hollow): the least depth n . p + h(-n) over every direction, from support queries
+/// (seeds, then a compass search); touched when n lies strictly inside the corner's normal
+/// cone (the directions away from every edge at it) and the depth beyond -reach, at the
+/// corner, midway through the overlap. Elsewhere an edge or a face is as deep, and holds it.
 bool collideVertex(const Pose& body, const MeshWall& wall, int vertex, double reach, ContactGeometry& out,
                    const ContactPointOptions& options = {});
 
