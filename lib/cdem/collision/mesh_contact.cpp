@@ -459,15 +459,20 @@ bool collideVertex(const Pose& body, const MeshWall& wall, int v, double reach, 
                     [](const auto& a, const auto& b) { return a.first < b.first; });
   Vec3 n = Vec3::Zero();
   double least = std::numeric_limits<double>::infinity();
-  constexpr int kWays = 16;
+  // Each search stops after kBudget support queries: along a crease of a flat-faced body it
+  // zigzags with steps too short to matter, and a grain at a hopper's rim met dozens of
+  // corners a step.
+  constexpr int kWays = 16, kBudget = 400;
   for (std::size_t t = 0; t < tries; ++t) {
     auto [d, m] = starts[t];
-    for (double step = 0.25; step > 1e-9;) {
+    int queries = 0;
+    for (double step = 0.25; step > 1e-9 && queries < kBudget;) {
       const Vec3 u = m.unitOrthogonal(), w = m.cross(u);
       bool moved = false;
       for (int k = 0; k < kWays && !moved; ++k) {
         const double a = 2 * kPi * k / kWays;
         const Vec3 x = (m + step * (std::cos(a) * u + std::sin(a) * w)).normalized();
+        ++queries;
         if (const double dx = depthAlong(body, p, x); dx < d) {
           d = dx;
           m = x;
