@@ -133,6 +133,25 @@ namespace {
 /// A patch that holds a contact: under the contact point, or at its rim.
 bool holds(PatchTouch t) { return t == PatchTouch::Inside || t == PatchTouch::Rim; }
 
+/// The features listed (with repeats), each once in order, through `touch(feature, kind
+/// index, geometry)` for patches, edges and vertices; the hits, shallow creases merged.
+template <class Patch, class Edge, class Vertex>
+void hitsOf(const MeshWall& wall, std::vector<int>& features, std::vector<MeshHit>& hits, Patch&& patch, Edge&& edge,
+            Vertex&& vertex) {
+  std::sort(features.begin(), features.end());
+  features.erase(std::unique(features.begin(), features.end()), features.end());
+  const int edges = wall.edgeFeature(0), vertices = wall.vertexFeature(0);
+  for (const int f : features) {
+    MeshHit h;
+    h.feature = f;
+    const bool touched = f < edges      ? patch(f, h.geometry)
+                         : f < vertices ? edge(f - edges, h.geometry)
+                                        : vertex(f - vertices, h.geometry);
+    if (touched) hits.push_back(h);
+  }
+  mergeShallowCreases(wall, hits);
+}
+
 }  // namespace
 
 void mergeShallowCreases(const MeshWall& wall, std::vector<MeshHit>& hits) {
@@ -237,18 +256,11 @@ void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::
     features.push_back(wall.patchFeature(wall.patchOf[meshIndex(t)]));
     if (const int f = featureOf(wall, t, n); f >= 0) features.push_back(f);
   }
-  std::sort(features.begin(), features.end());
-  features.erase(std::unique(features.begin(), features.end()), features.end());
-  const int edges = wall.edgeFeature(0), vertices = wall.vertexFeature(0);
-  for (const int f : features) {
-    MeshHit h;
-    h.feature = f;
-    const bool touched = f < edges      ? holds(collidePatch(sphere, wall, f, reach, h.geometry, options, &near))
-                         : f < vertices ? edgeHit(sphere, wall, f - edges, reach, h.geometry)
-                                        : vertexHit(sphere, wall, f - vertices, reach, h.geometry);
-    if (touched) hits.push_back(h);
-  }
-  mergeShallowCreases(wall, hits);
+  hitsOf(
+      wall, features, hits,
+      [&](int f, ContactGeometry& g) { return holds(collidePatch(sphere, wall, f, reach, g, options, &near)); },
+      [&](int e, ContactGeometry& g) { return edgeHit(sphere, wall, e, reach, g); },
+      [&](int v, ContactGeometry& g) { return vertexHit(sphere, wall, v, reach, g); });
 }
 
 namespace {
@@ -405,6 +417,31 @@ void spokesOf(const MeshWall& m, int v, std::vector<Vec3>& out) {
     }
 }
 
+/// 64 directions spread evenly over the sphere (a Fibonacci lattice), made once.
+const std::vector<Vec3>& sphereCover() {
+  static const std::vector<Vec3> cover = [] {
+    constexpr int kCover = 64;
+    std::vector<Vec3> v;
+    for (int k = 0; k < kCover; ++k) {
+      const double z = 1 - (2 * k + 1.0) / kCover, r = std::sqrt(1 - z * z), phi = k * kPi * (3 - std::sqrt(5.0));
+      v.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+    }
+    return v;
+  }();
+  return cover;
+}
+
+/// The compass search's sixteen ways round, as (cos, sin), made once.
+const std::vector<std::pair<double, double>>& compassWays() {
+  static const std::vector<std::pair<double, double>> ways = [] {
+    constexpr int kWays = 16;
+    std::vector<std::pair<double, double>> v;
+    for (int k = 0; k < kWays; ++k) v.emplace_back(std::cos(2 * kPi * k / kWays), std::sin(2 * kPi * k / kWays));
+    return v;
+  }();
+  return ways;
+}
+
 /// Whether n points away from every spoke by more than `margin` (a sine): the vertex's
 /// normal cone, as vertexHit's; `margin` 0 takes its boundary in.
 bool inCornerCone(const Vec3& n, const std::vector<Vec3>& spokes, double margin) {
@@ -435,11 +472,8 @@ bool collideVertex(const Pose& body, const MeshWall& wall, int v, double reach, 
     const Vec3& n = wall.normals[meshIndex(wall.vertexTriangles[meshIndex(k)])];
     for (const double s : {0.35, 0.7, 0.95}) seeds.push_back((mean + s * (n - mean)).normalized());
   }
-  constexpr int kCover = 64;
-  for (int k = 0; k < kCover; ++k) {
-    const double z = 1 - (2 * k + 1.0) / kCover, r = std::sqrt(1 - z * z), phi = k * kPi * (3 - std::sqrt(5.0));
-    seeds.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
-  }
+  const std::vector<Vec3>& cover = sphereCover();
+  seeds.insert(seeds.end(), cover.begin(), cover.end());
   // The least depth over every direction, not the cone's alone: inside a flat-faced body
   // each face's direction is a least of its own, and the cone may hold a far face's while
   // the nearest lies outside it, where a face or an edge of the wall holds the contact. A
@@ -462,16 +496,16 @@ bool collideVertex(const Pose& body, const MeshWall& wall, int v, double reach, 
   // Each search stops after kBudget support queries: along a crease of a flat-faced body it
   // zigzags with steps too short to matter, and a grain at a hopper's rim met dozens of
   // corners a step.
-  constexpr int kWays = 16, kBudget = 400;
+  constexpr int kBudget = 400;
+  const std::vector<std::pair<double, double>>& ways = compassWays();
   for (std::size_t t = 0; t < tries; ++t) {
     auto [d, m] = starts[t];
     int queries = 0;
     for (double step = 0.25; step > 1e-9 && queries < kBudget;) {
       const Vec3 u = m.unitOrthogonal(), w = m.cross(u);
       bool moved = false;
-      for (int k = 0; k < kWays && !moved; ++k) {
-        const double a = 2 * kPi * k / kWays;
-        const Vec3 x = (m + step * (std::cos(a) * u + std::sin(a) * w)).normalized();
+      for (std::size_t k = 0; k < ways.size() && !moved; ++k) {
+        const Vec3 x = (m + step * (ways[k].first * u + ways[k].second * w)).normalized();
         ++queries;
         if (const double dx = depthAlong(body, p, x); dx < d) {
           d = dx;
@@ -517,18 +551,11 @@ void collideWithMesh(const Pose& body, const MeshWall& wall, const std::vector<i
     for (const int v : wall.triangles[meshIndex(t)])
       if (touchableCorner(wall.vertexKinds[meshIndex(v)])) features.push_back(wall.vertexFeature(v));
   }
-  std::sort(features.begin(), features.end());
-  features.erase(std::unique(features.begin(), features.end()), features.end());
-  const int edges = wall.edgeFeature(0), vertices = wall.vertexFeature(0);
-  for (const int f : features) {
-    MeshHit h;
-    h.feature = f;
-    const bool touched = f < edges      ? holds(collidePatch(body, wall, f, reach, h.geometry, options, &near))
-                         : f < vertices ? collideEdge(body, wall, f - edges, reach, h.geometry, options)
-                                        : collideVertex(body, wall, f - vertices, reach, h.geometry, options);
-    if (touched) hits.push_back(h);
-  }
-  mergeShallowCreases(wall, hits);
+  hitsOf(
+      wall, features, hits,
+      [&](int f, ContactGeometry& g) { return holds(collidePatch(body, wall, f, reach, g, options, &near)); },
+      [&](int e, ContactGeometry& g) { return collideEdge(body, wall, e, reach, g, options); },
+      [&](int v, ContactGeometry& g) { return collideVertex(body, wall, v, reach, g, options); });
 }
 
 }  // namespace cdem::collision

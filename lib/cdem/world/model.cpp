@@ -181,7 +181,6 @@ void Compiler::buildMeshWalls() {
     auto info = std::make_shared<MeshWallInfo>(collision::buildMeshWall(d.vertices, d.triangles));
     info->material = material(d.material, where);
     info->firstFeature = static_cast<std::int32_t>(features);
-    info->sourceFile = d.sourceFile;
     info->until = d.until;
     info->motion = d.motion;
     features += info->mesh.featureCount();

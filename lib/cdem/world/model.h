@@ -41,7 +41,6 @@ struct MeshWallInfo {
   std::vector<collision::Aabb> boxes;  // per triangle (m)
   MaterialId material = 0;
   std::int32_t firstFeature = 0;
-  std::string sourceFile;
   double until = std::numeric_limits<double>::infinity();  // s: taken away from this time on
   WallMotion motion;  // `mesh` is the wall as placed at t = 0
   /// Whether the wall acts on the forces of time t (s).
