@@ -3,6 +3,8 @@
 // files to search.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -74,6 +76,32 @@ inline std::vector<Vec3> cubeCorners(double lo, double hi) {
     for (double y : {lo, hi})
       for (double z : {lo, hi}) c.emplace_back(x, y, z);
   return c;
+}
+
+/// A cylinder about the z axis, from z0 to z1, cut into `facets` flat sides, with a floor
+/// and a lid where asked, every triangle facing in (counter-clockwise seen from the axis).
+struct CylinderMesh {
+  std::vector<Vec3> vertices;
+  std::vector<std::array<int, 3>> triangles;
+};
+inline CylinderMesh cylinderMesh(int facets, double radius, double z0, double z1, bool floor, bool lid) {
+  CylinderMesh m;
+  for (int k = 0; k < facets; ++k) {
+    const double a = 2 * kPi * k / facets;
+    m.vertices.emplace_back(radius * std::cos(a), radius * std::sin(a), z0);
+    m.vertices.emplace_back(radius * std::cos(a), radius * std::sin(a), z1);
+  }
+  const int centre = static_cast<int>(m.vertices.size());  // the floor's, then the lid's
+  if (floor) m.vertices.emplace_back(0, 0, z0);
+  if (lid) m.vertices.emplace_back(0, 0, z1);
+  for (int k = 0; k < facets; ++k) {
+    const int a0 = 2 * k, a1 = a0 + 1, b0 = 2 * ((k + 1) % facets), b1 = b0 + 1;
+    m.triangles.push_back({a0, b1, b0});
+    m.triangles.push_back({a0, a1, b1});
+    if (floor) m.triangles.push_back({centre, a0, b0});
+    if (lid) m.triangles.push_back({centre + (floor ? 1 : 0), b1, a1});
+  }
+  return m;
 }
 
 /// A file's bytes.

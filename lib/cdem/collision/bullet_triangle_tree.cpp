@@ -1,6 +1,7 @@
 #include <BulletCollision/BroadphaseCollision/btDbvt.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "cdem/collision/triangle_tree.h"
 
@@ -52,6 +53,44 @@ void TriangleTree::query(const Aabb& box, std::vector<int>& out) const {
   Collector collect(out);
   impl_->tree.collideTV(impl_->tree.m_root, btDbvtVolume::FromMM(toBullet(box.lo), toBullet(box.hi)), collect);
   std::sort(out.begin(), out.end());
+}
+
+std::pair<int, double> TriangleTree::nearest(const Vec3& x,
+                                             const std::function<double(int)>& squaredDistance) const {
+  int best = -1;
+  double bestSquared = std::numeric_limits<double>::infinity();
+  const btDbvtNode* root = impl_->tree.m_root;
+  if (root == nullptr) return {best, bestSquared};
+  auto boxSquared = [&](const btDbvtNode* n) {
+    const btVector3 &lo = n->volume.Mins(), &hi = n->volume.Maxs();
+    double sum = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double gap = std::max({lo[k] - x(k), 0.0, x(k) - hi[k]});
+      sum += gap * gap;
+    }
+    return sum;
+  };
+  thread_local std::vector<std::pair<double, const btDbvtNode*>> stack;
+  stack.assign(1, {boxSquared(root), root});
+  while (!stack.empty()) {
+    const auto [bound, node] = stack.back();
+    stack.pop_back();
+    if (bound > bestSquared) continue;
+    if (node->isleaf()) {
+      const int t = node->dataAsInt;
+      const double d = squaredDistance(t);
+      if (d < bestSquared || (d == bestSquared && t < best)) {
+        best = t;
+        bestSquared = d;
+      }
+      continue;
+    }
+    const double b0 = boxSquared(node->childs[0]), b1 = boxSquared(node->childs[1]);
+    const bool first = b0 <= b1;  // the nearer child is opened first: pushed last
+    stack.emplace_back(first ? b1 : b0, node->childs[first ? 1 : 0]);
+    stack.emplace_back(first ? b0 : b1, node->childs[first ? 0 : 1]);
+  }
+  return {best, bestSquared};
 }
 
 }  // namespace cdem::collision

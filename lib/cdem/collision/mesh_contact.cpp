@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "cdem/collision/contact_point.h"
+#include "cdem/collision/triangle_point.h"
 
 namespace cdem::collision {
 namespace {
@@ -38,34 +39,6 @@ bool over(const MeshWall& m, int t, const Vec3& n, const Vec3& p, double slack) 
   return true;
 }
 
-/// Where on a triangle the point nearest p lies: inside, on edge k (corners k and k + 1),
-/// or at corner k (Ericson, Real-Time Collision Detection, 5.1.5).
-struct Nearest {
-  enum Kind { Face, Edge, Corner } kind = Face;
-  int k = 0;
-  Vec3 point = Vec3::Zero();
-};
-
-Nearest nearestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {Nearest::Corner, 0, a};
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {Nearest::Corner, 1, b};
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return {Nearest::Edge, 0, a + d1 / (d1 - d3) * ab};
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {Nearest::Corner, 2, c};
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return {Nearest::Edge, 2, a + d2 / (d2 - d6) * ac};
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return {Nearest::Edge, 1, b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b)};
-  const double denom = 1.0 / (va + vb + vc);
-  return {Nearest::Face, 0, a + ab * (vb * denom) + ac * (vc * denom)};
-}
-
 /// A face across the patch's rim, its contact point beyond: the patch's point nearest the
 /// contact point, if the face lies over it, at the face's depth there (its plane's, without
 /// the crown).
@@ -78,8 +51,7 @@ bool ontoRim(const Pose& body, const MeshWall& wall, int patch, double reach, co
   Vec3 x = Vec3::Zero();
   double nearest = std::numeric_limits<double>::infinity();
   for (int k = p.first; k < p.first + p.count; ++k) {
-    const auto& c = wall.triangles[meshIndex(wall.patchTriangles[meshIndex(k)])];
-    const Vec3 q = nearestOnTriangle(out.point, wall.vertices[meshIndex(c[0])], wall.vertices[meshIndex(c[1])], wall.vertices[meshIndex(c[2])]).point;
+    const Vec3 q = nearestOnTriangle(wall, wall.patchTriangles[meshIndex(k)], out.point).point;
     if (const double d = (q - out.point).squaredNorm(); d < nearest) {
       nearest = d;
       x = q;
@@ -177,16 +149,16 @@ namespace {
 
 /// The feature the point nearest the sphere lies on, as a contact would be kept under:
 /// flat edges and vertices are their patch's; grooves and concave corners none (-1).
-int featureOf(const MeshWall& m, int t, const Nearest& n) {
+int featureOf(const MeshWall& m, int t, const TrianglePoint& n) {
   using EdgeKind = MeshWall::EdgeKind;
   using VertexKind = MeshWall::VertexKind;
   const int patch = m.patchFeature(m.patchOf[meshIndex(t)]);
-  if (n.kind == Nearest::Edge) {
+  if (n.kind == TrianglePoint::Edge) {
     const int e = m.triangleEdges[meshIndex(t)][meshIndex(n.k)];
     const EdgeKind kind = m.edges[meshIndex(e)].kind;
     return kind == EdgeKind::Flat ? patch : kind == EdgeKind::Concave ? -1 : m.edgeFeature(e);
   }
-  if (n.kind == Nearest::Corner) {
+  if (n.kind == TrianglePoint::Corner) {
     const int v = m.triangles[meshIndex(t)][meshIndex(n.k)];
     const VertexKind kind = m.vertexKinds[meshIndex(v)];
     return kind == VertexKind::Flat ? patch : kind == VertexKind::Concave ? -1 : m.vertexFeature(v);
@@ -249,8 +221,7 @@ void collideSphereWithMesh(const Pose& sphere, const MeshWall& wall, const std::
   thread_local std::vector<int> features;  // kept from call to call: no allocation a step
   features.clear();
   for (const int t : near) {
-    const auto& k = wall.triangles[meshIndex(t)];
-    const Nearest n = nearestOnTriangle(c, wall.vertices[meshIndex(k[0])], wall.vertices[meshIndex(k[1])], wall.vertices[meshIndex(k[2])]);
+    const TrianglePoint n = nearestOnTriangle(wall, t, c);
     if ((c - n.point).squaredNorm() >= within * within) continue;
     // The patch always: a centre right over its rim belongs to the patch, not the rim.
     features.push_back(wall.patchFeature(wall.patchOf[meshIndex(t)]));
