@@ -133,6 +133,11 @@ void printSummary(const std::string& packingPath, const SceneDef& scene, const a
       a.overallSolidFraction, a.meanCoordination, a.wallContactsPerParticle, a.contactTypes.faceFace,
       a.contactTypes.edgeFace, a.contactTypes.edgeEdge, a.contactTypes.point, a.p2Vertical[0],
       a.p2Vertical[1], a.p2Vertical[2], a.p2Wall[0], a.p2Wall[1], a.p2Wall[2], a.cubatic);
+  if (!a.cylindrical)
+    std::cerr << fmt::format("  measured inside the walls ({} triangles of [[wall]] meshes){}\n", a.wallTriangles,
+                             a.particlesOutside > 0
+                                 ? fmt::format("; {} particles outside them are not bed", a.particlesOutside)
+                                 : std::string());
   const analysis::ContactFabric& f = a.fabric;
   std::cerr << fmt::format("  load-bearing: {:.3f}{} contacts per particle without the {:.1f} % rattlers (< {} "
                            "contacts); fabric anisotropy {:.3f}{}, eigenvalues [{:.3f}, {:.3f}, {:.3f}]; normal "
@@ -143,7 +148,7 @@ void printSummary(const std::string& packingPath, const SceneDef& scene, const a
 }
 
 // Each shape's measures, whether the bed was at rest, and the radial profile's sparse bins.
-void printDetails(const SceneDef& scene, const analysis::PackingAnalysis& a, const analysis::PackingOptions& o) {
+void printDetails(const analysis::PackingAnalysis& a, const analysis::PackingOptions& o) {
   const std::string radialReason = analysis::radialProfileReason(a);
   for (const analysis::ShapeMeasures& m : a.byShape)
     std::cerr << fmt::format("  {}: {} particles, coordination {:.3f}{}, P2 vertical [{:.3f}, {:.3f}, {:.3f}], "
@@ -164,15 +169,17 @@ void printDetails(const SceneDef& scene, const analysis::PackingAnalysis& a, con
     std::cerr << "  radial profiles: not measured (they span the core's height)\n";
   } else {
     const auto sparse = std::count(a.radial.sparse.begin(), a.radial.sparse.end(), 1);
-    // The sparse bins are the thin shells near the axis: up to which distance from it.
+    // The sparse bins are the thin shells near the axis, farthest from the wall: within
+    // which distance of the farthest point.
     double within = 0;
-    const double radius = scene.vessel.radius / a.meanDiameter;
+    const double reach = a.wallReach / a.meanDiameter;
     for (std::size_t i = 0; i < a.radial.x.size(); ++i)
-      if (a.radial.sparse[i]) within = std::max(within, radius - a.radial.x[i] + 0.5 * o.binWidth);
+      if (a.radial.sparse[i]) within = std::max(within, reach - a.radial.x[i] + 0.5 * o.binWidth);
     if (sparse > 0)
-      std::cerr << fmt::format("  radial profile: {} of {} bins, within {:.2f} d of the axis, are reached by fewer "
+      std::cerr << fmt::format("  radial profile: {} of {} bins, within {:.2f} d of the {}, are reached by fewer "
                                "than {} particles; marked sparse and left out of the plots\n",
-                               sparse, a.radial.x.size(), within, o.minBinParticles);
+                               sparse, a.radial.x.size(), within,
+                               a.cylindrical ? "axis" : "point farthest from the walls", o.minBinParticles);
   }
 }
 
@@ -191,9 +198,9 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
                    const AnalyzeOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   Model model = io::loadModel(packingPath);
-  if (!model.scene.vessel.present)
-    throw InputError(packingPath, 0, 0, "cdem analyze measures a packing in a [vessel]; this "
-                                        "scene has none");
+  if (!model.scene.vessel.present && model.scene.planes.empty() && model.scene.meshWalls.empty())
+    throw InputError(packingPath, 0, 0, "cdem analyze measures a packing inside its walls; this scene has "
+                                        "no [vessel], [[plane]] or [[wall]]");
   if (!model.scene.packing.present)
     std::cerr << "warning: " << packingPath << " has no [packing] table: analysing the "
               << "scene's initial state, not a settled packing (a run writes packing.toml)\n";
@@ -205,7 +212,7 @@ int analyzeCommand(const std::string& packingPath, const std::string& outDir,
   io::writeFileAtomic((dir / "analysis.json").string(), analysis::analysisJson(world, a, options.packing, packingPath));
   writeParaViewFiles(world, a, dir);
   printSummary(packingPath, world.scene(), a);
-  printDetails(world.scene(), a, options.packing);
+  printDetails(a, options.packing);
   if (options.plots) drawPlots(dir);
   std::cerr << fmt::format("  {:.1f} s; results in {}\n",
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),

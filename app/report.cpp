@@ -12,6 +12,7 @@
 #include "cdem/analysis/packing_json.h"
 #include "cdem/io/json.h"
 #include "cdem/io/atomic_file.h"
+#include "cdem/world/model.h"
 #include "packing_output.h"
 #include "run_log.h"
 #include "shapes_command.h"
@@ -23,9 +24,10 @@ namespace {
 using io::Json;
 using io::jsonNumber;
 
-// The packing's measures (analysis/packing.h) in a vessel; otherwise the contacts only.
+// The packing's measures (analysis/packing.h) in a vessel or [[wall]]s; otherwise the
+// contacts only.
 Json packingJson(const World& world, const SceneDef& scene) {
-  if (!scene.vessel.present || world.particles().size() == 0) {
+  if ((!scene.vessel.present && scene.meshWalls.empty()) || world.particles().size() == 0) {
     int wallContacts = 0;
     for (const ContactRecord& c : world.contacts()) wallContacts += isWall(c.b) ? 1 : 0;
     return {{"particle_contacts", static_cast<int>(world.contacts().size()) - wallContacts},
@@ -57,6 +59,22 @@ Json narrowPhaseJson(const NarrowPhaseStats& np) {
           {"gjk_rejected", np.gjkRejected},         {"epa_fallbacks", np.epaFallbacks},
           {"epa_corrected", np.epaCorrected},       {"failures", np.failures},
           {"centroid_fallbacks", np.centroidFallbacks}};
+}
+
+// The [[wall]] meshes: each one's file and its triangles, patches and features.
+Json meshWallsJson(const World& world) {
+  Json out = Json::array();
+  const std::vector<WallDef>& defs = world.scene().meshWalls;
+  for (std::size_t k = 0; k < defs.size() && k < world.meshWalls().size(); ++k) {
+    const MeshWallInfo& w = *world.meshWalls()[k];
+    out.push_back({{"file", defs[k].sourceFile},
+                   {"triangles", w.mesh.triangles.size()},
+                   {"patches", w.mesh.patches.size()},
+                   {"features", w.mesh.featureCount()},
+                   {"moving", w.motion.moving()},
+                   {"until_s", std::isfinite(w.until) ? jsonNumber(w.until) : Json()}});
+  }
+  return out;
 }
 
 Json processesJson(const StepProfile& prof) {
@@ -109,6 +127,7 @@ std::string writeRunReport(const World& world, const SceneDef& scene, const std:
       {"largest_overlap_fraction", io::jsonDecimals(extremes.maxOverlap, 5)},
       {"energy_J", energyJson(world.energy())},
       {"packing", packingJson(world, scene)},
+      {"mesh_walls", meshWallsJson(world)},
       {"shapes", shapeTableJson(analysis::shapeTable(scene, world.shapes()))},
       {"narrow_phase", narrowPhaseJson(world.narrowPhaseStats())},
       {"processes", processesJson(prof)},

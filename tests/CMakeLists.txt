@@ -83,7 +83,7 @@ if(CDEM_BUILD_APP)
   cdem_app_test(StoppedRunKeepsTheLastGoodStepAndRestartsFromIt run_stop 120 -DSCENE=${scenes}/tests/overlap_stop.toml)
   cdem_app_test(RestartRunsOnToAGivenEndTimeAsOneRunWould restart_end_time 120 -DSCENE=${scenes}/tests/small_pour.toml)
   cdem_app_test(AnalyzeNamesTheRunItMeasures analyze 120 -DSCENE=${scenes}/tests/small_pour.toml
-                -DSHALLOW=${scenes}/tests/shallow_bed.toml)
+                -DSHALLOW=${scenes}/tests/shallow_bed.toml -DMESHED=${scenes}/tests/small_pour_meshed.toml)
   # What a run keeps when a file cannot be written, and the folders it writes into.
   foreach(case WriteFaults FullDisk OutputFolder RoughEdges)
     string(REGEX REPLACE "([a-z])([A-Z])" "\\1_\\2" file ${case})

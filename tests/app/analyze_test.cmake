@@ -2,7 +2,9 @@
 # source scene, time and status as the packing file gives them, and the scene's name for the
 # plots; its profiles carry standard errors and mark their sparse bins, and its measures
 # come per shape too. A bed too shallow for a core says so, in the printout and the JSON.
-# Run by ctest: cmake -DCDEM=... -DSCENE=... -DSHALLOW=... -DOUT=... -P analyze_test.cmake
+# A packing in [[wall]] meshes is measured inside them, with their triangles counted as the
+# run's report counts them; a scene without walls is refused, naming its file.
+# Run by ctest: cmake -DCDEM=... -DSCENE=... -DSHALLOW=... -DMESHED=... -DOUT=... -P analyze_test.cmake
 file(REMOVE_RECURSE ${OUT})
 execute_process(COMMAND ${CDEM} run ${SCENE} --end-time 0.02 --quiet --threads 1 --out ${OUT}/run
                 RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
@@ -66,3 +68,36 @@ if(measured OR NOT reason MATCHES "too shallow" OR NOT radial MATCHES "core's he
                       "radial profile '${radial}'")
 endif()
 message(STATUS "analysis.json: ${source}, ${status}, t = ${time} s; shallow bed: ${reason}")
+
+# In [[wall]] meshes: measured inside them.
+execute_process(COMMAND ${CDEM} run ${MESHED} --end-time 0.02 --quiet --threads 1 --out ${OUT}/meshed
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "cdem run of the meshed scene failed (${rc}):\n${err}")
+endif()
+execute_process(COMMAND ${CDEM} analyze ${OUT}/meshed/packing.toml --no-plots --samples 2000 --out ${OUT}/meshed/analysis
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0 OR NOT err MATCHES "measured inside the walls \\([0-9]+ triangles of \\[\\[wall\\]\\] meshes\\)")
+  message(FATAL_ERROR "cdem analyze of the meshed packing (${rc}) does not say it measures inside the walls:\n${err}")
+endif()
+file(READ ${OUT}/meshed/analysis/analysis.json json)
+file(READ ${OUT}/meshed/report.json report)
+string(JSON vessel GET "${json}" summary vessel)
+string(JSON triangles GET "${json}" summary wall_triangles)
+string(JSON reported GET "${report}" mesh_walls 0 triangles)
+string(JSON overall GET "${json}" summary overall_solid_fraction)
+if(NOT vessel STREQUAL "walls" OR NOT triangles EQUAL reported OR NOT triangles GREATER 0 OR NOT overall GREATER 0)
+  message(FATAL_ERROR "analysis.json of the meshed packing: vessel '${vessel}', ${triangles} triangles (the report: "
+                      "${reported}), overall solid fraction ${overall}")
+endif()
+
+# No walls at all: refused, naming the file and what would do.
+file(WRITE ${OUT}/no_walls.toml "[[material]]\nname = \"glass\"\ndensity = 2500.0\n\n[[interaction]]\n"
+     "materials = [\"glass\", \"glass\"]\ncollision_time = 1e-4\n\n[[shape]]\nname = \"ball\"\ntype = \"sphere\"\n"
+     "radius = 0.002\n\n[[particle]]\nshape = \"ball\"\nmaterial = \"glass\"\nposition = [0, 0, 0.002]\n")
+execute_process(COMMAND ${CDEM} analyze ${OUT}/no_walls.toml --no-plots --out ${OUT}/no_walls
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "no_walls.toml" OR NOT err MATCHES "no \\[vessel\\], \\[\\[plane\\]\\] or \\[\\[wall\\]\\]")
+  message(FATAL_ERROR "a scene without walls should be refused, naming its file (${rc}):\n${err}")
+endif()
+message(STATUS "meshed packing: ${triangles} triangles, overall solid fraction ${overall}")

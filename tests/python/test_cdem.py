@@ -401,7 +401,7 @@ class Analysis(unittest.TestCase):
         # The packing as a World: the same measures of the same state.
         world = cdem.World(cdem.Scene.from_file(packing))
         self.assertEqual(cdem.analyze(world, samples=4000)["summary"], expected["summary"])
-        with self.assertRaisesRegex(cdem.Error, "vessel"):
+        with self.assertRaisesRegex(cdem.Error, "the scene has no walls"):
             cdem.analyze(cdem.World(cdem.Scene.from_dict(drop_scene())))
         # At 0.02 s the grains are still falling: the analysis says so.
         state = got["summary"]["state"]

@@ -9,18 +9,13 @@
 #include "cdem/analysis/packing.h"
 #include "cdem/geometry/shape.h"
 #include "cdem/random.h"
+#include "support/analysis_checks.h"
 
 namespace cdem {
 namespace {
 
 SceneDef vesselScene(double radius, const ShapeDef& shape) {
-  SceneDef s;
-  s.sourceFile = "test";
-  s.materials = {MaterialDef{"glass", 2500.0}};
-  InteractionDef d;
-  d.materialA = d.materialB = "glass";
-  s.interactions = {d};
-  s.shapes = {shape};
+  SceneDef s = test::glassScene(shape);
   s.vessel.present = true;
   s.vessel.radius = radius;
   s.vessel.height = 1.0;
@@ -127,15 +122,7 @@ TEST(PackingAnalysis, SpheresOnACubicLatticeFillPiOverSix) {
   o.samples = 200000;
   const analysis::PackingAnalysis a = analysis::analyzePacking(w, o);
 
-  // The sample points are drawn in one sequence and counted as integers: two threads give
-  // the same numbers, bit for bit.
-  analysis::PackingOptions two = o;
-  two.threads = 2;
-  const analysis::PackingAnalysis b = analysis::analyzePacking(w, two);
-  EXPECT_EQ(b.overallSolidFraction, a.overallSolidFraction);
-  EXPECT_EQ(b.coreSolidFraction, a.coreSolidFraction);
-  EXPECT_EQ(b.radial.solidFraction, a.radial.solidFraction);
-  EXPECT_EQ(b.axial.solidFraction, a.axial.solidFraction);
+  test::expectTheSameOnTwoThreads(w, o, a);
 
   const double d = 2 * r, coreR = R - o.wallExclusion * d;
   const double z0 = o.bottomExclusion * d, z1 = a.bedTop - o.topExclusion * d;

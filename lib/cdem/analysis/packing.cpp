@@ -10,54 +10,15 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "cdem/analysis/point_locator.h"
 #include "cdem/analysis/shape_table.h"
+#include "cdem/analysis/vessel_region.h"
 #include "cdem/collision/pose.h"
 #include "cdem/random.h"
 
 namespace cdem::analysis {
 
 namespace {
-// Which particles may hold a point: a uniform grid of cells, each listing the particles
-// whose bounding box meets it.
-class PointLocator {
- public:
-  explicit PointLocator(const World& world) : world_(world) {
-    const Particles& p = world.particles();
-    for (std::size_t i = 0; i < p.size(); ++i) cell_ = std::max(cell_, 2 * p.boundingRadius[i]);
-    if (!(cell_ > 0)) cell_ = 1;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const Vec3 lo = p.position[i] - Vec3::Constant(p.boundingRadius[i]);
-      const Vec3 hi = p.position[i] + Vec3::Constant(p.boundingRadius[i]);
-      for (auto x = index(lo.x()); x <= index(hi.x()); ++x)
-        for (auto y = index(lo.y()); y <= index(hi.y()); ++y)
-          for (auto z = index(lo.z()); z <= index(hi.z()); ++z)
-            cells_[key(x, y, z)].push_back(static_cast<ParticleId>(i));
-    }
-  }
-
-  bool solid(const Vec3& point) const {
-    const auto it = cells_.find(key(index(point.x()), index(point.y()), index(point.z())));
-    if (it == cells_.end()) return false;
-    const Particles& p = world_.particles();
-    for (ParticleId i : it->second) {
-      const Vec3 local = p.orientation[i].conjugate() * (point - p.position[i]);
-      if (world_.shapes()[static_cast<std::size_t>(p.shape[i])].contains(local)) return true;
-    }
-    return false;
-  }
-
- private:
-  std::int64_t index(double x) const { return static_cast<std::int64_t>(std::floor(x / cell_)); }
-  static std::int64_t key(std::int64_t x, std::int64_t y, std::int64_t z) {
-    // 21 bits a coordinate: cells of a vessel of up to a million particle sizes a side.
-    const auto m = [](std::int64_t v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFF; };
-    return static_cast<std::int64_t>(m(x) << 42 | m(y) << 21 | m(z));
-  }
-  const World& world_;
-  double cell_ = 0;
-  std::unordered_map<std::int64_t, std::vector<ParticleId>> cells_;
-};
-
 // Solid fraction of the cylindrical shell rho in [r0, r1], z in [z0, z1], from n uniform
 // random points, drawn in order and then tested on `threads` threads (0: all cores).
 double sampleFraction(const PointLocator& locator, Random& rng, double r0, double r1, double z0,
@@ -116,29 +77,27 @@ std::string noCoreReason(const PackingAnalysis& a, const PackingOptions& o, doub
 
 namespace {
 
-// Sizes, the bed's top, and each particle's orientational order, with their means.
-void measureOrder(const World& world, double R, PackingAnalysis& a) {
+// Sizes, the bed's top, and each particle's orientational order, with their means. Outside
+// a cylinder the bed's top is that of the particles inside the walls.
+void measureOrder(const World& world, const VesselRegion& region, PackingAnalysis& a) {
   const Particles& p = world.particles();
   for (std::size_t i = 0; i < p.size(); ++i) {
     const geometry::Shape& s = world.shapes()[static_cast<std::size_t>(p.shape[i])];
     a.meanDiameter += s.equivalentDiameter;
-    a.bedTop = std::max(a.bedTop, collision::supportWorld({&s, p.position[i], p.orientation[i]},
-                                                          Vec3::UnitZ()).z());
+    const VesselRegion::Wall wall = region.nearestWall(p.position[i]);
+    if (region.cylindrical() || wall.distance >= 0)
+      a.bedTop = std::max(a.bedTop, collision::supportWorld({&s, p.position[i], p.orientation[i]},
+                                                            Vec3::UnitZ()).z());
     const Mat3 axes = p.orientation[i].toRotationMatrix();  // columns: principal axes
-    const Vec3& x = p.position[i];
-    const double rho = std::hypot(x.x(), x.y());
-    const Vec3 wall = rho > 0 ? Vec3(x.x() / rho, x.y() / rho, 0) : Vec3(Vec3::UnitX());
-    for (int k = 0; k < 3; ++k) {
-      a.p2Vertical[static_cast<std::size_t>(k)] += p2(axes(2, k));
-      a.p2Wall[static_cast<std::size_t>(k)] += p2(wall.dot(axes.col(k)));
-    }
     ParticleOrder order;
     for (int k = 0; k < 3; ++k) {
       order.vertical[static_cast<std::size_t>(k)] = p2(axes(2, k));
-      order.wall[static_cast<std::size_t>(k)] = p2(wall.dot(axes.col(k)));
+      order.wall[static_cast<std::size_t>(k)] = p2(wall.normal.dot(axes.col(k)));
+      a.p2Vertical[static_cast<std::size_t>(k)] += order.vertical[static_cast<std::size_t>(k)];
+      a.p2Wall[static_cast<std::size_t>(k)] += order.wall[static_cast<std::size_t>(k)];
     }
     order.cubatic = (axes.array().pow(4).sum() - 1.8) / 1.2;
-    order.wallDistance = R - rho;
+    order.wallDistance = wall.distance;
     a.cubatic += order.cubatic;
     a.order.push_back(order);
   }
@@ -154,22 +113,25 @@ void measureOrder(const World& world, double R, PackingAnalysis& a) {
 // The core, and the height the radial profiles span.
 void placeCore(const PackingOptions& o, double R, PackingAnalysis& a) {
   const double d = a.meanDiameter;
+  a.wallReach = R;
   a.coreRadius = R - o.wallExclusion * d;
   a.coreBottom = o.bottomExclusion * d;
   a.coreTop = a.bedTop - o.topExclusion * d;
+  a.coreVolume = kPi * a.coreRadius * a.coreRadius * (a.coreTop - a.coreBottom);
   a.coreReason = noCoreReason(a, o, R);
   a.coreMeasured = a.coreReason.empty();
 }
 
 // Order against distance from the wall, by particle centres in the core's height.
-void orderAgainstWall(const Particles& p, const PackingOptions& o, double R, PackingAnalysis& a) {
+void orderAgainstWall(const Particles& p, const PackingOptions& o, PackingAnalysis& a) {
   const double d = a.meanDiameter;
   if (!a.coreHeight()) return;
   const double orderBin = o.orderBinWidth * d;
-  const auto nOrderBins = static_cast<std::size_t>(std::ceil(R / orderBin));
+  const auto nOrderBins = static_cast<std::size_t>(std::max(1.0, std::ceil(a.wallReach / orderBin)));
   std::vector<std::array<Mean, 6>> sums(nOrderBins);  // vertical 1..3, wall 1..3
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.position[i].z() < a.coreBottom || p.position[i].z() > a.coreTop) continue;
+    if (!a.cylindrical && a.order[i].wallDistance < 0) continue;  // outside the walls
     const auto b = std::min(nOrderBins - 1,
                             static_cast<std::size_t>(std::max(0.0, a.order[i].wallDistance) / orderBin));
     for (std::size_t k = 0; k < 3; ++k) {
@@ -329,26 +291,30 @@ void measureByShape(const World& world, PackingAnalysis& a) {
 }  // namespace
 
 PackingAnalysis analyzePacking(const World& world, const PackingOptions& o) {
-  const SceneDef& scene = world.scene();
-  if (!scene.vessel.present)
-    throw Error("packing analysis: the scene has no [vessel]; the analysis measures a packing "
-                "in a cylindrical vessel");
-  const double R = scene.vessel.radius;
+  const VesselRegion region(world);
   PackingAnalysis a;
   a.particles = static_cast<int>(world.particles().size());
+  a.cylindrical = region.cylindrical();
+  a.wallTriangles = region.triangles();
+  a.particlesOutside = static_cast<int>(region.particlesOutside());
   if (world.particles().size() == 0) {
     a.coreReason = "there are no particles";
     return a;
   }
-  measureOrder(world, R, a);
-  placeCore(o, R, a);
-  orderAgainstWall(world.particles(), o, R, a);
-  measureSolidFractions(world, o, R, a);
+  measureOrder(world, region, a);
+  if (region.cylindrical()) {
+    const double R = region.radius();
+    placeCore(o, R, a);
+    measureSolidFractions(world, o, R, a);
+  } else {
+    measureSolidFractionsInWalls(world, region, o, a);
+  }
+  orderAgainstWall(world.particles(), o, a);
   countContacts(world, a);
   measureByShape(world, a);
   a.state = measureBedState(world);
   a.fabric = measureContactFabric(world);
-  profileContacts(world, o, a);
+  profileContacts(world, region, o, a);
   return a;
 }
 

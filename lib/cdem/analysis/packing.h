@@ -1,7 +1,9 @@
 #pragma once
-// Measurements on a packing in a cylindrical vessel (axis z, bottom at z = 0): solid
-// fraction overall and in a core region, radial and axial profiles, orientational order and
-// coordination numbers split by contact type.
+// Measurements on a packing in its vessel: solid fraction overall and in a core region,
+// profiles against the distance from the wall and the height, orientational order and
+// coordination numbers split by contact type. A cylindrical [vessel] (axis z, bottom at
+// z = 0) is sampled in shells about its axis; any other vessel (meshes, planes) by points
+// inside every wall (analysis/vessel_region.h).
 #include <array>
 #include <cstdint>
 #include <string>
@@ -12,9 +14,12 @@
 
 namespace cdem::analysis {
 
+class VesselRegion;
+
 struct PackingOptions {
   /// The core region leaves out this many mean equivalent diameters d at the bottom, at the
-  /// wall and below the bed's top.
+  /// wall and below the bed's top. In a vessel of meshes or planes, the bottom's is kept
+  /// from every wall that faces up (within 45 degrees of +z), the wall's from the others.
   double bottomExclusion = 2.0;
   double wallExclusion = 2.0;
   double topExclusion = 2.0;
@@ -160,18 +165,29 @@ struct PackingAnalysis {
   int particles = 0;
   double meanDiameter = 0;  ///< mean equivalent-volume diameter d (m)
   double bedTop = 0;        ///< highest point of any particle (m)
+  /// Sampled in cylindrical shells about the [vessel]'s axis; false: inside every wall.
+  bool cylindrical = true;
+  std::size_t wallTriangles = 0;  ///< of the [[wall]] meshes standing
+  int particlesOutside = 0;       ///< centres outside the walls (left out of the bed's top and box)
+  /// The largest distance of a point of the bed from the wall (m): the cylinder's radius.
+  double wallReach = 0;
   double overallSolidFraction = 0;  ///< in the vessel up to the bed top
   double coreSolidFraction = 0;     ///< NaN when the bed is too small to hold a core
   double coreStandardError = 0;     ///< of the core estimate, sqrt(phi (1 - phi) / N)
   /// The core: radius and heights (m), from the options' exclusions. It is measured when it
   /// has room; otherwise `coreReason` says in words why not (too shallow, too narrow).
+  /// Outside a cylinder the core is the points at least its exclusions from every wall:
+  /// coreRadius is NaN, coreBottom the lowest point of the walls' box.
   double coreRadius = 0, coreBottom = 0, coreTop = 0;
+  double coreVolume = 0;  ///< m^3
   bool coreMeasured = false;
   std::string coreReason;
   /// The radial profiles (solid fraction, order) span the core's height: none when the
   /// bed is too shallow for it.
   bool coreHeight() const { return coreTop > coreBottom; }
-  Profile radial;  ///< against distance from the wall (up to the axis), in the height of the core
+  /// Against distance from the wall (up to the axis), in the height of the core; outside a
+  /// cylinder, from the nearest wall, below the core's top.
+  Profile radial;
   Profile axial;   ///< against height, over the whole cross-section
   /// P2 = <(3 cos^2 - 1) / 2> of each axis of the shape's frame (polyhedra: principal axes,
   /// smallest moment first; cylinders and ellipsoids: their own x, y, z, z being the
@@ -217,9 +233,13 @@ OrderKind orderKindOf(const geometry::Shape& shape);
 /// A particle's frame with its principal axes as columns by ascending moment.
 Mat3 sortedFrame(const geometry::Shape& shape, const Quat& orientation);
 /// The order bins' contact and order profiles (OrderBin), from a.fabric and a.orderRadial.
-void profileContacts(const World& world, const PackingOptions& o, PackingAnalysis& a);
+void profileContacts(const World& world, const VesselRegion& region, const PackingOptions& o, PackingAnalysis& a);
+/// The solid fractions outside a cylinder: overall, the core and the profiles, by points
+/// drawn in the region's box and kept inside its walls (packing_region.cpp).
+void measureSolidFractionsInWalls(const World& world, const VesselRegion& region, const PackingOptions& o,
+                                  PackingAnalysis& a);
 
-/// Analyses the world's current state. Throws cdem::Error without a cylindrical vessel.
+/// Analyses the world's current state. Throws cdem::Error when the scene has no walls.
 PackingAnalysis analyzePacking(const World& world, const PackingOptions& options = {});
 
 }  // namespace cdem::analysis

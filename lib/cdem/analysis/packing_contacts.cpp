@@ -13,6 +13,7 @@
 
 #include "cdem/analysis/packing.h"
 #include "cdem/analysis/shape_table.h"
+#include "cdem/analysis/vessel_region.h"
 
 namespace cdem::analysis {
 
@@ -182,16 +183,19 @@ Mat3 sortedFrame(const geometry::Shape& shape, const Quat& orientation) {
   return sorted;
 }
 
-void profileContacts(const World& world, const PackingOptions& o, PackingAnalysis& a) {
+void profileContacts(const World& world, const VesselRegion& region, const PackingOptions& o, PackingAnalysis& a) {
   if (a.orderRadial.empty()) return;
   const Particles& p = world.particles();
-  const double R = world.scene().vessel.radius, width = o.orderBinWidth * a.meanDiameter;
+  const double width = o.orderBinWidth * a.meanDiameter;
   const std::size_t bins = a.orderRadial.size();
   auto binOf = [&](const Vec3& x) {
-    const double wall = std::max(0.0, R - std::hypot(x.x(), x.y()));
+    const double wall = std::max(0.0, region.nearestWall(x).distance);
     return std::min(bins - 1, static_cast<std::size_t>(wall / width));
   };
-  auto inCore = [&](const Vec3& x) { return x.z() >= a.coreBottom && x.z() <= a.coreTop; };
+  // In the core's height and, outside a cylinder, inside the walls.
+  auto inCore = [&](const Vec3& x) {
+    return x.z() >= a.coreBottom && x.z() <= a.coreTop && (region.cylindrical() || region.inside(x));
+  };
   std::vector<std::vector<Vec3>> normals(bins);
   for (const ContactRecord& c : world.contacts())
     if (c.touching && !isWall(c.b) && inCore(c.geometry.point)) normals[binOf(c.geometry.point)].push_back(c.geometry.normal);

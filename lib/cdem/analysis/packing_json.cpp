@@ -47,6 +47,7 @@ Json fabricJson(const ContactFabric& f) {
 Json coreJson(const PackingAnalysis& a) {
   if (!a.coreMeasured) return {{"measured", false}, {"reason", a.coreReason}};
   return {{"measured", true},
+          {"volume_m3", jsonNumber(a.coreVolume)},
           {"solid_fraction", jsonNumber(a.coreSolidFraction)},
           {"standard_error", jsonNumber(a.coreStandardError)},
           {"radius_m", jsonNumber(a.coreRadius)},
@@ -108,6 +109,9 @@ io::Json packingSummary(const World& world, const PackingAnalysis& a, const Pack
   const int particleContacts = static_cast<int>(world.contacts().size()) - wallContacts;
   const ContactTypes& t = a.contactTypes;
   return {{"particles", a.particles},
+          {"vessel", a.cylindrical ? "cylinder" : "walls"},
+          {"wall_triangles", a.wallTriangles},
+          {"particles_outside_walls", a.particlesOutside},
           {"bed_top_m", jsonNumber(a.bedTop)},
           {"mean_diameter_m", jsonNumber(a.meanDiameter)},
           {"overall_solid_fraction", io::jsonDecimals(a.overallSolidFraction, 5)},
