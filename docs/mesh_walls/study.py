@@ -2,7 +2,7 @@
 """A vessel of triangles against the analytic one: data/scenes/first_scene.toml (400 cubes
 poured into a cylinder 4 cm across) in its [vessel], and in cylinders of 64 and 256 facets
 read as [[wall]]s, over several seeds. Each meshed packing is measured by `cdem analyze` in
-the analytic vessel of the same radius (the analysis wants a [vessel]); the table compares
+its own walls and, as a check, in the analytic vessel of the same radius; the table compares
 the core solid fraction and the coordination with the seed-to-seed spread.
 
     python3 docs/mesh_walls/study.py [--cdem PATH] [--out DIR] [--seeds 1 2 3] [--jobs 2]
@@ -64,16 +64,19 @@ def run_case(cdem, out, name, walls, seed):
     base = open(os.path.join(ROOT, "data", "scenes", "first_scene.toml")).read()
     open(scene, "w").write(scene_text(base, walls, seed, folder))
     subprocess.run([cdem, "run", scene, "--quiet", "--overwrite"], check=True, stdout=subprocess.DEVNULL)
-    measured = analysis_scene(os.path.join(folder, "packing.toml"))
-    subprocess.run([cdem, "analyze", measured, "--out", os.path.join(folder, "analysis"), "--no-plots"], check=True,
-                   stdout=subprocess.DEVNULL)
-    a = json.load(open(os.path.join(folder, "analysis", "analysis.json")))
+    def analyze(packing, into):
+        subprocess.run([cdem, "analyze", packing, "--out", os.path.join(folder, into), "--no-plots"], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return json.load(open(os.path.join(folder, into, "analysis.json")))["summary"]
+    packing = os.path.join(folder, "packing.toml")
+    s = analyze(packing, "analysis")
+    v = analyze(analysis_scene(packing), "analysis_in_vessel") if walls else s
     r = json.load(open(os.path.join(folder, "report.json")))
-    s = a["summary"]
     row = {"vessel": name, "seed": seed, "core_solid_fraction": s["core_solid_fraction"],
-            "core_error": s["core_standard_error"], "overall_solid_fraction": s["overall_solid_fraction"],
-            "coordination": s["mean_coordination"], "settled_at_s": r.get("settled_at_s", ""),
-            "run_cpu_s": r["run_cpu_s"], "steps": r["steps"]}
+           "core_error": s["core_standard_error"], "core_in_vessel": v["core_solid_fraction"],
+           "overall_solid_fraction": s["overall_solid_fraction"], "coordination": s["mean_coordination"],
+           "wall_contacts_per_particle": s["wall_contacts_per_particle"], "settled_at_s": r.get("settled_at_s", ""),
+           "run_cpu_s": r["run_cpu_s"], "steps": r["steps"]}
     json.dump(row, open(done, "w"))
     return row
 
@@ -94,15 +97,19 @@ def main():
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    lines = ["| vessel | core solid fraction | coordination | CPU s per 1000 steps |", "|---|---|---|---|"]
+    lines = ["| vessel | core solid fraction | in the analytic vessel | coordination | wall contacts per particle | "
+             "CPU s per 1000 steps |", "|---|---|---|---|---|---|"]
     for name in dict.fromkeys(r["vessel"] for r in rows):
         mine = [r for r in rows if r["vessel"] == name]
         phi = [r["core_solid_fraction"] for r in mine]
+        phi_v = [r["core_in_vessel"] for r in mine]
         z = [r["coordination"] for r in mine]
+        zw = [r["wall_contacts_per_particle"] for r in mine]
         cost = [1000 * r["run_cpu_s"] / r["steps"] for r in mine]
         sd = lambda v: statistics.stdev(v) if len(v) > 1 else 0.0
-        lines.append(f"| {name} | {statistics.mean(phi):.4f} ± {sd(phi):.4f} | {statistics.mean(z):.3f} ± {sd(z):.3f} | "
-                     f"{statistics.mean(cost):.3f} |")
+        lines.append(f"| {name} | {statistics.mean(phi):.4f} ± {sd(phi):.4f} | {statistics.mean(phi_v):.4f} ± "
+                     f"{sd(phi_v):.4f} | {statistics.mean(z):.3f} ± {sd(z):.3f} | {statistics.mean(zw):.3f} ± "
+                     f"{sd(zw):.3f} | {statistics.mean(cost):.3f} |")
     open(os.path.join(out, "summary.md"), "w").write("\n".join(lines) + "\n")
     print("\n".join(lines))
 

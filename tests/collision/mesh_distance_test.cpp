@@ -159,19 +159,32 @@ TEST(MeshDistance, AnOpenConesInsideIsItsParticlesSide) {
   }
 }
 
-TEST(MeshDistance, TrianglesWithinAGapAreThoseTheScanFinds) {
+TEST(MeshDistance, TheNearestOfSomeTrianglesIsTheScansAndKeepsTheGaps) {
   const MeshWall wall = testing::cube(true);
   const TriangleTree tree(wall);
   const MeshDistance distance(wall, tree);
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto floor = [](const Vec3& n) { return n.z() > 0.7; };
+  auto other = [](const Vec3& n) { return n.z() <= 0.7; };
   for (int trial = 0; trial < 2000; ++trial) {
     const Vec3 x(u(rng), u(rng), u(rng));
-    // Floors (normal +z) kept 0.3 away, the other walls 0.1.
-    auto gap = [](const Vec3& n) { return n.z() > 0.7 ? 0.3 : 0.1; };
-    const bool expected = x.z() < 0.3 || x.x() < 0.1 || x.y() < 0.1 || x.x() > 0.9 || x.y() > 0.9 || x.z() > 0.9;
-    EXPECT_EQ(distance.anyWithin(x, 0.3, gap), expected) << "at " << x.transpose();
+    double floorScan = HUGE_VAL, otherScan = HUGE_VAL;
+    for (std::size_t t = 0; t < wall.triangles.size(); ++t) {
+      const double d = (x - nearestOnTriangle(wall, static_cast<int>(t), x).point).norm();
+      (floor(wall.normals[t]) ? floorScan : otherScan) = std::min(floor(wall.normals[t]) ? floorScan : otherScan, d);
+    }
+    const double toFloor = distance.nearestWhere(x, floor), toOther = distance.nearestWhere(x, other);
+    EXPECT_EQ(toFloor, floorScan);
+    EXPECT_EQ(toOther, otherScan);
+    // Asked only within a gap, the same distance when one is nearer, else none.
+    EXPECT_EQ(distance.nearestWhere(x, floor, 0.3), floorScan < 0.3 ? floorScan : HUGE_VAL);
+    EXPECT_EQ(distance.nearestWhere(x, other, 0.1), otherScan < 0.1 ? otherScan : HUGE_VAL);
+    // The floor (normal +z) kept 0.3 away, the other walls 0.1: the inner box.
+    const bool near = x.z() < 0.3 || x.x() < 0.1 || x.y() < 0.1 || x.x() > 0.9 || x.y() > 0.9 || x.z() > 0.9;
+    EXPECT_EQ(toFloor < 0.3 || toOther < 0.1, near) << "at " << x.transpose();
   }
+  EXPECT_EQ(distance.nearestWhere(Vec3(0.5, 0.5, 0.5), [](const Vec3&) { return false; }), HUGE_VAL);
 }
 
 }  // namespace

@@ -117,8 +117,12 @@ bool VesselRegion::clearOfWalls(const Vec3& x, double wallGap, double floorGap) 
     const Wall w = m.nearest(x);
     if (w.distance < 0) return false;
     if (w.distance >= largest) continue;
+    // The nearest floor and the nearest other wall, each against its own gap.
     const Quat turn = m.info->motion.turnAt(m.time);
-    if (m.distance.anyWithin(m.placed(x), largest, [&](const Vec3& n) { return gap(turn * n); })) return false;
+    const Vec3 at = m.placed(x);
+    auto floor = [&](const Vec3& n) { return (turn * n).z() > kFloorCosine; };
+    if (m.distance.nearestWhere(at, floor, floorGap) < floorGap) return false;
+    if (m.distance.nearestWhere(at, [&](const Vec3& n) { return !floor(n); }, wallGap) < wallGap) return false;
   }
   return true;
 }

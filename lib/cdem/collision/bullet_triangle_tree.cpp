@@ -55,10 +55,10 @@ void TriangleTree::query(const Aabb& box, std::vector<int>& out) const {
   std::sort(out.begin(), out.end());
 }
 
-std::pair<int, double> TriangleTree::nearest(const Vec3& x,
-                                             const std::function<double(int)>& squaredDistance) const {
+std::pair<int, double> TriangleTree::nearest(const Vec3& x, const std::function<double(int)>& squaredDistance,
+                                             double within) const {
   int best = -1;
-  double bestSquared = std::numeric_limits<double>::infinity();
+  double bestSquared = within * within;
   const btDbvtNode* root = impl_->tree.m_root;
   if (root == nullptr) return {best, bestSquared};
   auto boxSquared = [&](const btDbvtNode* n) {
@@ -75,11 +75,11 @@ std::pair<int, double> TriangleTree::nearest(const Vec3& x,
   while (!stack.empty()) {
     const auto [bound, node] = stack.back();
     stack.pop_back();
-    if (bound > bestSquared) continue;
+    if (bound >= bestSquared) continue;
     if (node->isleaf()) {
       const int t = node->dataAsInt;
       const double d = squaredDistance(t);
-      if (d < bestSquared || (d == bestSquared && t < best)) {
+      if (d < bestSquared) {
         best = t;
         bestSquared = d;
       }

@@ -1,6 +1,7 @@
 #include "cdem/collision/mesh_distance.h"
 
 #include <cmath>
+#include <limits>
 
 namespace cdem::collision {
 
@@ -44,6 +45,18 @@ MeshDistance::Near MeshDistance::nearest(const Vec3& x) const {
   else if (away.norm() > 0) best.normal = sign * away / away.norm();
   else best.normal = side.normalized();
   return best;
+}
+
+double MeshDistance::nearestWhere(const Vec3& x, const std::function<bool(const Vec3&)>& keep,
+                                  double within) const {
+  const auto [t, squared] = tree_.nearest(
+      x,
+      [&](int k) {
+        return keep(wall_.normals[meshIndex(k)]) ? (x - nearestOnTriangle(wall_, k, x).point).squaredNorm()
+                                                  : std::numeric_limits<double>::infinity();
+      },
+      within);
+  return t < 0 ? std::numeric_limits<double>::infinity() : std::sqrt(squared);
 }
 
 }  // namespace cdem::collision

@@ -4,6 +4,8 @@
 // 2005), which is exact for a closed, consistently oriented mesh and, for an open one (a
 // cone without a lid), gives the side of the nearest triangle. The packing analysis asks
 // it which sample points lie inside a vessel of triangles.
+#include <functional>
+#include <limits>
 #include <vector>
 
 #include "cdem/collision/mesh_wall.h"
@@ -25,15 +27,10 @@ class MeshDistance {
   };
   /// The nearest point to x (triangle -1 for a mesh without triangles).
   Near nearest(const Vec3& x) const;
-  /// Whether some triangle lies nearer to x than gap(its normal) (m).
-  template <class Gap>
-  bool anyWithin(const Vec3& x, double largestGap, Gap&& gap) const {
-    thread_local std::vector<int> near;
-    tree_.query({x - Vec3::Constant(largestGap), x + Vec3::Constant(largestGap)}, near);
-    for (int t : near)
-      if ((x - nearestOnTriangle(wall_, t, x).point).norm() < gap(wall_.normals[meshIndex(t)])) return true;
-    return false;
-  }
+  /// The distance (m) from x to the nearest triangle whose normal `keep` accepts, when one is
+  /// nearer than `within` (m); infinite otherwise.
+  double nearestWhere(const Vec3& x, const std::function<bool(const Vec3&)>& keep,
+                      double within = std::numeric_limits<double>::infinity()) const;
 
  private:
   Vec3 pseudonormal(int t, const TrianglePoint& p) const;

@@ -1,6 +1,7 @@
 #pragma once
 // Which triangles of a mesh wall lie near a body: the walls' broad phase.
 #include <functional>
+#include <limits>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -22,10 +23,12 @@ class TriangleTree {
   /// The triangles whose boxes meet `box` (m, edges included), ascending, into `out`
   /// (cleared first). Reads the tree only: any number of threads may ask at once.
   void query(const Aabb& box, std::vector<int>& out) const;
-  /// The triangle of least `squaredDistance(t)` (m^2) from x, and that distance; the least id
-  /// among equals, so the tree's shape does not show; -1 when there is none. Boxes are opened
-  /// nearest first and only while they could hold a nearer triangle.
-  std::pair<int, double> nearest(const Vec3& x, const std::function<double(int)>& squaredDistance) const;
+  /// A triangle of least `squaredDistance(t)` (m^2) from x among those nearer than `within`
+  /// (m), and that distance; -1 and within^2 when none is. Boxes are opened nearest first and
+  /// only while they could hold a strictly nearer triangle: of several at the same distance
+  /// (the fan of triangles around a vertex) the first found is kept, not all opened.
+  std::pair<int, double> nearest(const Vec3& x, const std::function<double(int)>& squaredDistance,
+                                 double within = std::numeric_limits<double>::infinity()) const;
 
  private:
   struct Impl;
