@@ -134,7 +134,9 @@ void printSummary(const std::string& packingPath, const SceneDef& scene, const a
       a.contactTypes.edgeFace, a.contactTypes.edgeEdge, a.contactTypes.point, a.p2Vertical[0],
       a.p2Vertical[1], a.p2Vertical[2], a.p2Wall[0], a.p2Wall[1], a.p2Wall[2], a.cubatic);
   if (!a.cylindrical)
-    std::cerr << fmt::format("  measured inside the walls ({} triangles of [[wall]] meshes){}\n", a.wallTriangles,
+    std::cerr << fmt::format("  measured inside the walls ({}){}\n",
+                             a.wallTriangles > 0 ? fmt::format("{} triangles of [[wall]] meshes", a.wallTriangles)
+                                                 : std::string("the [[plane]]s"),
                              a.particlesOutside > 0
                                  ? fmt::format("; {} particles outside them are not bed", a.particlesOutside)
                                  : std::string());

@@ -57,7 +57,9 @@ double combined(double a, double b) { return std::sqrt(a * a + b * b); }
 
 // The same spheres in the analytic vessel and in a cylinder of 256 facets with a floor:
 // the same core, to the sampling error, and the same core volume, to its own (the meshed
-// core's volume is sampled; the facets' apothem is R cos(pi / 256), 7.5e-5 R inside).
+// core's volume is sampled; the facets' apothem is R cos(pi / 256), 7.5e-5 R inside). The
+// floor's and the side's exclusions differ, so a floor kept by the side's gap (or the side
+// by the floor's) would change the core's volume by a tenth.
 TEST(VesselWallsAnalysis, AMeshedCylinderMeasuresTheSamePackingAsTheVessel) {
   const double R = 0.05;
   SceneDef cylinder = sphereScene();
@@ -71,6 +73,8 @@ TEST(VesselWallsAnalysis, AMeshedCylinderMeasuresTheSamePackingAsTheVessel) {
   meshed.meshWalls.push_back(wallOf(mesh.vertices, mesh.triangles));
   const World a(cylinder), b(meshed);
   analysis::PackingOptions o;
+  o.bottomExclusion = 3.0;
+  o.wallExclusion = 1.5;
   const analysis::PackingAnalysis in = analysis::analyzePacking(a, o), walls = analysis::analyzePacking(b, o);
   ASSERT_TRUE(in.cylindrical);
   ASSERT_FALSE(walls.cylindrical);
